@@ -1,0 +1,1 @@
+"""autograder (being written)"""

@@ -1,0 +1,26 @@
+# Conda / Binder environment for the course. The versions are the ones pinned in constraints.txt
+# (which `make lab` and `make test` install with pip); tests/test_environment.py fails when they drift.
+name: rotation-course
+channels:
+  - conda-forge
+dependencies:
+  - python=3.11
+  - pip
+  # the course
+  - numpy=2.4.6
+  - sympy=1.14.0
+  - matplotlib=3.11.2
+  - jupyterlab=4.6.7
+  - notebook=7.6.6
+  - nbgrader=0.9.6
+  - ipywidgets=8.1.9
+  - nbclient=0.11.0
+  - tqdm=4.70.1
+  # the tests
+  - pytest=9.2.0
+  - hypothesis=6.173.2
+  - scipy=1.17.1
+  - ruff=0.17.7
+  - playwright=1.66.0
+  - pip:
+      - -e .

@@ -1,0 +1,119 @@
+"""Input checks shared by every module of the reference package.
+
+Each public function turns its inputs into float arrays with these helpers, so that bad input
+fails early with a ``ValueError`` that says what was wrong and what was expected, in the
+vocabulary of the function the user called (``func`` below is that function's name).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: Default tolerance on ``max |R^T R - I|`` when a function is handed a rotation matrix.
+ROTATION_TOL = 1e-6
+
+
+def _shape_text(trailing: tuple[int, ...]) -> str:
+    inner = ", ".join(str(n) for n in trailing)
+    return f"(..., {inner})" if trailing else "() or (...,)"
+
+
+def as_float_array(x, name: str, func: str) -> np.ndarray:
+    """``x`` as a float64 array (a copy only when needed); ValueError for non-numeric, NaN, inf."""
+    if isinstance(x, np.ndarray) and x.dtype.kind in "fiu":
+        a = x.astype(np.float64, copy=False)
+    else:
+        try:
+            a = np.asarray(x, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(
+                f"{func}: {name} must be numeric (a number, a list or a numpy array of numbers), "
+                f"got {type(x).__name__} {x!r:.80}"
+            ) from exc
+        if isinstance(x, np.ndarray) and x.dtype.kind == "c":  # pragma: no cover - numpy warns
+            raise ValueError(f"{func}: {name} must be real, got a complex array")
+    if not np.all(np.isfinite(a)):
+        bad = np.argwhere(~np.isfinite(a))
+        where = tuple(int(i) for i in bad[0]) if a.ndim else ()
+        raise ValueError(
+            f"{func}: {name} contains NaN or inf ({len(bad)} entries, first at index {where}); "
+            "expected finite numbers"
+        )
+    return a
+
+
+def as_array(x, trailing: tuple[int, ...], name: str, func: str) -> np.ndarray:
+    """``x`` as a float array whose last dimensions are ``trailing`` (any leading batch shape)."""
+    a = as_float_array(x, name, func)
+    n = len(trailing)
+    if a.ndim < n or a.shape[a.ndim - n:] != tuple(trailing):
+        raise ValueError(
+            f"{func}: {name} must have shape {_shape_text(trailing)} "
+            f"(one item or a batch with any leading dimensions), got shape {a.shape}"
+        )
+    return a
+
+
+def orthogonality_error(R: np.ndarray) -> np.ndarray:
+    """``max |R^T R - I|`` over the entries of each matrix of the batch ``R`` (..., 3, 3)."""
+    RtR = np.einsum("...ki,...kj->...ij", R, R)
+    RtR[..., [0, 1, 2], [0, 1, 2]] -= 1.0
+    return np.abs(RtR).max(axis=(-2, -1))
+
+
+def determinant3(R: np.ndarray) -> np.ndarray:
+    """Determinant of each 3x3 matrix, written out (faster than ``np.linalg.det`` on batches)."""
+    return (
+        R[..., 0, 0] * (R[..., 1, 1] * R[..., 2, 2] - R[..., 1, 2] * R[..., 2, 1])
+        - R[..., 0, 1] * (R[..., 1, 0] * R[..., 2, 2] - R[..., 1, 2] * R[..., 2, 0])
+        + R[..., 0, 2] * (R[..., 1, 0] * R[..., 2, 1] - R[..., 1, 1] * R[..., 2, 0])
+    )
+
+
+def as_rotation_matrix(R, func: str, name: str = "R", tol: float = ROTATION_TOL) -> np.ndarray:
+    """``R`` as a float array (..., 3, 3) of rotation matrices, or a ValueError saying by how much not.
+
+    A rotation matrix is orthogonal (R^T R = I) with det R = +1; a matrix with det = -1 is a
+    reflection (a rotoreflection), which no rotation representation can describe.
+    """
+    a = as_array(R, (3, 3), name, func)
+    err = orthogonality_error(a)
+    worst = float(err.max()) if err.size else 0.0
+    if worst > tol:
+        idx = np.unravel_index(int(np.argmax(err)), err.shape) if err.ndim else ()
+        where = f" (worst at batch index {tuple(int(i) for i in idx)})" if err.ndim else ""
+        raise ValueError(
+            f"{func}: {name} is not a rotation matrix: max |R^T R - I| = {worst:.3g}{where}, "
+            f"expected at most {tol:g}. Rows and columns of a rotation matrix are orthonormal."
+        )
+    det = determinant3(a)
+    if np.any(det < 0):
+        n = int(np.count_nonzero(det < 0))
+        raise ValueError(
+            f"{func}: {name} has det = -1 ({n} matrices): it is a reflection (rotoreflection), "
+            "not a rotation; expected det = +1"
+        )
+    return a
+
+
+def as_transform(H, func: str, name: str = "H", tol: float = ROTATION_TOL) -> np.ndarray:
+    """``H`` as a float array (..., 4, 4) of homogeneous transforms [[R, d], [0 0 0 1]]."""
+    a = as_array(H, (4, 4), name, func)
+    bottom = a[..., 3, :]
+    dev = np.abs(bottom - np.array([0.0, 0.0, 0.0, 1.0])).max(axis=-1)
+    if np.any(dev > tol):
+        first = bottom.reshape(-1, 4)[int(np.argmax(dev.reshape(-1)))]
+        raise ValueError(
+            f"{func}: the bottom row of {name} must be [0, 0, 0, 1], got {first.tolist()}"
+        )
+    as_rotation_matrix(a[..., :3, :3], func, name=f"the rotation block {name}[:3, :3]", tol=tol)
+    return a
+
+
+def normalized(v, trailing_len: int, name: str, func: str, what: str) -> np.ndarray:
+    """``v`` (..., n) divided by its norm; ValueError when a norm is zero (``what`` names it)."""
+    a = as_array(v, (trailing_len,), name, func)
+    norm = np.linalg.norm(a, axis=-1, keepdims=True)
+    if np.any(norm == 0.0):
+        raise ValueError(f"{func}: {name} has zero norm; a {what} needs a non-zero {name}")
+    return a / norm
