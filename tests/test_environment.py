@@ -1,0 +1,72 @@
+"""The pinned environment stays in one piece: constraints.txt, environment.yml and pyproject agree."""
+
+import re
+import tomllib
+
+from conftest import ROOT
+
+
+def _constraints() -> dict[str, str]:
+    pins = {}
+    for line in (ROOT / "constraints.txt").read_text().splitlines():
+        line = line.split("#", 1)[0].strip()
+        if line:
+            name, _, version = line.partition("==")
+            assert version, f"constraints.txt: {line!r} is not pinned with =="
+            pins[_norm(name)] = version
+    return pins
+
+
+def _norm(name: str) -> str:
+    return re.sub(r"[-_.]+", "-", name).lower()
+
+
+def _environment_yml() -> dict[str, str]:
+    pins = {}
+    for line in (ROOT / "environment.yml").read_text().splitlines():
+        m = re.match(r"^\s*-\s+([A-Za-z0-9_.\-]+)=([^=\s]+)\s*$", line)
+        if m and m.group(1) != "python":
+            pins[_norm(m.group(1))] = m.group(2)
+    return pins
+
+
+def test_environment_yml_matches_constraints():
+    pins, env = _constraints(), _environment_yml()
+    assert len(env) >= 10, f"environment.yml lists too few pinned packages: {sorted(env)}"
+    drift = {n: (v, pins.get(n)) for n, v in env.items() if pins.get(n) != v}
+    assert not drift, (
+        "environment.yml drifted from constraints.txt (name: (environment.yml, constraints.txt)): "
+        f"{drift}. Update one of them (`make lock` rewrites constraints.txt from .venv)."
+    )
+
+
+def test_required_packages_are_pinned_everywhere():
+    pins, env = _constraints(), _environment_yml()
+    required = ["jupyterlab", "notebook", "nbgrader", "numpy", "sympy", "matplotlib", "ipywidgets",
+                "pytest", "hypothesis", "scipy", "nbclient", "ruff", "playwright"]
+    for name in required:
+        assert name in pins, f"{name} is not pinned in constraints.txt"
+        assert name in env, f"{name} is missing from environment.yml"
+
+
+def test_pyproject_dependencies_are_all_pinned():
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    deps = list(project["dependencies"])
+    for extra in project["optional-dependencies"].values():
+        deps += extra
+    pins = _constraints()
+    for dep in deps:
+        name = _norm(re.match(r"[A-Za-z0-9_.\-]+", dep).group(0))
+        assert name in pins, f"pyproject dependency {dep!r} has no pin in constraints.txt"
+
+
+def test_installed_versions_are_the_pinned_ones():
+    from importlib.metadata import PackageNotFoundError, version
+
+    pins = _constraints()
+    for name in ["numpy", "sympy", "matplotlib", "nbgrader", "jupyterlab", "scipy", "hypothesis"]:
+        try:
+            got = version(name)
+        except PackageNotFoundError:  # pragma: no cover - make test installs them all
+            raise AssertionError(f"{name} is not installed; run `make test`") from None
+        assert got == pins[name], f"{name}: installed {got}, pinned {pins[name]}"

@@ -1,0 +1,48 @@
+"""Repository hygiene: notebooks stored clean, generated artefacts never tracked."""
+
+import json
+import subprocess
+
+import pytest
+from conftest import ROOT
+
+
+def _tracked() -> list[str]:
+    try:
+        out = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True,
+                             text=True, check=True).stdout
+    except (OSError, subprocess.CalledProcessError):  # pragma: no cover - not a git checkout
+        pytest.skip("not a git checkout")
+    return [line for line in out.splitlines() if line]
+
+
+def _notebooks():
+    return sorted(p for d in ("course", "solutions", "exercises") for p in (ROOT / d).rglob("*.ipynb")
+                  if ".ipynb_checkpoints" not in p.parts)
+
+
+@pytest.mark.parametrize("path", _notebooks(), ids=lambda p: str(p.relative_to(ROOT)))
+def test_notebook_stored_without_outputs(path):
+    nb = json.loads(path.read_text())
+    dirty = [i for i, c in enumerate(nb["cells"]) if c["cell_type"] == "code"
+             and (c.get("outputs") or c.get("execution_count") is not None)]
+    assert not dirty, f"{path.name}: code cells {dirty} carry outputs or execution counts"
+
+
+def test_generated_artefacts_are_not_tracked():
+    bad = [f for f in _tracked() if any(part in f.split("/") for part in (
+        "gradebook.db", "submitted", "autograded", "feedback", ".venv", "__pycache__",
+        ".ipynb_checkpoints", "artifacts"))]
+    assert not bad, f"generated files are tracked by git: {bad[:10]}"
+
+
+def test_required_top_level_exists():
+    for name in ("course", "exercises", "solutions", "autograder", "rotations",
+                 "environment.yml", "README.md", "Makefile", "constraints.txt", ".ci/run"):
+        assert (ROOT / name).exists(), f"{name} is missing at the repository root"
+
+
+def test_ci_runs_the_readme_test_command():
+    assert "make test" in (ROOT / ".ci/run").read_text()
+    assert "make test" in (ROOT / "README.md").read_text()
+    assert "make lab" in (ROOT / "README.md").read_text()
