@@ -20,18 +20,23 @@ def _shape_text(trailing: tuple[int, ...]) -> str:
 
 def as_float_array(x, name: str, func: str) -> np.ndarray:
     """``x`` as a float64 array (a copy only when needed); ValueError for non-numeric, NaN, inf."""
-    if isinstance(x, np.ndarray) and x.dtype.kind in "fiu":
+    if isinstance(x, np.ndarray) and x.dtype.kind in "fiub":
         a = x.astype(np.float64, copy=False)
     else:
         try:
-            a = np.asarray(x, dtype=np.float64)
-        except (TypeError, ValueError) as exc:
+            raw = np.asarray(x)
+        except ValueError as exc:  # ragged nested lists
             raise ValueError(
-                f"{func}: {name} must be numeric (a number, a list or a numpy array of numbers), "
-                f"got {type(x).__name__} {x!r:.80}"
+                f"{func}: {name} must be numeric: a rectangular array of numbers, got a "
+                f"ragged {type(x).__name__} {x!r:.80}"
             ) from exc
-        if isinstance(x, np.ndarray) and x.dtype.kind == "c":  # pragma: no cover - numpy warns
-            raise ValueError(f"{func}: {name} must be real, got a complex array")
+        if raw.dtype.kind not in "fiub":
+            what = "complex numbers" if raw.dtype.kind == "c" else f"{type(x).__name__} {x!r:.80}"
+            raise ValueError(
+                f"{func}: {name} must be numeric: real numbers (a number, a list or a numpy "
+                f"array of numbers), got {what}"
+            )
+        a = raw.astype(np.float64)
     if not np.all(np.isfinite(a)):
         bad = np.argwhere(~np.isfinite(a))
         where = tuple(int(i) for i in bad[0]) if a.ndim else ()
@@ -85,7 +90,7 @@ def determinant3(R: np.ndarray) -> np.ndarray:
 
 
 def as_rotation_matrix(R, func: str, name: str = "R", tol: float = ROTATION_TOL) -> np.ndarray:
-    """``R`` as a float array (..., 3, 3) of rotation matrices, or a ValueError saying by how much not.
+    """``R`` as a float array (..., 3, 3) of rotation matrices, or a ValueError saying how far off.
 
     A rotation matrix is orthogonal (R^T R = I) with det R = +1; a matrix with det = -1 is a
     reflection (a rotoreflection), which no rotation representation can describe.

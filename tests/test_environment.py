@@ -1,7 +1,7 @@
-"""The pinned environment stays in one piece: constraints.txt, environment.yml and pyproject agree."""
+"""The pinned environment stays in one piece: constraints.txt, environment.yml, pyproject."""
 
 import re
-import tomllib
+from importlib.metadata import PackageNotFoundError, requires, version
 
 from conftest import ROOT
 
@@ -50,10 +50,8 @@ def test_required_packages_are_pinned_everywhere():
 
 
 def test_pyproject_dependencies_are_all_pinned():
-    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
-    deps = list(project["dependencies"])
-    for extra in project["optional-dependencies"].values():
-        deps += extra
+    deps = requires("rotation-course")  # pyproject's dependencies and extras, as installed
+    assert deps, "rotation-course is installed without dependencies; run `make test`"
     pins = _constraints()
     for dep in deps:
         name = _norm(re.match(r"[A-Za-z0-9_.\-]+", dep).group(0))
@@ -61,8 +59,6 @@ def test_pyproject_dependencies_are_all_pinned():
 
 
 def test_installed_versions_are_the_pinned_ones():
-    from importlib.metadata import PackageNotFoundError, version
-
     pins = _constraints()
     for name in ["numpy", "sympy", "matplotlib", "nbgrader", "jupyterlab", "scipy", "hypothesis"]:
         try:

@@ -17,8 +17,9 @@ def _tracked() -> list[str]:
 
 
 def _notebooks():
-    return sorted(p for d in ("course", "solutions", "exercises") for p in (ROOT / d).rglob("*.ipynb")
-                  if ".ipynb_checkpoints" not in p.parts)
+    folders = [ROOT / d for d in ("course", "solutions", "exercises")]
+    found = (p for d in folders for p in d.rglob("*.ipynb"))
+    return sorted(p for p in found if ".ipynb_checkpoints" not in p.parts)
 
 
 @pytest.mark.parametrize("path", _notebooks(), ids=lambda p: str(p.relative_to(ROOT)))
