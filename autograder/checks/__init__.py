@@ -1,0 +1,28 @@
+"""The checks the test cells of the exercises call, one module per concept.
+
+Named like the reference modules of :mod:`rotations`; every check takes the student's function
+(or answer), compares it with the reference on deterministic cases (``hidden=True``: cases
+drawn from the private seed ``ROTATIONS_HIDDEN_SEED``), prints one line on success and raises an
+``AssertionError`` (:class:`CheckFailed`) with a diagnosis on failure. See
+:mod:`autograder.checks._core` for the loop they share, :mod:`autograder.compare` for the
+tolerances and :mod:`autograder.diagnose` for the mistakes recognised.
+
+>>> from autograder.checks import check_rot_x
+>>> check_rot_x(my_rot_x)                      # doctest: +SKIP
+rot_x: 13 cases passed
+"""
+
+from ..integrity import check_integrity
+from . import axis_angle, euler, exponential, quaternion, rotation_matrix, symbolic
+from ._core import CheckFailed
+from .axis_angle import *  # noqa: F403
+from .euler import *  # noqa: F403
+from .exponential import *  # noqa: F403
+from .quaternion import *  # noqa: F403
+from .rotation_matrix import *  # noqa: F403
+from .symbolic import *  # noqa: F403
+
+__all__ = ["CheckFailed", "check_integrity"]
+for _module in (rotation_matrix, euler, quaternion, axis_angle, exponential, symbolic):
+    __all__ += _module.__all__
+del _module

@@ -1,0 +1,249 @@
+"""The loop every check shares: call the student on each case, judge, report.
+
+A check is :func:`run_check` with three ingredients:
+
+* ``cases``: the inputs (:mod:`autograder.cases`);
+* ``reference``: the reference function of :mod:`rotations` giving the expected answer;
+* ``judge(case, value, expected)``: returns ``None`` when ``value`` is right, else a
+  :class:`Verdict` (what is wrong, the size of the error, the diagnosis).
+
+On success the check prints one line, ``"<task>: <n> cases passed"``, and returns ``None``. On
+failure it raises ``AssertionError`` with a message that shows the first failing input, what
+came back, what was expected, and the diagnosis; the exception is raised ``from None`` so that a
+learner sees the message, not the internals of the checks.
+"""
+
+from __future__ import annotations
+
+import copy
+import functools
+import textwrap
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import diagnose
+from ..capture import Outcome, call_student
+from ..cases import Case
+from ..compare import matrix_error, worst_entry
+
+__all__ = ["CheckFailed", "Failure", "Verdict", "form_verdict", "format_value", "judge_array",
+           "learner_facing", "run_check", "task_name"]
+
+#: At most this many other failing inputs are listed below the first one.
+MAX_OTHER_FAILURES = 3
+
+
+class CheckFailed(AssertionError):
+    """An ``AssertionError`` raised by a check; its message is meant for the learner."""
+
+
+def learner_facing(check):
+    """Decorator of every public check: a failure is re-raised from here, ``from None``.
+
+    The traceback a learner sees then has two frames, the test cell and this wrapper, instead
+    of the internals of the checks, and the message is the last thing printed. The check runs
+    with warnings ignored and numpy floating-point errors silenced, so that computing a
+    diagnosis (say, of a mistake that divides by zero) can never write to stderr, which would
+    cost the test cell its points; the student's own calls are captured separately
+    (:func:`autograder.capture.call_student`).
+    """
+
+    @functools.wraps(check)
+    def wrapper(*args, **kwargs):
+        try:
+            with warnings.catch_warnings(), np.errstate(all="ignore"):
+                warnings.simplefilter("ignore")
+                return check(*args, **kwargs)
+        except CheckFailed as failure:
+            message = str(failure)
+        raise CheckFailed(message) from None
+
+    return wrapper
+
+
+@dataclass
+class Verdict:
+    """Why one answer is wrong: ``problem`` (what), ``diagnosis`` (why, or None), ``error``
+    (size of the numeric error, or None when the answer is not comparable), ``nan``."""
+
+    problem: str
+    diagnosis: str | None = None
+    error: float | None = None
+    nan: bool = False
+
+
+@dataclass
+class Failure:
+    case: Case
+    outcome: Outcome
+    expected: object
+    verdict: Verdict
+
+    @property
+    def error(self):
+        return self.verdict.error
+
+    @property
+    def nan(self):
+        return self.verdict.nan
+
+
+def format_value(x, indent: str = "    ", precision: int = 6) -> str:
+    """A value for a message: arrays with ``precision`` digits (tiny noise shown as 0)."""
+    if isinstance(x, (bool, np.bool_)):
+        return indent + str(bool(x))
+    if isinstance(x, (float, int, np.floating, np.integer)):
+        return indent + f"{float(x):.{precision}g}"
+    if isinstance(x, tuple) and len(x) == 2 and any(isinstance(v, np.ndarray) for v in x):
+        return "\n".join(format_value(v, indent, precision) for v in x)
+    if isinstance(x, np.ndarray) or (isinstance(x, (list, tuple)) and x and all(
+            isinstance(v, (int, float, np.number, list, tuple, np.ndarray)) for v in x)):
+        try:
+            arr = np.asarray(x, dtype=float)
+        except (TypeError, ValueError):
+            arr = None
+        if arr is not None:
+            with np.printoptions(precision=precision, suppress=True, threshold=40, edgeitems=2,
+                                 linewidth=90):
+                text = np.array2string(arr, separator=", ")
+            if not isinstance(x, np.ndarray):
+                text = f"{type(x).__name__} {text}"
+            return textwrap.indent(text, indent)
+    text = repr(x)
+    if len(text) > 400:
+        text = text[:400] + " ..."
+    return textwrap.indent(text, indent)
+
+
+def task_name(student_fn, default: str) -> str:
+    """The student's function name for messages, or ``default`` (for lambdas and partials)."""
+    name = getattr(student_fn, "__name__", None)
+    return name if isinstance(name, str) and name.isidentifier() else default
+
+
+def form_verdict(value, expected, case: Case, what: str = "a numpy array") -> Verdict | None:
+    """A verdict on the form of an answer: its type, its shape (``expected.shape``), NaN/inf."""
+    expected = np.asarray(expected)
+    problem = diagnose.type_problem(value, expected, what)
+    if problem:
+        return Verdict(problem)
+    shape = diagnose.wrong_shape(value, expected, case)
+    if shape:
+        return Verdict(shape)
+    nan = diagnose.nan_message(value, case)
+    if nan:
+        return Verdict(nan, diagnose.SINGULAR_NAN if case.kind in ("singular", "near") else None,
+                       nan=True)
+    return None
+
+
+def judge_array(value, expected, case: Case, alternatives=(), rotation: bool = True,
+                atol: float | None = None) -> Verdict | None:
+    """Judge an answer that must be an ndarray equal to ``expected`` entry by entry.
+
+    ``alternatives``: ``(message, candidate)`` pairs of known mistakes (see
+    :func:`autograder.diagnose.first_match`); the transpose is always tried when ``rotation``.
+    """
+    from ..compare import MATRIX_ATOL
+
+    atol = MATRIX_ATOL if atol is None else atol
+    expected = np.asarray(expected)
+    verdict = form_verdict(value, expected, case)
+    if verdict is not None:
+        return verdict
+    err = matrix_error(value, expected)
+    if err <= atol:
+        return None
+    idx, size = worst_entry(value, expected)
+    where = f" at entry {list(idx)}" if idx else ""
+    diagnosis = None
+    if rotation:
+        diagnosis = diagnose.transposed(value, expected, atol)
+    diagnosis = diagnosis or diagnose.first_match(value, alternatives, atol=atol)
+    if rotation and diagnosis is None:
+        diagnosis = diagnose.not_a_rotation(value)
+    return Verdict(f"wrong values: the largest difference is {size:.3g}{where}.", diagnosis, err)
+
+
+def _reference_value(reference, case: Case):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # e.g. GimbalLockWarning from the reference itself
+        return reference(*case.args, **case.kwargs)
+
+
+def _report(task: str, failures: list[Failure], n_cases: int, pattern: str | None) -> str:
+    singles = [f for f in failures if not f.case.is_batch] or failures
+    first = next((f for f in singles if f.verdict.diagnosis), singles[0])
+    lines = [f"{task}: {len(failures)} of {n_cases} cases failed.",
+             f"Input: {first.case.label}"]
+    if first.outcome.raised:
+        lines.append(f"Problem: {first.verdict.problem}")
+    else:
+        small = first.error is not None and first.error < 1e-5
+        digits = 15 if small else 6
+        lines += ["Your function returned:", format_value(first.outcome.value, precision=digits),
+                  "Expected:", format_value(first.expected, precision=digits),
+                  f"Problem: {first.verdict.problem}"]
+    diagnosis = pattern or first.verdict.diagnosis
+    if diagnosis:
+        lines.append(f"Diagnosis: {diagnosis}")
+    others = [f for f in failures if f is not first]
+    if others:
+        lines.append("Other failing inputs:")
+        for f in others[:MAX_OTHER_FAILURES]:
+            extra = f" -> {f.verdict.diagnosis}" if (
+                f.verdict.diagnosis and f.verdict.diagnosis != diagnosis) else ""
+            lines.append(f"  - {f.case.label}: {f.verdict.problem}{extra}")
+        if len(others) > MAX_OTHER_FAILURES:
+            lines.append(f"  - ... and {len(others) - MAX_OTHER_FAILURES} more")
+    return "\n".join(lines)
+
+
+def run_check(task: str, student_fn, cases, reference, judge, extra_pattern=None) -> None:
+    """Run ``student_fn`` on ``cases`` and compare with ``reference``; see the module docstring.
+
+    ``extra_pattern(failures, cases)`` may return a diagnosis that explains all failures
+    together (tried before the built-in patterns: not vectorised, NaN at singular inputs,
+    precision loss).
+    """
+    if not callable(student_fn):
+        raise CheckFailed(
+            f"{task}: expected a function, got {type(student_fn).__name__} {student_fn!r:.80}. "
+            f"Pass the function itself (check_{task}({task})), without calling it."
+        ) from None
+    failures: list[Failure] = []
+    n_warnings = 0
+    for case in cases:
+        expected = _reference_value(reference, case)
+        outcome = call_student(student_fn, *copy.deepcopy(case.args),
+                               **copy.deepcopy(case.kwargs))
+        n_warnings += len(outcome.warnings)
+        if outcome.raised:
+            if outcome.not_implemented:
+                raise CheckFailed(diagnose.not_implemented_message(task)) from None
+            verdict = Verdict(diagnose.exception_message(task, case, outcome.error))
+        else:
+            try:
+                verdict = judge(case, outcome.value, expected)
+            except Exception as exc:  # noqa: BLE001 - an answer too odd to compare
+                verdict = Verdict(f"returned {type(outcome.value).__name__} "
+                                  f"{outcome.value!r:.80}, which cannot be compared with the "
+                                  f"expected answer ({type(exc).__name__}: {exc}).")
+        if verdict is not None:
+            failures.append(Failure(case, outcome, expected, verdict))
+    if failures:
+        pattern = None
+        if extra_pattern is not None:
+            pattern = extra_pattern(failures, cases)
+        pattern = (pattern or diagnose.not_vectorised_pattern(failures, cases)
+                   or diagnose.singular_nan_pattern(failures)
+                   or diagnose.precision_pattern(failures)
+                   or diagnose.singular_pattern(failures))
+        raise CheckFailed(_report(task, failures, len(cases), pattern)) from None
+    note = ""
+    if n_warnings:
+        note = (f" (your function emitted {n_warnings} warning{'s' * (n_warnings != 1)}; "
+                "they were captured and cost no points)")
+    print(f"{task}: {len(cases)} cases passed{note}")

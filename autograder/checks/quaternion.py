@@ -1,0 +1,311 @@
+r"""Checks for unit quaternions in the notes' order q = (x, y, z, w), scalar w last.
+
+Compared with :mod:`rotations.quaternion`. A quaternion that stands for a rotation is compared
+up to sign (q and -q are the same rotation); products and conjugates, which are algebra, are
+compared exactly. The notes' formulas (section 6), with s = sin(alpha/2), c = cos(alpha/2)::
+
+    q = (a_x s, a_y s, a_z s, c),  |q| = 1
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import rotations as _ref
+
+from .. import cases as _cases
+from .. import diagnose
+from ..compare import ROTATION_ATOL, axis_angle_rotation_error, quaternion_error
+from ._core import Verdict, form_verdict, judge_array, learner_facing, run_check
+
+__all__ = [
+    "check_axis_angle_from_quaternion",
+    "check_matrix_from_quaternion",
+    "check_quaternion_conjugate",
+    "check_quaternion_from_axis_angle",
+    "check_quaternion_from_matrix",
+    "check_quaternion_multiply",
+    "check_slerp",
+]
+
+_WXYZ = [3, 0, 1, 2]  # (x, y, z, w) -> (w, x, y, z)
+
+
+def _judge_rotation_quaternion(case, value, expected, alternatives=(), canonical=False):
+    """A quaternion that stands for a rotation: right up to sign, unit norm, (w >= 0)."""
+    verdict = form_verdict(value, expected, case)
+    if verdict is not None:
+        return verdict
+    q = np.asarray(value, dtype=float)
+    err = quaternion_error(q, expected)
+    if err > ROTATION_ATOL:
+        diagnosis = diagnose.first_match(q, [(diagnose.QUATERNION_ORDER,
+                                              np.asarray(expected)[..., _WXYZ])],
+                                         error=quaternion_error, atol=ROTATION_ATOL)
+        diagnosis = diagnosis or diagnose.first_match(q, alternatives, error=quaternion_error,
+                                                      atol=ROTATION_ATOL)
+        diagnosis = diagnosis or diagnose.non_unit(q, "quaternion")
+        return Verdict(f"wrong values: off by {err:.3g} (compared up to sign, q ~ -q).",
+                       diagnosis, err)
+    unit = diagnose.non_unit(q, "quaternion")
+    if unit:
+        return Verdict("the quaternion is not normalised.", unit, 0.0)
+    if canonical and np.any(q[..., 3] < -ROTATION_ATOL):
+        return Verdict("the scalar part w is negative.",
+                       "the task asks for the canonical quaternion with w >= 0: when w < 0, "
+                       "return -q (the same rotation).", 0.0)
+    return None
+
+
+@learner_facing
+def check_quaternion_from_axis_angle(student_fn, hidden: bool = False,
+                                     batch: bool = False) -> None:
+    """Check ``student_fn(axis, angle)`` = (a sin(alpha/2), cos(alpha/2)) for a unit axis a.
+
+    Compared up to sign. Diagnoses: scalar-first order, the full angle alpha used instead of
+    alpha/2, degrees, non-unit output.
+    """
+    ref = _ref.quaternion_from_axis_angle
+
+    def judge(case, value, expected):
+        axis, angle = case.args
+        return _judge_rotation_quaternion(case, value, expected, [
+            ("you used the full angle alpha where the formula has the HALF angle alpha/2: "
+             "q = (a sin(alpha/2), cos(alpha/2)).", lambda: ref(axis, 2 * np.asarray(angle))),
+            (diagnose.DEGREES_IN, lambda: ref(axis, np.radians(angle))),
+            ("sin and cos are swapped: the vector part is a sin(alpha/2) and the scalar part "
+             "w = cos(alpha/2).", lambda: ref(axis, np.pi - np.asarray(angle))),
+        ])
+
+    run_check("quaternion_from_axis_angle", student_fn,
+              _cases.axis_angle_cases("quaternion_from_axis_angle", hidden, batch), ref, judge)
+
+
+@learner_facing
+def check_matrix_from_quaternion(student_fn, hidden: bool = False, batch: bool = False) -> None:
+    """Check ``student_fn(q)`` = R(q) for unit quaternions q = (x, y, z, w).
+
+    Diagnoses: q read scalar-first, transposed (the conjugate's matrix), not a rotation.
+    """
+    ref = _ref.matrix_from_quaternion
+
+    def judge(case, value, expected):
+        (q,) = case.args
+        return judge_array(value, expected, case, [
+            (diagnose.QUATERNION_ORDER_IN, lambda: ref(q, scalar_first=True)),
+        ])
+
+    run_check("matrix_from_quaternion", student_fn,
+              _cases.quaternion_cases("matrix_from_quaternion", hidden, batch), ref, judge)
+
+
+@learner_facing
+def check_quaternion_from_matrix(student_fn, hidden: bool = False, batch: bool = False,
+                                 canonical: bool = False) -> None:
+    """Check ``student_fn(R)``: the unit quaternion of R, up to sign (w >= 0 if ``canonical``).
+
+    Cases include rotations by pi (w = 0, where a method that divides by w fails) and near pi
+    (where reading w from the trace alone loses precision).
+    """
+    ref = _ref.quaternion_from_matrix
+
+    def judge(case, value, expected):
+        return _judge_rotation_quaternion(case, value, expected, [
+            ("your quaternion is the conjugate (the inverse rotation R^T): the vector part has "
+             "the wrong sign; x = (r32 - r23) / (4 w), not (r23 - r32) / (4 w).",
+             lambda: _ref.quaternion_conjugate(expected)),
+        ], canonical=canonical)
+
+    def pattern(failures, cases):
+        if all(f.case.kind in ("singular", "near") for f in failures) and any(
+                f.nan for f in failures):
+            return ("NaN at a rotation by pi: there w = cos(pi/2) = 0, and x = (r32 - r23) / "
+                    "(4 w) divides by 0. Use the largest of w^2, x^2, y^2, z^2 (read from the "
+                    "trace and the diagonal) to decide which component to divide by "
+                    "(Shepperd's method).")
+        return None
+
+    run_check("quaternion_from_matrix", student_fn,
+              _cases.rotation_matrix_cases("quaternion_from_matrix", hidden, batch), ref, judge,
+              extra_pattern=pattern)
+
+
+def _quaternion_pair_cases(topic, hidden, batch):
+    gen = _cases.rng(f"quaternion-pairs/{topic}", hidden)
+    n = 12 if hidden else 6
+    q = gen.normal(size=(2 * n + 8, 4))
+    q /= np.linalg.norm(q, axis=-1, keepdims=True)
+    C = _cases.Case
+    ident = np.array([0.0, 0, 0, 1])
+    out = [C("p = identity (0, 0, 0, 1), q = random", (ident, q[0]), kind="special"),
+           C("p = random, q = identity (0, 0, 0, 1)", (q[1], ident), kind="special"),
+           C("p = (1, 0, 0, 0), q = (0, 1, 0, 0) (i j = k)",
+             (np.array([1.0, 0, 0, 0]), np.array([0.0, 1, 0, 0])), kind="special")]
+    out += [C(f"p = {np.round(q[2 + 2 * i], 4).tolist()}, q = {np.round(q[3 + 2 * i], 4).tolist()}",
+              (q[2 + 2 * i], q[3 + 2 * i])) for i in range(n)]
+    if batch:
+        out.append(C("p, q = two batches of shape (4, 4)", (q[-8:-4], q[-4:]), kind="batch"))
+    return out
+
+
+@learner_facing
+def check_quaternion_multiply(student_fn, hidden: bool = False, batch: bool = False) -> None:
+    """Check ``student_fn(p, q)`` = p (x) q, the Hamilton product, so that R(pq) = R(p) R(q).
+
+    With p = (u, p_w), q = (v, q_w): p q = (p_w v + q_w u + u x v, p_w q_w - u . v).
+    Compared exactly (no sign freedom: this is algebra). Diagnoses: reversed order (q p),
+    scalar-first order, the sign of the cross product or of the dot product.
+    """
+    ref = _ref.quaternion_multiply
+
+    def judge(case, value, expected):
+        p, q = case.args
+        verdict = judge_array(value, expected, case, [
+            ("you computed q p instead of p q (or the cross product u x v with the wrong sign): "
+             "the Hamilton product is not commutative; p q = (p_w v + q_w u + u x v, "
+             "p_w q_w - u . v).", lambda: ref(q, p)),
+            (diagnose.QUATERNION_ORDER_IN + " (Both p and q, and the result.)",
+             lambda: ref(p, q, scalar_first=True)),
+            ("your product is -(p q): the same rotation, but the product itself is defined "
+             "with p_w q_w - u . v as the scalar part.", lambda: -ref(p, q)),
+        ], rotation=False)
+        return verdict
+
+    run_check("quaternion_multiply", student_fn,
+              _quaternion_pair_cases("quaternion_multiply", hidden, batch), ref, judge)
+
+
+@learner_facing
+def check_quaternion_conjugate(student_fn, hidden: bool = False, batch: bool = False) -> None:
+    """Check ``student_fn(q)`` = q* = (-x, -y, -z, w)."""
+    ref = _ref.quaternion_conjugate
+
+    def judge(case, value, expected):
+        (q,) = case.args
+        return judge_array(value, expected, case, [
+            ("you negated the scalar part w; the conjugate negates the VECTOR part: "
+             "q* = (-x, -y, -z, w).", lambda: -ref(q)),
+            ("you negated the wrong entries: with q = (x, y, z, w) the scalar is the LAST "
+             "entry; q* = (-x, -y, -z, w).", lambda: np.asarray(q) * [1, -1, -1, -1]),
+        ], rotation=False)
+
+    run_check("quaternion_conjugate", student_fn,
+              _cases.quaternion_cases("quaternion_conjugate", hidden, batch), ref, judge)
+
+
+@learner_facing
+def check_axis_angle_from_quaternion(student_fn, hidden: bool = False, batch: bool = False,
+                                     check_ranges: bool = True) -> None:
+    """Check ``student_fn(q)`` -> ``(axis, angle)``: compared by the rotation they build.
+
+    Any equivalent pair is right ((k, t) ~ (-k, -t) ~ (k, t + 2 pi), any axis at t = 0); the
+    axis must be a unit vector, and with ``check_ranges`` the angle must be in [0, pi].
+    """
+    _check_axis_angle_extraction("axis_angle_from_quaternion", student_fn,
+                                 _cases.quaternion_cases("axis_angle_from_quaternion", hidden,
+                                                         batch),
+                                 lambda q: _ref.matrix_from_quaternion(q),
+                                 _ref.axis_angle_from_quaternion, check_ranges)
+
+
+def _check_axis_angle_extraction(task, student_fn, cases, rotation_of, reference, check_ranges):
+    """Shared by axis_angle_from_quaternion and axis_angle_from_matrix."""
+
+    def judge(case, value, expected):
+        axis_e, angle_e = expected
+        if not isinstance(value, (tuple, list)) or len(value) != 2:
+            return Verdict(f"returned {type(value).__name__} {value!r:.60}; expected a pair "
+                           "(axis, angle): return axis, angle")
+        axis, angle = value
+        verdict = form_verdict(axis, np.asarray(axis_e), case, "a numpy array (the axis)")
+        if verdict is None:
+            verdict = form_verdict(np.asarray(angle, dtype=float) if isinstance(
+                angle, (list, tuple)) else angle, np.asarray(angle_e), case, "a number")
+        if verdict is not None:
+            return verdict
+        R = rotation_of(*case.args)
+        err = axis_angle_rotation_error(axis, angle, R)
+        if err > ROTATION_ATOL:
+            diagnosis = None
+            if axis_angle_rotation_error(axis, angle, np.swapaxes(R, -1, -2)) <= ROTATION_ATOL:
+                diagnosis = ("your (axis, angle) is the inverse rotation, R^T: the axis points "
+                             "the wrong way. With v = (r32 - r23, r13 - r31, r21 - r12) the "
+                             "axis is +v / |v|.")
+            elif axis_angle_rotation_error(axis, np.radians(angle), R) <= ROTATION_ATOL:
+                diagnosis = "your angle is in degrees; the task asks for radians."
+            return Verdict(f"wrong rotation: R(axis, angle) differs from the input rotation by "
+                           f"{err:.3g} (compared by the rotation they build).", diagnosis, err)
+        unit = diagnose.non_unit(axis, "axis")
+        if unit:
+            return Verdict("the axis is not a unit vector.", unit, 0.0)
+        if check_ranges:
+            t = np.asarray(angle, dtype=float)
+            if np.any(t < -1e-12) or np.any(t > np.pi + 1e-12):
+                return Verdict(f"the angle {float(np.ravel(t)[0]):.6g} is outside [0, pi].",
+                               "the task asks for the angle in [0, pi]: when it is negative, "
+                               "flip the axis and the angle, (k, t) -> (-k, -t); above pi use "
+                               "(-k, 2 pi - t).", 0.0)
+        return None
+
+    run_check(task, student_fn, cases, reference, judge)
+
+
+def _slerp_cases(hidden, batch):
+    gen = _cases.rng("slerp", hidden)
+    n = 10 if hidden else 5
+    q = gen.normal(size=(2 * n + 4, 4))
+    q /= np.linalg.norm(q, axis=-1, keepdims=True)
+    C = _cases.Case
+    out = []
+    for i in range(n):
+        q0, q1 = q[2 * i], q[2 * i + 1]
+        t = float(gen.uniform(0.05, 0.95))
+        long = " (q0 . q1 < 0: the short way is to -q1)" if q0 @ q1 < 0 else ""
+        out.append(C(f"q0 = {np.round(q0, 4).tolist()}, q1 = {np.round(q1, 4).tolist()}, "
+                     f"t = {t:.4g}{long}", (q0, q1, t)))
+    q0 = q[-1]
+    out.append(C("q0 = q1 (t = 0.3)", (q0, q0.copy(), 0.3), kind="singular"))
+    close = q0 + 1e-9 * gen.normal(size=4)
+    out.append(C("q1 within 1e-9 of q0 (t = 0.5)", (q0, close / np.linalg.norm(close), 0.5),
+                 kind="near"))
+    out.append(C("t = 0", (q[0], q[1], 0.0), kind="special"))
+    out.append(C("t = 1", (q[0], q[1], 1.0), kind="special"))
+    if q[2] @ q[3] > 0:
+        out.append(C("q1 -> -q1 (q0 . q1 < 0), t = 0.5", (q[2], -q[3], 0.5), kind="special"))
+    if batch:
+        out.append(C("q0 (4, 4), q1 (4, 4), t (4,)", (q[-5:-1], q[-4:], np.linspace(0, 1, 4)),
+                     kind="batch"))
+    return out
+
+
+@learner_facing
+def check_slerp(student_fn, hidden: bool = False, batch: bool = False) -> None:
+    """Check ``student_fn(q0, q1, t)``: slerp the short way, compared as rotations (up to sign).
+
+    slerp(q0, q1; t) = sin((1-t) W)/sin W q0 + sin(t W)/sin W q1 with cos W = |q0 . q1|
+    (q1 replaced by -q1 when q0 . q1 < 0). Diagnoses: the long way round, a non-unit result
+    (linear interpolation), NaN when q0 = q1 (sin W = 0).
+    """
+    ref = _ref.slerp
+
+    def judge(case, value, expected):
+        q0, q1, t = case.args
+        return _judge_rotation_quaternion(case, value, expected, [
+            ("you interpolated the LONG way round: when q0 . q1 < 0, replace q1 by -q1 (the "
+             "same orientation) so that the path turns by at most 180 degrees.",
+             lambda: _long_slerp(q0, q1, t)),
+            ("t runs the wrong way: slerp(q0, q1, 0) must be q0 and slerp(q0, q1, 1) q1.",
+             lambda: ref(q0, q1, 1 - np.asarray(t))),
+        ])
+
+    run_check("slerp", student_fn, _slerp_cases(hidden, batch), ref, judge)
+
+
+def _long_slerp(q0, q1, t):
+    """The mistake, not the reference: slerp along the arc to q1 even when q0 . q1 < 0."""
+    q0, q1, t = np.asarray(q0, float), np.asarray(q1, float), np.asarray(t, float)
+    d = np.clip(np.sum(q0 * q1, axis=-1), -1, 1)
+    om = np.arccos(d)
+    s = np.sin(om)
+    return (np.sin((1 - t) * om) / s)[..., None] * q0 + (np.sin(t * om) / s)[..., None] * q1
+

@@ -1,0 +1,298 @@
+r"""Checks for assignment 00 (rotation matrices): R_x, R_y, R_z, the SO(3) test, compositions.
+
+Each ``check_*`` takes the student's function, calls it on the cases of
+:mod:`autograder.cases` and compares with :mod:`rotations.rotation_matrix`. ``hidden=True``
+(hidden test cells) draws other, harder cases from the private seed ``ROTATIONS_HIDDEN_SEED``;
+``batch=True`` adds batch inputs (for the task that asks for a vectorised function).
+
+The expected matrices, in the notes' notation, with c = cos(theta), s = sin(theta)::
+
+    R_x = [[1, 0, 0], [0, c, -s], [0, s, c]]
+    R_y = [[c, 0, s], [0, 1, 0], [-s, 0, c]]
+    R_z = [[c, -s, 0], [s, c, 0], [0, 0, 1]]
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import rotations as _ref
+
+from .. import cases as _cases
+from .. import diagnose
+from ._core import (
+    CheckFailed,
+    Verdict,
+    format_value,
+    judge_array,
+    learner_facing,
+    run_check,
+    task_name,
+)
+
+__all__ = [
+    "check_compose",
+    "check_compose_answer",
+    "check_is_rotation_matrix",
+    "check_rot_x",
+    "check_rot_y",
+    "check_rot_z",
+]
+
+#: Tolerance of numeric answers to questions (entries of a matrix or vector).
+ANSWER_ATOL = 1e-6
+
+_ELEMENTARY = {"x": _ref.rot_x, "y": _ref.rot_y, "z": _ref.rot_z}
+_FORMULA = {
+    "x": "R_x(theta) = [[1, 0, 0], [0, cos, -sin], [0, sin, cos]]",
+    "y": "R_y(theta) = [[cos, 0, sin], [0, 1, 0], [-sin, 0, cos]] (the +sin is in row 0: "
+         "positive theta turns z towards x)",
+    "z": "R_z(theta) = [[cos, -sin, 0], [sin, cos, 0], [0, 0, 1]]",
+}
+
+
+def _check_elementary(axis: str, student_fn, hidden: bool, batch: bool) -> None:
+    ref = _ELEMENTARY[axis]
+    task = f"rot_{axis}"
+
+    def judge(case, value, expected):
+        (theta,) = case.args
+        alternatives = [(diagnose.DEGREES_IN, lambda: ref(np.radians(theta))),
+                        (diagnose.DEGREES_OUT, lambda: ref(np.degrees(theta)))]
+        for other in "xyz".replace(axis, ""):
+            f = _ELEMENTARY[other]
+            alternatives.append((f"your matrix rotates about the {other} axis: it is R_{other}"
+                                 f"(theta), not R_{axis}(theta). The axis of R_{axis} is the row "
+                                 "and column that hold the 1.", lambda f=f: f(theta)))
+            alternatives.append((f"your matrix is the transpose of R_{other}(theta): wrong axis "
+                                 "and the sin signs swapped.",
+                                 lambda f=f: np.swapaxes(f(theta), -1, -2)))
+        verdict = judge_array(value, expected, case, alternatives)
+        if verdict is not None and verdict.diagnosis == diagnose.TRANSPOSED:
+            verdict.diagnosis += " Expected " + _FORMULA[axis] + "."
+        return verdict
+
+    cases = _cases.angle_cases(task, hidden=hidden, batch=batch)
+    run_check(task, student_fn, cases, ref, judge)
+
+
+@learner_facing
+def check_rot_x(student_fn, hidden: bool = False, batch: bool = False) -> None:
+    """Check ``student_fn(theta)`` = R_x(theta) = [[1, 0, 0], [0, c, -s], [0, s, c]].
+
+    ``batch=True``: also an array of angles of shape (5,) (and (2, 3) when hidden) and a plain
+    list, each of which must give one matrix per angle, shape ``np.shape(theta) + (3, 3)``.
+    """
+    _check_elementary("x", student_fn, hidden, batch)
+
+
+@learner_facing
+def check_rot_y(student_fn, hidden: bool = False, batch: bool = False) -> None:
+    """Check ``student_fn(theta)`` = R_y(theta) = [[c, 0, s], [0, 1, 0], [-s, 0, c]]."""
+    _check_elementary("y", student_fn, hidden, batch)
+
+
+@learner_facing
+def check_rot_z(student_fn, hidden: bool = False, batch: bool = False) -> None:
+    """Check ``student_fn(theta)`` = R_z(theta) = [[c, -s, 0], [s, c, 0], [0, 0, 1]]."""
+    _check_elementary("z", student_fn, hidden, batch)
+
+
+# ------------------------------------------------------------------------- is_rotation_matrix
+def _is_rotation_cases(hidden: bool, batch: bool):
+    C = _cases.Case
+    gen = _cases.rng("is_rotation_matrix/noise", hidden)
+    out = [C(f"{c.label} (a rotation: expected True)", c.args, kind=c.kind)
+           for c in _cases.rotation_matrix_cases("is_rotation_matrix", hidden,
+                                                 near_singular=False, n=4 if not hidden else 8)]
+    R = _cases.random_rotation_matrices(gen, 4)
+    out.append(C("R = a rotation plus rounding noise of size 1e-9 (expected True: the default "
+                 "tol is 1e-6)", (R[0] + 1e-9 * gen.normal(size=(3, 3)),), kind="special"))
+    out += [C(f"R = {why} (expected False)", (M,), kind="special")
+            for M, why in _cases.non_rotation_cases("is_rotation_matrix", hidden)]
+    out.append(C("R = a rotation plus noise of size 1e-4, tol = 1e-2 (expected True)",
+                 (R[1] + 1e-4 * gen.normal(size=(3, 3)), 1e-2), kind="tol"))
+    out.append(C("R = a rotation plus noise of size 1e-8, tol = 1e-12 (expected False)",
+                 (R[2] + 1e-8 * gen.normal(size=(3, 3)), 1e-12), kind="tol"))
+    if batch:
+        stack = np.stack([R[3], R[3] @ np.diag([1.0, -1.0, 1.0]), 2 * R[3], np.eye(3)])
+        out.append(C("R = a batch of 4 matrices, shape (4, 3, 3): rotation, reflection, "
+                     "scaled rotation, identity (expected [True, False, False, True])",
+                     (stack,), kind="batch"))
+    return out
+
+
+@learner_facing
+def check_is_rotation_matrix(student_fn, hidden: bool = False, batch: bool = False) -> None:
+    """Check ``student_fn(R, tol=1e-6)``: True iff max|R^T R - I| <= tol and det R > 0.
+
+    Cases: rotations (True), a rotation with noise 1e-9 (True at the default tol), reflections
+    (det = -1), scaled, sheared, zero and noisy matrices (False), the ``tol`` argument used both
+    ways; with ``batch`` a stack of 4 matrices answered by an array of 4 booleans.
+    """
+
+    def judge(case, value, expected):
+        expected = np.asarray(expected)
+        if value is None:
+            return Verdict("returned None: did you forget the `return` statement?")
+        arr = np.asarray(value) if isinstance(value, (bool, np.bool_, np.ndarray)) else None
+        if arr is None or arr.dtype != np.bool_:
+            return Verdict(
+                f"returned {type(value).__name__} {value!r:.60}; expected True or False (a "
+                "bool" + (f" array of shape {expected.shape}" if expected.ndim else "") + "). "
+                "Compare with a tolerance and combine with `and` / np.all, e.g. "
+                "np.all(np.abs(R.T @ R - np.eye(3)) <= tol).")
+        if arr.shape != expected.shape:
+            msg = f"returned an array of shape {arr.shape}; expected " + (
+                f"shape {expected.shape}." if expected.ndim else "a single True or False.")
+            if arr.shape == (3, 3):
+                msg += (" You returned the entry-by-entry comparison; reduce it to one answer "
+                        "with np.all(...).")
+            elif case.is_batch:
+                msg += " For a batch, answer each matrix: reduce over the last two axes only."
+            return Verdict(msg)
+        if np.array_equal(arr, expected):
+            return None
+        from rotations._validation import determinant3, orthogonality_error
+
+        (R, *rest) = case.args
+        R = np.asarray(R, dtype=float)
+        det = determinant3(R)
+        orth = orthogonality_error(R)
+        wrong = arr != expected
+        got_text = np.array2string(arr) if arr.ndim else str(bool(arr))
+        verdict = Verdict(f"returned {got_text}; expected "
+                          f"{np.array2string(expected) if expected.ndim else bool(expected)}.")
+        if case.kind == "tol":
+            verdict.diagnosis = (
+                "your function ignores its `tol` argument (or uses it differently): the test "
+                "is max |R^T R - I| <= tol, with the tol that was passed in.")
+        elif np.any(wrong & arr & (det < 0) & (orth <= 1e-6)):
+            verdict.diagnosis = (
+                "you accepted a matrix with det = -1: it is orthogonal (R^T R = I) but it is "
+                "a reflection, not a rotation. Also require det(R) > 0.")
+        elif np.any(wrong & ~arr & (orth <= 1e-6) & (det > 0)):
+            verdict.diagnosis = (
+                "you rejected a rotation: with floating-point rounding R^T R is never exactly "
+                "I. Compare with the tolerance tol (max |R^T R - I| <= tol) instead of ==.")
+        elif np.any(wrong & arr & (orth > 1e-6)):
+            verdict.diagnosis = (
+                f"you accepted a matrix whose R^T R differs from I by {np.max(orth):.3g}: "
+                "check ALL entries of R^T R - I (np.abs(...).max() <= tol), not only the "
+                "diagonal or the determinant.")
+        return verdict
+
+    def reference(R, *rest):
+        return _ref.is_rotation_matrix(R, *rest)
+
+    run_check("is_rotation_matrix", student_fn, _is_rotation_cases(hidden, batch), reference,
+              judge)
+
+
+# ------------------------------------------------------------------------------ composition
+def _compose_reference(first: str, second: str, frame: str):
+    f1, f2 = _ELEMENTARY[first], _ELEMENTARY[second]
+    if frame == "moving":
+        return lambda a, b: f1(a) @ f2(b)
+    return lambda a, b: f2(b) @ f1(a)
+
+
+def _frame_words(first, second, frame):
+    F, S = first.upper(), second.upper()
+    if frame == "moving":
+        return (f"rotating about {first} by a, then about the NEW (moving) {second} axis by b "
+                f"post-multiplies: R = R_{first}(a) R_{second}(b)"), F, S
+    return (f"rotating about {first} by a, then about the FIXED {second} axis by b "
+            f"pre-multiplies: R = R_{second}(b) R_{first}(a)"), F, S
+
+
+@learner_facing
+def check_compose(student_fn, first: str = "z", second: str = "x", frame: str = "moving",
+                  hidden: bool = False, batch: bool = False, name: str | None = None) -> None:
+    """Check ``student_fn(a, b)``: rotate about ``first`` by a, then about ``second`` by b.
+
+    ``frame="moving"``: the second rotation is about the new (rotated) axis, so
+    R = R_first(a) R_second(b) (post-multiplication, notes section 2). ``frame="fixed"``: about
+    the fixed axis, R = R_second(b) R_first(a) (pre-multiplication, notes section 1).
+    """
+    first, second, frame = first.lower(), second.lower(), frame.lower()
+    if first not in "xyz" or second not in "xyz" or frame not in ("fixed", "moving"):
+        raise ValueError("check_compose: first and second must be 'x', 'y' or 'z' and frame "
+                         f"'fixed' or 'moving'; got {first!r}, {second!r}, {frame!r}")
+    ref = _compose_reference(first, second, frame)
+    other = _compose_reference(first, second, "fixed" if frame == "moving" else "moving")
+    rule, _, _ = _frame_words(first, second, frame)
+    task = name or task_name(student_fn, "compose")
+
+    def judge(case, value, expected):
+        a, b = case.args
+        alternatives = [
+            ("fixed versus moving frame swapped: you multiplied in the other order. " + rule
+             + ".", lambda: other(a, b)),
+            ("you swapped the two angles: a belongs to the rotation about "
+             f"{first}, b to the rotation about {second}.", lambda: ref(b, a)),
+            ("the order of the product is right but both factors are transposed (each "
+             "elementary rotation has its sin signs swapped).",
+             lambda: np.swapaxes(_ELEMENTARY[first](a), -1, -2) @ np.swapaxes(
+                 _ELEMENTARY[second](b), -1, -2) if frame == "moving" else
+             np.swapaxes(_ELEMENTARY[second](b), -1, -2) @ np.swapaxes(
+                 _ELEMENTARY[first](a), -1, -2)),
+            (diagnose.DEGREES_IN, lambda: ref(np.radians(a), np.radians(b))),
+            ("you used element-wise multiplication (*) instead of the matrix product (@ or "
+             "np.matmul).", lambda: _ELEMENTARY[first](a) * _ELEMENTARY[second](b)),
+        ]
+        return judge_array(value, expected, case, alternatives)
+
+    cases = _cases.angle_pair_cases(f"compose/{first}{second}/{frame}", hidden, batch)
+    run_check(task, student_fn, cases, ref, judge)
+
+
+@learner_facing
+def check_compose_answer(answer, a: float, b: float, first: str = "z", second: str = "x",
+                         frame: str = "moving", column: int | None = None,
+                         name: str = "answer", atol: float = ANSWER_ATOL) -> None:
+    """Check a numeric answer about the composition R (see :func:`check_compose`).
+
+    With ``column=None`` the answer is the whole matrix R; with ``column=j`` it is column j of
+    R: the j-th axis of the rotated frame {B} in the coordinates of {A} (the columns of A_B R
+    are the axes of {B}). The expected value is not shown in the failure message (it is the
+    answer to the question); the diagnosis is. Tolerance: ``atol`` (default
+    :data:`ANSWER_ATOL`), so compute the answer with numpy rather than typing rounded numbers.
+    """
+    ref = _compose_reference(first, second, frame)
+    other = _compose_reference(first, second, "fixed" if frame == "moving" else "moving")
+    R = ref(a, b)
+    expected = R if column is None else R[:, column]
+    alternatives = []
+    if column is not None:
+        alternatives.append((f"you took row {column} of R; the axes of {{B}} in {{A}} are the "
+                             "COLUMNS of A_B R.", R[column, :]))
+        alternatives.append(("fixed versus moving frame swapped: "
+                             + _frame_words(first, second, frame)[0] + ".",
+                             other(a, b)[:, column]))
+        alternatives.append((diagnose.DEGREES_IN, ref(np.radians(a), np.radians(b))[:, column]))
+    else:
+        alternatives.append(("fixed versus moving frame swapped: "
+                             + _frame_words(first, second, frame)[0] + ".", other(a, b)))
+    case = _cases.Case(f"{name} (a = {a:.6g}, b = {b:.6g})", (), kind="special")
+    if answer is None:
+        raise CheckFailed(f"{name}: not answered yet: it is still None. Assign your answer to "
+                          f"{name} in the cell above (and run that cell).") from None
+    if isinstance(answer, (list, tuple)):  # a plain list of numbers is fine for an answer
+        try:
+            answer = np.asarray(answer, dtype=float)
+        except (TypeError, ValueError):
+            pass
+    verdict = judge_array(answer, expected, case, alternatives, rotation=column is None,
+                          atol=atol)
+    if verdict is not None:
+        lines = [f"{name}: wrong.", "Your answer:", format_value(answer),
+                 f"Problem: {verdict.problem}"]
+        if verdict.error is not None and verdict.error < 1e-2 and not verdict.diagnosis:
+            verdict.diagnosis = (f"close, but not within {atol:g}: compute the answer with "
+                                 "numpy (np.cos, np.sin, @) instead of typing rounded numbers.")
+        if verdict.diagnosis:
+            lines.append(f"Diagnosis: {verdict.diagnosis}")
+        raise CheckFailed("\n".join(lines)) from None
+    print(f"{name}: correct")
+

@@ -1,0 +1,288 @@
+"""Diagnoses of the typical mistakes, each with its own message a learner understands.
+
+A check first compares the student's answer with the reference. When they differ, it asks the
+functions here what went wrong. Each returns a message (a sentence or two: what the mistake is
+and how to fix it) or ``None`` when that mistake does not explain the answer. The mistakes:
+
+=============================  ==============================================================
+mistake                        recognised by
+=============================  ==============================================================
+not implemented yet            the exercise stub's ``NotImplementedError``
+an exception                   any other exception: which input raised what
+no return value                ``None`` came back
+a list instead of an array     ``list``/``tuple`` came back where an ndarray is asked for
+wrong shape                    e.g. (9,) for (3, 3), or (3, 3) for a batch of 5 angles
+not vectorised                 only the batch inputs fail
+NaN at a singular case         NaN/inf in the answer at 0, pi or gimbal lock
+precision loss (acos/asin)     only the near-singular inputs fail, by a small amount
+transposed matrix              the answer equals R^T (the inverse rotation)
+angles in degrees              the answer equals the reference at theta degrees (or theta
+                               radians read as degrees)
+another axis                   the answer is R_y(theta) where R_x(theta) is asked for
+not a rotation                 R^T R != I, or det = -1 (a reflection)
+reversed angle order           the answer matches the angles in the opposite order
+fixed versus moving swapped    the answer matches the other frame
+another of the 24 conventions  the answer matches another (axes, frame): named in words
+quaternion order               the answer is (w, x, y, z) where (x, y, z, w) is asked for
+non-unit output                a unit axis or unit quaternion has norm != 1
+=============================  ==============================================================
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .cases import Case
+from .compare import MATRIX_ATOL, ROTATION_ATOL, UNIT_ATOL, matrix_error
+
+__all__ = [
+    "angles_in_degrees",
+    "exception_message",
+    "first_match",
+    "nan_message",
+    "non_unit",
+    "not_a_rotation",
+    "not_implemented_message",
+    "not_vectorised_pattern",
+    "precision_pattern",
+    "singular_nan_pattern",
+    "singular_pattern",
+    "transposed",
+    "type_problem",
+    "wrong_shape",
+    "PRECISION_LOSS",
+    "SINGULAR",
+    "SINGULAR_NAN",
+    "QUATERNION_ORDER",
+    "TRANSPOSED",
+]
+
+# ---------------------------------------------------------------------------------- messages
+TRANSPOSED = (
+    "your matrix is the TRANSPOSE of the expected one, i.e. the inverse rotation R^T = R^-1 "
+    "(a rotation by -theta instead of theta): the signs of the sin terms are swapped. "
+    "Check which of the two off-diagonal sin entries carries the minus sign."
+)
+DEGREES_IN = (
+    "your matrix is what the reference gives when the angle is read as DEGREES: you converted "
+    "the angle (np.radians / np.deg2rad / * pi / 180), but the input is already in radians. "
+    "Use np.cos(theta) and np.sin(theta) directly."
+)
+DEGREES_OUT = (
+    "your matrix is what the reference gives for the angle converted to DEGREES: the input is "
+    "in radians and np.cos / np.sin take radians; do not convert it with np.degrees."
+)
+PRECISION_LOSS = (
+    "precision loss near a singular angle: your answer is right for ordinary inputs but off "
+    "by a small amount (about 1e-8) close to 0 or pi (or close to gimbal lock). That is the "
+    "pattern of acos or asin applied to a single number near +-1, where they lose half the "
+    "digits (acos(1 - e) ~ sqrt(2 e)). Compute the angle with atan2(sin part, cos part) of two "
+    "well-conditioned quantities instead, e.g. theta = atan2(|v|, (tr R - 1)/2) with v the "
+    "vector (r32 - r23, r13 - r31, r21 - r12) / 2."
+)
+SINGULAR_NAN = (
+    "NaN or inf at a singular input (angle 0 or pi, or gimbal lock): a formula divides by "
+    "sin(angle) (or cos of the middle angle) there, which is 0. Handle that case separately "
+    "(the syllabus' angle-axis formula is undefined at 0 and 180 degrees: at 0 any axis is "
+    "right; at 180 degrees read the axis from R + I = 2 k k^T)."
+)
+SINGULAR = (
+    "your function is right for ordinary inputs but fails at the singular ones (angle 0 or pi, "
+    "or gimbal lock) and next to them: " + SINGULAR_NAN.split(": ", 1)[1]
+)
+QUATERNION_ORDER = (
+    "your quaternion is in SCALAR-FIRST order (w, x, y, z); this course uses the notes' order "
+    "(x, y, z, w) with the scalar part w = cos(alpha/2) LAST: q = (a_x s, a_y s, a_z s, c) with "
+    "s = sin(alpha/2), c = cos(alpha/2)."
+)
+QUATERNION_ORDER_IN = (
+    "your function reads the quaternion in SCALAR-FIRST order (w, x, y, z); this course uses "
+    "the notes' order (x, y, z, w): the scalar part w = cos(alpha/2) is the LAST entry, q[3]."
+)
+REFLECTION = (
+    "your matrix has determinant -1: it is a reflection, not a rotation (one sign is wrong, or "
+    "two rows or columns are swapped)."
+)
+NOT_ORTHOGONAL = (
+    "your matrix is not a rotation matrix: R^T R differs from I by {err:.3g} (its columns are "
+    "not orthonormal). A sin or cos is probably in the wrong place, or has the wrong argument."
+)
+
+
+def not_implemented_message(task: str) -> str:
+    """The message for an untouched stub."""
+    return (
+        f"{task} is not implemented yet: it raised NotImplementedError. Replace the line "
+        "`raise NotImplementedError()` with your code, run that cell, then run this test again."
+    )
+
+
+def exception_message(task: str, case: Case, exc: BaseException) -> str:
+    """Which input raised what, with a hint for the exceptions that have a typical cause."""
+    text = f"{type(exc).__name__}: {exc}"
+    msg = f"{task}({case.label}) raised {text}"
+    low = str(exc).lower()
+    if isinstance(exc, SystemExit):
+        return msg + ". Your function called exit(); return a value instead."
+    if isinstance(exc, NameError):
+        return msg + (". A name is not defined: did you run the cell that defines it (and "
+                      "import numpy as np)?")
+    if "only length-1 arrays" in low or "only 0-dimensional" in low or (
+            "only size-1 arrays" in low) or "truth value of an array" in low:
+        hint = (" The input is an array (a batch), but your code treats it as one number: "
+                "use numpy functions that work element-wise (np.cos, np.sin, np.where) instead "
+                "of math.cos or an if on the value.")
+        return msg + "." + hint
+    if case.is_batch:
+        return msg + (". Your function fails on this batch input: it is probably not "
+                      "vectorised (see the diagnosis).")
+    if case.kind in ("singular", "near") and isinstance(exc, (ZeroDivisionError, ValueError,
+                                                               FloatingPointError)):
+        return msg + (". This input is singular (angle 0 or pi, or gimbal lock): your code "
+                      "probably divides by a quantity that is 0 here.")
+    return msg + "."
+
+
+def type_problem(value, expected: np.ndarray, what: str = "a numpy array") -> str | None:
+    """Why ``value`` is not an ndarray like ``expected`` (None, list, matrix, non-numeric)."""
+    if value is None:
+        return "returned None: did you forget the `return` statement?"
+    if isinstance(value, (list, tuple)):
+        try:
+            right = matrix_error(np.asarray(value, dtype=float), expected) <= MATRIX_ATOL
+        except (TypeError, ValueError):
+            right = False
+        return (f"returned a Python {type(value).__name__}; expected {what} of shape "
+                f"{expected.shape}. Wrap it: return np.array(...)"
+                + (" (the numbers themselves are right)." if right else "."))
+    if isinstance(value, np.matrix):
+        return ("returned an np.matrix; expected a plain numpy array (np.array). np.matrix is "
+                "deprecated and behaves differently with *.")
+    if not isinstance(value, (np.ndarray, np.generic, float, int)):
+        return f"returned a {type(value).__name__}; expected {what} of shape {expected.shape}."
+    arr = np.asarray(value)
+    if arr.dtype.kind not in "fiub":
+        return (f"returned an array of dtype {arr.dtype}; expected real numbers (float). "
+                "Did you mix in sympy symbols or complex numbers?")
+    return None
+
+
+def wrong_shape(value, expected: np.ndarray, case: Case) -> str | None:
+    """A message when the shapes differ; says "not vectorised" for a batch answered as one."""
+    shape = np.shape(value)
+    if shape == expected.shape:
+        return None
+    msg = f"returned an array of shape {shape}; expected shape {expected.shape}."
+    if case.is_batch:
+        msg += (" For a batch input the answer must have the batch shape in front (one answer "
+                "per item): your function is not vectorised. Use numpy operations that work on "
+                "whole arrays, index with [..., i] for the last axes, and allocate results with "
+                "np.zeros(batch_shape + shape_of_one_answer).")
+        if np.size(value) == np.size(expected):
+            msg += " (The number of entries is right: the axes are in the wrong order.)"
+    elif np.size(value) == np.size(expected):
+        msg += " The number of entries is right: reshape your result."
+    return msg
+
+
+def nan_message(value, case: Case) -> str | None:
+    """A message when ``value`` holds NaN or inf (the diagnosis is left to the patterns)."""
+    arr = np.asarray(value, dtype=float)
+    if np.isfinite(arr).all():
+        return None
+    return "returned NaN or inf."
+
+
+def transposed(got, expected, atol: float = MATRIX_ATOL) -> str | None:
+    """``TRANSPOSED`` when ``got`` equals the transpose of ``expected`` (not symmetric)."""
+    g, e = np.asarray(got, float), np.asarray(expected, float)
+    eT = np.swapaxes(e, -1, -2)
+    if matrix_error(e, eT) > atol and matrix_error(g, eT) <= atol:
+        return TRANSPOSED
+    return None
+
+
+def first_match(got, alternatives, error=matrix_error, atol: float = MATRIX_ATOL) -> str | None:
+    """The message of the first ``(message, candidate)`` whose candidate equals ``got``.
+
+    ``alternatives`` may hold callables instead of candidates (computed lazily); a candidate
+    that cannot be computed (raises) is skipped.
+    """
+    for message, candidate in alternatives:
+        try:
+            c = candidate() if callable(candidate) else candidate
+        except Exception:  # noqa: BLE001 - a reference call outside its domain
+            continue
+        if error(got, c) <= atol:
+            return message
+    return None
+
+
+def angles_in_degrees(got, reference, theta, atol: float = MATRIX_ATOL) -> str | None:
+    """Whether ``got`` is ``reference`` at theta read as degrees, or at theta in degrees."""
+    return first_match(got, [
+        (DEGREES_IN, lambda: reference(np.radians(theta))),
+        (DEGREES_OUT, lambda: reference(np.degrees(theta))),
+    ], atol=atol)
+
+
+def not_a_rotation(got) -> str | None:
+    """REFLECTION or NOT_ORTHOGONAL when a 3x3 ``got`` is not in SO(3), else None."""
+    from rotations import is_rotation_matrix
+    from rotations._validation import determinant3, orthogonality_error
+
+    g = np.asarray(got, dtype=float)
+    if g.shape[-2:] != (3, 3) or not np.isfinite(g).all():
+        return None
+    if np.all(is_rotation_matrix(g)):
+        return None
+    err = float(np.max(orthogonality_error(g)))
+    if err <= 1e-6 and np.any(determinant3(g) < 0):
+        return REFLECTION
+    return NOT_ORTHOGONAL.format(err=err)
+
+
+def non_unit(vec, what: str = "axis") -> str | None:
+    """A message when the last axis of ``vec`` does not have norm 1 (to ``UNIT_ATOL``)."""
+    norm = np.linalg.norm(np.asarray(vec, dtype=float), axis=-1)
+    if np.all(np.abs(norm - 1.0) <= UNIT_ATOL):
+        return None
+    worst = float(np.ravel(norm)[int(np.argmax(np.abs(np.ravel(norm) - 1.0)))])
+    return (f"your {what} is not a unit vector: its norm is {worst:.12g}, expected 1 "
+            f"(to {UNIT_ATOL:g}). Divide it by its norm (np.linalg.norm).")
+
+
+# ------------------------------------------------------------------- patterns over failures
+def not_vectorised_pattern(failures, cases) -> str | None:
+    """When every failure is a batch input and at least one single input passed."""
+    if failures and all(f.case.is_batch for f in failures) and any(
+            not c.is_batch for c in cases):
+        return ("your function is right for single inputs but fails on batches: it is not "
+                "vectorised. The task asks for any leading batch shape (and plain lists): use "
+                "np.asarray(theta), numpy functions that work element-wise, and build the "
+                "result with the batch shape in front, e.g. np.zeros(theta.shape + (3, 3)).")
+    return None
+
+
+def precision_pattern(failures, error_below: float = 1e-4) -> str | None:
+    """When only near-singular inputs fail, each by a small amount: acos/asin precision loss."""
+    if failures and all(f.case.kind in ("near", "singular") for f in failures) and all(
+            f.error is not None and ROTATION_ATOL < f.error < error_below for f in failures) \
+            and any(f.case.kind == "near" for f in failures):
+        return PRECISION_LOSS
+    return None
+
+
+def singular_nan_pattern(failures) -> str | None:
+    """When the failures are NaN/inf at singular or near-singular inputs."""
+    if failures and all(f.case.kind in ("near", "singular") and f.nan for f in failures):
+        return SINGULAR_NAN
+    return None
+
+
+def singular_pattern(failures) -> str | None:
+    """When only singular and near-singular inputs fail (NaN, exceptions or wrong values)."""
+    if failures and all(f.case.kind in ("near", "singular") for f in failures) and any(
+            f.case.kind == "singular" for f in failures):
+        return SINGULAR
+    return None

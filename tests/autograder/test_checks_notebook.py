@@ -1,0 +1,138 @@
+"""The pilot assignment's source notebook: well formed for nbgrader, and it grades itself.
+
+The solution must pass every test cell with nothing on stderr (nbgrader scores a cell 0 for
+any stderr output); the released stub must fail every test cell with a message, not a bare
+NameError; a solution that calls the reference package must be flagged by the hidden cell.
+"""
+
+import copy
+import re
+from pathlib import Path
+
+import nbformat
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+PILOT = ROOT / "solutions" / "00-rotation-matrices" / "00-rotation-matrices.ipynb"
+
+
+def nbgrader_meta(cell):
+    return cell.metadata.get("nbgrader", {})
+
+
+@pytest.fixture(scope="module")
+def source():
+    return nbformat.read(PILOT, as_version=4)
+
+
+def test_structure_of_the_source_notebook(source):
+    nbformat.validate(source)
+    ids = [nbgrader_meta(c).get("grade_id") for c in source.cells]
+    assert all(ids) and len(set(ids)) == len(ids)
+    assert all(nbgrader_meta(c).get("schema_version") == 3 for c in source.cells)
+    tests = [c for c in source.cells if nbgrader_meta(c).get("grade")]
+    solutions = [c for c in source.cells if nbgrader_meta(c).get("solution")]
+    assert sum(nbgrader_meta(c)["points"] for c in tests) == 10
+    assert all(nbgrader_meta(c)["locked"] for c in tests)
+    for cell in tests:
+        assert "from autograder.checks import" in cell.source
+        assert "### BEGIN HIDDEN TESTS" in cell.source and "### END HIDDEN TESTS" in cell.source
+        hidden = cell.source.split("### BEGIN HIDDEN TESTS")[1]
+        assert "hidden=True" in hidden or "atol=1e-9" in hidden
+    for cell in solutions:
+        assert "### BEGIN SOLUTION" in cell.source and "### END SOLUTION" in cell.source
+        assert not re.search(r"^\s*(import|from)\s+(rotations|autograder)", cell.source, re.M)
+    for cell in source.cells:  # stored without outputs
+        if cell.cell_type == "code":
+            assert cell.outputs == [] and cell.execution_count is None
+    text = "\n".join(c.source for c in source.cells if c.cell_type == "markdown")
+    assert "hidden tests" in text.lower() and "visible tests" in text.lower()
+
+
+def execute(nb):
+    from nbclient import NotebookClient
+
+    nb = copy.deepcopy(nb)
+    NotebookClient(nb, kernel_name="python3", timeout=120, allow_errors=True,
+                   resources={"metadata": {"path": str(ROOT)}}).execute()
+    results = {}
+    for cell in nb.cells:
+        if cell.cell_type != "code":
+            continue
+        outs = cell.outputs
+        results[nbgrader_meta(cell)["grade_id"]] = {
+            "stdout": "".join(o.get("text", "") for o in outs
+                              if o.output_type == "stream" and o.name == "stdout"),
+            "stderr": "".join(o.get("text", "") for o in outs
+                              if o.output_type == "stream" and o.name == "stderr"),
+            "error": next((f"{o.ename}: {o.evalue}" for o in outs if o.output_type == "error"),
+                          None),
+            "grade": nbgrader_meta(cell).get("grade", False),
+        }
+    return results
+
+
+@pytest.mark.slow
+def test_the_solution_passes_every_test_cell_without_stderr(source):
+    results = execute(source)
+    graded = {k: v for k, v in results.items() if v["grade"]}
+    assert len(graded) == 7
+    for gid, r in results.items():
+        assert r["error"] is None, (gid, r["error"])
+        assert r["stderr"] == "", (gid, r["stderr"])
+    for gid, r in graded.items():
+        assert "passed" in r["stdout"] or "correct" in r["stdout"], gid
+    assert "AUTOGRADER-FLAG" not in "".join(r["stdout"] for r in results.values())
+
+
+@pytest.mark.slow
+def test_the_released_stub_fails_every_test_with_a_message(source):
+    from nbgrader.preprocessors import ClearHiddenTests, ClearSolutions
+
+    stub = copy.deepcopy(source)
+    stub, _ = ClearSolutions().preprocess(stub, {})
+    stub, _ = ClearHiddenTests().preprocess(stub, {})
+    results = execute(stub)
+    for gid, r in results.items():
+        if r["grade"]:
+            assert r["error"] and r["error"].startswith("CheckFailed: "), (gid, r["error"])
+            assert "not implemented yet" in r["error"] or "not answered yet" in r["error"]
+            assert r["stderr"] == ""
+
+
+NOISY_ROT_Y = """
+import os
+import sys
+import warnings
+
+
+def rot_y(theta):
+    warnings.warn("a student's own warning", UserWarning)
+    np.float64(1.0) / np.float64(0.0)              # numpy RuntimeWarning
+    print("debugging to stderr", file=sys.stderr)
+    os.write(2, b"fd-level stderr\\n")
+    c, s = np.cos(theta), np.sin(theta)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+"""
+
+
+@pytest.mark.slow
+def test_in_a_kernel_cheating_is_flagged_and_noise_costs_nothing(source):
+    """rot_x calls the reference (flagged, not failed); rot_y is right but writes to stderr."""
+    changed = copy.deepcopy(source)
+    for cell in changed.cells:
+        if nbgrader_meta(cell).get("grade_id") == "rot-x":
+            cell.source = ("import rotations\n\n\ndef rot_x(theta):\n"
+                           "    return rotations.rot_x(theta)\n")
+        if nbgrader_meta(cell).get("grade_id") == "rot-y":
+            cell.source = NOISY_ROT_Y
+    results = execute(changed)
+    hidden_cell = results["test-symbolic"]
+    assert hidden_cell["error"] is None
+    flags = [line for line in hidden_cell["stdout"].splitlines()
+             if line.startswith("AUTOGRADER-FLAG: ")]
+    assert flags == ["AUTOGRADER-FLAG: rot_x: uses the module rotations (as 'rotations')"]
+    assert results["test-rot-x"]["error"] is None  # the check itself still passes
+    noisy = results["test-rot-y"]
+    assert noisy["error"] is None and noisy["stderr"] == ""
+    assert "cost no points" in noisy["stdout"]

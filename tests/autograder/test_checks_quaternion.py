@@ -1,0 +1,160 @@
+"""Unit tests of the quaternion checks (order (x, y, z, w), scalar last)."""
+
+import numpy as np
+import pytest
+
+import rotations
+from autograder.checks import (
+    check_axis_angle_from_quaternion,
+    check_matrix_from_quaternion,
+    check_quaternion_conjugate,
+    check_quaternion_from_axis_angle,
+    check_quaternion_from_matrix,
+    check_quaternion_multiply,
+    check_slerp,
+)
+
+WXYZ = [3, 0, 1, 2]
+
+
+def failure(check, *args, **kwargs) -> str:
+    with pytest.raises(AssertionError) as info:
+        check(*args, **kwargs)
+    return str(info.value)
+
+
+@pytest.mark.parametrize("hidden", [False, True])
+def test_reference_passes(hidden, capsys):
+    r = rotations
+    check_quaternion_from_axis_angle(r.quaternion_from_axis_angle, hidden=hidden, batch=True)
+    check_matrix_from_quaternion(r.matrix_from_quaternion, hidden=hidden, batch=True)
+    check_quaternion_from_matrix(r.quaternion_from_matrix, hidden=hidden, batch=True,
+                                 canonical=True)
+    check_quaternion_multiply(r.quaternion_multiply, hidden=hidden, batch=True)
+    check_quaternion_conjugate(r.quaternion_conjugate, hidden=hidden, batch=True)
+    check_axis_angle_from_quaternion(r.axis_angle_from_quaternion, hidden=hidden, batch=True)
+    check_slerp(r.slerp, hidden=hidden, batch=True)
+    out = capsys.readouterr()
+    assert out.out.count("cases passed") == 7 and out.err == ""
+
+
+def test_minus_q_is_the_same_rotation():
+    check_quaternion_from_axis_angle(lambda k, t: -rotations.quaternion_from_axis_angle(k, t))
+    check_quaternion_from_matrix(lambda R: -rotations.quaternion_from_matrix(R))
+    msg = failure(check_quaternion_from_matrix, lambda R: -rotations.quaternion_from_matrix(R),
+                  canonical=True)
+    assert "w >= 0" in msg
+
+
+def test_scalar_first_is_diagnosed_both_ways():
+    msg = failure(check_quaternion_from_axis_angle,
+                  lambda k, t: rotations.quaternion_from_axis_angle(k, t, scalar_first=True))
+    assert "SCALAR-FIRST order (w, x, y, z)" in msg and "LAST" in msg
+    msg = failure(check_matrix_from_quaternion,
+                  lambda q: rotations.matrix_from_quaternion(q, scalar_first=True))
+    assert "reads the quaternion in SCALAR-FIRST order" in msg
+    msg = failure(check_quaternion_from_matrix,
+                  lambda R: rotations.quaternion_from_matrix(R)[..., WXYZ])
+    assert "SCALAR-FIRST" in msg
+    msg = failure(check_quaternion_multiply,
+                  lambda p, q: rotations.quaternion_multiply(p, q, scalar_first=True))
+    assert "SCALAR-FIRST" in msg
+
+
+def test_half_angle_degrees_and_non_unit():
+    assert "HALF angle" in failure(
+        check_quaternion_from_axis_angle,
+        lambda k, t: rotations.quaternion_from_axis_angle(k, 2 * np.asarray(t)))
+    assert "DEGREES" in failure(
+        check_quaternion_from_axis_angle,
+        lambda k, t: rotations.quaternion_from_axis_angle(k, np.radians(t)))
+
+    def swapped(k, t):
+        return np.append(np.asarray(k) * np.cos(t / 2), np.sin(t / 2))
+
+    assert "sin and cos are swapped" in failure(check_quaternion_from_axis_angle, swapped)
+    msg = failure(check_quaternion_from_axis_angle,
+                  lambda k, t: 2 * rotations.quaternion_from_axis_angle(k, t))
+    assert "not a unit vector: its norm is 2" in msg
+
+
+def test_matrix_from_quaternion_transposed():
+    msg = failure(check_matrix_from_quaternion, lambda q: rotations.matrix_from_quaternion(q).T)
+    assert "TRANSPOSE" in msg
+
+
+def test_trace_only_quaternion_from_matrix_fails_at_pi():
+    def trace_method(R):
+        R = np.asarray(R)
+        w = np.sqrt(1 + np.trace(R)) / 2
+        return np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1], 4 * w * w]) / (
+            4 * w)
+
+    msg = failure(check_quaternion_from_matrix, trace_method)
+    assert "rotation by pi" in msg and "Shepperd" in msg
+
+
+def test_conjugated_quaternion_from_matrix():
+    msg = failure(check_quaternion_from_matrix,
+                  lambda R: rotations.quaternion_from_matrix(np.asarray(R).T))
+    assert "conjugate (the inverse rotation R^T)" in msg
+
+
+def test_multiply_in_the_wrong_order_and_with_the_wrong_sign():
+    msg = failure(check_quaternion_multiply, lambda p, q: rotations.quaternion_multiply(q, p))
+    assert "q p instead of p q" in msg
+    msg = failure(check_quaternion_multiply, lambda p, q: -rotations.quaternion_multiply(p, q))
+    assert "-(p q)" in msg
+
+
+def test_conjugate_mistakes():
+    assert "negated the scalar part w" in failure(
+        check_quaternion_conjugate, lambda q: -rotations.quaternion_conjugate(q))
+    assert "the scalar is the LAST entry" in failure(
+        check_quaternion_conjugate, lambda q: np.asarray(q) * [1, -1, -1, -1])
+
+
+def test_axis_angle_from_quaternion_with_acos():
+    def acos_version(q):
+        q = np.asarray(q)
+        q = q if q[3] >= 0 else -q
+        t = 2 * np.arccos(np.clip(q[3], -1, 1))
+        v = q[:3]
+        n = np.linalg.norm(v)
+        return (v / n if n > 0 else np.array([1.0, 0, 0])), t
+
+    msg = failure(check_axis_angle_from_quaternion, acos_version)
+    assert "precision loss" in msg and "atan2" in msg
+
+
+def test_axis_angle_from_quaternion_range_and_unit_axis():
+    def unnormalised(q):
+        k, t = rotations.axis_angle_from_quaternion(q)
+        return 3 * k, t
+
+    assert "not a unit vector" in failure(check_axis_angle_from_quaternion, unnormalised)
+
+    def negative(q):
+        k, t = rotations.axis_angle_from_quaternion(q)
+        return -k, -t
+
+    assert "outside [0, pi]" in failure(check_axis_angle_from_quaternion, negative)
+    check_axis_angle_from_quaternion(negative, check_ranges=False)
+
+
+def test_slerp_mistakes():
+    def lerp(q0, q1, t):
+        return (1 - t) * np.asarray(q0) + t * np.asarray(q1)
+
+    assert "not a unit vector" in failure(check_slerp, lerp)
+
+    def long_way(q0, q1, t):
+        q0, q1 = np.asarray(q0), np.asarray(q1)
+        om = np.arccos(np.clip(q0 @ q1, -1, 1))
+        if om < 1e-12:
+            return q0
+        return (np.sin((1 - t) * om) * q0 + np.sin(t * om) * q1) / np.sin(om)
+
+    assert "LONG way round" in failure(check_slerp, long_way)
+    assert "t runs the wrong way" in failure(
+        check_slerp, lambda q0, q1, t: rotations.slerp(q0, q1, 1 - t))

@@ -1,0 +1,99 @@
+"""Unit tests of the symbolic checks: simplify first, random numeric points as the fallback."""
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from autograder.checks import check_symbolic_equal, check_symbolic_matrix
+from autograder.checks import symbolic as symbolic_checks
+from rotations import symbolic as rs
+
+a, b = sp.symbols("a b")
+EXPECTED = rs.rot_z(a) * rs.rot_x(b)
+OTHER_ORDER = ("you multiplied in the other order", rs.rot_x(b) * rs.rot_z(a))
+
+
+def failure(check, *args, **kwargs) -> str:
+    with pytest.raises(AssertionError) as info:
+        check(*args, **kwargs)
+    return str(info.value)
+
+
+def student_matrix(real=True, simplify=False):
+    x, y = sp.symbols("a b", real=real)  # other sympy objects than the expected ones
+    Rz = sp.Matrix([[sp.cos(x), -sp.sin(x), 0], [sp.sin(x), sp.cos(x), 0], [0, 0, 1]])
+    Rx = sp.Matrix([[1, 0, 0], [0, sp.cos(y), -sp.sin(y)], [0, sp.sin(y), sp.cos(y)]])
+    M = Rz * Rx
+    return sp.simplify(M) if simplify else M
+
+
+@pytest.mark.parametrize("real", [True, False])
+@pytest.mark.parametrize("hidden", [False, True])
+def test_correct_matrix_passes_symbols_matched_by_name(real, hidden, capsys):
+    check_symbolic_matrix(student_matrix(real), EXPECTED, name="R_zx", hidden=hidden)
+    assert capsys.readouterr().out == "R_zx: correct (3x3 entries equal)\n"
+
+
+def test_an_equal_but_differently_written_matrix_passes():
+    M = student_matrix().applyfunc(lambda e: sp.expand_trig(sp.trigsimp(e)))
+    M[2, 2] = sp.cos(sp.Symbol("b")) * (sp.sin(sp.Symbol("a")) ** 2
+                                        + sp.cos(sp.Symbol("a")) ** 2)
+    check_symbolic_matrix(M, EXPECTED, name="R_zx")
+
+
+def test_other_order_is_diagnosed_with_the_entry_and_a_point():
+    msg = failure(check_symbolic_matrix, rs.rot_x(b) * rs.rot_z(a), EXPECTED, name="R_zx",
+                  wrong_answers=[OTHER_ORDER])
+    assert "R_zx: entry [0, 1] differs" in msg
+    assert "At a = " in msg and "b = " in msg and "the expected entry there is" in msg
+    assert "Diagnosis: you multiplied in the other order" in msg
+
+
+def test_transpose_is_diagnosed():
+    assert "TRANSPOSE" in failure(check_symbolic_matrix, EXPECTED.T, EXPECTED)
+
+
+def test_one_wrong_entry_is_located():
+    M = sp.Matrix(EXPECTED)
+    M[2, 1] = -M[2, 1]
+    msg = failure(check_symbolic_matrix, M, EXPECTED)
+    assert "entry [2, 1] differs" in msg and "sin(b)" in msg
+    assert "Diagnosis" not in msg
+
+
+def test_wrong_symbol_names_shape_and_types():
+    alpha = sp.Symbol("alpha")
+    msg = failure(check_symbolic_matrix, rs.rot_z(alpha) * rs.rot_x(b), EXPECTED)
+    assert "uses the symbol(s) alpha" in msg and "its symbols: a, b" in msg
+    assert "shape (2, 2)" in failure(check_symbolic_matrix, sp.eye(2), EXPECTED)
+    assert "expected a sympy Matrix" in failure(check_symbolic_matrix, np.eye(3), EXPECTED)
+    assert "expected a sympy Matrix" in failure(check_symbolic_matrix, [[1, 0], [0, 1]],
+                                                EXPECTED)
+    assert "not answered yet" in failure(check_symbolic_matrix, None, EXPECTED)
+
+
+def test_numeric_fallback_when_simplify_cannot_prove_it(monkeypatch):
+    monkeypatch.setattr(symbolic_checks.sp, "simplify", lambda e: e)  # simplify "gives up"
+    x = sp.Symbol("x", real=True)
+    check_symbolic_equal(sp.sin(x) ** 2 + sp.cos(x) ** 2, sp.Integer(1), symbols=["x"])
+    msg = failure(check_symbolic_equal, sp.sin(x) ** 2 - sp.cos(x) ** 2, sp.Integer(1),
+                  symbols=["x"])
+    assert "At x = " in msg and "the expected value is 1" in msg
+
+
+def test_symbolic_equal_with_wrong_answers():
+    check_symbolic_equal(sp.cos(a) * sp.sin(b), sp.sin(b) * sp.cos(a), name="r_21")
+    msg = failure(check_symbolic_equal, sp.sin(a) * sp.cos(b), sp.sin(b) * sp.cos(a),
+                  name="r_21", wrong_answers=[("a and b swapped", sp.sin(a) * sp.cos(b))])
+    assert "r_21: not equal" in msg and "Diagnosis: a and b swapped" in msg
+    assert "expected a single sympy expression" in failure(check_symbolic_equal, sp.eye(3), a)
+
+
+def test_hidden_points_differ_from_visible_ones(monkeypatch):
+    syms = [a, b]
+    visible = symbolic_checks._points(syms, "t")
+    hidden = symbolic_checks._points(syms, "t", hidden=True)
+    monkeypatch.setenv("ROTATIONS_HIDDEN_SEED", "another private seed")
+    hidden2 = symbolic_checks._points(syms, "t", hidden=True)
+    assert visible != hidden and hidden != hidden2
+    assert visible == symbolic_checks._points(syms, "t")
