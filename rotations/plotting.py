@@ -1,3 +1,757 @@
-"""(being written)"""
+r"""Matplotlib figures of frames, rotation axes and angle sets, for the lectures.
 
-__all__: list[str] = []
+Every lecture draws with these helpers instead of pasting plotting code into notebooks.
+A frame :math:`\{B\}` with orientation :math:`{}^A_B R` and origin :math:`{}^A d` is drawn in
+the coordinates of :math:`\{A\}` as three arrows from the origin: the columns of
+:math:`{}^A_B R` are the unit vectors :math:`\hat x_B, \hat y_B, \hat z_B` written in
+:math:`\{A\}` (red, green, blue, labelled :math:`x_B, y_B, z_B`).
+
+Conventions of the module
+-------------------------
+* Functions that draw into an existing 3D Axes take it as first argument ``ax`` and return it,
+  so calls chain: ``plot_frame(new_axes(), R, label="B")``.
+* Functions that build a whole figure (``plot_frames``, ``plot_euler_sequence``,
+  ``plot_gimbal_lock``, ``plot_slerp``) return the :class:`matplotlib.figure.Figure`.
+* Every artist carries a ``gid`` so that tests (and curious learners) can read back what was
+  drawn: the shaft of axis ``x`` of frame ``"B"`` is the ``Line3D`` with gid ``"B:x"`` and
+  ``line.get_data_3d()`` gives its two end points ``origin`` and ``origin + length * R[:, 0]``;
+  a rotation axis drawn by :func:`plot_axis` has gid ``"axis"`` (or ``"axis:<label>"``), its
+  arc ``"arc"`` (or ``"arc:<label>"``).
+* For numbers rather than frames (an error against an angle, quaternion components over time)
+  :func:`new_panels` and :func:`plot_curves` draw 2D line plots, so that no notebook needs
+  plotting code of its own either.
+* Figures are created with :mod:`matplotlib.pyplot` (so ``%matplotlib inline`` shows them) and
+  never call ``plt.show()``: they work headless on the Agg backend.
+* matplotlib is imported inside the functions, so ``import rotations`` stays light.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._validation import as_array, as_float_array, as_rotation_matrix, as_transform
+
+__all__ = [
+    "new_axes",
+    "new_3d_axes",
+    "new_figure",
+    "plot_frame",
+    "plot_transform",
+    "plot_vector",
+    "plot_axis",
+    "plot_frames",
+    "plot_trajectory",
+    "plot_euler_sequence",
+    "plot_gimbal_lock",
+    "plot_slerp",
+    "new_panels",
+    "plot_curves",
+    "FRAME_COLORS",
+]
+
+#: Colours of the x, y and z arrows of a frame (the usual RGB = xyz convention).
+FRAME_COLORS = ("tab:red", "tab:green", "tab:blue")
+
+_AXIS_NAMES = ("x", "y", "z")
+_AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
+
+
+# ----------------------------------------------------------------------------------------------
+# axes and figures
+# ----------------------------------------------------------------------------------------------
+def _limits(lim, func: str) -> tuple[float, float]:
+    """``lim`` (a half-width ``L`` or a pair ``(lo, hi)``) as ``(lo, hi)`` with lo < hi."""
+    a = as_float_array(lim, "lim", func)
+    if a.shape == ():
+        lo, hi = -abs(float(a)), abs(float(a))
+    elif a.shape == (2,):
+        lo, hi = float(a[0]), float(a[1])
+    else:
+        raise ValueError(
+            f"{func}: lim must be a number L (axes from -L to L) or a pair (lo, hi), "
+            f"got shape {a.shape}"
+        )
+    if not lo < hi:
+        raise ValueError(f"{func}: lim must give lo < hi, got ({lo}, {hi})")
+    return lo, hi
+
+
+def _style_axes(ax, lim, title, elev, azim, func):
+    lo, hi = _limits(lim, func)
+    ax.set_xlim(lo, hi)
+    ax.set_ylim(lo, hi)
+    ax.set_zlim(lo, hi)
+    ax.set_box_aspect((1.0, 1.0, 1.0))  # same range on every axis + cubic box = equal aspect
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.set_zlabel("z")
+    ax.view_init(elev=elev, azim=azim)
+    ticks = [lo, 0.0, hi] if lo < 0.0 < hi else [lo, hi]  # few ticks: readable, and fast
+    ax.set_xticks(ticks)
+    ax.set_yticks(ticks)
+    ax.set_zticks(ticks)
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.set_tick_params(labelsize=7, pad=0)
+    if title is not None:
+        ax.set_title(title, fontsize=10)
+    return ax
+
+
+def new_axes(ax=None, lim=1.2, title=None, figsize=(4.0, 4.0), elev=25.0, azim=-55.0):
+    """A 3D Axes with equal aspect, labelled x, y, z, ready for :func:`plot_frame`.
+
+    Parameters
+    ----------
+    ax : mpl_toolkits.mplot3d.axes3d.Axes3D, optional
+        An existing 3D Axes to (re)style; by default a new figure with one 3D Axes is made.
+    lim : float or (float, float)
+        Half-width ``L`` of the cube ``[-L, L]^3`` shown (default 1.2, a unit frame with
+        room for its labels), or a pair ``(lo, hi)`` used for all three axes.
+    title : str, optional
+        Panel title (mathtext such as ``r"$R_z(\\alpha)$"`` is fine).
+    figsize : (float, float)
+        Size in inches of the new figure (ignored when ``ax`` is given).
+    elev, azim : float
+        Viewing angles in degrees (matplotlib's ``view_init``).
+
+    Returns
+    -------
+    Axes3D
+    """
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        fig = plt.figure(figsize=figsize)
+        ax = fig.add_subplot(projection="3d")
+    return _style_axes(ax, lim, title, elev, azim, "new_axes")
+
+
+#: Alias of :func:`new_axes` (the name used in the package's API overview).
+new_3d_axes = new_axes
+
+
+def _compact(fig, top=0.88):
+    """Tight margins without ``tight_layout`` (which measures every 3D tick label: slow)."""
+    fig.subplots_adjust(left=0.0, right=0.97, bottom=0.06, top=top, wspace=0.05)
+
+
+def new_figure(ncols=1, nrows=1, lim=1.2, titles=None, panel_size=3.2, elev=25.0, azim=-55.0):
+    """A figure of ``nrows x ncols`` 3D panels side by side, each styled like :func:`new_axes`.
+
+    Parameters
+    ----------
+    ncols, nrows : int
+        Number of panels per row and of rows.
+    lim : float or (float, float)
+        Limits of every panel (see :func:`new_axes`).
+    titles : sequence of str, optional
+        One title per panel, in reading order.
+    panel_size : float
+        Width and height of one panel in inches.
+
+    Returns
+    -------
+    (Figure, list of Axes3D)
+        The panels in reading order (row by row).
+    """
+    import matplotlib.pyplot as plt
+
+    ncols, nrows = int(ncols), int(nrows)
+    if ncols < 1 or nrows < 1:
+        raise ValueError(f"new_figure: ncols and nrows must be >= 1, got {ncols} and {nrows}")
+    n = ncols * nrows
+    if titles is not None and len(titles) != n:
+        raise ValueError(f"new_figure: expected {n} titles (one per panel), got {len(titles)}")
+    fig = plt.figure(figsize=(panel_size * ncols, panel_size * nrows))
+    axes = []
+    for k in range(n):
+        ax = fig.add_subplot(nrows, ncols, k + 1, projection="3d")
+        title = None if titles is None else titles[k]
+        axes.append(_style_axes(ax, lim, title, elev, azim, "new_figure"))
+    return fig, axes
+
+
+# ----------------------------------------------------------------------------------------------
+# frames, vectors, rotation axes
+# ----------------------------------------------------------------------------------------------
+def _sub(label: str) -> str:
+    """Mathtext subscript of a frame label: ``"B"`` -> ``"B"``, ``"B'"`` -> ``"{B'}"``."""
+    return label if len(label) == 1 else "{" + label + "}"
+
+
+def _arrow(ax, start, vec, color, alpha, linestyle, linewidth, gid, head=0.15):
+    """A 3D arrow: a ``Line3D`` shaft (gid ``gid``) and a quiver head over its last part."""
+    end = start + vec
+    (line,) = ax.plot(
+        [start[0], end[0]], [start[1], end[1]], [start[2], end[2]],
+        color=color, alpha=alpha, linestyle=linestyle, linewidth=linewidth, gid=gid,
+    )
+    tail = end - head * vec
+    q = ax.quiver(
+        *tail, *(head * vec), color=color, alpha=alpha, linewidth=linewidth,
+        arrow_length_ratio=0.9, normalize=False,
+    )
+    q.set_gid(f"{gid}:head")
+    return line
+
+
+def plot_frame(
+    ax,
+    R=None,
+    origin=(0.0, 0.0, 0.0),
+    label="A",
+    length=1.0,
+    colors=FRAME_COLORS,
+    alpha=1.0,
+    linestyle="-",
+    linewidth=2.0,
+    axis_labels=True,
+    gid=None,
+):
+    r"""Draw frame :math:`\{label\}` with orientation ``R`` at ``origin`` into the 3D Axes ``ax``.
+
+    The arrows are the columns of :math:`{}^A_B R`:
+    :math:`\hat x_B = R[:, 0]`, :math:`\hat y_B = R[:, 1]`, :math:`\hat z_B = R[:, 2]`,
+    each scaled by ``length`` and starting at ``origin`` (the vector :math:`{}^A d` of the
+    frame's origin), in the coordinates of the frame ``ax`` is drawn in.
+
+    Parameters
+    ----------
+    ax : Axes3D
+        Where to draw (see :func:`new_axes`).
+    R : array_like, shape (3, 3), optional
+        A rotation matrix (checked: orthonormal to 1e-6 and det +1); default the identity,
+        i.e. the reference frame itself.
+    origin : array_like, shape (3,)
+        Where the frame's origin is.
+    label : str or None
+        Frame name: the axes are labelled :math:`x_{label}, y_{label}, z_{label}` and
+        ``{label}`` is written at the origin. ``None`` draws no text (the shafts then have
+        gids ``"frame:x"`` etc.).
+    length : float
+        Length of the arrows.
+    colors : three matplotlib colours
+        Colours of the x, y and z arrows.
+    alpha, linestyle, linewidth :
+        Line style, e.g. ``alpha=0.3, linestyle="--"`` for a "before" frame.
+    axis_labels : bool
+        Write the axis names at the arrow tips.
+    gid : str, optional
+        Prefix of the artists' gids instead of ``label`` (for unlabelled frames of a series).
+
+    Returns
+    -------
+    Axes3D
+        ``ax``; the shafts are the ``Line3D`` objects with gids ``"<label>:x"``, ``":y"``,
+        ``":z"`` in ``ax.lines``.
+    """
+    func = "plot_frame"
+    R = np.eye(3) if R is None else as_rotation_matrix(R, func)
+    if R.shape != (3, 3):
+        raise ValueError(f"{func}: R must be one 3x3 matrix, got shape {R.shape}; "
+                         "use plot_frames or plot_trajectory for several")
+    o = as_array(origin, (3,), "origin", func)
+    if o.shape != (3,):
+        raise ValueError(f"{func}: origin must have shape (3,), got {o.shape}")
+    if len(colors) != 3:
+        raise ValueError(f"{func}: colors must be three colours (x, y, z), got {len(colors)}")
+    name = "frame" if label is None else str(label)
+    prefix = name if gid is None else str(gid)
+    for i, axis_name in enumerate(_AXIS_NAMES):
+        vec = float(length) * R[:, i]
+        _arrow(ax, o, vec, colors[i], alpha, linestyle, linewidth, f"{prefix}:{axis_name}")
+        if label is not None and axis_labels:
+            tip = o + 1.12 * vec
+            ax.text(*tip, f"${axis_name}_{_sub(name)}$", color=colors[i], alpha=alpha,
+                    fontsize=9, ha="center", va="center", gid=f"{prefix}:{axis_name}:label")
+    if label is not None:
+        ax.text(*(o - 0.12 * float(length) * R.sum(axis=1) / np.sqrt(3.0)),
+                f"$\\{{{name}\\}}$", fontsize=9, alpha=alpha, ha="center", va="center",
+                gid=f"{prefix}:label")
+    return ax
+
+
+def plot_transform(ax, H, label="B", length=1.0, **kwargs):
+    r"""Draw the frame of a homogeneous transform :math:`{}^A_B H = [[R, d], [0, 1]]`.
+
+    Same as ``plot_frame(ax, H[:3, :3], H[:3, 3], label, length, **kwargs)``: frame
+    :math:`\{B\}` at origin :math:`{}^A d` with axes the columns of :math:`{}^A_B R`.
+    ``H`` must be a 4x4 with bottom row [0, 0, 0, 1] and a rotation block. Returns ``ax``.
+    """
+    Hm = as_transform(H, "plot_transform")
+    if Hm.shape != (4, 4):
+        raise ValueError(f"plot_transform: H must be one 4x4 matrix, got shape {Hm.shape}")
+    return plot_frame(ax, Hm[:3, :3], Hm[:3, 3], label=label, length=length, **kwargs)
+
+
+def plot_vector(ax, v, origin=(0.0, 0.0, 0.0), color="k", label=None, linestyle="-",
+                linewidth=1.8, alpha=1.0):
+    """Draw the vector ``v`` (3,) as an arrow from ``origin``; gid ``"vector"`` or
+    ``"vector:<label>"``, with ``label`` (mathtext allowed) written at its tip. Returns ``ax``.
+    """
+    func = "plot_vector"
+    vec = as_array(v, (3,), "v", func)
+    o = as_array(origin, (3,), "origin", func)
+    if vec.shape != (3,) or o.shape != (3,):
+        raise ValueError(f"{func}: v and origin must have shape (3,), got {vec.shape}, {o.shape}")
+    gid = "vector" if label is None else f"vector:{label}"
+    _arrow(ax, o, vec, color, alpha, linestyle, linewidth, gid, head=0.12)
+    if label is not None:
+        ax.text(*(o + 1.1 * vec), label, color=color, fontsize=9, ha="center", va="center")
+    return ax
+
+
+def _perpendicular(k: np.ndarray) -> np.ndarray:
+    """A unit vector perpendicular to the unit vector ``k`` (cross with the least-aligned axis)."""
+    e = np.zeros(3)
+    e[int(np.argmin(np.abs(k)))] = 1.0
+    u = np.cross(k, e)
+    return u / np.linalg.norm(u)
+
+
+def plot_axis(ax, axis, angle=None, origin=(0.0, 0.0, 0.0), length=1.3, color="k",
+              label=None, radius=0.35, at=0.75, start=None, linestyle=":", linewidth=1.5):
+    r"""Draw an axis of rotation :math:`\hat k` and, if ``angle`` is given, the arc of the turn.
+
+    The axis is the arrow from ``origin`` to ``origin + length * k`` with
+    :math:`\hat k` = ``axis / |axis|``. The arc is the circle of radius ``radius`` centred
+    on the axis at ``origin + at * length * k``, swept from the direction ``u`` (``start``
+    projected onto the plane normal to :math:`\hat k`, or any perpendicular) through the angle:
+
+    .. math:: p(\varphi) = c + r\,(\cos\varphi\, \hat u + \sin\varphi\, (\hat k \times \hat u)),
+              \qquad 0 \le \varphi \le \text{angle},
+
+    which turns counter-clockwise seen from the tip of :math:`\hat k` for a positive angle
+    (the right-hand rule), with an arrow head at the end.
+
+    Parameters
+    ----------
+    axis : array_like, shape (3,)
+        Direction of the axis (normalised here; a zero vector is an error).
+    angle : float, optional
+        Angle of the turn in radians; ``None`` draws the axis only.
+    label : str, optional
+        Text at the axis tip (mathtext allowed), and suffix of the gids ``"axis:<label>"``,
+        ``"arc:<label>"``.
+
+    Returns
+    -------
+    Axes3D
+        ``ax``; the axis is the ``Line3D`` with gid ``"axis"`` (``"axis:<label>"``), the arc
+        the ``Line3D`` with gid ``"arc"`` (``"arc:<label>"``).
+    """
+    func = "plot_axis"
+    k = as_array(axis, (3,), "axis", func)
+    o = as_array(origin, (3,), "origin", func)
+    if k.shape != (3,) or o.shape != (3,):
+        raise ValueError(f"{func}: axis and origin must have shape (3,), got {k.shape}, {o.shape}")
+    norm = np.linalg.norm(k)
+    if norm == 0.0:
+        raise ValueError(f"{func}: axis has zero norm; an axis of rotation needs a direction")
+    k = k / norm
+    suffix = "" if label is None else f":{label}"
+    _arrow(ax, o, float(length) * k, color, 1.0, linestyle, linewidth, f"axis{suffix}", head=0.1)
+    if label is not None:
+        ax.text(*(o + 1.08 * float(length) * k), label, color=color, fontsize=9)
+    if angle is None:
+        return ax
+    phi_end = float(as_float_array(angle, "angle", func))
+    if start is None:
+        u = _perpendicular(k)
+    else:
+        s = as_array(start, (3,), "start", func)
+        u = s - np.dot(s, k) * k
+        u = _perpendicular(k) if np.linalg.norm(u) < 1e-9 else u / np.linalg.norm(u)
+    w = np.cross(k, u)
+    c = o + float(at) * float(length) * k
+    phi = np.linspace(0.0, phi_end, max(8, int(abs(phi_end) / np.pi * 60)))
+    pts = c + radius * (np.cos(phi)[:, None] * u + np.sin(phi)[:, None] * w)
+    ax.plot(pts[:, 0], pts[:, 1], pts[:, 2], color=color, linewidth=1.6, gid=f"arc{suffix}")
+    if abs(phi_end) > 1e-9:
+        tangent = np.sign(phi_end) * (-np.sin(phi_end) * u + np.cos(phi_end) * w)
+        ax.quiver(*(pts[-1] - 0.15 * tangent), *(0.15 * tangent), color=color,
+                  arrow_length_ratio=1.0, linewidth=1.6)
+    return ax
+
+
+def plot_frames(Rs, labels=None, titles=None, origins=None, lim=1.2, reference="A",
+                panel_size=3.2, **kwargs):
+    r"""One panel per rotation, side by side: frame ``labels[i]`` with orientation ``Rs[i]``.
+
+    Handy to compare, e.g., :math:`R_z(\alpha) R_x(\beta)` with :math:`R_x(\beta) R_z(\alpha)`.
+
+    Parameters
+    ----------
+    Rs : array_like, shape (n, 3, 3)
+        The orientations (a single (3, 3) gives one panel).
+    labels, titles : sequence of n str, optional
+        Frame labels (default ``"B"`` in every panel) and panel titles.
+    origins : array_like, shape (n, 3), optional
+        Frame origins (default all at the origin).
+    reference : str or None
+        Label of the reference frame drawn faintly in every panel (``None``: not drawn).
+    **kwargs :
+        Passed on to :func:`plot_frame` for the rotated frames.
+
+    Returns
+    -------
+    Figure
+    """
+    func = "plot_frames"
+    R = as_rotation_matrix(Rs, func, name="Rs")
+    if R.ndim == 2:
+        R = R[None]
+    if R.ndim != 3:
+        raise ValueError(f"{func}: Rs must have shape (n, 3, 3), got {R.shape}")
+    n = R.shape[0]
+    O = np.zeros((n, 3)) if origins is None else as_array(origins, (3,), "origins", func)
+    O = np.broadcast_to(O, (n, 3)) if O.shape in ((3,), (1, 3)) else O
+    if O.shape != (n, 3):
+        raise ValueError(f"{func}: origins must have shape ({n}, 3), got {O.shape}")
+    labels = ["B"] * n if labels is None else list(labels)
+    if len(labels) != n:
+        raise ValueError(f"{func}: expected {n} labels (one per matrix), got {len(labels)}")
+    fig, axes = new_figure(ncols=n, lim=lim, titles=titles, panel_size=panel_size)
+    for ax, Ri, oi, li in zip(axes, R, O, labels, strict=True):
+        if reference is not None:
+            plot_frame(ax, None, label=reference, alpha=0.3, linestyle="--", linewidth=1.2)
+        plot_frame(ax, Ri, oi, label=li, **kwargs)
+    _compact(fig)
+    return fig
+
+
+def plot_trajectory(ax, Rs, origins=None, length=0.6, every=1, trace=True,
+                    colors=FRAME_COLORS, label=None):
+    r"""Draw a sequence of orientations ``Rs`` (n, 3, 3) as frames, and the paths of their axes.
+
+    Frame ``i`` is drawn at ``origins[i]`` (default all at the origin) with its transparency
+    growing from faint (start) to solid (end); only every ``every``-th frame is drawn, the
+    last always. With ``trace=True`` the tips :math:`o_i + \ell\, R_i[:, j]` of each axis
+    :math:`j` are joined by a thin curve (gids ``"trace:x"``, ``"trace:y"``, ``"trace:z"``),
+    which for :func:`slerp` or :math:`e^{[\hat\omega]\theta}` is an arc of a circle.
+    The last frame is labelled ``label`` (if given; its shafts then have gids ``"<label>:x"``
+    etc.); the shafts of the other frames ``i`` have gids ``"traj<i>:x"``, ``":y"``, ``":z"``.
+
+    Returns ``ax``.
+    """
+    func = "plot_trajectory"
+    R = as_rotation_matrix(Rs, func, name="Rs")
+    if R.ndim != 3:
+        raise ValueError(f"{func}: Rs must have shape (n, 3, 3), got {R.shape}")
+    n = R.shape[0]
+    O = np.zeros((n, 3)) if origins is None else as_array(origins, (3,), "origins", func)
+    if O.shape != (n, 3):
+        raise ValueError(f"{func}: origins must have shape ({n}, 3), got {O.shape}")
+    every = max(1, int(every))
+    shown = sorted(set(range(0, n, every)) | {n - 1})
+    for i in shown:
+        last = i == n - 1
+        named = last and label is not None
+        plot_frame(ax, R[i], O[i], label=label if named else None,
+                   gid=str(label) if named else f"traj{i}",
+                   length=length, colors=colors, alpha=0.25 + 0.75 * (i / max(n - 1, 1)),
+                   linewidth=2.0 if last else 1.5)
+    if trace and n > 1:
+        tips = O[:, None, :] + length * np.swapaxes(R, -1, -2)  # tips[i, j] = o_i + l R_i[:, j]
+        for j, axis_name in enumerate(_AXIS_NAMES):
+            ax.plot(tips[:, j, 0], tips[:, j, 1], tips[:, j, 2], color=colors[j],
+                    linewidth=0.8, alpha=0.6, gid=f"trace:{axis_name}")
+    return ax
+
+
+# ----------------------------------------------------------------------------------------------
+# angle sets: step by step, gimbal lock
+# ----------------------------------------------------------------------------------------------
+def _elementary(axis_name: str, angle: float) -> np.ndarray:
+    from .rotation_matrix import rot_x, rot_y, rot_z
+
+    return {"x": rot_x, "y": rot_y, "z": rot_z}[axis_name](angle)
+
+
+def _angle_set(angles, axes, frame, degrees, func):
+    """Validated (angles in radians (3,), lower-case axes, frame, final R) via matrix_from_euler."""
+    from .euler import matrix_from_euler
+
+    R = matrix_from_euler(angles, axes, frame, degrees=degrees)  # validates axes, frame, angles
+    a = as_array(angles, (3,), "angles", func)
+    if a.shape != (3,):
+        raise ValueError(f"{func}: angles must be one triple (3,), got shape {a.shape}")
+    t = np.deg2rad(a) if degrees else a
+    return t, str(axes).lower(), str(frame).lower(), R
+
+
+def _primes(k: int) -> str:
+    return "'" * k
+
+
+def plot_euler_sequence(angles, axes="zyz", frame="moving", degrees=False, lim=1.2,
+                        panel_size=3.0, names=("\\alpha", "\\beta", "\\gamma")):
+    r"""The three rotations of an angle set, one panel per step, from {A} to {B}.
+
+    ``angles[i]`` turns about ``axes[i]``, in that order (the package's convention, see
+    :func:`rotations.euler.matrix_from_euler`):
+
+    * ``frame="moving"`` (Euler angles, notes section 2): step ``k`` turns about axis
+      ``axes[k]`` *of the frame reached so far* (:math:`x', y'', \dots`), so after step k the
+      orientation is :math:`R_k = R_{a_1}(\theta_1) \cdots R_{a_k}(\theta_k)` (multiply on the
+      right);
+    * ``frame="fixed"`` (fixed angles, notes section 1): step ``k`` turns about axis
+      ``axes[k]`` *of the fixed frame* :math:`\{A\}`, so
+      :math:`R_k = R_{a_k}(\theta_k) \cdots R_{a_1}(\theta_1)` (multiply on the left).
+
+    Both are read off :func:`rotations.euler.matrix_from_euler` with the later angles set to 0,
+    so the last panel is exactly ``matrix_from_euler(angles, axes, frame)``. Panel ``k`` shows
+    the frame before the step (dashed, faint), the axis of the step with the arc of its angle,
+    and the frame after it; the intermediate frames are labelled :math:`\{1\}, \{2\}`, the last
+    :math:`\{B\}`.
+
+    Parameters
+    ----------
+    angles : array_like, shape (3,)
+        The three angles (radians, or degrees with ``degrees=True``).
+    axes : str
+        One of the 12 sequences, e.g. ``"zyz"`` or ``"xyz"`` (case-insensitive).
+    frame : {"moving", "fixed"}
+    names : three str
+        Mathtext names of the angles in the titles (default alpha, beta, gamma).
+
+    Returns
+    -------
+    Figure
+        Four panels: the start :math:`\{A\}` and the three steps.
+    """
+    from .euler import matrix_from_euler
+
+    func = "plot_euler_sequence"
+    t, seq, frm, _ = _angle_set(angles, axes, frame, degrees, func)
+    steps = [np.eye(3)]
+    for k in range(1, 4):
+        partial = np.where(np.arange(3) < k, t, 0.0)
+        steps.append(matrix_from_euler(partial, seq, frm))
+    labels = ["A", "1", "2", "B"]
+    titles = ["start: $\\{A\\}$"]
+    for k in range(3):
+        axis_text = f"{seq[k]}{_primes(k)}" if frm == "moving" else f"{seq[k]}_A"
+        titles.append(f"{k + 1}: ${names[k]}={np.rad2deg(t[k]):.0f}^\\circ$ about ${axis_text}$")
+    fig, panels = new_figure(ncols=4, lim=lim, titles=titles, panel_size=panel_size)
+    plot_frame(panels[0], None, label="A")
+    for k in range(3):
+        ax = panels[k + 1]
+        before, after = steps[k], steps[k + 1]
+        j = _AXIS_INDEX[seq[k]]
+        # moving: the k-th axis of the frame reached so far; fixed: the k-th axis of {A}
+        k_axis = before[:, j] if frm == "moving" else np.eye(3)[:, j]
+        if k > 0:
+            plot_frame(ax, None, label=None, gid="A", alpha=0.15, linestyle=":", linewidth=1.0)
+        plot_frame(ax, before, label=None, gid=labels[k], alpha=0.35, linestyle="--",
+                   linewidth=1.2)
+        u = before[:, (j + 1) % 3]  # the arc starts at the next axis of the frame being turned
+        plot_axis(ax, k_axis, angle=t[k], color="0.2", start=u, radius=0.5, at=0.6)
+        plot_frame(ax, after, label=labels[k + 1])
+    _compact(fig)
+    return fig
+
+
+def _singular_middle(seq: str) -> float:
+    """The middle angle at which an angle set locks: 0 for proper Euler, pi/2 for Tait-Bryan."""
+    return 0.0 if seq[0] == seq[2] else np.pi / 2
+
+
+def plot_gimbal_lock(axes="zyz", frame="moving", angles=(40.0, 30.0, 25.0), delta=35.0,
+                     lim=1.2, panel_size=3.4):
+    r"""Gimbal lock: the axes of the first and the third rotation become one axis.
+
+    Read as a gimbal, an angle set has an *outer* axis, fixed in :math:`\{A\}`, and an
+    *inner* axis, fixed in the body :math:`\{B\}` (rotations about it leave :math:`\{B\}`'s own
+    axis in place):
+
+    * moving (Euler) ``a1 a2 a3``: outer axis :math:`a_1` of :math:`\{A\}`, inner axis
+      :math:`R\,\hat a_3` (axis ``a3`` of :math:`\{B\}`);
+    * fixed ``a1 a2 a3`` (:math:`R = R_{a_3} R_{a_2} R_{a_1}`): outer axis :math:`a_3` of
+      :math:`\{A\}`, inner axis :math:`R\,\hat a_1`.
+
+    When the middle angle makes them parallel (:math:`\theta_2 = 0` or :math:`\pi` for proper
+    Euler sets such as Z-Y-Z, :math:`\pm\pi/2` for Tait-Bryan sets such as Z-Y-X), the first and
+    third rotations turn about the same line and only their sum (or difference)
+    :math:`\theta_1 + s\,\theta_3` matters, :math:`s = \pm 1` the sign of the inner axis along
+    the outer one: one degree of freedom is lost, and ``euler_from_matrix`` cannot split it.
+
+    Three panels: (1) the given ``angles`` (degrees) with both axes drawn, apart;
+    (2) the same first and third angles with the middle angle at the singular value: the two
+    axes coincide; (3) at the singular value, the angle set (theta1 + delta, theta2, theta3 - s
+    delta) drawn over panel 2's frame (dashed): a different triple, the same frame.
+
+    Returns
+    -------
+    Figure
+    """
+    from .euler import matrix_from_euler
+
+    func = "plot_gimbal_lock"
+    t, seq, frm, R_generic = _angle_set(angles, axes, frame, True, func)
+    mid = _singular_middle(seq)
+    locked = np.array([t[0], mid, t[2]])
+    R_lock = matrix_from_euler(locked, seq, frm)
+    i1, i2, i3 = (_AXIS_INDEX[c] for c in seq)
+    e = np.eye(3)
+    if frm == "moving":
+        outer_idx, inner_idx, carry = i1, i3, e[:, i3]
+        outer_name, inner_name = f"{seq[0]}_A", f"{seq[2]}_B"
+    else:
+        outer_idx, inner_idx, carry = i3, i1, e[:, i1]
+        outer_name, inner_name = f"{seq[2]}_A", f"{seq[0]}_B"
+    # sign of the inner axis along the outer one at lock: s = a_outer . (R_a2(mid) a_inner)
+    s = float(np.sign(e[:, outer_idx] @ (_elementary(seq[1], mid) @ carry)))
+    d = np.deg2rad(delta)
+    other = np.array([t[0] + d, mid, t[2] - s * d])
+    R_other = matrix_from_euler(other, seq, frm)
+    deg = np.rad2deg
+    titles = [
+        f"$\\theta_2={deg(t[1]):.0f}^\\circ$: axes apart",
+        f"$\\theta_2={deg(mid):.0f}^\\circ$: gimbal lock",
+        f"({deg(other[0]):.0f}, {deg(mid):.0f}, {deg(other[2]):.0f})$^\\circ$: same frame",
+    ]
+    fig, panels = new_figure(ncols=3, lim=lim, titles=titles, panel_size=panel_size)
+    for ax, R in zip(panels[:2], (R_generic, R_lock), strict=True):
+        plot_frame(ax, None, label="A", alpha=0.25, linestyle="--", linewidth=1.0)
+        plot_frame(ax, R, label="B", length=0.8)
+        plot_axis(ax, e[:, outer_idx], length=1.35, color="tab:purple", linestyle="-",
+                  linewidth=3.0, label=f"outer ${outer_name}$")
+        plot_axis(ax, R[:, inner_idx], length=1.1, color="tab:orange", linestyle="--",
+                  linewidth=2.5, label=f"inner ${inner_name}$")
+    ax = panels[2]
+    plot_frame(ax, None, label="A", alpha=0.25, linestyle="--", linewidth=1.0)
+    plot_frame(ax, R_lock, label="B", length=0.8, linewidth=5.0, alpha=0.35)
+    plot_frame(ax, R_other, label="B'", length=0.8, linestyle="--", linewidth=2.0,
+               axis_labels=False)
+    fig.suptitle(f"gimbal lock of {seq.upper()} ({frm})", fontsize=11, y=0.99)
+    _compact(fig, top=0.8)
+    return fig
+
+
+# ----------------------------------------------------------------------------------------------
+# quaternion interpolation
+# ----------------------------------------------------------------------------------------------
+def plot_slerp(q0, q1, n=9, scalar_first=False, ax=None, lim=1.2, length=0.9, title=None):
+    r"""Frames along the spherical linear interpolation from ``q0`` to ``q1``.
+
+    Draws :math:`R(\mathrm{slerp}(q_0, q_1, t))` for ``n`` values of :math:`t` evenly spaced in
+    [0, 1] (via :func:`rotations.quaternion.slerp` and
+    :func:`rotations.quaternion.matrix_from_quaternion`) with :func:`plot_trajectory`: each axis
+    tip traces an arc of a circle about the single, fixed axis of the relative rotation
+    :math:`q_0^{*} q_1`, at constant angular speed. The first frame is labelled 0, the last 1.
+
+    Parameters
+    ----------
+    q0, q1 : array_like, shape (4,)
+        Unit quaternions, order (x, y, z, w) unless ``scalar_first=True``.
+    n : int
+        Number of frames (>= 2).
+    ax : Axes3D, optional
+        Where to draw; by default a new figure.
+
+    Returns
+    -------
+    Figure
+    """
+    from .quaternion import matrix_from_quaternion, slerp
+
+    n = int(n)
+    if n < 2:
+        raise ValueError(f"plot_slerp: n must be at least 2 (start and end), got {n}")
+    ts = np.linspace(0.0, 1.0, n)
+    qs = slerp(q0, q1, ts, scalar_first=scalar_first)
+    Rs = matrix_from_quaternion(qs, scalar_first=scalar_first)
+    if ax is None:
+        ax = new_axes(lim=lim, title=title)
+    elif title is not None:
+        ax.set_title(title, fontsize=10)
+    plot_frame(ax, Rs[0], label="0", length=length, alpha=0.5, linestyle="--")
+    plot_trajectory(ax, Rs, length=length, label="1")
+    return ax.figure
+
+
+# ----------------------------------------------------------------------------------------------
+# 2D line plots (errors, components over time)
+# ----------------------------------------------------------------------------------------------
+def new_panels(ncols=1, nrows=1, panel_size=(5.0, 3.4), sharex=False, sharey=False, titles=None):
+    """A figure of ``nrows x ncols`` ordinary 2D Axes, for :func:`plot_curves`.
+
+    Returns ``(Figure, list of Axes)`` in reading order; ``titles`` gives one title per panel.
+    """
+    import matplotlib.pyplot as plt
+
+    ncols, nrows = int(ncols), int(nrows)
+    if ncols < 1 or nrows < 1:
+        raise ValueError(f"new_panels: ncols and nrows must be >= 1, got {ncols} and {nrows}")
+    n = ncols * nrows
+    if titles is not None and len(titles) != n:
+        raise ValueError(f"new_panels: expected {n} titles (one per panel), got {len(titles)}")
+    fig, axes = plt.subplots(nrows, ncols, figsize=(panel_size[0] * ncols, panel_size[1] * nrows),
+                             sharex=sharex, sharey=sharey, squeeze=False)
+    axes = list(axes.ravel())
+    for k, ax in enumerate(axes):
+        ax.grid(True, alpha=0.3)
+        if titles is not None:
+            ax.set_title(titles[k], fontsize=10)
+    fig.subplots_adjust(wspace=0.25, hspace=0.35)
+    return fig, axes
+
+
+def plot_curves(x, curves, ax=None, xlabel=None, ylabel=None, title=None, logx=False, logy=False,
+                styles=None, legend=True, figsize=(6.0, 3.4)):
+    r"""Line plot of several curves over one abscissa, e.g. an error against the angle.
+
+    Parameters
+    ----------
+    x : array_like, shape (n,)
+        The abscissa (e.g. angles).
+    curves : dict of label -> array_like (n,), or sequence of (label, y) pairs
+        The curves; labels are legend entries (mathtext allowed). Each line gets gid
+        ``"curve:<label>"``.
+    ax : Axes, optional
+        Where to draw (e.g. one of :func:`new_panels`); by default a new figure.
+    logx, logy : bool
+        Logarithmic axes (non-positive values are not drawn on a log axis: plot ``abs(error)``
+        or ``error + tiny`` when zeros are meaningful).
+    styles : dict of label -> dict, optional
+        Extra keyword arguments per curve for ``Axes.plot`` (``{"reference": {"ls": "--"}}``).
+
+    Returns
+    -------
+    Axes
+    """
+    func = "plot_curves"
+    xs = as_float_array(x, "x", func)
+    if xs.ndim != 1:
+        raise ValueError(f"{func}: x must be one-dimensional, got shape {xs.shape}")
+    items = list(curves.items()) if isinstance(curves, dict) else list(curves)
+    if not items:
+        raise ValueError(f"{func}: curves is empty; expected at least one (label, y) pair")
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        fig = plt.figure(figsize=figsize)
+        ax = fig.add_subplot()
+        ax.grid(True, alpha=0.3)
+    styles = {} if styles is None else styles
+    for label, y in items:
+        ys = np.asarray(y, dtype=float)
+        if ys.shape != xs.shape:
+            raise ValueError(
+                f"{func}: curve {label!r} has shape {ys.shape}, expected {xs.shape} like x"
+            )
+        ax.plot(xs, ys, label=label, gid=f"curve:{label}", **styles.get(label, {}))
+    if logx:
+        ax.set_xscale("log")
+    if logy:
+        ax.set_yscale("log")
+    if xlabel is not None:
+        ax.set_xlabel(xlabel)
+    if ylabel is not None:
+        ax.set_ylabel(ylabel)
+    if title is not None:
+        ax.set_title(title, fontsize=10)
+    if legend:
+        ax.legend(fontsize=8)
+    return ax
