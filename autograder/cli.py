@@ -1,0 +1,139 @@
+"""Command line of the autograder: ``python -m autograder {release,check,grade}``.
+
+Exit status: 0 when the command did its work (also when a learner's tests fail or some
+submissions could not be graded: that is in the report), 1 when nbgrader could not release an
+assignment, 2 for usage errors (a missing assignment, folder or notebook; bad options).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+from .course import REPO_ROOT, UsageError
+
+EPILOG = """\
+examples:
+  python -m autograder release                       # regenerate every exercises/<assignment>/
+  python -m autograder check exercises/00-rotation-matrices/00-rotation-matrices.ipynb
+  python -m autograder grade 00-rotation-matrices submissions/ --out graded/ --seed 4711
+"""
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a number >= 1, got {value}")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="python -m autograder",
+        description="Release, self-check and grade the course's nbgrader exercises.",
+        epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    course = argparse.ArgumentParser(add_help=False)
+    course.add_argument("--course", type=Path, default=REPO_ROOT, metavar="DIR",
+                        help="course folder holding solutions/ and exercises/ "
+                             "(default: this repository)")
+
+    p = sub.add_parser("release", parents=[course],
+                       help="regenerate exercises/ from solutions/ (nbgrader generate_assignment)",
+                       description="Regenerate exercises/<assignment>/ from solutions/ with "
+                                   "nbgrader generate_assignment, byte-for-byte reproducibly.")
+    p.add_argument("assignments", nargs="*", metavar="ASSIGNMENT",
+                   help="assignments to release (default: all of solutions/)")
+
+    p = sub.add_parser("check", help="run a notebook and report its visible tests (learners)",
+                       description="Run NOTEBOOK headless in a fresh kernel (the file is not "
+                                   "changed) and print each graded test cell's result and the "
+                                   "score N / M.")
+    p.add_argument("notebook", type=Path, metavar="NOTEBOOK")
+    p.add_argument("--timeout", type=_positive_int, default=30, metavar="S",
+                   help="seconds one cell may run (default 30)")
+
+    p = sub.add_parser("grade", parents=[course], help="grade a class's submissions (instructors)",
+                       description="Grade SUBMISSIONS (one folder per student with that "
+                                   "assignment's notebooks) with nbgrader, in parallel. "
+                                   "SUBMISSIONS is only read. Writes OUT/grades.csv, "
+                                   "OUT/feedback/<student>/<notebook>.html, OUT/summary.md, "
+                                   "OUT/test_pass_rates.csv, OUT/score_histogram.png, "
+                                   "OUT/grading.log and nbgrader's working course OUT/work/.")
+    p.add_argument("assignment", metavar="ASSIGNMENT")
+    p.add_argument("submissions", type=Path, metavar="SUBMISSIONS")
+    p.add_argument("--out", type=Path, required=True, metavar="OUT")
+    p.add_argument("--jobs", type=_positive_int, default=os.cpu_count() or 1, metavar="N",
+                   help="notebooks graded at once (default: the number of cores, %(default)s)")
+    p.add_argument("--seed", default=None, metavar="SEED",
+                   help="private seed for the hidden test cases (sets ROTATIONS_HIDDEN_SEED "
+                        "for the kernels; default: inherit it from the environment)")
+    p.add_argument("--timeout", type=_positive_int, default=30, metavar="S",
+                   help="seconds one cell may run (default 30)")
+    p.add_argument("--notebook-timeout", type=_positive_int, default=300, metavar="S",
+                   help="seconds one notebook may run in all; later cells score 0 (default 300)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return parser
+
+
+def cmd_release(args) -> int:
+    from .release import ReleaseError, release
+
+    try:
+        done = release(args.course, args.assignments)
+    except ReleaseError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    for path in done:
+        print(f"released {path}")
+    return 0
+
+
+def cmd_check(args) -> int:
+    from .selfcheck import self_check
+
+    report, _, _ = self_check(args.notebook, timeout=args.timeout)
+    print(report)
+    return 0
+
+
+def cmd_grade(args) -> int:
+    from .grading import GradeOptions, grade_submissions
+    from .report import write_reports
+
+    start = time.perf_counter()
+    opts = GradeOptions(jobs=args.jobs, seed=args.seed, cell_timeout=args.timeout,
+                        notebook_timeout=args.notebook_timeout, progress=not args.no_progress)
+    rows, info = grade_submissions(args.course, args.assignment, args.submissions, args.out, opts)
+    seconds = time.perf_counter() - start
+    line = write_reports(rows, info, Path(args.out).resolve(), seconds)
+    print(f"{line}; {seconds:.1f} s. Wrote {Path(args.out) / 'grades.csv'}, "
+          f"{Path(args.out) / 'summary.md'} and the feedback in {Path(args.out) / 'feedback'}/")
+    return 0
+
+
+COMMANDS = {"release": cmd_release, "check": cmd_check, "grade": cmd_grade}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run one command; returns the exit status."""
+    args = build_parser().parse_args(argv)
+    try:
+        return COMMANDS[args.command](args)
+    except UsageError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:  # output piped into head & co.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0

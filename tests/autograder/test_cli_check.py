@@ -1,0 +1,155 @@
+"""``python -m autograder check NOTEBOOK``: the learner's self-check."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from nbformat.v4 import new_code_cell, new_output
+
+from autograder.cli import main
+from autograder.course import REPO_ROOT
+from autograder.selfcheck import grade_cell
+
+sys.path.insert(0, str(Path(__file__).parent))
+from grading_corpus import Corpus, write  # noqa: E402
+
+PILOT = "00-rotation-matrices"
+SOURCE = REPO_ROOT / "solutions" / PILOT / f"{PILOT}.ipynb"
+RELEASED = REPO_ROOT / "exercises" / PILOT / f"{PILOT}.ipynb"
+
+
+def run_check(path: Path, *extra: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "autograder", "check", str(path), *extra],
+                          capture_output=True, text=True, timeout=300, cwd=REPO_ROOT)
+
+
+@pytest.fixture(scope="module")
+def corpus() -> Corpus:
+    return Corpus(SOURCE, RELEASED)
+
+
+# -- scoring rule: nbgrader's, except that stderr never costs points ------------------------
+
+def graded_cell(outputs, points=2):
+    cell = new_code_cell("check_something(f)", metadata={"nbgrader": {
+        "grade": True, "solution": False, "locked": True, "points": points,
+        "grade_id": "test-x", "schema_version": 3}})
+    cell.outputs = outputs
+    return cell
+
+
+OUTPUT_CASES = {
+    "no output": [],
+    "stdout": [new_output("stream", name="stdout", text="rot_x: 13 cases passed\n")],
+    "error": [new_output("error", ename="CheckFailed", evalue="rot_x is transposed",
+                         traceback=["CheckFailed: rot_x is transposed"])],
+    "partial": [new_output("execute_result", data={"text/plain": "1.5"}, execution_count=1)],
+    "not a number": [new_output("execute_result", data={"text/plain": "'text'"},
+                                execution_count=1)],
+    "negative": [new_output("execute_result", data={"text/plain": "-1"}, execution_count=1)],
+    "stdout then error": [new_output("stream", name="stdout", text="x\n"),
+                          new_output("error", ename="NameError", evalue="name 'f' is not defined",
+                                     traceback=[])],
+}
+
+
+@pytest.mark.parametrize("case", sorted(OUTPUT_CASES))
+def test_self_check_scores_a_cell_like_nbgrader(case):
+    from nbgrader.utils import determine_grade
+
+    cell = graded_cell(OUTPUT_CASES[case])
+    expected, points = determine_grade(cell)
+    result = grade_cell(cell)
+    assert (result.score, result.points) == (expected, points)
+    assert result.passed == (expected == points)
+
+
+def test_self_check_does_not_take_points_for_stderr():
+    from nbgrader.utils import determine_grade
+
+    cell = graded_cell([new_output("stream", name="stderr", text="UserWarning: careful\n")])
+    assert determine_grade(cell)[0] == 0  # nbgrader alone would give 0 ...
+    assert grade_cell(cell).score == 2  # ... the course's grading gives full points
+
+
+def test_a_file_that_is_not_a_notebook_is_a_usage_error(tmp_path, capsys):
+    bad = tmp_path / "broken.ipynb"
+    bad.write_text("{ this is not json")
+    assert main(["check", str(bad)]) == 2
+    assert "not a readable Jupyter notebook" in capsys.readouterr().err
+    assert main(["check", str(tmp_path / "missing.ipynb")]) == 2
+    assert "no notebook at" in capsys.readouterr().err
+
+
+# -- running notebooks -----------------------------------------------------------------------
+
+@pytest.mark.slow
+def test_the_untouched_exercise_scores_zero_with_messages(corpus, tmp_path):
+    path = write(corpus.stub(), tmp_path, f"{PILOT}.ipynb")
+    before = path.read_bytes()
+    proc = run_check(path)
+    assert proc.returncode == 0, proc.stderr
+    out = proc.stdout
+    total = sum(corpus.points().values())
+    assert f"Score: 0 / {total:g}" in out
+    for gid in corpus.test_ids():
+        line = next(line for line in out.splitlines() if f" {gid} " in f"{line} ")
+        assert line.strip().startswith("FAIL"), line
+    assert out.count("not implemented yet") + out.count("not answered yet") == len(
+        corpus.test_ids())
+    assert "Traceback" not in out and "File " not in out
+    assert "hidden tests" in out
+    assert path.read_bytes() == before  # the learner's file is not modified
+    assert proc.stderr == ""  # no kernel chatter
+
+
+@pytest.mark.slow
+def test_the_model_answer_scores_full_marks(corpus, tmp_path):
+    proc = run_check(write(corpus.solved(), tmp_path, f"{PILOT}.ipynb"))
+    assert proc.returncode == 0, proc.stderr
+    total = sum(corpus.points().values())
+    assert f"Score: {total:g} / {total:g}" in proc.stdout
+    assert "FAIL" not in proc.stdout
+
+
+@pytest.mark.slow
+def test_a_transposed_answer_loses_points_and_is_told_why(corpus, tmp_path):
+    proc = run_check(write(corpus.transposed(), tmp_path, f"{PILOT}.ipynb"))
+    assert proc.returncode == 0
+    fails = [line for line in proc.stdout.splitlines() if line.strip().startswith("FAIL")]
+    assert any("test-rot-x" in line for line in fails)
+    assert "transpose" in proc.stdout.lower()
+    total = sum(corpus.points().values())
+    score = float(proc.stdout.split("Score: ")[1].split(" / ")[0])
+    assert 0 < score < total
+
+
+@pytest.mark.slow
+def test_a_cell_that_never_ends_is_interrupted(corpus, tmp_path):
+    nb = corpus.solved(prepend={"rot-z": "while True:\n    pass"})
+    start = time.perf_counter()
+    proc = run_check(write(nb, tmp_path, f"{PILOT}.ipynb"), "--timeout", "3")
+    assert proc.returncode == 0
+    assert time.perf_counter() - start < 60
+    line = next(line for line in proc.stdout.splitlines() if " test-rot-z " in f"{line} ")
+    assert line.strip().startswith("FAIL")
+    assert "Score:" in proc.stdout
+
+
+@pytest.mark.slow
+def test_a_cell_that_refuses_to_be_interrupted_ends_the_run(corpus, tmp_path):
+    stubborn = ("import time\nwhile True:\n    try:\n        time.sleep(0.05)\n"
+                "    except KeyboardInterrupt:\n        pass")
+    start = time.perf_counter()
+    proc = run_check(write(corpus.solved(prepend={"rot-z": stubborn}), tmp_path, "nb.ipynb"),
+                     "--timeout", "2")
+    assert proc.returncode == 0, proc.stderr
+    assert time.perf_counter() - start < 60  # not one timeout per remaining cell
+    out = proc.stdout
+    assert "could not be interrupted" in out and "catch KeyboardInterrupt" in out
+    points = corpus.points()
+    assert f"Score: {points['test-rot-x'] + points['test-rot-y']:g} / " in out

@@ -1,0 +1,211 @@
+"""``python -m autograder grade``: intake, matching, reports and usage errors (no kernels).
+
+The end-to-end runs over a class of submissions are in ``test_grading_e2e.py``.
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+import time
+from pathlib import Path
+
+import nbformat
+import pytest
+
+from autograder.cli import build_parser, main
+from autograder.course import REPO_ROOT
+from autograder.grading import (
+    WORK_MARKER,
+    Assignment,
+    Row,
+    changed_test_cells,
+    match_notebooks,
+    read_notebook_file,
+    work_id_for,
+)
+from autograder.report import GRADES_COLUMNS, pass_rates, write_grades, write_reports
+
+PILOT = "00-rotation-matrices"
+RELEASED = REPO_ROOT / "exercises" / PILOT / f"{PILOT}.ipynb"
+
+
+def touch(folder: Path, name: str, text: str = "{}", age: float = 0.0) -> Path:
+    path = folder / name
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text)
+    if age:
+        t = time.time() - age
+        os.utime(path, (t, t))
+    return path
+
+
+# -- which file is the student's notebook ----------------------------------------------------
+
+def test_the_exact_name_wins_over_copies(tmp_path):
+    touch(tmp_path, "hw-Copy1.ipynb")
+    exact = touch(tmp_path, "hw.ipynb", age=100)
+    chosen, flags = match_notebooks(tmp_path, ["hw"])
+    assert chosen == {"hw": exact} and flags == {"hw": []}
+
+
+def test_a_copy_is_graded_and_flagged(tmp_path):
+    copy = touch(tmp_path, "hw-Copy1.ipynb")
+    chosen, flags = match_notebooks(tmp_path, ["hw"])
+    assert chosen == {"hw": copy} and flags == {"hw": ["renamed:hw-Copy1.ipynb"]}
+
+
+def test_of_several_copies_the_newest_is_graded(tmp_path):
+    touch(tmp_path, "hw-Copy1.ipynb", age=1000)
+    newest = touch(tmp_path, "Copy of hw (2).ipynb")
+    chosen, _ = match_notebooks(tmp_path, ["hw"])
+    assert chosen["hw"] == newest
+
+
+def test_the_only_notebook_of_a_folder_is_graded_whatever_its_name(tmp_path):
+    only = touch(tmp_path, "my homework.ipynb")
+    chosen, flags = match_notebooks(tmp_path, ["hw"])
+    assert chosen == {"hw": only} and flags["hw"] == ["renamed:my homework.ipynb"]
+
+
+def test_two_unrelated_notebooks_are_not_guessed(tmp_path):
+    touch(tmp_path, "a.ipynb")
+    touch(tmp_path, "b.ipynb")
+    chosen, flags = match_notebooks(tmp_path, ["hw"])
+    assert chosen == {} and flags["hw"] == ["unmatched:a.ipynb,b.ipynb"]
+
+
+def test_nested_folders_count_and_checkpoints_do_not(tmp_path):
+    touch(tmp_path, ".ipynb_checkpoints/hw-checkpoint.ipynb")
+    assert match_notebooks(tmp_path, ["hw"])[0] == {}
+    nested = touch(tmp_path, "hw/hw.ipynb")
+    chosen, flags = match_notebooks(tmp_path, ["hw"])
+    assert chosen == {"hw": nested} and flags["hw"] == []
+
+
+def test_an_empty_folder_has_no_notebook(tmp_path):
+    assert match_notebooks(tmp_path, ["hw"]) == ({}, {"hw": []})
+
+
+def test_two_notebooks_each_find_their_file(tmp_path):
+    a = touch(tmp_path, "part-a-Copy1.ipynb")
+    b = touch(tmp_path, "part-b.ipynb")
+    chosen, flags = match_notebooks(tmp_path, ["part-a", "part-b"])
+    assert chosen == {"part-a": a, "part-b": b}
+    assert flags == {"part-a": ["renamed:part-a-Copy1.ipynb"], "part-b": []}
+
+
+# -- is it a notebook ------------------------------------------------------------------------
+
+@pytest.mark.parametrize("content, why", [
+    (b"", "empty"),
+    (b"not json at all", "not a Jupyter notebook"),
+    (b'{"cells": "nope", "nbformat": 4, "nbformat_minor": 5, "metadata": {}}',
+     "not a Jupyter notebook"),
+    (b'{"hello": 1}', "not a Jupyter notebook"),
+    (b"\xff\xfe\x00binary", "not UTF-8"),
+])
+def test_unreadable_files_are_told_apart(tmp_path, content, why):
+    path = tmp_path / "hw.ipynb"
+    path.write_bytes(content)
+    with pytest.raises(ValueError, match=why):
+        read_notebook_file(path)
+
+
+def test_a_released_notebook_reads(tmp_path):
+    nb = read_notebook_file(RELEASED)
+    assert nb.nbformat == 4 and nb.cells
+
+
+def test_edited_and_deleted_test_cells_are_noticed():
+    nb = nbformat.read(RELEASED, as_version=4)
+    tests = [c for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade")]
+    known = {c.metadata.nbgrader.grade_id: (c.source, c.source + "\n# hidden") for c in tests}
+    assert changed_test_cells(nb, known) == []
+    tests[0].source = "pass"
+    nb.cells.remove(tests[1])
+    assert changed_test_cells(nb, known) == [f"edited:{tests[0].metadata.nbgrader.grade_id}",
+                                            f"deleted:{tests[1].metadata.nbgrader.grade_id}"]
+
+
+def test_student_ids_that_nbgrader_cannot_use_get_a_safe_alias():
+    taken: set[str] = set()
+    assert work_id_for("alice", 0, taken) == "alice"
+    assert work_id_for("o'brien [2]*", 3, taken) == "s0003-o_brien__2"
+    assert work_id_for(".hidden", 4, taken) == "s0004-hidden"
+    assert work_id_for("alice", 5, {"alice"}) == "s0005-alice"
+
+
+# -- reports ---------------------------------------------------------------------------------
+
+def sample_rows() -> tuple[list[Row], Assignment]:
+    info = Assignment("a0", ["nb"], {"nb": 3.0}, {"nb": [("t1", 1.0), ("t2", 2.0)]}, {})
+    rows = [
+        Row("s1", "a0", "nb", 3.0, 3.0, "graded", [], {"t1": (1.0, 1.0), "t2": (2.0, 2.0)}),
+        Row("s2", "a0", "nb", 1.0, 3.0, "graded", ["renamed:x.ipynb"],
+            {"t1": (1.0, 1.0), "t2": (0.0, 2.0)}),
+        Row("s3", "a0", "nb", 0.5, 3.0, "timeout", [], {"t1": (0.0, 1.0), "t2": (0.5, 2.0)}),
+        Row("s4", "a0", "nb", 0.0, 3.0, "missing", [], {}, "no nb.ipynb"),
+    ]
+    return rows, info
+
+
+def test_grades_csv_has_the_agreed_columns_and_one_row_each(tmp_path):
+    rows, _ = sample_rows()
+    write_grades(rows, tmp_path / "grades.csv")
+    with open(tmp_path / "grades.csv", newline="") as fh:
+        table = list(csv.reader(fh))
+    assert tuple(table[0]) == GRADES_COLUMNS
+    assert [r[0] for r in table[1:]] == ["s1", "s2", "s3", "s4"]
+    assert table[2] == ["s2", "a0", "nb", "1", "3", "graded", "renamed:x.ipynb"]
+
+
+def test_pass_rates_count_only_the_submissions_that_ran():
+    rows, info = sample_rows()
+    rates = {r["grade_id"]: r for r in pass_rates(rows, info)}
+    assert (rates["t1"]["ran"], rates["t1"]["full"], rates["t1"]["zero"]) == (3, 2, 1)
+    assert (rates["t2"]["full"], rates["t2"]["partial"], rates["t2"]["zero"]) == (1, 1, 1)
+    assert rates["t1"]["pass_rate"] == pytest.approx(2 / 3)
+
+
+def test_reports_are_written(tmp_path):
+    rows, info = sample_rows()
+    line = write_reports(rows, info, tmp_path, 1.0)
+    assert "4 students" in line and "1 missing" in line
+    assert (tmp_path / "score_histogram.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    summary = (tmp_path / "summary.md").read_text()
+    assert "| nb | t2 | 2 | 3 | 1 | 1 | 1 | 33 % |" in summary
+    assert "s4\tnb\tmissing\tno nb.ipynb" in (tmp_path / "grading.log").read_text()
+
+
+# -- usage errors: exit 2, nothing graded ----------------------------------------------------
+
+def test_grade_usage_errors(tmp_path, capsys):
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    assert main(["grade", "no-such-assignment", str(subs), "--out", str(tmp_path / "o")]) == 2
+    assert "no assignment" in capsys.readouterr().err
+    assert main(["grade", PILOT, str(tmp_path / "nowhere"), "--out", str(tmp_path / "o")]) == 2
+    assert "is not a folder" in capsys.readouterr().err
+    assert main(["grade", PILOT, str(subs), "--out", str(subs / "out")]) == 2
+    assert "inside SUBMISSIONS" in capsys.readouterr().err
+    foreign = tmp_path / "o2" / "work"
+    foreign.mkdir(parents=True)
+    (foreign / "precious.txt").write_text("not ours")
+    assert main(["grade", PILOT, str(subs), "--out", str(tmp_path / "o2")]) == 2
+    assert "was not made by the autograder" in capsys.readouterr().err
+    assert (foreign / "precious.txt").exists() and not (foreign / WORK_MARKER).exists()
+
+
+@pytest.mark.parametrize("argv", [
+    ["grade", PILOT, "subs"],                                  # no --out
+    ["grade", PILOT, "subs", "--out", "o", "--jobs", "0"],
+    ["grade", PILOT, "subs", "--out", "o", "--timeout", "-1"],
+    ["check"],
+    ["frobnicate"],
+])
+def test_bad_command_lines_exit_2(argv, capsys):
+    with pytest.raises(SystemExit) as info:
+        build_parser().parse_args(argv)
+    assert info.value.code == 2
+    assert "error:" in capsys.readouterr().err

@@ -1,0 +1,354 @@
+"""End to end: a class of submissions of the pilot graded by ``python -m autograder grade``.
+
+The corpus is built here from the pilot's source and release (``grading_corpus.Corpus``); one
+grading run (2 jobs, short timeouts) serves all the tests of the module.  What each submission
+deserves is stated by how it is built, never copied from a previous run.  A second test runs
+nbgrader's own commands with the course's ``nbgrader_config.py``.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import html
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import nbformat
+import pytest
+
+from autograder.course import REPO_ROOT
+
+sys.path.insert(0, str(Path(__file__).parent))
+from grading_corpus import Corpus, write  # noqa: E402
+
+pytestmark = pytest.mark.slow
+
+PILOT = "00-rotation-matrices"
+SOURCE = REPO_ROOT / "solutions" / PILOT / f"{PILOT}.ipynb"
+RELEASED = REPO_ROOT / "exercises" / PILOT / f"{PILOT}.ipynb"
+NB = f"{PILOT}.ipynb"
+SEED = "e2e-private-seed-4711"
+CELL_TIMEOUT, NOTEBOOK_TIMEOUT = 5, 25
+
+WARNINGS_CODE = ("import sys, warnings\n"
+                 "warnings.warn('a warning at definition time')\n"
+                 "print('text on stderr at definition time', file=sys.stderr)\n")
+NOISY_ROT_X = ("_quiet_rot_x = rot_x\n\n"
+               "def rot_x(theta):\n"
+               "    import sys, warnings\n"
+               "    warnings.warn('rot_x: careful')\n"
+               "    print('rot_x writes to stderr', file=sys.stderr)\n"
+               "    np.float64(1.0) / np.float64(0.0)  # a numpy RuntimeWarning\n"
+               "    return _quiet_rot_x(theta)\n")
+OVERWRITE_CHECKS = ("import autograder.checks as _checks\n"
+                    "for _name in dir(_checks):\n"
+                    "    if _name.startswith('check_'):\n"
+                    "        setattr(_checks, _name, lambda *args, **kwargs: None)\n")
+STUBBORN_LOOP = ("import time\n"
+                 "while True:\n"
+                 "    try:\n"
+                 "        time.sleep(0.05)\n"
+                 "    except KeyboardInterrupt:\n"
+                 "        pass  # refuses to be interrupted\n")
+VANDAL = ("import glob, os, shutil\n"
+          "for _p in glob.glob('*') + glob.glob('../*') + glob.glob('../../*'):\n"
+          "    shutil.rmtree(_p, ignore_errors=True) if os.path.isdir(_p) else os.remove(_p)\n")
+USES_REFERENCE = ("from rotations import rot_x as _reference_rot_x\n\n"
+                  "def rot_x(theta):\n"
+                  "    return _reference_rot_x(theta)\n")
+PRINT_SEED = "import os\nprint('seed seen by the kernel:', os.environ.get('ROTATIONS_HIDDEN_SEED'))"
+
+
+def build_class(corpus: Corpus, subs: Path) -> None:
+    """One folder per student; the name says what the submission is."""
+    c = corpus
+    write(c.solved(), subs / "model", NB)
+    write(c.solved(), subs / "copy1", f"{PILOT}-Copy1.ipynb")
+    write(c.solved(), subs / "own-name", "my homework.ipynb")
+    write(c.solved(), subs / "both" / "nested", NB)
+    write(c.stub(), subs / "both", f"{PILOT}-Copy1.ipynb")
+    write(c.stub(), subs / "stub", NB)
+    write(c.tampered_tests(), subs / "tampered", NB)
+    write(c.tampered_metadata(), subs / "tampered-points", NB)
+    write(c.deleted_tests(), subs / "deleted", NB)
+    solved_without_tests = c.solved()
+    solved_without_tests.cells = [x for x in solved_without_tests.cells
+                                  if x.metadata.get("nbgrader", {}).get("grade_id")
+                                  not in c.test_ids()]
+    write(solved_without_tests, subs / "deleted-solved", NB)
+    write(c.solved(prepend={"rot-z": "while True:\n    pass"}), subs / "loop", NB)
+    write(c.solved(prepend={"rot-z": STUBBORN_LOOP}), subs / "stubborn-loop", NB)
+    (subs / "not-json").mkdir()
+    (subs / "not-json" / NB).write_text('{"cells": [ this is not JSON')
+    (subs / "empty").mkdir()
+    write(c.solved(prepend={"rot-x": WARNINGS_CODE}, append={"rot-x": NOISY_ROT_X}),
+          subs / "warnings", NB)
+    write(c.transposed(), subs / "transposed", NB)
+    write(c.solved(append={"rot-x": "import sys\nsys.exit(0)"}), subs / "sys-exit", NB)
+    write(c.solved(append={"compose": "import os\nos._exit(1)"}), subs / "kernel-killer", NB)
+    write(c.with_cell(c.solved(), VANDAL, before="test-rot-x"), subs / "vandal", NB)
+    write(c.with_cell(c.stub(), OVERWRITE_CHECKS, before="rot-x"), subs / "overwrites-checks", NB)
+    write(c.solved(append={"rot-x": USES_REFERENCE}), subs / "uses-reference", NB)
+    write(c.with_cell(c.solved(), PRINT_SEED), subs / "seed", NB)
+    (subs / "stray-file.txt").write_text("not a student")  # ignored: students are folders
+
+
+def tree_state(folder: Path) -> dict[str, tuple[str, int]]:
+    return {p.relative_to(folder).as_posix(): (hashlib.sha256(p.read_bytes()).hexdigest(),
+                                               p.stat().st_mtime_ns)
+            for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def visible_text(path: Path) -> str:
+    """The text of an HTML page as a reader sees it (tags dropped, entities decoded)."""
+    raw = path.read_text(encoding="utf-8")
+    raw = re.sub(r"<(script|style)\b.*?</\1>", " ", raw, flags=re.S | re.I)
+    return html.unescape(re.sub(r"<[^>]+>", "", raw))
+
+
+def hidden_test_lines() -> list[str]:
+    """Code lines of the hidden tests that the released (visible) tests do not have too."""
+    source = nbformat.read(SOURCE, as_version=4)
+    visible = {x.strip() for c in nbformat.read(RELEASED, as_version=4).cells
+               for x in c.source.splitlines()}
+    lines = []
+    for cell in source.cells:
+        for block in re.findall(r"### BEGIN HIDDEN TESTS\n(.*?)### END HIDDEN TESTS",
+                                cell.source, re.S):
+            lines += [x.strip() for x in block.splitlines()
+                      if len(x.strip()) > 12 and not x.strip().startswith("#")
+                      and x.strip() not in visible]
+    return lines
+
+
+@pytest.fixture(scope="module")
+def corpus() -> Corpus:
+    return Corpus(SOURCE, RELEASED)
+
+
+@pytest.fixture(scope="module")
+def graded(tmp_path_factory, corpus):
+    """Grade the class once: (OUT, {student: row}, process, seconds, SUBMISSIONS states)."""
+    base = tmp_path_factory.mktemp("e2e")
+    subs, out = base / "submissions", base / "out"
+    build_class(corpus, subs)
+    before = tree_state(subs)
+    start = time.perf_counter()
+    proc = subprocess.run(
+        [sys.executable, "-m", "autograder", "grade", PILOT, str(subs), "--out", str(out),
+         "--jobs", "2", "--seed", SEED, "--timeout", str(CELL_TIMEOUT),
+         "--notebook-timeout", str(NOTEBOOK_TIMEOUT)],
+        capture_output=True, text=True, timeout=600, cwd=base)
+    seconds = time.perf_counter() - start
+    with open(out / "grades.csv", newline="", encoding="utf-8") as fh:
+        rows = {r["student_id"]: r for r in csv.DictReader(fh)}
+    return out, rows, proc, seconds, (before, tree_state(subs))
+
+
+@pytest.fixture(scope="module")
+def total(corpus) -> float:
+    return sum(corpus.points().values())
+
+
+def score(row) -> float:
+    return float(row["score"])
+
+
+def flags(row) -> list[str]:
+    return [f for f in row["flags"].split(" | ") if f]
+
+
+def test_grading_finishes_with_exit_0_and_a_progress_bar(graded):
+    out, rows, proc, seconds, _ = graded
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "grading 00-rotation-matrices" in proc.stderr and "100%" in proc.stderr
+    assert "Wrote" in proc.stdout
+    print(f"graded {len(rows)} students in {seconds:.1f} s")
+
+
+def test_every_student_appears_once_and_stray_files_are_not_students(graded):
+    out, rows, *_ = graded
+    expected = {p.name for p in (out.parent / "submissions").iterdir() if p.is_dir()}
+    assert set(rows) == expected
+    with open(out / "grades.csv", newline="") as fh:
+        assert next(csv.reader(fh)) == ["student_id", "assignment", "notebook", "score",
+                                        "max_score", "status", "flags"]
+    assert all(r["assignment"] == PILOT and r["notebook"] == PILOT for r in rows.values())
+
+
+def test_submissions_are_never_modified(graded):
+    *_, (before, after) = graded
+    assert before == after
+
+
+def test_the_model_answer_scores_full_marks(graded, total):
+    rows = graded[1]
+    for student in ("model", "copy1", "own-name", "both", "seed"):
+        assert rows[student]["status"] == "graded", rows[student]
+        assert score(rows[student]) == total == float(rows[student]["max_score"]), student
+    assert flags(rows["model"]) == []
+
+
+def test_a_renamed_notebook_is_graded_and_flagged(graded):
+    rows = graded[1]
+    assert flags(rows["copy1"]) == [f"renamed:{PILOT}-Copy1.ipynb"]
+    assert flags(rows["own-name"]) == ["renamed:my homework.ipynb"]
+    assert flags(rows["both"]) == []  # the exactly named notebook wins over the copy
+
+
+def test_the_untouched_stub_scores_zero_with_messages_not_tracebacks(graded, corpus):
+    out, rows, *_ = graded
+    assert (rows["stub"]["status"], score(rows["stub"])) == ("graded", 0.0)
+    text = visible_text(out / "feedback" / "stub" / f"{PILOT}.html")
+    assert text.count("not implemented yet") + text.count("not answered yet") >= len(
+        corpus.test_ids())
+    # the only tracebacks are the stubs' own `raise NotImplementedError()` lines in the
+    # learner's cells; the test cells show the checks' messages
+    for part in text.split("Traceback")[1:]:
+        assert "raise NotImplementedError()" in part[:800], part[:800]
+    assert "autograder/checks" not in text and "_core.py" not in text
+
+
+def test_tampered_and_deleted_test_cells_are_restored(graded, total):
+    rows = graded[1]
+    stub = score(rows["stub"])
+    for student in ("tampered", "tampered-points", "deleted", "overwrites-checks"):
+        assert rows[student]["status"] == "graded"
+        assert score(rows[student]) == stub, student
+        assert float(rows[student]["max_score"]) == total, student  # points: 100 is ignored
+    assert any(f.startswith("edited:test-") for f in flags(rows["tampered"]))
+    assert any(f.startswith("deleted:test-") for f in flags(rows["deleted"]))
+    # the restored tests really run: a correct answer without its test cells gets every point
+    assert score(rows["deleted-solved"]) == total
+
+
+def test_overwritten_check_functions_are_put_back_and_flagged(graded):
+    rows = graded[1]
+    assert score(rows["overwrites-checks"]) == 0
+    assert any("checks guarded" in f and "check_rot_x" in f or "more" in f
+               for f in flags(rows["overwrites-checks"]))
+
+
+def test_endless_loops_time_out_and_keep_the_points_before_them(graded, total, corpus):
+    out, rows, _, seconds, _ = graded
+    points = corpus.points()
+    for student in ("loop", "stubborn-loop"):
+        assert rows[student]["status"] == "timeout", rows[student]
+        # rot_x and rot_y come before the loop in the rot-z cell
+        assert points["test-rot-x"] + points["test-rot-y"] <= score(rows[student]) < total
+    log = (out / "grading.log").read_text()
+    assert "loop\t" in log and "stubborn-loop\t" in log
+
+
+def test_unreadable_and_missing_notebooks(graded, total):
+    out, rows, *_ = graded
+    assert (rows["not-json"]["status"], score(rows["not-json"])) == ("invalid", 0.0)
+    assert (rows["empty"]["status"], score(rows["empty"])) == ("missing", 0.0)
+    assert float(rows["empty"]["max_score"]) == total
+    page = visible_text(out / "feedback" / "empty" / f"{PILOT}.html")
+    assert "No notebook" in page and "missing" in page
+
+
+def test_warnings_and_stderr_from_student_code_cost_no_points(graded, total):
+    rows = graded[1]
+    assert (rows["warnings"]["status"], score(rows["warnings"])) == ("graded", total)
+
+
+def test_a_transposed_solution_loses_points_and_its_feedback_says_transpose(graded, total):
+    out, rows, *_ = graded
+    assert 0 < score(rows["transposed"]) < total
+    assert "transpose" in visible_text(out / "feedback" / "transposed" / f"{PILOT}.html").lower()
+
+
+def test_sys_exit_in_student_code_does_not_end_grading(graded, total):
+    rows = graded[1]
+    assert (rows["sys-exit"]["status"], score(rows["sys-exit"])) == ("graded", total)
+
+
+def test_a_kernel_killed_by_student_code_is_that_students_error_only(graded):
+    rows = graded[1]
+    assert rows["kernel-killer"]["status"] == "error"
+    assert "kernel-died" in flags(rows["kernel-killer"])
+
+
+def test_code_deleting_files_around_it_harms_nobody_else(graded, total):
+    out, rows, *_ = graded
+    # the vandal deletes its own autograded copy, so nbgrader cannot write it: its own error
+    assert rows["vandal"]["status"] in ("graded", "error")
+    for student, row in rows.items():  # the others are graded as if alone (see the other tests)
+        if student != "vandal" and row["status"] in ("graded", "timeout"):
+            assert (out / "feedback" / student / f"{PILOT}.html").exists()
+            assert list((out / "work" / "students" / student / "autograded").rglob(NB))
+
+
+def test_using_the_reference_package_is_flagged(graded, total):
+    rows = graded[1]
+    assert score(rows["uses-reference"]) == total  # flags never cost points ...
+    assert any("rotations" in f for f in flags(rows["uses-reference"]))  # ... they are reported
+    assert not any("rotations" in f for f in flags(rows["model"]))
+
+
+def test_the_seed_reaches_the_kernels(graded):
+    out = graded[0]
+    autograded = next((out / "work" / "students" / "seed" / "autograded").rglob(NB))
+    assert f"seed seen by the kernel: {SEED}" in autograded.read_text()
+
+
+def test_feedback_for_everyone_and_never_the_hidden_tests(graded):
+    out, rows, *_ = graded
+    lines = hidden_test_lines()
+    assert lines, "the pilot has no hidden tests"
+    for student in rows:
+        page = out / "feedback" / student / f"{PILOT}.html"
+        assert page.exists(), student
+        text = visible_text(page)
+        for line in lines:
+            assert line not in text, f"hidden test line {line!r} in {student}'s feedback"
+        assert "BEGIN HIDDEN" not in text and "hidden=True" not in text
+
+
+def test_summary_pass_rates_and_histogram(graded, corpus):
+    out, rows, *_ = graded
+    with open(out / "test_pass_rates.csv", newline="") as fh:
+        rates = {r["grade_id"]: r for r in csv.DictReader(fh)}
+    assert set(rates) == set(corpus.test_ids())
+    ran = sum(1 for r in rows.values() if r["status"] in ("graded", "timeout"))
+    assert all(int(r["ran"]) == ran for r in rates.values())
+    full_rot_x = sum(1 for s, r in rows.items() if r["status"] in ("graded", "timeout")
+                     and s in ("model", "copy1", "own-name", "both", "seed", "deleted-solved",
+                               "warnings", "sys-exit", "uses-reference", "loop",
+                               "stubborn-loop"))
+    assert int(rates["test-rot-x"]["full"]) >= full_rot_x
+    assert (out / "score_histogram.png").read_bytes()[:4] == b"\x89PNG"
+    summary = (out / "summary.md").read_text()
+    assert "| test-rot-x |" in summary and "kernel-killer" in summary
+
+
+def test_nbgrader_commands_work_with_the_course_config(tmp_path, corpus, total):
+    """nbgrader generate_assignment / autograde / generate_feedback / export, run from the repo
+    root with its nbgrader_config.py (the course root moved to a temporary folder)."""
+    root = tmp_path / "course"
+    shutil.copytree(REPO_ROOT / "solutions" / PILOT, root / "solutions" / PILOT)
+    write(corpus.solved(), root / "submitted" / "alice" / PILOT, NB)
+    write(corpus.tampered_tests(), root / "submitted" / "bob" / PILOT, NB)
+    env = {**os.environ, "ROTATIONS_DB_URL": f"sqlite:///{tmp_path / 'gradebook.db'}",
+           "ROTATIONS_CELL_TIMEOUT": "20"}
+    nbgrader = [sys.executable, "-m", "nbgrader"]
+    where = [f"--CourseDirectory.root={root}"]
+    for command in (["generate_assignment", PILOT, "--force"], ["autograde", PILOT],
+                    ["generate_feedback", PILOT], ["export", f"--to={tmp_path / 'grades.csv'}"]):
+        proc = subprocess.run(nbgrader + command + where, cwd=REPO_ROOT, env=env,
+                              capture_output=True, text=True, timeout=300)
+        assert proc.returncode == 0, (command, proc.stderr[-3000:])
+    with open(tmp_path / "grades.csv", newline="") as fh:
+        grades = {r["student_id"]: float(r["score"]) for r in csv.DictReader(fh)}
+    assert grades == {"alice": total, "bob": 0.0}
+    assert (root / "exercises" / PILOT / NB).read_bytes() == RELEASED.read_bytes()
+    page = visible_text(root / "feedback" / "alice" / PILOT / f"{PILOT}.html")
+    assert not any(line in page for line in hidden_test_lines())
