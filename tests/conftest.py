@@ -13,3 +13,8 @@ settings.register_profile(
 )
 settings.register_profile("dev", max_examples=60, deadline=None)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
+
+
+def pytest_collection_modifyitems(config, items):
+    """Run the real-browser tests last, after everything that needs no browser."""
+    items.sort(key=lambda item: item.get_closest_marker("browser") is not None)

@@ -79,9 +79,11 @@ def artifacts_dir() -> Path:
     return ARTIFACTS
 
 
-@pytest.fixture(scope="session")
+# Package scope, not session: Playwright's sync API runs an event loop in this thread until it
+# stops, and nbclient (the lecture and grading tests) cannot start its own while one is running.
+@pytest.fixture(scope="package")
 def lab_server(sync_playwright, tmp_path_factory, artifacts_dir):
-    """JupyterLab serving a throwaway copy of the repository (started once per session)."""
+    """JupyterLab serving a throwaway copy of the repository (one for all browser tests)."""
     base = tmp_path_factory.mktemp("jupyterlab")
     server = JupyterLabServer(root=copy_course(REPO, base / "repo"), state=base / "state",
                               log_path=artifacts_dir / "jupyter-server.log")
@@ -92,7 +94,7 @@ def lab_server(sync_playwright, tmp_path_factory, artifacts_dir):
         server.stop()
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="package")
 def browser_context(sync_playwright, chromium_executable, tmp_path_factory):
     """Headless Chromium with a fresh profile (user-data dir)."""
     profile = tmp_path_factory.mktemp("chromium-profile")
