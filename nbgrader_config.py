@@ -17,6 +17,8 @@ Environment variables (all optional):
 - ``ROTATIONS_CELL_TIMEOUT``  seconds one cell may run at autograde time (default 30).
 - ``ROTATIONS_NOTEBOOK_TIMEOUT``  seconds one notebook may run in total (default 300); cells
   still waiting when it is over are not run and score 0 (nbgrader alone has no such bound).
+- ``ROTATIONS_EXCHANGE``, ``ROTATIONS_COURSE_ID``  nbgrader's exchange folder (default
+  ``<repo>/.exchange``, git-ignored) and course id (default ``rotation-course``).
 - ``ROTATIONS_HIDDEN_SEED``   the instructor's private seed from which the hidden test cases are
   drawn; the kernels inherit it.  ``python -m autograder grade --seed`` sets it.
 
@@ -78,6 +80,15 @@ c.CourseDirectory.db_url = os.environ.get(
 c.CourseDirectory.ignore = [
     ".ipynb_checkpoints", "*.pyc", "__pycache__", "feedback", ".DS_Store", "*.db", "*.db-journal",
 ]
+
+# --- exchange (nbgrader release_assignment / fetch / submit, the Assignment List panel) -------
+# A class that hands out and collects work through nbgrader's exchange sets ROTATIONS_EXCHANGE to
+# a folder every student can write to (nbgrader's docs: "Exchanging assignment files"). Without
+# it the exchange is a git-ignored folder of this checkout, so the Assignment List panel of a
+# self-study learner opens empty instead of reporting a missing /srv/nbgrader/exchange.
+c.CourseDirectory.course_id = os.environ.get("ROTATIONS_COURSE_ID", "rotation-course")
+c.Exchange.root = os.environ.get("ROTATIONS_EXCHANGE", os.path.join(ROOT, ".exchange"))
+os.makedirs(c.Exchange.root, exist_ok=True)
 
 # --- release (nbgrader generate_assignment) --------------------------------------------------
 # nbgrader's default chain plus CanonicalReleaseMetadata, which drops editor state (kernel

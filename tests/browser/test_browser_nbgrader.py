@@ -53,7 +53,11 @@ def test_nbgrader_extension_loads_without_errors(lab):
     lab.menu(MENU, "Assignment List")
     for section in ("Released assignments", "Downloaded assignments", "Submitted assignments"):
         lab.page.get_by_text(section, exact=True).first.wait_for()
+    lab.page.get_by_text("There are no assignments to fetch").first.wait_for()
     lab.screenshot("03-assignment-list")
+    for complaint in ("Error fetching courses", "exchange directory does not exist"):
+        assert lab.page.get_by_text(complaint).count() == 0, (
+            f"the Assignment List says {complaint!r}: nbgrader_config.py's exchange is not set up")
 
     # A notebook opened from the file browser has the Validate button and Create Assignment.
     lab.open_in_file_browser(EXERCISE)
