@@ -81,10 +81,13 @@ PRECISION_LOSS = (
     "vector (r32 - r23, r13 - r31, r21 - r12) / 2."
 )
 SINGULAR_NAN = (
-    "NaN or inf at a singular input (angle 0 or pi, or gimbal lock): a formula divides by "
-    "sin(angle) (or cos of the middle angle) there, which is 0. Handle that case separately "
-    "(the syllabus' angle-axis formula is undefined at 0 and 180 degrees: at 0 any axis is "
-    "right; at 180 degrees read the axis from R + I = 2 k k^T)."
+    "NaN or inf at a singular input (angle 0 or pi, or gimbal lock): a formula divides by 0 "
+    "there (by sin(angle), or by the cosine (Tait-Bryan) or sine (proper Euler) of the middle "
+    "angle). Handle that case separately. Angle-axis and log: the syllabus' formula is undefined "
+    "at 0 and 180 degrees; at 0 any axis is right, at 180 degrees read the axis from "
+    "R + I = 2 k k^T. Euler angles at gimbal lock: only the sum or difference of the first and "
+    "third angles is determined; set the third to 0 and solve the first with atan2 from the "
+    "2x2 block of R that still depends on it."
 )
 SINGULAR = (
     "your function is right for ordinary inputs but fails at the singular ones (angle 0 or pi, "

@@ -117,8 +117,9 @@ def axis_angle_from_matrix(R):
     identity its error is about :math:`10^{-16}/\alpha`, so :math:`\alpha\vec a` is accurate).
 
     Singular cases: :math:`\alpha = 0` returns the axis (1, 0, 0), documented (any axis is
-    right); :math:`\alpha = \pi` returns one of :math:`\pm\vec a`, namely the one whose first
-    non-zero component is positive.
+    right); :math:`\alpha = \pi` returns one of :math:`\pm\vec a` (both are right): the
+    one whose first non-zero component is positive when the quaternion's w comes out exactly 0,
+    otherwise the sign the (tiny, positive) w of the rounded matrix implies.
 
     Parameters
     ----------

@@ -75,9 +75,9 @@ rounding at *every* distance from the lock, with no cutoff error to pay, and the
 case is declared only where the small pair is itself at rounding level
 (:data:`GIMBAL_LOCK_TOL`, a few machine epsilons), where setting the third angle to 0 costs
 ~1e-15 too. Measured over all 24 conventions at distances 0 to 1e-6 from both locks: worst
-Frobenius rebuild error 2e-15 on matrices built by :func:`matrix_from_euler`, 1e-14 on matrices
-perturbed by 1e-15 per entry (that is their own distance from SO(3)); scipy 1.17 on the same
-families: 2.8 x the distance below its cutoff, up to 2.8e-7.
+Frobenius rebuild error about 4e-15 on matrices built by :func:`matrix_from_euler`, 1e-14 on
+matrices perturbed by 1e-15 per entry (that is their own distance from SO(3)); scipy 1.17 on
+the same families: 2.8 x the distance below its cutoff, up to 2.8e-7.
 """
 
 from __future__ import annotations

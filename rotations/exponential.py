@@ -256,8 +256,8 @@ def log_so3(R) -> np.ndarray:
     ``skew(log_so3(R))`` for the matrix logarithm itself.
 
     Singular cases: R = I gives w = 0 exactly (the axis is undefined). At theta = pi both w and -w
-    describe R; ``axis_angle_from_matrix`` returns the axis whose first non-zero component is
-    positive, and ``exp_so3`` of either rebuilds R. Near pi the axis is still determined to
+    describe R; ``axis_angle_from_matrix`` returns one of them (the sign rule is in its
+    docstring), and ``exp_so3`` of either rebuilds R. Near pi the axis is still determined to
     machine precision.
 
     Parameters

@@ -176,3 +176,16 @@ def test_other_middle_solution_is_out_of_range_only():
     msg = failure(check_euler_from_matrix, other_solution, "zyx", "moving")
     assert "middle angle" in msg and "[-pi/2, pi/2]" in msg
     check_euler_from_matrix(other_solution, "zyx", "moving", check_ranges=False)
+
+
+def test_dividing_by_the_sine_of_the_middle_angle_gets_the_gimbal_lock_hint():
+    def divides_zyz(R):  # t1, t3 from entries divided by sin(t2): NaN at the lock
+        R = np.asarray(R)
+        t2 = np.arccos(np.clip(R[2, 2], -1, 1))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s = np.sin(t2)
+            return np.array([np.arctan2(R[1, 2] / s, R[0, 2] / s), t2,
+                             np.arctan2(R[2, 1] / s, -R[2, 0] / s)])
+
+    msg = failure(check_euler_from_matrix, divides_zyz, "zyz", "moving")
+    assert "gimbal lock" in msg and "set the third to 0" in msg, msg
