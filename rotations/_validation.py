@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._batch import _blockwise
+
 #: Default tolerance on ``max |R^T R - I|`` when a function is handed a rotation matrix.
 ROTATION_TOL = 1e-6
 
@@ -61,19 +63,18 @@ def as_array(x, trailing: tuple[int, ...], name: str, func: str) -> np.ndarray:
 
 def orthogonality_error(R: np.ndarray) -> np.ndarray:
     """``max |R^T R - I|`` over the entries of each matrix of the batch ``R`` (..., 3, 3)."""
-    # The six distinct entries of the symmetric R^T R, written out column by column, in chunks
-    # that stay in cache: an einsum over the batch is several times slower, and this check is a
-    # large part of the cost of every conversion from a matrix.
-    flat = R.reshape(-1, 3, 3)
-    out = np.empty(flat.shape[0])
-    for start in range(0, flat.shape[0], 8192):
-        b = flat[start:start + 8192]
-        c0, c1, c2 = b[:, :, 0], b[:, :, 1], b[:, :, 2]
-        err = np.abs(_dot(c0, c0) - 1.0)
-        for g in (_dot(c1, c1) - 1.0, _dot(c2, c2) - 1.0, _dot(c0, c1), _dot(c0, c2), _dot(c1, c2)):
-            np.maximum(err, np.abs(g), out=err)
-        out[start:start + 8192] = err
-    return out.reshape(R.shape[:-2])
+    # The six distinct entries of the symmetric R^T R, written out column by column, block by
+    # block: an einsum over the batch is several times slower, and this check is a large part
+    # of the cost of every conversion from a matrix.
+    return _blockwise(_orthogonality_error_block, R, 2, ())
+
+
+def _orthogonality_error_block(b: np.ndarray, out: np.ndarray) -> None:
+    c0, c1, c2 = b[:, :, 0], b[:, :, 1], b[:, :, 2]
+    err = np.abs(_dot(c0, c0) - 1.0)
+    for g in (_dot(c1, c1) - 1.0, _dot(c2, c2) - 1.0, _dot(c0, c1), _dot(c0, c2), _dot(c1, c2)):
+        np.maximum(err, np.abs(g), out=err)
+    out[:] = err
 
 
 def _dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:

@@ -29,8 +29,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._batch import _batch_shape
 from ._validation import as_float_array, as_rotation_matrix, normalized
-from .quaternion import _batch_shape, _quaternion_from_checked_matrix, axis_angle_from_quaternion
+from .quaternion import _quaternion_from_checked_matrix, axis_angle_from_quaternion
 
 __all__ = ["matrix_from_axis_angle", "axis_angle_from_matrix"]
 

@@ -34,8 +34,8 @@ import math
 import numpy as np
 
 from . import axis_angle as _axis_angle
+from ._batch import _blockwise
 from ._validation import as_array, as_transform
-from .quaternion import _blockwise  # the package's cache-sized batch loop
 
 __all__ = ["skew", "unskew", "exp_so3", "log_so3", "exp_se3", "log_se3"]
 

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._batch import _batch_shape, _blockwise
 from ._validation import as_array, as_float_array, as_rotation_matrix, normalized
 
 __all__ = [
@@ -59,18 +60,6 @@ def _write(q: np.ndarray, scalar_first: bool) -> np.ndarray:
     return q[..., _TO_WXYZ] if scalar_first else q
 
 
-def _batch_shape(func: str, **batch_shapes: tuple) -> tuple:
-    """The broadcast of the named batch shapes, or a ValueError that names them."""
-    try:
-        return np.broadcast_shapes(*batch_shapes.values())
-    except ValueError:
-        listed = ", ".join(f"{name} {shape}" for name, shape in batch_shapes.items())
-        raise ValueError(
-            f"{func}: the batch shapes of {listed} do not broadcast; expected shapes that numpy "
-            "can broadcast (equal, or 1, or missing, dimension by dimension from the right)"
-        ) from None
-
-
 def _dot4(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     """p . q over the last axis, summed in a fixed order (bitwise reproducible for any layout)."""
     return (p[..., 0] * q[..., 0] + p[..., 1] * q[..., 1]) + (
@@ -85,26 +74,6 @@ def _squared_norm(q: np.ndarray, name: str, func: str) -> np.ndarray:
         # the shared helper words the message like every other zero-norm input of the package
         normalized(q, 4, name, func, "rotation quaternion")
     return n2
-
-
-#: Items per block in the batch kernels: small enough that one block's temporaries stay in the
-#: CPU cache (a whole-batch temporary of 10^6 items costs a trip to main memory), large enough
-#: that the python overhead per block is negligible. Measured 2-3x faster than whole-batch.
-_BLOCK = 8192
-
-
-def _blockwise(kernel, x: np.ndarray, item_ndim: int, out_item_shape: tuple) -> np.ndarray:
-    """Run ``kernel(x_block, out_block)`` over ``x`` (..., *item) in blocks of ``_BLOCK`` items.
-
-    ``x`` is flattened to (n, *item); the kernel writes its results for rows i of the block into
-    the same rows of ``out`` (n, *out_item). Returns ``out`` reshaped to (..., *out_item).
-    """
-    batch = x.shape[: x.ndim - item_ndim]
-    flat = x.reshape((-1,) + x.shape[x.ndim - item_ndim :])
-    out = np.empty((flat.shape[0],) + tuple(out_item_shape))
-    for start in range(0, flat.shape[0], _BLOCK):
-        kernel(flat[start : start + _BLOCK], out[start : start + _BLOCK])
-    return out.reshape(batch + tuple(out_item_shape))
 
 
 def _canonical_sign(q: np.ndarray) -> np.ndarray:

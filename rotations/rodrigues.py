@@ -21,8 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._batch import _batch_shape
 from ._validation import as_array, as_float_array, normalized
-from .quaternion import _batch_shape
 
 __all__ = ["rodrigues"]
 
