@@ -11,7 +11,8 @@ PYTEST_ARGS ?=
 
 .PHONY: lab test test-browser lint bench lock release clean
 
-$(STAMP): pyproject.toml constraints.txt
+# (setup.py compiles rotations/_kernels.c, optional: see rotations/_compiled.py)
+$(STAMP): pyproject.toml setup.py constraints.txt rotations/_kernels.c
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -c constraints.txt pip
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -c constraints.txt -e ".[course,dev]"
@@ -32,9 +33,10 @@ test: $(STAMP) lint
 test-browser: $(STAMP)
 	MPLCONFIGDIR=$(abspath $(VENV))/mplconfig $(BIN)/python -m pytest -m browser tests/browser $(PYTEST_ARGS)
 
+# (OpenBLAS settings of some workplaces slow numpy down: see benchmarks/bench_reference.py)
 bench: $(STAMP)
-	$(BIN)/python benchmarks/bench_reference.py
-	$(BIN)/python benchmarks/bench_grading.py
+	env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE $(BIN)/python benchmarks/bench_reference.py
+	env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE $(BIN)/python benchmarks/bench_grading.py
 
 # Regenerate exercises/ from solutions/ (nbgrader generate_assignment).
 release: $(STAMP)
@@ -47,4 +49,4 @@ lock:
 	  $(BIN)/python -m pip freeze --all --exclude-editable | grep -v '^rotation-course' | sort -f; } > constraints.txt
 
 clean:
-	rm -rf $(VENV) .pytest_cache .hypothesis .ruff_cache artifacts
+	rm -rf $(VENV) .pytest_cache .hypothesis .ruff_cache artifacts build rotations/_kernels.*.so

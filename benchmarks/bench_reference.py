@@ -13,6 +13,10 @@ best(ours) / best(scipy): below 1 we are faster. The median ratio is printed bes
 spread: on a quiet machine the two agree; when they differ, the machine was busy. Each result
 is also checked against scipy's, so a fast wrong answer shows.
 
+Kernels: quaternion -> matrix and exp_so3 run compiled loops (rotations/_kernels.c, built by
+``pip install -e .`` where a C compiler is found) or, without them, numpy kernels; the header
+says which were measured, and ``--kernels numpy`` measures the numpy ones on purpose.
+
 OpenBLAS: on some processors this workplace sets OPENBLAS_CORETYPE (and OPENBLAS_L2_SIZE),
 which slows a current numpy; benchmark with both unset in that command alone,
 ``env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE .venv/bin/python benchmarks/...``. The header
@@ -31,6 +35,7 @@ import warnings
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from rotations import _compiled
 from rotations.euler import GimbalLockWarning, euler_from_matrix, matrix_from_euler
 from rotations.exponential import exp_so3, log_so3
 from rotations.quaternion import matrix_from_quaternion, quaternion_from_matrix
@@ -128,7 +133,12 @@ def main(argv=None) -> int:
     parser.add_argument("--repeat", type=int, default=5,
                         help="calls per timing at 10^6 (5); smaller batches get proportionally "
                              "more, up to 100x")
+    parser.add_argument("--kernels", choices=["installed", "numpy"], default="installed",
+                        help="installed: the compiled kernels where built (default); numpy: "
+                             "the numpy kernels, as on an install without a C compiler")
     args = parser.parse_args(argv)
+    if args.kernels == "numpy":
+        _compiled.kernels = None
     sizes = tuple(args.n) if args.n else SIZES
 
     import scipy
@@ -137,6 +147,9 @@ def main(argv=None) -> int:
     print(f"numpy {np.__version__}, scipy {scipy.__version__}; OpenBLAS kernel "
           f"{openblas_kernel()}; {', '.join(f'{k}={v}' for k, v in env.items())}; "
           f"load average {os.getloadavg()[0]:.2f}")
+    print(f"kernels of quaternion -> matrix and exp_so3: {_compiled.which()}"
+          + (" (rotations/_kernels.c)" if _compiled.which() == "compiled" else
+             " (rotations._kernels not built, or --kernels numpy)"))
     print("ratio = best time ours / best time scipy (median ratio in brackets); "
           "below 1: ours is faster")
     head = f"{'conversion':<28}" + "".join(f"{n:>17,}" for n in sizes)

@@ -33,6 +33,7 @@ import math
 
 import numpy as np
 
+from . import _compiled
 from . import axis_angle as _axis_angle
 from ._batch import _blockwise
 from ._validation import SQUARED_NORM_RANGE, as_array, as_transform, norm
@@ -198,6 +199,11 @@ def _rotation_into(R, w):
     (1 - cos t)/t^2.
     """
     n = w.shape[0]
+    if _compiled.kernels is not None:  # R bit for bit as exp_so3 computes it
+        rotation = np.empty((n, 3, 3))
+        t, tau = _exp_so3_compiled(np.ascontiguousarray(w), rotation)
+        R[...] = rotation
+        return t, np.divide(tau + tau, t, out=np.full(n, 0.5), where=t != 0.0), tau
     w = np.ascontiguousarray(w.T)  # rows w_1, w_2, w_3: contiguous memory for what follows
     with np.errstate(over="ignore"):  # squares of huge components: _angle takes the safe path
         t, positive = _angle(w, w * w)
@@ -212,6 +218,21 @@ def _rotation_into(R, w):
     np.subtract(1.0, q[3], out=q[3])
     _matrix_from_rows(q, R, check=False)  # |q|^2 = (1 + tau^2)^2, tau finite
     return t, k, tau
+
+
+def _exp_so3_compiled(w, R):
+    """The compiled twin of ``_rotation_into`` (rotations/_kernels.c, the same formulas): e^[w]
+    for a C-contiguous block w (n, 3) into R (n, 3, 3); returns t = |w| and tau = tan(t/4).
+
+    Two compiled loops around numpy's tan, which is vectorised (SIMD) and several times faster
+    than the C library's: t at any scale (as ``_angle``), then R from w, t and tau."""
+    kernels = _compiled.kernels
+    t = np.empty(w.shape[0])
+    if kernels.angles(w, t)[0] != _compiled.DONE:
+        raise _AngleOverflow
+    tau = np.tan(np.multiply(t, 0.25))
+    kernels.exp_so3(w, t, tau, R)
+    return t, tau
 
 
 def exp_so3(w) -> np.ndarray:
@@ -230,6 +251,9 @@ def exp_so3(w) -> np.ndarray:
     to the last digit, so log_so3 gets it back) and near t = pi. t = |w| is taken without
     overflow or underflow (|w| from 1e-300 to 1e300 and beyond). Any angle is accepted
     (|w| > pi wraps around); R is a rotation to rounding error.
+
+    Where ``rotations/_kernels.c`` is compiled, C loops compute the same formula around numpy's
+    tan (``_exp_so3_compiled``; ``rotations/_compiled.py`` says which kernels run).
 
     Parameters
     ----------
@@ -254,6 +278,8 @@ def exp_so3(w) -> np.ndarray:
     """
     w = as_array(w, (3,), "w", "exp_so3")
     try:
+        if _compiled.kernels is not None:  # the same formula, compiled (rotations/_compiled.py)
+            return _blockwise(_exp_so3_compiled, np.ascontiguousarray(w), 1, (3, 3))
         return _blockwise(_exp_so3_block, w, 1, (3, 3), block=_QUATERNION_BLOCK)
     except _AngleOverflow:
         raise _too_large("exp_so3", "w") from None

@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import _compiled
 from ._batch import _batch_shape, _blockwise
 from ._validation import (
     SQUARED_NORM_RANGE,
@@ -202,6 +203,9 @@ def matrix_from_quaternion(q, scalar_first: bool = False) -> np.ndarray:
     :math:`\vec q` is first scaled by a power of two (exactly; see
     ``rotations._validation.rescaled``).
 
+    Where ``rotations/_kernels.c`` is compiled, one C loop computes this formula (the numpy
+    kernel below is the one to read; ``rotations/_compiled.py`` says which runs).
+
     Parameters
     ----------
     q : array_like, shape (..., 4)
@@ -234,14 +238,22 @@ def matrix_from_quaternion(q, scalar_first: bool = False) -> np.ndarray:
     # SQUARED_NORM_RANGE, which NaN, inf, zero and extreme norms all fail; then the careful path
     # validates (the usual messages: NaN or inf, zero norm) and rescales by powers of two, which
     # changes no rotation. So ordinary input is checked for NaN and inf by that one comparison
-    # instead of a separate pass over it.
+    # instead of a separate pass over it. The compiled kernel (rotations/_compiled.py), where
+    # built, does the same per quaternion and stops only at NaN, inf or zero.
     a = _read(q, "q", func, scalar_first, check_finite=False)
-    try:
-        with np.errstate(over="ignore"):  # squares of huge components: detected, redone
-            return _matrix_from_quaternions(a)
-    except _UnusualNorm:
-        a = rescaled_nonzero(_read(q, "q", func, scalar_first), "q", func, "rotation quaternion")
-        return _matrix_from_quaternions(a)
+    kernels = _compiled.kernels
+    if kernels is not None:
+        R = np.empty(a.shape[:-1] + (3, 3))
+        if kernels.matrix_from_quaternion(np.ascontiguousarray(a), R)[0] == _compiled.DONE:
+            return R
+    else:
+        try:
+            with np.errstate(over="ignore"):  # squares of huge components: detected, redone
+                return _matrix_from_quaternions(a)
+        except _UnusualNorm:
+            pass
+    a = rescaled_nonzero(_read(q, "q", func, scalar_first), "q", func, "rotation quaternion")
+    return _matrix_from_quaternions(a)
 
 
 class _UnusualNorm(ArithmeticError):

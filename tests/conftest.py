@@ -1,9 +1,12 @@
-"""Shared test set-up: hypothesis profiles and the repository root."""
+"""Shared test set-up: hypothesis profiles, the repository root, and the kernel switch."""
 
 import os
 from pathlib import Path
 
+import pytest
 from hypothesis import HealthCheck, settings
+
+from rotations import _compiled
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -18,3 +21,24 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 def pytest_collection_modifyitems(config, items):
     """Run the real-browser tests last, after everything that needs no browser."""
     items.sort(key=lambda item: item.get_closest_marker("browser") is not None)
+
+
+#: The compiled kernels as installed (rotations/_compiled.py), before any test switches them.
+BUILT_KERNELS = _compiled.kernels
+
+
+@pytest.fixture(scope="module", params=["compiled", "numpy"])
+def each_kernel(request):
+    """Run a module's tests under both kinds of kernels of rotations/_compiled.py.
+
+    A module with ``pytestmark = pytest.mark.usefixtures("each_kernel")`` runs every test twice:
+    with the compiled loops of rotations/_kernels.c and with the numpy kernels. Where the
+    compiled ones are not built their run is skipped (tests/rotations/test_compiled.py fails
+    instead when a C compiler was there to build them).
+    """
+    if request.param == "compiled" and BUILT_KERNELS is None:
+        pytest.skip("rotations._kernels is not built (no C compiler at install time)")
+    saved = _compiled.kernels
+    _compiled.kernels = BUILT_KERNELS if request.param == "compiled" else None
+    yield request.param
+    _compiled.kernels = saved
