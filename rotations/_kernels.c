@@ -163,46 +163,39 @@ static void release(Py_buffer *views, int n)
         PyBuffer_Release(&views[i]);
 }
 
-/* matrix_from_quaternion(q, R) -> (status, item) */
-static PyObject *matrix_from_quaternion(PyObject *self, PyObject *args)
+/* kernel(in, out, n) for in of n items of per_in doubles and out of n items of per_out;
+ * returns (status, item) as the kernel reports them. */
+static PyObject *run(PyObject *args, Py_ssize_t per_in, Py_ssize_t per_out,
+                     int (*kernel)(const double *, double *, Py_ssize_t, Py_ssize_t *))
 {
     PyObject *a, *b;
     Py_buffer v[2];
     Py_ssize_t count, bad = -1;
     int status;
-    if (!PyArg_ParseTuple(args, "OO", &a, &b) || borrow(a, &v[0], 0, 4, -1, &count) < 0)
+    if (!PyArg_ParseTuple(args, "OO", &a, &b) || borrow(a, &v[0], 0, per_in, -1, &count) < 0)
         return NULL;
-    Py_ssize_t n = count / 4;
-    if (borrow(b, &v[1], 1, 9, 9 * n, &count) < 0) {
+    Py_ssize_t n = count / per_in;
+    if (borrow(b, &v[1], 1, per_out, per_out * n, &count) < 0) {
         release(v, 1);
         return NULL;
     }
     Py_BEGIN_ALLOW_THREADS
-    status = quaternion_kernel((const double *)v[0].buf, (double *)v[1].buf, n, &bad);
+    status = kernel((const double *)v[0].buf, (double *)v[1].buf, n, &bad);
     Py_END_ALLOW_THREADS
     release(v, 2);
     return Py_BuildValue("(in)", status, bad);
 }
 
+/* matrix_from_quaternion(q, R) -> (status, item) */
+static PyObject *matrix_from_quaternion(PyObject *self, PyObject *args)
+{
+    return run(args, 4, 9, quaternion_kernel);
+}
+
 /* angles(w, t) -> (status, item) */
 static PyObject *angles(PyObject *self, PyObject *args)
 {
-    PyObject *a, *b;
-    Py_buffer v[2];
-    Py_ssize_t count, bad = -1;
-    int status;
-    if (!PyArg_ParseTuple(args, "OO", &a, &b) || borrow(a, &v[0], 0, 3, -1, &count) < 0)
-        return NULL;
-    Py_ssize_t n = count / 3;
-    if (borrow(b, &v[1], 1, 1, n, &count) < 0) {
-        release(v, 1);
-        return NULL;
-    }
-    Py_BEGIN_ALLOW_THREADS
-    status = angle_kernel((const double *)v[0].buf, (double *)v[1].buf, n, &bad);
-    Py_END_ALLOW_THREADS
-    release(v, 2);
-    return Py_BuildValue("(in)", status, bad);
+    return run(args, 3, 1, angle_kernel);
 }
 
 /* exp_so3(w, t, tau, R) -> None */
