@@ -1,6 +1,7 @@
 """Shared test set-up: hypothesis profiles, the repository root, and the kernel switch."""
 
 import os
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
@@ -27,6 +28,17 @@ def pytest_collection_modifyitems(config, items):
 BUILT_KERNELS = _compiled.kernels
 
 
+@contextmanager
+def kernels_as(kind):
+    """Within the block, rotations runs its 'compiled' or its 'numpy' kernels."""
+    saved = _compiled.kernels
+    _compiled.kernels = BUILT_KERNELS if kind == "compiled" else None
+    try:
+        yield kind
+    finally:
+        _compiled.kernels = saved
+
+
 @pytest.fixture(scope="module", params=["compiled", "numpy"])
 def each_kernel(request):
     """Run a module's tests under both kinds of kernels of rotations/_compiled.py.
@@ -38,7 +50,5 @@ def each_kernel(request):
     """
     if request.param == "compiled" and BUILT_KERNELS is None:
         pytest.skip("rotations._kernels is not built (no C compiler at install time)")
-    saved = _compiled.kernels
-    _compiled.kernels = BUILT_KERNELS if request.param == "compiled" else None
-    yield request.param
-    _compiled.kernels = saved
+    with kernels_as(request.param):
+        yield request.param

@@ -15,24 +15,20 @@ import sysconfig
 
 import numpy as np
 import pytest
+from conftest import BUILT_KERNELS as BUILT
+from conftest import kernels_as
 
 from rotations import _compiled
 from rotations.exponential import exp_se3, exp_so3
 from rotations.quaternion import matrix_from_quaternion
-
-BUILT = _compiled.kernels  # as imported, before any test switches it
 
 needs_built = pytest.mark.skipif(BUILT is None, reason="rotations._kernels is not built")
 
 
 def with_kernels(kind, func, *args, **kwargs):
     """func(*args) with the compiled (kind='compiled') or the numpy kernels."""
-    saved = _compiled.kernels
-    _compiled.kernels = BUILT if kind == "compiled" else None
-    try:
+    with kernels_as(kind):
         return func(*args, **kwargs)
-    finally:
-        _compiled.kernels = saved
 
 
 def both(func, *args, **kwargs):
