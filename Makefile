@@ -11,8 +11,7 @@ PYTEST_ARGS ?=
 
 .PHONY: lab test test-browser lint bench lock release clean
 
-# (setup.py compiles rotations/_kernels.c, optional: see rotations/_compiled.py)
-$(STAMP): pyproject.toml setup.py constraints.txt rotations/_kernels.c
+$(STAMP): pyproject.toml constraints.txt
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -c constraints.txt pip
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -c constraints.txt -e ".[course,dev]"
@@ -49,4 +48,4 @@ lock:
 	  $(BIN)/python -m pip freeze --all --exclude-editable | grep -v '^rotation-course' | sort -f; } > constraints.txt
 
 clean:
-	rm -rf $(VENV) .pytest_cache .hypothesis .ruff_cache artifacts build rotations/_kernels.*.so
+	rm -rf $(VENV) .pytest_cache .hypothesis .ruff_cache artifacts build

@@ -1,8 +1,8 @@
 """Batch machinery shared by the modules of the reference package.
 
 Every numeric function takes one item or a batch with any leading dimensions; these helpers
-broadcast the batch shapes of several arguments (with an error that names them) and run the
-vectorised kernels over cache-sized blocks.
+broadcast the batch shapes of several arguments (with an error that names them) and run a
+vectorised formula over cache-sized blocks of a batch.
 """
 
 from __future__ import annotations
@@ -22,23 +22,23 @@ def _batch_shape(func: str, **batch_shapes: tuple) -> tuple:
         ) from None
 
 
-#: Items per block in the batch kernels: small enough that one block's temporaries stay in the
-#: CPU cache (a whole-batch temporary of 10^6 items costs a trip to main memory), large enough
-#: that the python overhead per block is negligible. Measured 2-3x faster than whole-batch.
+#: Items per block: small enough that one block's temporaries stay in the CPU cache (every
+#: operation on a whole batch of 10^6 items is a trip to main memory), large enough that the
+#: python overhead per block is negligible (benchmarks/bench_reference.py measures it).
 _BLOCK = 8192
 
 
 def _blockwise(
-    kernel, x: np.ndarray, item_ndim: int, out_item_shape: tuple, block: int = _BLOCK
+    formula, x: np.ndarray, item_ndim: int, out_item_shape: tuple, block: int = _BLOCK
 ) -> np.ndarray:
-    """Run ``kernel(x_block, out_block)`` over ``x`` (..., *item) in blocks of ``block`` items.
+    """Run ``formula(x_block, out_block)`` over ``x`` (..., *item) in blocks of ``block`` items.
 
-    ``x`` is flattened to (n, *item); the kernel writes its results for rows i of the block into
+    ``x`` is flattened to (n, *item); ``formula`` writes its results for rows i of the block into
     the same rows of ``out`` (n, *out_item). Returns ``out`` reshaped to (..., *out_item).
     """
     batch = x.shape[: x.ndim - item_ndim]
     flat = x.reshape((-1,) + x.shape[x.ndim - item_ndim :])
     out = np.empty((flat.shape[0],) + tuple(out_item_shape))
     for start in range(0, flat.shape[0], block):
-        kernel(flat[start : start + block], out[start : start + block])
+        formula(flat[start : start + block], out[start : start + block])
     return out.reshape(batch + tuple(out_item_shape))

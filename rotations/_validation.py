@@ -69,9 +69,7 @@ def as_array(
 
 def orthogonality_error(R: np.ndarray) -> np.ndarray:
     """``max |R^T R - I|`` over the entries of each matrix of the batch ``R`` (..., 3, 3)."""
-    # The six distinct entries of the symmetric R^T R, written out column by column, block by
-    # block: an einsum over the batch is several times slower, and this check is a large part
-    # of the cost of every conversion from a matrix.
+    # the six distinct entries of the symmetric R^T R, dot products of the columns
     return _blockwise(_orthogonality_error_block, R, 2, ())
 
 
@@ -88,11 +86,15 @@ def _dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 
 def determinant3(R: np.ndarray) -> np.ndarray:
-    """Determinant of each 3x3 matrix, written out (faster than ``np.linalg.det`` on batches)."""
-    return (
-        R[..., 0, 0] * (R[..., 1, 1] * R[..., 2, 2] - R[..., 1, 2] * R[..., 2, 1])
-        - R[..., 0, 1] * (R[..., 1, 0] * R[..., 2, 2] - R[..., 1, 2] * R[..., 2, 0])
-        + R[..., 0, 2] * (R[..., 1, 0] * R[..., 2, 1] - R[..., 1, 1] * R[..., 2, 0])
+    """Determinant of each 3x3 matrix of ``R`` (..., 3, 3), by cofactors along the first row."""
+    return _blockwise(_determinant_block, R, 2, ())
+
+
+def _determinant_block(b: np.ndarray, out: np.ndarray) -> None:
+    out[:] = (
+        b[:, 0, 0] * (b[:, 1, 1] * b[:, 2, 2] - b[:, 1, 2] * b[:, 2, 1])
+        - b[:, 0, 1] * (b[:, 1, 0] * b[:, 2, 2] - b[:, 1, 2] * b[:, 2, 0])
+        + b[:, 0, 2] * (b[:, 1, 0] * b[:, 2, 1] - b[:, 1, 1] * b[:, 2, 0])
     )
 
 
@@ -139,8 +141,7 @@ def as_transform(H, func: str, name: str = "H", tol: float = ROTATION_TOL) -> np
 #: Squared norms in [2^-900, 2^900] (about 1e-271 to 1e271, i.e. norms between about 1e-135 and
 #: 1e135) were summed from squares that neither overflowed nor lost anything that matters to
 #: underflow: a square below the smallest normal number 2^-1022 is less than 2^-122 of such a sum.
-#: Kernels that square raw components check their squared norms against this range and hand
-#: anything outside it (and zero, NaN, inf) to the careful path, :func:`rescaled`.
+#: Outside it (and at zero) a norm is taken of the :func:`rescaled` item instead.
 SQUARED_NORM_RANGE = (2.0**-900, 2.0**900)
 
 
@@ -170,26 +171,64 @@ def sum_of_squares(u: np.ndarray) -> np.ndarray:
     return total
 
 
+def _plain_squares(a: np.ndarray):
+    """sum_of_squares(a), or None where some item's squares overflow or underflow (or are 0)."""
+    with np.errstate(over="ignore"):  # a huge component: inf, detected here
+        n2 = sum_of_squares(a)
+    low, high = SQUARED_NORM_RANGE
+    if n2.size and not (low <= n2.min() and n2.max() <= high):
+        return None
+    return n2
+
+
 def norm(a: np.ndarray) -> np.ndarray:
     """Euclidean norm over the last axis, without overflow or underflow (see :func:`rescaled`)."""
+    n2 = _plain_squares(a)
+    if n2 is not None:
+        return np.sqrt(n2)
     biggest = np.abs(a).max(axis=-1)
     _, k = np.frexp(biggest)
     return np.ldexp(np.sqrt(sum_of_squares(np.ldexp(a, (1 - k)[..., None]))), k - 1)
 
 
-def rescaled_nonzero(a: np.ndarray, name: str, func: str, what: str) -> np.ndarray:
-    """:func:`rescaled` ``a`` (..., n); ValueError when an item is zero (``what`` names it)."""
-    u = rescaled(a)
-    if np.any(np.all(u == 0.0, axis=-1)):
+def with_squares(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(b, n2)``: ``b = a``, or :func:`rescaled` ``a`` where the squares of an item would
+    overflow or underflow, and each item's sum of squares ``n2 = sum_of_squares(b)``.
+
+    ``b`` has the direction of ``a`` item by item, so ``b / sqrt(n2)`` is the unit vector of
+    ``a`` at any norm, from subnormal to the largest float; ``n2 = 0`` only for a zero item.
+    """
+    n2 = _plain_squares(a)
+    if n2 is not None:
+        return a, n2
+    b = rescaled(a)
+    return b, sum_of_squares(b)
+
+
+def nonzero_with_squares(a: np.ndarray, name: str, func: str, what: str):
+    """:func:`with_squares` of ``a``; ValueError when an item is zero (``what`` names it)."""
+    b, n2 = with_squares(a)
+    if np.any(n2 == 0.0):
         raise ValueError(f"{func}: {name} has zero norm; a {what} needs a non-zero {name}")
-    return u
+    return b, n2
+
+
+def direction(a: np.ndarray) -> np.ndarray:
+    """``a / |a|`` item by item over the last axis, at any norm (see :func:`with_squares`);
+    all-zero items stay zero."""
+    b, n2 = with_squares(a)
+    return b / np.sqrt(np.where(n2 == 0.0, 1.0, n2))[..., None]
+
+
+def unit_nonzero(a: np.ndarray, name: str, func: str, what: str) -> np.ndarray:
+    """``a / |a|`` item by item (..., n), at any norm; ValueError for a zero item."""
+    b, n2 = nonzero_with_squares(a, name, func, what)
+    return b / np.sqrt(n2)[..., None]
 
 
 def normalized(v, trailing_len: int, name: str, func: str, what: str) -> np.ndarray:
     """``v`` (..., n) divided by its norm; ValueError when a norm is zero (``what`` names it).
 
-    Any non-zero norm, from subnormal to the largest float, means its direction: the division
-    is done on the :func:`rescaled` vector, whose squares can neither overflow nor underflow.
+    Any non-zero norm, from subnormal to the largest float, means its direction.
     """
-    u = rescaled_nonzero(as_array(v, (trailing_len,), name, func), name, func, what)
-    return u / np.sqrt(sum_of_squares(u))[..., None]
+    return unit_nonzero(as_array(v, (trailing_len,), name, func), name, func, what)

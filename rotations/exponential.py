@@ -33,11 +33,10 @@ import math
 
 import numpy as np
 
-from . import _compiled
-from . import axis_angle as _axis_angle
 from ._batch import _blockwise
-from ._validation import SQUARED_NORM_RANGE, as_array, as_transform, norm
-from .quaternion import _QUATERNION_BLOCK, _matrix_from_rows
+from ._validation import as_array, as_rotation_matrix, as_transform, norm
+from .axis_angle import _rodrigues_matrix
+from .quaternion import _quaternion_from_checked_matrix
 
 __all__ = ["skew", "unskew", "exp_so3", "log_so3", "exp_se3", "log_se3"]
 
@@ -157,103 +156,46 @@ def unskew(W, tol: float = SKEW_TOL) -> np.ndarray:
     )
 
 
-class _AngleOverflow(ArithmeticError):
-    """|w| is larger than the largest float (1.8e308): no angle, no rotation."""
+def _angle_and_axis(w, func: str, name: str):
+    """t = |w| and the axis w/t (the zero vector where t = 0) of rotation vectors w (n, 3).
 
-
-def _too_large(func: str, name: str) -> ValueError:
-    return ValueError(
-        f"{func}: {name} has a rotation vector whose norm (the angle) exceeds the largest "
-        "float, 1.8e308; expected |omega| at most that (the rotation of such an angle is "
-        "undetermined: one unit in its last digit is many turns)"
-    )
-
-
-def _angle(w, squares):
-    """t = |w| for the rows w (3, n) of a block, given their squares (3, n), and whether every
-    t > 0: the plain sqrt(w . w) where the squares are safe, else the norm of w rescaled by a
-    power of two (exact), so that |w| = 1e-300 or 1e300 is no 0 or inf."""
-    n2 = np.add.reduce(squares, axis=0)
-    low, high = SQUARED_NORM_RANGE
-    if n2.size and not (low <= n2.min() and n2.max() <= high):  # zero rows land here too
-        with np.errstate(over="ignore"):
-            t = norm(w.T)
-        if not np.all(np.isfinite(t)):
-            raise _AngleOverflow
-        return t, bool(np.all(t > 0.0))
-    return np.sqrt(n2, out=n2), True
-
-
-def _rotation_into(R, w):
-    """Write e^[w] for a block w (n, 3) into R (n, 3, 3) (a view is fine); return t, k, tau.
-
-    e^[w] is the rotation by t = |w| about w/t, whose unit quaternion is
-    (sin(t/2) w/t, cos(t/2)). With tau = tan(t/4), sin(t/2) = 2 tau/(1 + tau^2) and
-    cos(t/2) = (1 - tau^2)/(1 + tau^2), so that quaternion is (k w, 1 - tau^2) / (1 + tau^2)
-    with k = 2 tau / t (k = 1/2 at t = 0, its limit). The matrix of a quaternion does not depend
-    on its scale, so R is the matrix of (k w, 1 - tau^2), normalised by its computed norm
-    (which keeps R orthogonal to rounding), with no sine or cosine (numpy's float64 sin and cos
-    are not vectorised, its tan is: three times faster). |k w| = 2 |tau| and |tau| < 1e17 for
-    any float t, so no angle, 1e-300 or 1e300, overflows or loses digits. This is
-    Rodrigues' formula of exp_so3: 2 cos(t/2) sin(t/2)/t = sin t / t, 2 sin^2(t/2)/t^2 =
-    (1 - cos t)/t^2.
+    |w| is taken without overflow or underflow (``rotations._validation.norm``), so that
+    |w| = 1e-300 or 1e300 is no 0 or inf; a norm beyond the largest float is a ValueError.
+    (Where t is subnormal, w/t is a unit vector only to the few digits t has, but there every
+    term the axis enters, (1 - cos t) [a]^2 and those of exp_se3, is 0.)
     """
-    n = w.shape[0]
-    if _compiled.kernels is not None:  # R bit for bit as exp_so3 computes it
-        rotation = np.empty((n, 3, 3))
-        t, tau = _exp_so3_compiled(np.ascontiguousarray(w), rotation)
-        R[...] = rotation
-        return t, np.divide(tau + tau, t, out=np.full(n, 0.5), where=t != 0.0), tau
-    w = np.ascontiguousarray(w.T)  # rows w_1, w_2, w_3: contiguous memory for what follows
-    with np.errstate(over="ignore"):  # squares of huge components: _angle takes the safe path
-        t, positive = _angle(w, w * w)
-    tau = np.tan(0.25 * t)
-    if positive:
-        k = np.divide(tau + tau, t)
-    else:
-        k = np.divide(tau + tau, t, out=np.full(n, 0.5), where=t != 0.0)
-    q = np.empty((4, n))  # rows x, y, z, w of the quaternion (k w, 1 - tau^2)
-    np.multiply(w, k, out=q[:3])
-    np.multiply(tau, tau, out=q[3])
-    np.subtract(1.0, q[3], out=q[3])
-    _matrix_from_rows(q, R, check=False)  # |q|^2 = (1 + tau^2)^2, tau finite
-    return t, k, tau
+    with np.errstate(over="ignore"):  # a norm beyond the largest float: reported below
+        t = norm(w)
+    if not np.all(np.isfinite(t)):
+        raise ValueError(
+            f"{func}: {name} has a rotation vector whose norm (the angle) exceeds the largest "
+            "float, 1.8e308; expected |omega| at most that (the rotation of such an angle is "
+            "undetermined: one unit in its last digit is many turns)"
+        )
+    return t, w / np.where(t == 0.0, 1.0, t)[:, None]
 
 
-def _exp_so3_compiled(w, R):
-    """The compiled twin of ``_rotation_into`` (rotations/_kernels.c, the same formulas): e^[w]
-    for a C-contiguous block w (n, 3) into R (n, 3, 3); returns t = |w| and tau = tan(t/4).
-
-    Two compiled loops around numpy's tan, which is vectorised (SIMD) and several times faster
-    than the C library's: t at any scale (as ``_angle``), then R from w, t and tau."""
-    kernels = _compiled.kernels
-    t = np.empty(w.shape[0])
-    if kernels.angles(w, t)[0] != _compiled.DONE:
-        raise _AngleOverflow
-    tau = np.tan(np.multiply(t, 0.25))
-    kernels.exp_so3(w, t, tau, R)
-    return t, tau
+def _sin_over(t):
+    """sin(t) / t, and its limit 1 at t = 0."""
+    zero = t == 0.0
+    return np.where(zero, 1.0, np.sin(t) / np.where(zero, 1.0, t))
 
 
 def exp_so3(w) -> np.ndarray:
     """The rotation matrix R = e^{[w]} of the exponential coordinates w = w_hat theta.
 
     Rodrigues' formula (the notes' section 8: Rot(w_hat, theta) = e^{[w_hat] theta}), with
-    t = |w| = theta:
+    t = |w| = theta and the unit axis w_hat = w / t:
 
-        R = I + (sin t / t) [w] + ((1 - cos t) / t^2) [w]^2
-          = I + sin(theta) [w_hat] + (1 - cos theta) [w_hat]^2.
+        R = I + sin(theta) [w_hat] + (1 - cos theta) [w_hat]^2
+          = I + (sin t / t) [w] + (1 - cos t) [w_hat]^2.
 
-    The coefficients are computed without cancellation, through the quaternion
-    (k w, 1 - tau^2) with tau = tan(t/4) and k = 2 tau / t (1/2 at t = 0), which is the unit
-    quaternion (sin(t/2) w/t, cos(t/2)) times 1 + tau^2 (see ``_rotation_into``): exact at
-    w = 0 (R = I), relatively accurate for |w| ~ 1e-12 (the off-diagonal entries of R carry w
-    to the last digit, so log_so3 gets it back) and near t = pi. t = |w| is taken without
-    overflow or underflow (|w| from 1e-300 to 1e300 and beyond). Any angle is accepted
-    (|w| > pi wraps around); R is a rotation to rounding error.
-
-    Where ``rotations/_kernels.c`` is compiled, C loops compute the same formula around numpy's
-    tan (``_exp_so3_compiled``; ``rotations/_compiled.py`` says which kernels run).
+    The second line is how it is computed: sin t / t (1 at t = 0) times w keeps the first-order
+    part exact for tiny angles (the off-diagonal entries of R carry w to the last digit, so
+    log_so3 gets it back), and 1 - cos t is computed as 2 sin^2(t/2), without cancellation.
+    w = 0 gives R = I exactly; t = |w| is taken without overflow or underflow (|w| from 1e-300
+    to 1e300 and beyond). Any angle is accepted (|w| > pi wraps around); R is a rotation to
+    rounding error.
 
     Parameters
     ----------
@@ -267,7 +209,8 @@ def exp_so3(w) -> np.ndarray:
     Raises
     ------
     ValueError
-        For a shape other than (..., 3), NaN or inf, or non-numeric input.
+        For a shape other than (..., 3), NaN or inf, non-numeric input, or a norm beyond the
+        largest float.
 
     Examples
     --------
@@ -277,44 +220,49 @@ def exp_so3(w) -> np.ndarray:
            [ 0.,  0.,  1.]])
     """
     w = as_array(w, (3,), "w", "exp_so3")
-    try:
-        if _compiled.kernels is not None:  # the same formula, compiled (rotations/_compiled.py)
-            return _blockwise(_exp_so3_compiled, np.ascontiguousarray(w), 1, (3, 3))
-        return _blockwise(_exp_so3_block, w, 1, (3, 3), block=_QUATERNION_BLOCK)
-    except _AngleOverflow:
-        raise _too_large("exp_so3", "w") from None
+    return _blockwise(_exp_so3_block, w, 1, (3, 3))
 
 
 def _exp_so3_block(w, R):
-    """Kernel of exp_so3 for a block w (n, 3), written into R (n, 3, 3)."""
-    _rotation_into(R, w)
+    """exp_so3 of a block of rotation vectors w (n, 3), written into R (n, 3, 3)."""
+    t, axis = _angle_and_axis(w, "exp_so3", "w")
+    _rodrigues_matrix(_sin_over(t)[:, None] * w, axis, 2.0 * np.sin(0.5 * t) ** 2, out=R)
 
 
-def _log_so3(R, func):
-    """(w, theta) of rotation matrices R (validated there): w = axis * theta, theta in [0, pi]."""
-    try:
-        axis, angle = _axis_angle.axis_angle_from_matrix(R)
-    except ValueError as exc:  # name the function the user called
-        raise ValueError(str(exc).replace("axis_angle_from_matrix", func, 1)) from None
-    return axis * angle[..., None], angle
+def _log_so3(R):
+    """(w, theta) of already validated rotation matrices R: w = w_hat theta, theta in [0, pi].
+
+    From the unit quaternion (v, q_w) = (w_hat sin(theta/2), cos(theta/2)) of R, canonical
+    q_w >= 0: theta = 2 atan2(|v|, q_w) and w = w_hat theta = v theta / |v| (w = 0 at v = 0).
+    """
+    q = _quaternion_from_checked_matrix(R)
+    v, cos_half = q[..., :3], q[..., 3]
+    sin_half = norm(v)  # without squaring v: a turn by 1e-200 stays one
+    theta = 2.0 * np.arctan2(sin_half, cos_half)
+    return v * (theta / np.where(sin_half == 0.0, 1.0, sin_half))[..., None], theta
 
 
 def log_so3(R) -> np.ndarray:
     """The exponential coordinates w = w_hat theta of a rotation matrix: R = e^{[w]}, |w| <= pi.
 
     The inverse of ``exp_so3``: theta in [0, pi] is the rotation angle and w_hat the unit axis,
-    computed by ``rotations.axis_angle.axis_angle_from_matrix`` (accurate everywhere, including
-    where the notes' section-5 formulas, theta = arccos((tr R - 1)/2) and
-    w_hat = (R32 - R23, R13 - R31, R21 - R12) / (2 sin theta), divide 0 by 0).
+    read from the unit quaternion (v, q_w) = (w_hat sin(theta/2), cos(theta/2)) of R
+    (``rotations.quaternion.quaternion_from_matrix``, canonical q_w >= 0) as
+
+        theta = 2 atan2(|v|, q_w),      w = w_hat theta = v theta / |v|,
+
+    accurate everywhere, including where the notes' section-5 formulas,
+    theta = arccos((tr R - 1)/2) and w_hat = (R32 - R23, R13 - R31, R21 - R12) / (2 sin theta),
+    divide 0 by 0 (``rotations.axis_angle.axis_angle_from_matrix`` takes the same route).
 
     Returns w = w_hat theta, *not* the unit axis w_hat (the matrix logarithm [w] = [w_hat] theta
     is in so(3), like MatrixLog3 in Modern Robotics; see modern_robotics issue #22). Use
     ``skew(log_so3(R))`` for the matrix logarithm itself.
 
     Singular cases: R = I gives w = 0 exactly (the axis is undefined). At theta = pi both w and -w
-    describe R; ``axis_angle_from_matrix`` returns one of them (the sign rule is in its
-    docstring), and ``exp_so3`` of either rebuilds R. Near pi the axis is still determined to
-    machine precision.
+    describe R; the sign is that of the canonical quaternion (``quaternion_from_matrix``: at
+    q_w = 0 exactly, the first non-zero of v is positive), and ``exp_so3`` of either rebuilds R.
+    Near pi the axis is still determined to machine precision.
 
     Parameters
     ----------
@@ -330,7 +278,7 @@ def log_so3(R) -> np.ndarray:
     ValueError
         For a shape other than (..., 3, 3), NaN or inf, or a matrix that is not a rotation.
     """
-    return _log_so3(R, "log_so3")[0]
+    return _log_so3(as_rotation_matrix(R, "log_so3"))[0]
 
 
 def exp_se3(xi) -> np.ndarray:
@@ -364,34 +312,28 @@ def exp_se3(xi) -> np.ndarray:
         For a shape other than (..., 6), NaN or inf, or non-numeric input.
     """
     xi = as_array(xi, (6,), "xi", "exp_se3")
-    try:
-        return _blockwise(_exp_se3_block, xi, 1, (4, 4), block=_QUATERNION_BLOCK)
-    except _AngleOverflow:
-        raise _too_large("exp_se3", "xi") from None
+    return _blockwise(_exp_se3_block, xi, 1, (4, 4))
 
 
 def _exp_se3_block(xi, H):
-    """Kernel of exp_se3 for a block xi (n, 6), written into H (n, 4, 4).
+    """exp_se3 of a block of twists xi (n, 6), written into H (n, 4, 4).
 
-    V v = v + B [w] v + C [w]^2 v is computed with the unit axis a = w / t, as
-    v + (B t) a x v + (C t^2) a x (a x v), whose coefficients B t = (1 - cos t)/t
-    = 2 sin^2(t/2)/t and C t^2 = 1 - sin t / t stay bounded at every angle (B and C themselves
-    underflow for huge t while [w]^2 v overflows).
+    V v = v + B [w] v + C [w]^2 v is computed with the unit axis a = w / t as
+    v + (B t) a x v + (C t^2) a x (a x v), whose coefficients B t = (1 - cos t)/t and
+    C t^2 = 1 - sin t / t stay bounded at every angle (B and C themselves underflow for a huge
+    t while [w]^2 v overflows).
     """
     w, v = xi[:, :3], xi[:, 3:]
-    t, k, tau = _rotation_into(H[:, :3, :3], w)
-    c = 1.0 / (1.0 + tau * tau)
-    g = k * c  # sin(t/2) / t
-    sin_half, cos_half = (tau + tau) * c, (1.0 - tau * tau) * c
+    t, a = _angle_and_axis(w, "exp_se3", "xi")
+    sin_over_t = _sin_over(t)
+    one_minus_cos = 2.0 * np.sin(0.5 * t) ** 2
+    _rodrigues_matrix(sin_over_t[:, None] * w, a, one_minus_cos, out=H[:, :3, :3])  # exp_so3
+    Bt = one_minus_cos / np.where(t == 0.0, 1.0, t)  # 0 at t = 0, where a = 0 too
     small = t < _SERIES_BELOW
-    # C t^2 = 1 - sin t / t = 1 - 2 g cos(t/2), from its Taylor series where that cancels
-    t_small = np.where(small, t, 0.0)  # (squaring a huge t would overflow, though unused)
-    t2 = t_small * t_small
-    Ct2 = np.where(small, t2 * _horner(_C_SERIES, t2), 1.0 - 2.0 * g * cos_half)
-    Bt = 2.0 * g * sin_half  # (1 - cos t)/t = 2 sin^2(t/2)/t
-    a = w / np.where(t == 0.0, 1.0, t)[:, None]  # unit axis (0 at t = 0, where Bt = Ct2 = 0)
+    t2 = np.where(small, t, 0.0) ** 2  # (squaring a huge t would overflow, though unused)
+    Ct2 = np.where(small, t2 * _horner(_C_SERIES, t2), 1.0 - sin_over_t)  # no cancellation
     axv = _cross(a, v)
-    H[:, :3, 3] = v + Bt[:, None] * axv + Ct2[:, None] * _cross(a, axv)  # V v
+    H[:, :3, 3] = v + Bt[:, None] * axv + Ct2[:, None] * _cross(a, axv)
     H[:, 3, :3] = 0.0
     H[:, 3, 3] = 1.0
 
@@ -430,7 +372,7 @@ def log_se3(H) -> np.ndarray:
     """
     func = "log_se3"
     H = as_transform(H, func)
-    w, t = _log_so3(H[..., :3, :3], func)
+    w, t = _log_so3(H[..., :3, :3])
     d = H[..., :3, 3]
     small = t < _SERIES_BELOW
     h = np.where(small, 1.0, 0.5 * t)

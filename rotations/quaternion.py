@@ -34,18 +34,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _compiled
 from ._batch import _batch_shape, _blockwise
 from ._validation import (
-    SQUARED_NORM_RANGE,
     as_array,
     as_float_array,
     as_rotation_matrix,
+    direction,
+    nonzero_with_squares,
     norm,
     normalized,
-    rescaled,
-    rescaled_nonzero,
-    sum_of_squares,
+    unit_nonzero,
 )
 
 __all__ = [
@@ -78,16 +76,6 @@ def _dot4(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     return (p[..., 0] * q[..., 0] + p[..., 1] * q[..., 1]) + (
         p[..., 2] * q[..., 2] + p[..., 3] * q[..., 3]
     )
-
-
-def _unit(q: np.ndarray, name: str, func: str) -> np.ndarray:
-    r""":math:`\vec q / \|\vec q\|` for each quaternion; ValueError if one is zero (no rotation).
-
-    The norm is taken of the :func:`~rotations._validation.rescaled` quaternion (largest
-    component in [1, 2)), so that any non-zero norm, 1e-300 or 1e300, gives its direction.
-    """
-    u = rescaled_nonzero(q, name, func, "rotation quaternion")
-    return u / np.sqrt(_dot4(u, u))[..., None]
 
 
 def _canonical_sign(q: np.ndarray) -> np.ndarray:
@@ -197,14 +185,11 @@ def matrix_from_quaternion(q, scalar_first: bool = False) -> np.ndarray:
 
     i.e. :math:`R = I + 2w[\vec v] + 2[\vec v]^2` with :math:`[\cdot]` the skew-symmetric
     (cross-product) matrix. A non-unit quaternion is normalised first: the factor 2 becomes
-    :math:`s = 2/\|\vec q\|^2`, which is exact without a square root. :math:`\vec q` and
-    :math:`-\vec q` give the same matrix. Any non-zero norm works, from the smallest
-    subnormal number to the largest float: where a squared norm would overflow or underflow,
-    :math:`\vec q` is first scaled by a power of two (exactly; see
-    ``rotations._validation.rescaled``).
-
-    Where ``rotations/_kernels.c`` is compiled, one C loop computes this formula (the numpy
-    kernel below is the one to read; ``rotations/_compiled.py`` says which runs).
+    :math:`s = 2/\|\vec q\|^2`, which is exact without a square root. Any non-zero norm
+    works, from the smallest subnormal number to the largest float: where its squares would
+    overflow or underflow, :math:`\vec q` is first scaled by a power of two (exactly; see
+    ``rotations._validation.rescaled``). :math:`\vec q` and :math:`-\vec q` give the same
+    matrix.
 
     Parameters
     ----------
@@ -220,7 +205,7 @@ def matrix_from_quaternion(q, scalar_first: bool = False) -> np.ndarray:
     Raises
     ------
     ValueError
-        For a zero quaternion, which is no rotation.
+        For a zero quaternion, which is no rotation, or NaN or inf.
 
     Examples
     --------
@@ -233,107 +218,28 @@ def matrix_from_quaternion(q, scalar_first: bool = False) -> np.ndarray:
            [0., 1., 0.],
            [0., 0., 1.]])
     """
-    func = "matrix_from_quaternion"
-    # Fast path: the kernel squares the raw components and checks every squared norm against
-    # SQUARED_NORM_RANGE, which NaN, inf, zero and extreme norms all fail; then the careful path
-    # validates (the usual messages: NaN or inf, zero norm) and rescales by powers of two, which
-    # changes no rotation. So ordinary input is checked for NaN and inf by that one comparison
-    # instead of a separate pass over it. The compiled kernel (rotations/_compiled.py), where
-    # built, does the same per quaternion and stops only at NaN, inf or zero.
-    a = _read(q, "q", func, scalar_first, check_finite=False)
-    kernels = _compiled.kernels
-    if kernels is not None:
-        R = np.empty(a.shape[:-1] + (3, 3))
-        if kernels.matrix_from_quaternion(np.ascontiguousarray(a), R)[0] == _compiled.DONE:
-            return R
-    else:
-        try:
-            with np.errstate(over="ignore"):  # squares of huge components: detected, redone
-                return _matrix_from_quaternions(a)
-        except _UnusualNorm:
-            pass
-    a = rescaled_nonzero(_read(q, "q", func, scalar_first), "q", func, "rotation quaternion")
-    return _matrix_from_quaternions(a)
-
-
-class _UnusualNorm(ArithmeticError):
-    """A block holds a squared norm outside SQUARED_NORM_RANGE (or NaN): take the careful path."""
-
-
-#: R(q) for any non-zero q, entry by entry (row by row: r11, r12, ..., r33): with s = 2/|q|^2,
-#: each entry is a fixed combination of the ten numbers
-#: p = (s x^2, s y^2, s z^2, 1, s xy, s xz, s yz, s wx, s wy, s wz), so R = p^T M with this
-#: M (10 x 9), e.g. r11 = 1 - s (y^2 + z^2), r12 = s (xy - wz). (The 1 keeps R = I exact for
-#: q = (0, 0, 0, w), which the homogeneous form, (x^2 - y^2 - z^2 + w^2)/|q|^2, would round.)
-_ENTRIES_OF_PRODUCTS = np.array([
-    # r11 r12 r13 r21 r22 r23 r31 r32 r33
-    [0, 0, 0, 0, -1, 0, 0, 0, -1],  # s x^2
-    [-1, 0, 0, 0, 0, 0, 0, 0, -1],  # s y^2
-    [-1, 0, 0, 0, -1, 0, 0, 0, 0],  # s z^2
-    [1, 0, 0, 0, 1, 0, 0, 0, 1],  # 1
-    [0, 1, 0, 1, 0, 0, 0, 0, 0],  # s xy
-    [0, 0, 1, 0, 0, 0, 1, 0, 0],  # s xz
-    [0, 0, 0, 0, 0, 1, 0, 1, 0],  # s yz
-    [0, 0, 0, 0, 0, -1, 0, 1, 0],  # s wx
-    [0, 0, 1, 0, 0, 0, -1, 0, 0],  # s wy
-    [0, -1, 0, 1, 0, 0, 0, 0, 0],  # s wz
-], dtype=float)
-
-#: Rotations per block of the quaternion kernel. The matrix product of a block is
-#: 2048 x 10 x 9 = 184320 multiply-adds, under the size (262144) at which OpenBLAS starts a
-#: second thread: on a shared two-core machine waking that thread cost more than it saved
-#: (measured: 2x slower at 10^4 rotations with blocks of 4096).
-_QUATERNION_BLOCK = 2048
-
-
-def _matrix_from_quaternions(q: np.ndarray) -> np.ndarray:
-    """R(q / |q|) for a float array q (..., 4), (x, y, z, w); _UnusualNorm for odd norms."""
-    return _blockwise(_matrix_from_quaternion_block, q, 1, (3, 3), block=_QUATERNION_BLOCK)
+    q = _read(q, "q", "matrix_from_quaternion", scalar_first)
+    return _blockwise(_matrix_from_quaternion_block, q, 1, (3, 3))
 
 
 def _matrix_from_quaternion_block(q: np.ndarray, R: np.ndarray) -> None:
     """R(q / |q|) for a block of quaternions q (n, 4), written into R (n, 3, 3)."""
-    # one transposing copy, so that every later operation reads contiguous rows x, y, z, w
-    # (numpy's loops over the strided columns q[:, i] are much slower)
-    _matrix_from_rows(np.ascontiguousarray(q.T), R)
-
-
-def _matrix_from_rows(q: np.ndarray, R: np.ndarray, check: bool = True) -> None:
-    """R(q / |q|) for the rows q = (x, y, z, w) (4, n) of a block, written into R (n, 3, 3).
-
-    Speed (the benchmark compares with scipy's compiled loop): numpy pays per call and per
-    element of every temporary, so the ten products p are computed as rows of one (10, n)
-    array in a few calls, and a single matrix product p^T M (BLAS) forms all nine entries and
-    writes them row by row into R. The previous kernel (nine numpy expressions, each writing a
-    strided column of R) took 1.3 to 1.6 times as long in benchmarks/bench_reference.py.
-
-    Raises _UnusualNorm when a squared norm is outside SQUARED_NORM_RANGE (zero, NaN, inf,
-    extreme), before anything is written; ``check=False`` is for a caller whose quaternions
-    have squared norms in [1, 1e70] by construction.
-    """
-    n = q.shape[1]
-    p = np.empty((10, n))
-    squares = np.multiply(q, q, out=p[0:4])  # x^2, y^2, z^2, w^2
-    n2 = np.add.reduce(squares, axis=0)  # |q|^2
-    low, high = SQUARED_NORM_RANGE
-    if check and n and not (low <= n2.min() and n2.max() <= high):  # also False for NaN
-        raise _UnusualNorm
-    vs = np.multiply(q[0:3], np.divide(2.0, n2, out=n2))  # s x, s y, s z with s = 2 / |q|^2
-    np.multiply(q[0:3], vs, out=p[0:3])  # s x^2, s y^2, s z^2
-    p[3] = 1.0
-    np.multiply(q[0], vs[1:3], out=p[4:6])  # s xy, s xz
-    np.multiply(q[1], vs[2], out=p[6])  # s yz
-    np.multiply(q[3], vs, out=p[7:10])  # s wx, s wy, s wz
-    _matrix_from_products(p, R)
-
-
-def _matrix_from_products(p: np.ndarray, R: np.ndarray) -> None:
-    """R = p^T M (see _ENTRIES_OF_PRODUCTS) for the rows p (10, n), written into R (n, 3, 3)."""
-    n = p.shape[1]
-    if R.flags.c_contiguous:
-        np.matmul(p.T, _ENTRIES_OF_PRODUCTS, out=R.reshape(n, 9))
-    else:  # e.g. the rotation block of a (n, 4, 4) transform
-        R[...] = (p.T @ _ENTRIES_OF_PRODUCTS).reshape(n, 3, 3)
+    q, n2 = nonzero_with_squares(q, "q", "matrix_from_quaternion", "rotation quaternion")
+    s = 2.0 / n2
+    x, y, z, w = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    sx, sy, sz = s * x, s * y, s * z
+    xx, yy, zz = x * sx, y * sy, z * sz  # s x^2, s y^2, s z^2
+    xy, xz, yz = x * sy, x * sz, y * sz  # s xy, s xz, s yz
+    wx, wy, wz = w * sx, w * sy, w * sz  # s wx, s wy, s wz
+    R[:, 0, 0] = 1.0 - (yy + zz)
+    R[:, 0, 1] = xy - wz
+    R[:, 0, 2] = xz + wy
+    R[:, 1, 0] = xy + wz
+    R[:, 1, 1] = 1.0 - (xx + zz)
+    R[:, 1, 2] = yz - wx
+    R[:, 2, 0] = xz - wy
+    R[:, 2, 1] = yz + wx
+    R[:, 2, 2] = 1.0 - (xx + yy)
 
 
 def quaternion_from_axis_angle(axis, angle, scalar_first: bool = False) -> np.ndarray:
@@ -428,33 +334,15 @@ def axis_angle_from_quaternion(q, scalar_first: bool = False):
     """
     func = "axis_angle_from_quaternion"
     q = _read(q, "q", func, scalar_first)
-    with np.errstate(over="ignore"):  # huge components: detected below, done carefully
-        n2_v = sum_of_squares(q[..., :3])
-    low, high = SQUARED_NORM_RANGE
-    if n2_v.size and not (low <= n2_v.min() and n2_v.max() <= high):
-        # |v| = 0 (the identity, or a zero q), or |v|^2 out of range: the careful path
-        return _axis_angle_from_quaternion_careful(q, func)
-    sign = np.where(q[..., 3] < 0.0, -1.0, 1.0)
-    norm_v = np.sqrt(n2_v)
-    axis = (q[..., :3] * sign[..., None]) / norm_v[..., None] + 0.0  # + 0.0: no -0.0
-    return axis, 2.0 * np.arctan2(norm_v, q[..., 3] * sign)
-
-
-def _axis_angle_from_quaternion_careful(q: np.ndarray, func: str):
-    """axis_angle_from_quaternion for any q: zero raises, |v| = 0 is the identity, and tiny or
-    huge components are scaled by powers of two first (atan2 and v/|v| do not care about the
-    scale of q; |v| is taken without squaring them: q = (1e-200, 0, 0, 1) is a turn by 2e-200)."""
-    q = rescaled_nonzero(q, "q", func, "rotation quaternion")
+    # subnormal or huge: scaled by a power of two, the same rotation
+    q, _ = nonzero_with_squares(q, "q", func, "rotation quaternion")
     sign = np.where(q[..., 3] < 0.0, -1.0, 1.0)
     v = q[..., :3] * sign[..., None]
     w = q[..., 3] * sign
-    norm_v = norm(v)
+    norm_v = norm(v)  # without squaring v: q = (1e-200, 0, 0, 1) is a turn by 2e-200
     angle = 2.0 * np.arctan2(norm_v, w)
-    identity = norm_v == 0.0
-    u = rescaled(v)  # the direction of v, also for subnormal components
-    axis = u / np.where(identity, 1.0, np.sqrt(sum_of_squares(u)))[..., None]
-    axis += 0.0  # turns -0.0 into 0.0
-    axis[identity] = (1.0, 0.0, 0.0)
+    axis = direction(v) + 0.0  # + 0.0 turns -0.0 into 0.0
+    axis[norm_v == 0.0] = (1.0, 0.0, 0.0)  # the identity: the documented axis
     return axis, angle
 
 
@@ -576,8 +464,8 @@ def slerp(q0, q1, t, scalar_first: bool = False) -> np.ndarray:
     func = "slerp"
     q0 = _read(q0, "q0", func, scalar_first)
     q1 = _read(q1, "q1", func, scalar_first)
-    q0 = _unit(q0, "q0", func)
-    q1 = _unit(q1, "q1", func)
+    q0 = unit_nonzero(q0, "q0", func, "rotation quaternion")
+    q1 = unit_nonzero(q1, "q1", func, "rotation quaternion")
     t = as_float_array(t, "t", func)
     _batch_shape(func, q0=q0.shape[:-1], q1=q1.shape[:-1], t=t.shape)
     t = t[..., None]

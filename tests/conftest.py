@@ -1,13 +1,9 @@
-"""Shared test set-up: hypothesis profiles, the repository root, and the kernel switch."""
+"""Shared test set-up: hypothesis profiles, the repository root, the browser tests last."""
 
 import os
-from contextlib import contextmanager
 from pathlib import Path
 
-import pytest
 from hypothesis import HealthCheck, settings
-
-from rotations import _compiled
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -23,32 +19,3 @@ def pytest_collection_modifyitems(config, items):
     """Run the real-browser tests last, after everything that needs no browser."""
     items.sort(key=lambda item: item.get_closest_marker("browser") is not None)
 
-
-#: The compiled kernels as installed (rotations/_compiled.py), before any test switches them.
-BUILT_KERNELS = _compiled.kernels
-
-
-@contextmanager
-def kernels_as(kind):
-    """Within the block, rotations runs its 'compiled' or its 'numpy' kernels."""
-    saved = _compiled.kernels
-    _compiled.kernels = BUILT_KERNELS if kind == "compiled" else None
-    try:
-        yield kind
-    finally:
-        _compiled.kernels = saved
-
-
-@pytest.fixture(scope="module", params=["compiled", "numpy"])
-def each_kernel(request):
-    """Run a module's tests under both kinds of kernels of rotations/_compiled.py.
-
-    A module with ``pytestmark = pytest.mark.usefixtures("each_kernel")`` runs every test twice:
-    with the compiled loops of rotations/_kernels.c and with the numpy kernels. Where the
-    compiled ones are not built their run is skipped (tests/rotations/test_compiled.py fails
-    instead when a C compiler was there to build them).
-    """
-    if request.param == "compiled" and BUILT_KERNELS is None:
-        pytest.skip("rotations._kernels is not built (no C compiler at install time)")
-    with kernels_as(request.param):
-        yield request.param

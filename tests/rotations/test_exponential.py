@@ -21,9 +21,6 @@ from scipy.spatial.transform import Rotation
 from rotations.exponential import exp_se3, exp_so3, log_se3, log_so3, skew, unskew
 from rotations.homogeneous import homogeneous
 
-# Both kernels, compiled and numpy (tests/conftest.py).
-pytestmark = pytest.mark.usefixtures("each_kernel")
-
 exponential_module = importlib.import_module("rotations.exponential")
 
 EPS = np.finfo(np.float64).eps

@@ -29,9 +29,8 @@ from rotations.quaternion import (
 )
 from rotations.rodrigues import rodrigues
 
-# No warning either: an overflowing square on the fast path is detected and redone, silently.
-# Both kernels, compiled and numpy (tests/conftest.py).
-pytestmark = [pytest.mark.filterwarnings("error"), pytest.mark.usefixtures("each_kernel")]
+# No warning either: no square overflows or underflows on the way.
+pytestmark = pytest.mark.filterwarnings("error")
 
 ATOL = 1e-15
 SUBNORMALS = [5e-324, 1e-310]  # the smallest float (one bit), and one with 14 bits

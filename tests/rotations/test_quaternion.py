@@ -28,9 +28,6 @@ from rotations.quaternion import (
     slerp,
 )
 
-# Both kernels, compiled and numpy (tests/conftest.py).
-pytestmark = pytest.mark.usefixtures("each_kernel")
-
 ATOL = 1e-15
 quats = arrays(np.float64, 4, elements=st.floats(-1, 1)).filter(lambda q: np.linalg.norm(q) > 0.1)
 axes = arrays(np.float64, 3, elements=st.floats(-1, 1)).filter(lambda a: np.linalg.norm(a) > 0.1)
