@@ -24,5 +24,6 @@ dependencies:
   - scipy=1.17.1
   - ruff=0.17.7
   - playwright=1.66.0
+  - pytransform3d=3.18.0
   - pip:
       - -e .
