@@ -13,7 +13,7 @@ import sys
 import time
 from pathlib import Path
 
-from .course import REPO_ROOT, UsageError
+from .course import COURSE_ENV, UsageError, find_course
 
 EPILOG = """\
 examples:
@@ -22,6 +22,11 @@ examples:
   python -m autograder grade 00-rotation-matrices submissions/ --out graded/ --seed 4711
   python -m autograder export --format canvas graded/ --to canvas-import.csv --roster roster.csv
 """
+
+
+COURSE_HELP = (f"course folder holding solutions/, exercises/ and nbgrader_config.py (default: "
+               f"${COURSE_ENV}, else the checkout found above the notebook or the working "
+               "directory, else the one this package was installed from)")
 
 
 def _positive_int(text: str) -> int:
@@ -43,9 +48,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     course = argparse.ArgumentParser(add_help=False)
-    course.add_argument("--course", type=Path, default=REPO_ROOT, metavar="DIR",
-                        help="course folder holding solutions/ and exercises/ "
-                             "(default: this repository)")
+    course.add_argument("--course", type=Path, default=None, metavar="DIR", help=COURSE_HELP)
 
     p = sub.add_parser("release", parents=[course],
                        help="regenerate exercises/ from solutions/ (nbgrader generate_assignment)",
@@ -61,9 +64,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("notebook", type=Path, metavar="NOTEBOOK")
     p.add_argument("--timeout", type=_positive_int, default=30, metavar="S",
                    help="seconds one cell may run (default 30)")
-    p.add_argument("--course", type=Path, default=REPO_ROOT, metavar="DIR",
-                   help="course folder holding solutions/ and exercises/ (default: this "
-                        "repository)")
+    p.add_argument("--course", type=Path, default=None, metavar="DIR", help=COURSE_HELP)
     p.add_argument("--no-sandbox", action="store_true",
                    help="run the kernel without bubblewrap (it is used when installed)")
 
@@ -136,7 +137,7 @@ def cmd_release(args) -> int:
     from .release import ReleaseError, release
 
     try:
-        done = release(args.course, args.assignments)
+        done = release(find_course(args.course), args.assignments)
     except ReleaseError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
@@ -179,8 +180,8 @@ def cmd_grade(args) -> int:
     from .grading.roster import RosterError
 
     try:
-        rows, info = grade_submissions(args.course, args.assignment, args.submissions, args.out,
-                                       opts)
+        rows, info = grade_submissions(find_course(args.course), args.assignment,
+                                       args.submissions, args.out, opts)
     except (IntakeError, RosterError) as exc:
         raise UsageError(str(exc)) from None
     except GradebookError as exc:

@@ -1,7 +1,8 @@
 """Where the course lives and how to drive nbgrader in-process with the course's configuration.
 
-Every ``python -m autograder`` command works on a *course folder* (the repository by default)
-holding ``solutions/<assignment>/*.ipynb`` (nbgrader's source) and ``exercises/`` (its release).
+Every ``python -m autograder`` command works on a *course folder* holding
+``solutions/<assignment>/*.ipynb`` (nbgrader's source), ``exercises/`` (its release) and
+``nbgrader_config.py``: the course's checkout, found by :func:`find_course`.
 nbgrader itself always runs in a throwaway *working course* (a temporary or ``OUT/work`` folder
 with its own gradebook), configured by the repository's ``nbgrader_config.py`` with only the
 course root, the gradebook and the timeouts overridden: nothing is written into the repository
@@ -11,15 +12,21 @@ except the released notebooks.
 from __future__ import annotations
 
 import functools
+import json
 import logging
 import os
 import sys
+from importlib import metadata
 from pathlib import Path
+from urllib.parse import unquote, urlparse
 
-#: The repository (the package is installed editable from it).
+#: The folder holding this package: the checkout, when it runs from one (an editable install).
 REPO_ROOT = Path(__file__).resolve().parents[1]
-#: The course's nbgrader configuration, also read by ``nbgrader`` commands run from the repo root.
-NBGRADER_CONFIG = REPO_ROOT / "nbgrader_config.py"
+#: The course's nbgrader configuration, in the course folder; ``nbgrader`` commands run from
+#: there read it too.
+NBGRADER_CONFIG = "nbgrader_config.py"
+#: Environment variable naming the course folder (``--course`` overrides it).
+COURSE_ENV = "ROTATIONS_COURSE"
 
 SOURCE_DIR = "solutions"
 RELEASE_DIR = "exercises"
@@ -32,6 +39,46 @@ SEED_ENV = "ROTATIONS_HIDDEN_SEED"
 
 class UsageError(Exception):
     """A command was given something it cannot work with (exit status 2)."""
+
+
+def is_course(folder: Path) -> bool:
+    """Whether ``folder`` is a course folder: it holds ``solutions/`` and nbgrader_config.py."""
+    return (Path(folder) / SOURCE_DIR).is_dir() and (Path(folder) / NBGRADER_CONFIG).is_file()
+
+
+def _installed_from() -> Path | None:
+    """The folder ``pip install`` was given when it installed this package (PEP 610)."""
+    try:
+        text = metadata.distribution("rotation-course").read_text("direct_url.json")
+        url = urlparse(json.loads(text or "{}").get("url", ""))
+    except (metadata.PackageNotFoundError, ValueError):
+        return None
+    return Path(unquote(url.path)) if url.scheme == "file" else None
+
+
+def find_course(given: Path | None = None, start: Path | None = None) -> Path:
+    """The course folder a command works on.
+
+    ``given`` (``--course``), else ``$ROTATIONS_COURSE``; else the first course folder (see
+    :func:`is_course`) at or above ``start`` (a notebook) or the working directory; else the
+    checkout this package runs from or was installed from. A UsageError says what to do when
+    there is none.
+    """
+    for folder, origin in ((given, "--course"), (os.environ.get(COURSE_ENV), COURSE_ENV)):
+        if folder:
+            folder = Path(folder).expanduser().resolve()
+            if not is_course(folder):
+                raise UsageError(f"{origin} {folder} is not a course folder: expected "
+                                 f"{SOURCE_DIR}/ and {NBGRADER_CONFIG} in it (the course's "
+                                 "checkout holds both)")
+            return folder
+    here = [Path(p).resolve() for p in (start, Path.cwd()) if p is not None]
+    for folder in [d for p in here for d in (p, *p.parents)] + [REPO_ROOT, _installed_from()]:
+        if folder is not None and is_course(folder):
+            return folder
+    raise UsageError(f"cannot find the course: no folder holding {SOURCE_DIR}/ and "
+                     f"{NBGRADER_CONFIG} at or above {here[0]}; run the command inside the "
+                     f"course's checkout, or give --course DIR (or set {COURSE_ENV}=DIR)")
 
 
 def assignments(course: Path) -> list[str]:
@@ -75,8 +122,9 @@ def ensure_tools_on_path() -> None:
 
 
 def nbgrader_config(work: Path, db_url: str | None = None, cell_timeout: int | None = None,
-                    notebook_timeout: int | None = None):
-    """The course's nbgrader ``Config`` re-rooted at the working course ``work``.
+                    notebook_timeout: int | None = None, course: Path | None = None):
+    """The nbgrader ``Config`` of ``course`` (default: :func:`find_course`) re-rooted at the
+    working course ``work``.
 
     ``work`` holds ``source/<assignment>`` and receives ``release/``, ``submitted/``,
     ``autograded/``, ``feedback/``; the gradebook is ``work/gradebook.db`` unless ``db_url``.
@@ -84,7 +132,7 @@ def nbgrader_config(work: Path, db_url: str | None = None, cell_timeout: int | N
     from traitlets.config.loader import PyFileConfigLoader
 
     ensure_tools_on_path()
-    cfg = PyFileConfigLoader(NBGRADER_CONFIG.name, path=str(NBGRADER_CONFIG.parent)).load_config()
+    cfg = PyFileConfigLoader(NBGRADER_CONFIG, path=str(find_course(course))).load_config()
     work = Path(work).resolve()
     cfg.CourseDirectory.root = str(work)
     cfg.CourseDirectory.source_directory = WORK_SOURCE

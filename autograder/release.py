@@ -46,7 +46,7 @@ def generate_release(course: Path, assignment: str, dest: Path) -> Path:
     with tempfile.TemporaryDirectory(prefix="autograder-release-") as tmp:
         work = Path(tmp)
         shutil.copytree(src, work / WORK_SOURCE / assignment, ignore=IGNORED)
-        api = nbgrader_api(nbgrader_config(work))
+        api = nbgrader_api(nbgrader_config(work, course=course))
         result = api.generate_assignment(assignment, force=True, create=True)
         released = work / WORK_RELEASE / assignment
         if not result.get("success") or not released.is_dir():

@@ -161,14 +161,14 @@ def self_check(path: Path, timeout: int = 30, course: Path | None = None,
                sandbox: bool | None = None) -> tuple[str, float, float]:
     """Run and score one notebook with the grader's pipeline (visible tests, public seed);
     returns (report text, score, max score)."""
-    from .course import REPO_ROOT
+    from .course import find_course
     from .grading.pipeline import check_notebook
 
     path = Path(path)
     if not path.is_file():
         raise UsageError(f"no notebook at {path} (expected the path of an .ipynb file)")
     ensure_tools_on_path()
-    result, info, nb_name, note = check_notebook(path, Path(course or REPO_ROOT),
+    result, info, nb_name, note = check_notebook(path, find_course(course, start=path),
                                                  timeout=timeout, sandbox=sandbox)
     results = [CellResult(gid, points, result["tests"][gid][0], result["messages"][gid])
                for gid, points, _ in info.sources[nb_name].tests]

@@ -117,6 +117,7 @@ def test_release_writes_nothing_into_the_course(tmp_path):
 def test_cli_release_replaces_a_stale_release(tmp_path, capsys):
     course = tmp_path / "course"
     shutil.copytree(REPO_ROOT / "solutions" / PILOT, course / "solutions" / PILOT)
+    shutil.copy(REPO_ROOT / "nbgrader_config.py", course)
     stale = course / "exercises" / PILOT
     stale.mkdir(parents=True)
     (stale / "old-notebook.ipynb").write_text("{}")
