@@ -18,6 +18,16 @@ dependencies:
   - nbclient=0.11.0
   - tqdm=4.70.1
   - psycopg2-binary=2.9.13
+  - sqlalchemy=2.1.10
+  - alembic=1.20.1
+  - nbformat=5.11.1
+  - nbconvert=7.18.0
+  - traitlets=5.16.1
+  - ipython=9.19.1
+  - ipykernel=7.4.0
+  - matplotlib-inline=0.2.2
+  - jupyter-client=8.10.0
+  - psutil=7.2.2
   # the tests
   - pytest=9.2.0
   - hypothesis=6.173.2

@@ -29,4 +29,5 @@ from .quaternion import *  # noqa: F403
 from .rodrigues import *  # noqa: F403
 from .rotation_matrix import *  # noqa: F403
 
+#: The version of the course and its packages (pyproject.toml reads it from here).
 __version__ = "0.1.0"

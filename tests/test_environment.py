@@ -66,3 +66,41 @@ def test_installed_versions_are_the_pinned_ones():
         except PackageNotFoundError:  # pragma: no cover - make test installs them all
             raise AssertionError(f"{name} is not installed; run `make test`") from None
         assert got == pins[name], f"{name}: installed {got}, pinned {pins[name]}"
+
+
+def test_every_imported_package_is_a_declared_dependency():
+    """What rotations/ and autograder/ import is declared in pyproject.toml, not only brought
+    by another package (nbgrader, jupyterlab) that could stop bringing it."""
+    import ast
+    import sys
+    from importlib.metadata import packages_distributions
+
+    declared = {_norm(re.match(r"[A-Za-z0-9_.\-]+", dep).group(0))
+                for dep in requires("rotation-course")}
+    dists = packages_distributions()
+    missing = {}
+    for path in [*ROOT.glob("rotations/**/*.py"), *ROOT.glob("autograder/**/*.py")]:
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and not node.level:
+                names = [node.module]
+            else:
+                continue
+            for top in {n.split(".")[0] for n in names}:
+                if top in sys.stdlib_module_names or top in ("rotations", "autograder"):
+                    continue
+                if not {_norm(d) for d in dists.get(top, [top])} & declared:
+                    missing.setdefault(top, path.relative_to(ROOT).as_posix())
+    assert not missing, f"imported but not declared in pyproject.toml (module: a file): {missing}"
+
+
+def test_one_version_and_the_command_line_script():
+    from importlib.metadata import entry_points
+
+    import rotations
+
+    assert version("rotation-course") == rotations.__version__
+    scripts = {e.name: e.value for e in entry_points(group="console_scripts")}
+    assert scripts.get("rotation-course") == "autograder.cli:main"
+    assert (ROOT / "LICENSE").read_text().startswith("MIT License")
