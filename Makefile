@@ -11,7 +11,13 @@ PYTEST_ARGS ?=
 
 .PHONY: lab test test-browser lint bench lock release clean
 
+# The pinned set (numpy 2.4, IPython 9) needs Python 3.11 or newer: stop at once on an older one.
+PYTHON_OK := import sys; sys.exit(0 if sys.version_info[:2] >= (3, 11) else 'make: the course \
+	needs Python 3.11 or newer, and $(PYTHON) is Python %d.%d: install a newer one and run \
+	make PYTHON=python3.11 (or python3.12, python3.13)' % tuple(sys.version_info[:2]))
+
 $(STAMP): pyproject.toml constraints.txt
+	@$(PYTHON) -c "$(PYTHON_OK)"
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -c constraints.txt pip
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -c constraints.txt -e ".[course,dev]"
