@@ -9,7 +9,7 @@ LAB_ARGS ?=
 ROOT_ARGS := $(if $(filter 0,$(shell id -u)),--allow-root)
 PYTEST_ARGS ?=
 
-.PHONY: lab test test-browser lint bench lock release clean
+.PHONY: lab test test-fast test-browser lint bench lock release clean
 
 # The pinned set (numpy 2.4, IPython 9) needs Python 3.11 or newer: stop at once on an older one.
 PYTHON_OK := import sys; sys.exit(0 if sys.version_info[:2] >= (3, 11) else 'make: the course \
@@ -33,6 +33,10 @@ lint: $(STAMP)
 # install, or while one was half-deleted, lacks fonts the lectures use: stderr in every lecture).
 test: $(STAMP) lint
 	MPLCONFIGDIR=$(abspath $(VENV))/mplconfig $(BIN)/python -m pytest $(PYTEST_ARGS)
+
+# A developer's loop: ruff and every test but the slow (notebooks, kernels, installs) and browser ones.
+test-fast: $(STAMP) lint
+	MPLCONFIGDIR=$(abspath $(VENV))/mplconfig $(BIN)/python -m pytest -m "not slow and not browser" $(PYTEST_ARGS)
 
 # Only the real-browser tests (tests/browser); needs Debian's chromium (apt-get install chromium).
 test-browser: $(STAMP)
