@@ -20,7 +20,7 @@ and within 2x of scipy at 10^6 rotations. The last lines say whether it is met.
 OpenBLAS: on some processors this workplace sets OPENBLAS_CORETYPE (and OPENBLAS_L2_SIZE),
 which slows a current numpy; benchmark with both unset in that command alone,
 ``env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE .venv/bin/python benchmarks/...``. The header
-prints the kernel OpenBLAS chose, so a run can be checked.
+prints the core type OpenBLAS chose, so a run can be checked.
 """
 
 from __future__ import annotations
@@ -54,7 +54,7 @@ def timings(calls, samples: int) -> tuple[list[list[float]], list[object]]:
     return times, results
 
 
-def openblas_kernel() -> str:
+def openblas_core() -> str:
     """The core type OpenBLAS runs (numpy's bundled scipy-openblas), or why it is unknown."""
     try:
         with open("/proc/self/maps") as maps:
@@ -167,7 +167,7 @@ def main(argv=None) -> int:
 
     env = {k: os.environ.get(k, "unset") for k in ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE")}
     print(f"numpy {np.__version__}, scipy {scipy.__version__}, pytransform3d "
-          f"{pytransform3d.__version__}; OpenBLAS kernel {openblas_kernel()}; "
+          f"{pytransform3d.__version__}; OpenBLAS core {openblas_core()}; "
           f"{', '.join(f'{k}={v}' for k, v in env.items())}; "
           f"load average {os.getloadavg()[0]:.2f}")
     print("ratio = best time ours / best time of the peer (median ratio in brackets); "
