@@ -34,9 +34,11 @@ lint: $(STAMP)
 test: $(STAMP) lint
 	MPLCONFIGDIR=$(abspath $(VENV))/mplconfig $(BIN)/python -m pytest $(PYTEST_ARGS)
 
-# A developer's loop: ruff and every test but the slow (notebooks, kernels, installs) and browser ones.
+# A developer's loop: ruff and every test but the slow (notebooks, kernels, installs) and browser
+# ones, with hypothesis's smaller "dev" profile (tests/conftest.py) unless HYPOTHESIS_PROFILE is set.
 test-fast: $(STAMP) lint
-	MPLCONFIGDIR=$(abspath $(VENV))/mplconfig $(BIN)/python -m pytest -m "not slow and not browser" $(PYTEST_ARGS)
+	MPLCONFIGDIR=$(abspath $(VENV))/mplconfig HYPOTHESIS_PROFILE=$${HYPOTHESIS_PROFILE:-dev} \
+	$(BIN)/python -m pytest -m "not slow and not browser" $(PYTEST_ARGS)
 
 # Only the real-browser tests (tests/browser); needs Debian's chromium (apt-get install chromium).
 test-browser: $(STAMP)

@@ -417,6 +417,7 @@ def test_singular_middle_angles(capsys):
                                                sp.Interval(0, 1), "zxy")
 
 
+@pytest.mark.slow
 def test_gimbal_lock_combination_matches_sympy():
     a, b, g = sp.symbols("alpha beta gamma")
     for axes, frame, middle in (("xyz", "fixed", sp.pi / 2), ("xyz", "fixed", -sp.pi / 2),

@@ -283,6 +283,7 @@ def test_integrity_flags_a_forbidden_function_under_any_name():
     assert check_integrity(direct, forbidden=["no.such.module"], quiet=True) == []
 
 
+@pytest.mark.slow
 def test_a_learner_sees_the_test_cell_and_the_message_not_the_checks_frames():
     """In IPython (JupyterLab's kernel) a failing check shows the cell's line and the message."""
     import subprocess

@@ -42,6 +42,7 @@ def test_the_pilot_assignment_exists():
     assert PILOT in ASSIGNMENTS
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("assignment", ASSIGNMENTS)
 def test_exercises_are_in_step_with_solutions(fresh_release, assignment):
     committed = REPO_ROOT / "exercises" / assignment
@@ -52,11 +53,13 @@ def test_exercises_are_in_step_with_solutions(fresh_release, assignment):
                         f"differing files: {diff}. Run: python -m autograder release {assignment}")
 
 
+@pytest.mark.slow
 def test_release_is_byte_for_byte_deterministic(fresh_release, tmp_path):
     release(REPO_ROOT, ASSIGNMENTS, dest_root=tmp_path)
     assert tree_digest(tmp_path) == tree_digest(fresh_release)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("assignment", ASSIGNMENTS)
 def test_release_hides_solutions_and_hidden_tests(fresh_release, assignment):
     for path in sorted((fresh_release / assignment).glob("*.ipynb")):
@@ -79,6 +82,7 @@ def test_release_hides_solutions_and_hidden_tests(fresh_release, assignment):
         assert set(nb.metadata) <= {"kernelspec", "language_info", "jupytext"}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("assignment", ASSIGNMENTS)
 def test_released_tests_are_the_visible_part_of_the_source(fresh_release, assignment):
     folder = fresh_release / assignment
@@ -103,6 +107,7 @@ NBGRADER_LEFTOVERS = ("gradebook.db", ".nbgrader.log", "source", "release", "sub
                       "autograded", "feedback")
 
 
+@pytest.mark.slow
 def test_release_writes_nothing_into_the_course(tmp_path):
     def leftovers():
         return {n: (REPO_ROOT / n).stat().st_mtime_ns for n in NBGRADER_LEFTOVERS
@@ -114,6 +119,7 @@ def test_release_writes_nothing_into_the_course(tmp_path):
     assert tree_digest(REPO_ROOT / "solutions") == solutions
 
 
+@pytest.mark.slow
 def test_cli_release_replaces_a_stale_release(tmp_path, capsys):
     course = tmp_path / "course"
     shutil.copytree(REPO_ROOT / "solutions" / PILOT, course / "solutions" / PILOT)

@@ -58,6 +58,7 @@ def course(tmp_path_factory):
     return book.db_url, base, read_roster(roster)
 
 
+@pytest.mark.slow
 def test_the_table_keeps_every_student_and_leaves_missing_scores_empty(course):
     db, _, roster = course
     table = read_table(db, roster)
@@ -69,6 +70,7 @@ def test_the_table_keeps_every_student_and_leaves_missing_scores_empty(course):
     assert table.total("ada") == 21.0 and table.total("cy") is None
 
 
+@pytest.mark.slow
 def test_csv_canvas_and_moodle_layouts(course):
     db, _, roster = course
     table = read_table(db, roster)
@@ -90,6 +92,7 @@ def test_csv_canvas_and_moodle_layouts(course):
     assert len(plain) == len(moodle) == len(canvas) - 1 == 5
 
 
+@pytest.mark.slow
 def test_the_export_command(course, tmp_path):
     db, base, _ = course
     dest = tmp_path / "canvas.csv"

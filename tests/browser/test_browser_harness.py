@@ -13,6 +13,8 @@ import re
 import subprocess
 import sys
 
+import pytest
+
 from .conftest import REPO
 from .labdriver import CHROMIUM_ENV, Cell, find_chromium, in_ci
 
@@ -29,6 +31,7 @@ def _run_browser_suite(**env_changes: str | None) -> subprocess.CompletedProcess
          "tests/browser"], cwd=REPO, env=env, capture_output=True, text=True, timeout=120)
 
 
+@pytest.mark.slow
 def test_without_chromium_the_browser_tests_skip_and_say_how_to_enable_them(tmp_path):
     run = _run_browser_suite(CI=None, **{CHROMIUM_ENV: str(tmp_path / "no-chromium")})
     out = run.stdout + run.stderr
@@ -41,6 +44,7 @@ def test_without_chromium_the_browser_tests_skip_and_say_how_to_enable_them(tmp_
     assert "apt-get install chromium" in out and f"{CHROMIUM_ENV}=" in out, out
 
 
+@pytest.mark.slow
 def test_without_chromium_the_browser_tests_fail_in_ci(tmp_path):
     run = _run_browser_suite(CI="true", **{CHROMIUM_ENV: str(tmp_path / "no-chromium")})
     out = run.stdout + run.stderr

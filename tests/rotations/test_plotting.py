@@ -286,6 +286,7 @@ def test_plot_curves_draws_each_curve_and_checks_shapes():
 # ----------------------------------------------------------------------------------------------
 @pytest.mark.parametrize("axes,frame", [("zyz", "moving"), ("zyx", "moving"), ("xyz", "fixed"),
                                         ("xzx", "fixed"), ("zxz", "moving"), ("yxy", "moving")])
+@pytest.mark.slow
 def test_angle_set_figures_have_no_overlapping_labels(axes, frame):
     from figure_checks import assert_no_overlapping_labels
 
