@@ -9,13 +9,13 @@ LAB_ARGS ?=
 ROOT_ARGS := $(if $(filter 0,$(shell id -u)),--allow-root)
 PYTEST_ARGS ?=
 
-.PHONY: lab test test-browser lint bench lock release clean
+.PHONY: lab test test-browser lint bench lock release clean site serve-site
 
 # (setup.py compiles rotations/_kernels.c, optional: see rotations/_compiled.py)
 $(STAMP): pyproject.toml setup.py constraints.txt rotations/_kernels.c
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -c constraints.txt pip
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check -c constraints.txt -e ".[course,dev]"
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -c constraints.txt -e ".[course,dev,site]"
 	@touch $(STAMP)
 
 lab: $(STAMP)
@@ -38,6 +38,15 @@ bench: $(STAMP)
 	env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE $(BIN)/python benchmarks/bench_reference.py
 	env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE $(BIN)/python benchmarks/bench_grading.py
 
+# The course as a static website in site/ (website/build.py): lectures executed once, cached by
+# their content, so a second build with nothing changed takes seconds; MathJax from npm.
+site: $(STAMP)
+	MPLCONFIGDIR=$(abspath $(VENV))/mplconfig $(BIN)/python website/build.py
+
+# Look at the website on http://127.0.0.1:8000/ (Ctrl-C stops it).
+serve-site: site
+	$(BIN)/python -m http.server --bind 127.0.0.1 --directory site 8000
+
 # Regenerate exercises/ from solutions/ (nbgrader generate_assignment).
 release: $(STAMP)
 	$(BIN)/python -m autograder release
@@ -49,4 +58,4 @@ lock:
 	  $(BIN)/python -m pip freeze --all --exclude-editable | grep -v '^rotation-course' | sort -f; } > constraints.txt
 
 clean:
-	rm -rf $(VENV) .pytest_cache .hypothesis .ruff_cache artifacts build rotations/_kernels.*.so
+	rm -rf $(VENV) .pytest_cache .hypothesis .ruff_cache artifacts build site rotations/_kernels.*.so

@@ -18,6 +18,10 @@ dependencies:
   - nbclient=0.11.0
   - tqdm=4.70.1
   - psycopg2-binary=2.9.13
+  # the website (make site)
+  - sphinx=9.0.4
+  - myst-nb=1.4.0
+  - sphinx-book-theme=1.4.0
   # the tests
   - pytest=9.2.0
   - hypothesis=6.173.2
