@@ -38,7 +38,7 @@ BUILD = REPO / "build" / "site"
 STAGE = BUILD / "src"
 CACHE = BUILD / "executed"
 #: Python packages whose change can change a lecture's outputs.
-CODE_TREES = ("rotations", "autograder")
+CODE_TREES = ("rotations", "autograder", "lectures")
 WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 LIVE_NOTE = ("*In JupyterLab (`make lab`) this figure has sliders; this page shows it at "
              "their first setting.*")
@@ -125,7 +125,8 @@ def sha256_of(paths) -> str:
 
 def code_digest() -> str:
     """What runs when a lecture runs, besides the notebook: the packages, the hook."""
-    files = [p for tree in CODE_TREES for p in (REPO / tree).rglob("*.py")]
+    files = [p for tree in CODE_TREES if (REPO / tree).is_dir()
+             for p in (REPO / tree).rglob("*.py")]
     return hashlib.sha256((sha256_of(files) + ALT_TEXT_HOOK).encode()).hexdigest()
 
 

@@ -51,13 +51,18 @@ INSPECT = """async () => {
 
 
 @pytest.fixture(scope="module")
-def built_site():
+def built_site(chromium_executable):
     """``make site``'s build (website/build.py), into site/; fails on any Sphinx warning."""
     import importlib.util
+    import shutil
+
+    from .conftest import _unavailable
 
     spec = importlib.util.spec_from_file_location("site_build", REPO / "website" / "build.py")
     build = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(build)
+    if not (build.MATHJAX / build.MATHJAX_FILES[0]).exists() and shutil.which("npm") is None:
+        _unavailable(build.NEEDS_NPM)
     out = REPO / "site"
     assert build.build(out) == 0, "the site build failed (see the Sphinx messages above)"
     start = time.perf_counter()
