@@ -9,7 +9,7 @@ LAB_ARGS ?=
 ROOT_ARGS := $(if $(filter 0,$(shell id -u)),--allow-root)
 PYTEST_ARGS ?=
 
-.PHONY: lab test test-fast test-browser lint bench lock release clean
+.PHONY: lab test test-fast test-browser lint bench lock release clean site serve-site
 
 # The pinned set (numpy 2.4, IPython 9) needs Python 3.11 or newer: stop at once on an older one.
 PYTHON_OK := import sys; sys.exit(0 if sys.version_info[:2] >= (3, 11) else 'make: the course \
@@ -20,7 +20,7 @@ $(STAMP): pyproject.toml constraints.txt
 	@$(PYTHON) -c "$(PYTHON_OK)"
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -c constraints.txt pip
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check -c constraints.txt -e ".[course,dev]"
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -c constraints.txt -e ".[course,dev,site]"
 	@touch $(STAMP)
 
 lab: $(STAMP)
@@ -49,6 +49,15 @@ bench: $(STAMP)
 	env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE $(BIN)/python benchmarks/bench_reference.py
 	env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE $(BIN)/python benchmarks/bench_grading.py
 
+# The course as a static website in site/ (website/build.py): lectures executed once, cached by
+# their content, so a second build with nothing changed takes seconds; MathJax from npm.
+site: $(STAMP)
+	MPLCONFIGDIR=$(abspath $(VENV))/mplconfig $(BIN)/python website/build.py
+
+# Look at the website on http://127.0.0.1:8000/ (Ctrl-C stops it).
+serve-site: site
+	$(BIN)/python -m http.server --bind 127.0.0.1 --directory site 8000
+
 # Regenerate exercises/ from solutions/ (nbgrader generate_assignment).
 release: $(STAMP)
 	$(BIN)/python -m autograder release
@@ -60,4 +69,4 @@ lock:
 	  $(BIN)/python -m pip freeze --all --exclude-editable | grep -v '^rotation-course' | sort -f; } > constraints.txt
 
 clean:
-	rm -rf $(VENV) .pytest_cache .hypothesis .ruff_cache artifacts build
+	rm -rf $(VENV) .pytest_cache .hypothesis .ruff_cache artifacts build site

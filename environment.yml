@@ -28,6 +28,10 @@ dependencies:
   - matplotlib-inline=0.2.2
   - jupyter-client=8.10.0
   - psutil=7.2.2
+  # the website (make site)
+  - sphinx=9.0.4
+  - myst-nb=1.4.0
+  - sphinx-book-theme=1.4.0
   # the tests
   - pytest=9.2.0
   - hypothesis=6.173.2
