@@ -22,19 +22,29 @@ Environment variables (all optional):
 - ``ROTATIONS_CELL_TIMEOUT``  seconds one cell may run at autograde time (default 30).
 - ``ROTATIONS_NOTEBOOK_TIMEOUT``  seconds one notebook may run in total (default 300); cells
   still waiting when it is over are not run and score 0 (nbgrader alone has no such bound).
+- ``ROTATIONS_NO_SANDBOX``    set to 1 to autograde without bubblewrap, like ``grade
+  --no-sandbox`` (only for code you trust; every notebook is flagged ``unsandboxed``).
+  Without it, autograde on a machine without bubblewrap stops with an install hint.
 - ``ROTATIONS_EXCHANGE``, ``ROTATIONS_COURSE_ID``  nbgrader's exchange folder (default
   ``<repo>/.exchange``, git-ignored) and course id (default ``rotation-course``).
 - ``ROTATIONS_HIDDEN_SEED``   the instructor's private seed from which the hidden test cases are
-  drawn; the kernels inherit it.  ``python -m autograder grade --seed`` sets it.
+  drawn (for each student and each version of their code).  It is read by the grader process
+  only; no student's kernel ever sees it.  ``python -m autograder grade --seed`` sets it.
 
-``python -m autograder`` loads this same file and overrides only the course root, the gradebook
-and the timeouts, so ``nbgrader autograde`` and ``python -m autograder grade`` grade alike.
+One grader behind every button: ``nbgrader autograde`` and formgrader's Autograde button run
+the course's judge (``autograder.nbgrader_ext.SandboxedJudge``, in place of nbgrader's
+``Execute``), the same function ``python -m autograder grade`` runs for each notebook: the
+instructor's source notebook plans the probes in the grader process, the student's kernel runs
+in a bubblewrap sandbox and answers them with plain data, the grader judges after the kernel is
+gone.  nbgrader's own bookkeeping (``SaveAutoGrades``, late penalties, feedback, formgrader,
+export) then works on those verdicts.  ``python -m autograder`` also loads this file for
+``release`` (nbgrader ``generate_assignment``) with its own course root and gradebook.
 """
 
 import os
 import sys
 
-from nbconvert.preprocessors import ClearMetadataPreprocessor, CSSHTMLHeaderPreprocessor
+from nbconvert.preprocessors import CSSHTMLHeaderPreprocessor
 from nbgrader.preprocessors import (
     AssignLatePenalties,
     CheckCellMetadata,
@@ -43,21 +53,23 @@ from nbgrader.preprocessors import (
     ClearOutput,
     ClearSolutions,
     ComputeChecksums,
+    DeduplicateIds,
     GetGrades,
-    IgnorePattern,
     IncludeHeaderFooter,
     InstantiateTests,
     LimitOutput,
     LockCells,
+    OverwriteKernelspec,
     SaveAutoGrades,
     SaveCells,
 )
 
 from autograder.nbgrader_ext import (
-    BoundedExecute,
     CanonicalReleaseMetadata,
-    HideHiddenTestTracebacks,
-    StderrNeverCostsPoints,
+    DropInstructorNotes,
+    RepairCellMetadata,
+    SandboxedJudge,
+    TolerantNotebookExporter,
 )
 
 c = get_config()  # noqa: F821  (injected by traitlets' config loader)
@@ -121,32 +133,37 @@ c.GenerateAssignment.preprocessors = [
     CanonicalReleaseMetadata,
 ]
 
-# --- autograde --------------------------------------------------------------------------------
-# Locked test cells a learner edited are restored from the gradebook (nbgrader's default);
-# test cells a learner deleted are put back too (off by default in nbgrader).
-c.OverwriteCells.add_missing_cells = True
-c.Execute.timeout = int(os.environ.get("ROTATIONS_CELL_TIMEOUT", "30"))
-c.Execute.interrupt_on_timeout = True
-c.Execute.shutdown_kernel = "immediate"  # nothing to save in a grading kernel; ~0.3 s each
-c.BoundedExecute.notebook_timeout = int(os.environ.get("ROTATIONS_NOTEBOOK_TIMEOUT", "300"))
+# --- autograde (nbgrader autograde, formgrader's Autograde button) ---------------------------
+# Sanitising only has to leave a copy nbgrader can read (the judge grades the handed-in file
+# and rebuilds every locked and test cell from the source, so nbgrader's OverwriteCells has
+# nothing to do; its re-adding of deleted cells fails when an answer cell went with them).
+# Then the course's judge in place of nbgrader's Execute: it grades the handed-in notebook in
+# the sandbox and leaves the graded notebook, whose test cells SaveAutoGrades scores as the
+# judge did. Nothing of the student's runs in this process.
+c.Autograde.exporter_class = TolerantNotebookExporter
+c.Autograde.sanitize_preprocessors = [
+    RepairCellMetadata,
+    ClearOutput,
+    DeduplicateIds,
+    OverwriteKernelspec,
+    CheckCellMetadata,
+]
+c.SandboxedJudge.cell_timeout = int(os.environ.get("ROTATIONS_CELL_TIMEOUT", "30"))
+c.SandboxedJudge.notebook_timeout = int(os.environ.get("ROTATIONS_NOTEBOOK_TIMEOUT", "300"))
 c.Autograde.autograde_preprocessors = [
-    BoundedExecute,             # nbgrader's Execute with a bound on the whole notebook
-    IgnorePattern,
-    ClearMetadataPreprocessor,
+    SandboxedJudge,
     LimitOutput,
-    StderrNeverCostsPoints,     # warnings printed in a test cell must not zero it
     SaveAutoGrades,
     AssignLatePenalties,
     CheckCellMetadata,
 ]
 
 # --- feedback (nbgrader generate_feedback) ----------------------------------------------------
-# The autograded notebook holds the hidden tests verbatim (nbgrader #917, #1363): strip the code
-# and the traceback lines that would quote it, keep the learner-facing message.
+# The autograded notebook holds no hidden test code, inputs or probes (the judge shows the
+# visible part of each test cell and its verdict); the cell with the judge's flags is for the
+# instructor only.
 c.GenerateFeedback.preprocessors = [
     GetGrades,
-    ClearHiddenTests,
-    HideHiddenTestTracebacks,
+    DropInstructorNotes,
     CSSHTMLHeaderPreprocessor,
 ]
-c.ClearHiddenTests.enforce_metadata = True

@@ -85,8 +85,8 @@ class Case:
 
 
 #: Set by the grader (in its own process, never in a student's kernel) while it plans and judges
-#: one student's test cells: the private seed and the student's id.
-_GRADING = {"seed": None, "student": None}
+#: one student's test cells: the private seed, the student's id and a digest of their code.
+_GRADING = {"seed": None, "student": None, "work": ""}
 
 
 def hidden_seed() -> str:
@@ -96,15 +96,18 @@ def hidden_seed() -> str:
 
 
 @contextlib.contextmanager
-def grading_student(seed: str | None, student: str):
+def grading_student(seed: str | None, student: str, work: str = ""):
     """Within this block hidden cases are drawn for ``student`` from ``seed`` (the grader's).
 
-    Each student gets other hidden inputs (HMAC-SHA256 keyed by the seed, of the student id
-    and the topic), so inputs one student prints are of no use to another, and the seed itself
-    never leaves the grader process.
+    Each student, and each version of a student's code (``work``, a digest of the submitted
+    code), gets other hidden inputs (HMAC-SHA256 keyed by the seed, of the student id, the
+    work and the topic): inputs one student prints are of no use to another, and inputs a
+    submission recorded and printed into its feedback are of no use to the next submission,
+    while the same notebook graded again gets the same cases. The seed itself never leaves the
+    grader process.
     """
     saved = dict(_GRADING)
-    _GRADING.update(seed=seed, student=student)
+    _GRADING.update(seed=seed, student=student, work=work or "")
     try:
         yield
     finally:
@@ -114,10 +117,11 @@ def grading_student(seed: str | None, student: str):
 def rng(topic: str, hidden: bool = False) -> np.random.Generator:
     """A generator seeded from SHA-256(seed text | topic): deterministic, distinct per topic.
 
-    Hidden cases while grading a student: HMAC-SHA256(seed, student | topic) instead.
+    Hidden cases while grading a student: HMAC-SHA256(seed, student | work | topic) instead.
     """
     if hidden and _GRADING["student"] is not None:
-        digest = hmac.new(hidden_seed().encode(), f"{_GRADING['student']}|{topic}".encode(),
+        message = f"{_GRADING['student']}|{_GRADING['work']}|{topic}"
+        digest = hmac.new(hidden_seed().encode(), message.encode("utf-8", "surrogatepass"),
                           hashlib.sha256).digest()
     else:
         seed_text = hidden_seed() if hidden else PUBLIC_SEED

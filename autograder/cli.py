@@ -80,8 +80,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--jobs", type=_positive_int, default=os.cpu_count() or 1, metavar="N",
                    help="notebooks graded at once (default: the number of cores, %(default)s)")
     p.add_argument("--seed", default=None, metavar="SEED",
-                   help="private seed for the hidden test cases (sets ROTATIONS_HIDDEN_SEED "
-                        "for the kernels; default: inherit it from the environment)")
+                   help="private seed for the hidden test cases, read by the grader only (no "
+                        "student's kernel sees it; default: $ROTATIONS_HIDDEN_SEED)")
     p.add_argument("--timeout", type=_positive_int, default=30, metavar="S",
                    help="seconds one cell may run (default 30)")
     p.add_argument("--notebook-timeout", type=_positive_int, default=300, metavar="S",

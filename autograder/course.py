@@ -91,9 +91,9 @@ def nbgrader_config(work: Path, db_url: str | None = None, cell_timeout: int | N
     cfg.CourseDirectory.release_directory = WORK_RELEASE
     cfg.CourseDirectory.db_url = db_url or f"sqlite:///{work / 'gradebook.db'}"
     if cell_timeout is not None:
-        cfg.Execute.timeout = int(cell_timeout)
+        cfg.SandboxedJudge.cell_timeout = int(cell_timeout)
     if notebook_timeout is not None:
-        cfg.BoundedExecute.notebook_timeout = int(notebook_timeout)
+        cfg.SandboxedJudge.notebook_timeout = int(notebook_timeout)
     # the API would otherwise look for an exchange in /srv/nbgrader/exchange
     cfg.Exchange.root = str(work / "exchange")
     return cfg

@@ -1,194 +1,257 @@
-"""Preprocessors that the course plugs into nbgrader's own pipeline (see ``nbgrader_config.py``).
+"""The course's steps in nbgrader's own pipeline (see ``nbgrader_config.py``).
 
-nbgrader 0.9.6 leaves four gaps that this course cannot accept:
-
-``BoundedExecute``
-    nbgrader bounds each cell (``Execute.timeout``) but not a notebook: a notebook with k
-    looping cells takes k timeouts.  This is nbgrader's ``Execute`` with a deadline for the whole
-    notebook: each cell gets ``min(cell timeout, time left)`` and the cells still waiting when the
-    deadline has passed are not run; they get an error output ``NotebookTimeoutError`` and so
-    score 0, like a cell that timed out.  A kernel that does not come back after the timeout's
-    interrupt (code that catches ``KeyboardInterrupt``) makes nbgrader abandon the whole
-    notebook; here the remaining cells are marked not run instead, so the cells that ran keep
-    their points.
-    It also guards the checks: before the first cell it imports ``autograder.checks`` and
-    ``rotations`` and notes every function and module of those packages (and of numpy, math,
-    sympy, builtins); before each test cell it puts back whatever the notebook's code replaced
-    (``autograder.checks.check_rot_x = lambda f: None``, a fake module in ``sys.modules``,
-    ``np.allclose = ...``) and prints a flag ``AUTOGRADER-FLAG: ... restored ...`` in that cell.
-``StderrNeverCostsPoints``
-    nbgrader scores a test cell 0 as soon as anything reaches stderr (``utils.determine_grade``),
-    even when its assertions pass.  Warnings are not mistakes: stderr text of an autograded test
-    cell is kept, labelled as ordinary output, so that only errors cost points.
-``HideHiddenTestTracebacks``
-    For feedback: ``ClearHiddenTests`` removes the hidden test code, but a traceback still quotes
-    the failing hidden line.  In test cells the traceback is cut to its last line, the learner's
-    message (``AssertionError: rot_x(0.5) returned ... expected ... - transposed?``).
-``CanonicalReleaseMetadata``
-    For release: notebook and cell metadata are reduced to what a learner's notebook needs, and
-    missing cell ids are derived from the cell's position and grade id, so that releasing twice
-    gives byte-for-byte the same ``exercises/``.
+``SandboxedJudge`` (autograde: ``nbgrader autograde`` and formgrader's Autograde button)
+    Grades the notebook with the very function ``python -m autograder grade`` uses for each
+    notebook (:func:`autograder.grading.pipeline.grade_notebook`): the instructor's source
+    notebook (``solutions/``) plans the probes here, the student's kernel runs in the
+    bubblewrap sandbox and answers them with plain data, the verdicts are made here after the
+    kernel is gone, and the private seed (``ROTATIONS_HIDDEN_SEED``) is read in this process
+    only. It takes the notebook the student handed in (``submitted/<student>/<assignment>/``,
+    not nbgrader's sanitised copy, so the score is ``grade``'s to the point) and replaces the
+    notebook's cells by the graded notebook: each test cell carries the instructor's nbgrader
+    metadata and outputs that nbgrader's ``SaveAutoGrades`` scores exactly as the judge did,
+    the written answers reach manual grading with nbgrader's checksum semantics, and a first
+    cell shows the score, a second (for the instructor only) the judge's flags. Status, score
+    and flags also go into the class gradebook (:mod:`autograder.grading.gradebook`).
+``RepairCellMetadata`` (first step of autograde's sanitising)
+    nbgrader's sanitising steps stop on a student's corrupted nbgrader metadata (a list as
+    grade_id, a word as points, metadata that is not a mapping), and an odd schema version
+    stops ``nbgrader autograde`` for the whole class. The sanitised copy is not what is graded,
+    so a cell whose nbgrader metadata nbgrader cannot validate loses it there; the judge then
+    scores that submission 0 as ``invalid`` with the reason.
+``TolerantNotebookExporter`` (autograde's reader, ``c.Autograde.exporter_class``)
+    nbgrader reads a handed-in file with nbformat before any step runs, and a file that is not
+    a notebook (bad JSON, not UTF-8, metadata that is not a mapping) ends that student there,
+    with nothing in the gradebook. This reader gives such a file an empty notebook instead,
+    so the judge, which reads the handed-in file itself, records it as ``invalid`` (0) with
+    the reason.
+``DropInstructorNotes`` (feedback)
+    Removes the instructor's cell (the judge's flags) from the feedback a student gets.
+``CanonicalReleaseMetadata`` (release)
+    Notebook and cell metadata are reduced to what a learner's notebook needs, and missing cell
+    ids are derived from the cell's position and grade id, so that releasing twice gives
+    byte-for-byte the same ``exercises/``.
 """
 
 from __future__ import annotations
 
-import ast
+import functools
 import hashlib
+import os
+import shutil
+import tempfile
+from pathlib import Path
 
-from nbclient.util import ensure_async
+import nbformat
+from nbconvert.exporters import NotebookExporter
 from nbformat.notebooknode import NotebookNode
-from nbgrader import utils
-from nbgrader.preprocessors import Execute, NbGraderPreprocessor
-from traitlets import Integer, List, Unicode
+from nbgrader.preprocessors import NbGraderPreprocessor
+from traitlets import Bool, Integer, List
 
-from .bounded import CELL_TIMEOUT_ENAME, NOTEBOOK_TIMEOUT_ENAME, BoundedCells
+__all__ = ["CanonicalReleaseMetadata", "DropInstructorNotes", "RepairCellMetadata",
+           "SandboxedJudge", "TolerantNotebookExporter"]
 
-__all__ = ["BoundedExecute", "CanonicalReleaseMetadata", "HideHiddenTestTracebacks",
-           "StderrNeverCostsPoints", "CELL_TIMEOUT_ENAME", "NOTEBOOK_TIMEOUT_ENAME"]
+#: Set (to anything but 0/false/no) to grade without bubblewrap, like ``grade --no-sandbox``.
+NO_SANDBOX_ENV = "ROTATIONS_NO_SANDBOX"
 
 
-#: Run silently in the kernel before the first cell: import the checks, note what they are.
-_GUARD_INSTALL = """
-def _autograder_install_guard(imports={imports!r}, patterns={patterns!r}):
-    import builtins, fnmatch, importlib, sys, types
-    for name in imports:
+def _env_flag(name: str) -> bool:
+    return os.environ.get(name, "").strip().lower() not in ("", "0", "false", "no")
+
+
+class TolerantNotebookExporter(NotebookExporter):
+    """nbgrader's notebook exporter, reading a file that is not a notebook as an empty one."""
+
+    def from_file(self, file_stream, resources=None, **kw):
         try:
-            importlib.import_module(name)
-        except Exception:
-            pass
-    kept = {{}}
-    for name, module in list(sys.modules.items()):
-        if isinstance(module, types.ModuleType) and any(
-                fnmatch.fnmatchcase(name, p) for p in patterns):
-            if name == "builtins":  # the kernel swaps input, get_ipython, ... itself
-                keep = lambda v: isinstance(v, (types.BuiltinFunctionType, type))
-            else:
-                keep = lambda v: callable(v) or isinstance(v, types.ModuleType)
-            kept[name] = (module, {{k: v for k, v in vars(module).items()
-                                    if not k.startswith("_") and keep(v)}})
-    def check(modules=sys.modules):
-        restored = []
-        for name, (module, attrs) in kept.items():
-            if modules.get(name) is not module:
-                modules[name] = module
-                restored.append("the module " + name)
-            space = vars(module)
-            for key, value in attrs.items():
-                if space.get(key) is not value:
-                    space[key] = value
-                    restored.append(name + "." + key)
-        return restored
-    sys._autograder_guard = check
-_autograder_install_guard()
-del _autograder_install_guard
-"""
-#: Evaluated silently before each test cell: what the guard restored (a list of names).
-_GUARD_CHECK = "__import__('sys')._autograder_guard()"
+            nb = nbformat.reads(file_stream.read(), as_version=4)
+            if not isinstance(nb.get("cells"), list):
+                raise ValueError("no list of cells")
+        except Exception:  # noqa: BLE001 - whatever it is, it is not a notebook to sanitise
+            self.log.warning("Not a readable notebook: sanitised as an empty one (the judge "
+                             "records it as invalid)")
+            nb = nbformat.v4.new_notebook()
+        return self.from_notebook_node(nb, resources=resources, **kw)
 
 
-def is_test_cell(cell) -> bool:
-    """An autograded test cell: a code cell with points that is not itself a solution."""
-    return cell.cell_type == "code" and utils.is_grade(cell) and not utils.is_solution(cell)
+class RepairCellMetadata(NbGraderPreprocessor):
+    """Drop the nbgrader metadata nbgrader cannot validate, so its sanitising never stops."""
+
+    def preprocess(self, nb, resources):
+        from nbgrader.nbgraderformat import MetadataValidator
+
+        validator = MetadataValidator()
+        if not isinstance(nb.get("metadata"), dict):
+            nb["metadata"] = NotebookNode({})
+        cells = []
+        for cell in nb.get("cells", []):
+            if not isinstance(cell, dict) or not isinstance(cell.get("source", ""), str):
+                continue
+            if not isinstance(cell.get("metadata"), dict):
+                cell["metadata"] = NotebookNode({})
+            if "nbgrader" in cell["metadata"]:
+                try:
+                    meta = cell["metadata"]["nbgrader"]
+                    if not isinstance(meta, dict) or not isinstance(meta.get("grade_id", ""), str):
+                        raise ValueError("not nbgrader metadata")
+                    validator.validate_cell(cell)
+                    if meta.get("grade"):
+                        float(meta["points"])
+                except Exception:  # noqa: BLE001 - whatever it is, nbgrader cannot take it
+                    self.log.warning("Cell metadata nbgrader cannot read is dropped from the "
+                                     "sanitised copy (the judge reports it)")
+                    del cell["metadata"]["nbgrader"]
+            cells.append(cell)
+        nb["cells"] = cells
+        return nb, resources
 
 
-class BoundedExecute(BoundedCells, Execute):
-    """nbgrader's ``Execute`` with a time bound on the whole notebook (``notebook_timeout``,
-    see :mod:`autograder.bounded`) and a guard on the checks (see the module docstring)."""
+class DropInstructorNotes(NbGraderPreprocessor):
+    """Remove the grader's cell for the instructor from a student's feedback."""
 
-    notebook_timeout = Integer(
-        300,
-        allow_none=True,
-        help="Seconds the whole notebook may run; cells not started by then score 0. "
-        "None or a value <= 0 means no bound (nbgrader's behaviour).",
+    def preprocess(self, nb, resources):
+        from .grading.pipeline import without_instructor_notes
+
+        return without_instructor_notes(nb), resources
+
+
+@functools.lru_cache(maxsize=8)
+def _assignment(course: str, assignment: str, stamp: tuple):
+    """The assignment as the grader reads it and the model solution's namespaces (planned
+    against), kept while the source files are unchanged (``stamp``)."""
+    from .grading.pipeline import load_assignment, solutions_for
+
+    info = load_assignment(Path(course), assignment)
+    return info, solutions_for(info)
+
+
+def _stamp(folder: Path) -> tuple:
+    return tuple(sorted((p.name, p.stat().st_mtime_ns, p.stat().st_size)
+                        for p in folder.iterdir() if p.is_file()))
+
+
+class SandboxedJudge(NbGraderPreprocessor):
+    """nbgrader autograde's grading step: the course's judge (see the module docstring)."""
+
+    sandbox = Bool(
+        True,
+        help="Run each student's kernel in the bubblewrap sandbox (as python -m autograder "
+        "grade does). Without bubblewrap grading stops with an install hint, unless this is "
+        "False (or ROTATIONS_NO_SANDBOX=1 in the environment): then kernels run unsandboxed "
+        "and every notebook is flagged 'unsandboxed', as grade --no-sandbox.",
     ).tag(config=True)
 
-    guard_imports = List(
-        ["autograder.checks", "rotations", "rotations.symbolic"],
-        help="Modules imported before the first cell so that their functions can be guarded.",
-    ).tag(config=True)
+    cell_timeout = Integer(30, help="Seconds one cell may run.").tag(config=True)
+    notebook_timeout = Integer(300, help="Seconds one notebook may run in all; the cells not "
+                               "run by then score 0.").tag(config=True)
+    hide = List([], help="Folders a kernel without a sandbox must not see besides the course "
+                "checkout (the class folder is added).").tag(config=True)
 
-    guard_modules = List(
-        ["autograder", "autograder.*", "rotations", "rotations.*", "numpy", "numpy.linalg",
-         "numpy.testing", "math", "cmath", "sympy", "builtins"],
-        help="Modules (fnmatch patterns) whose functions are restored before each test cell.",
-    ).tag(config=True)
+    def _sandboxed(self) -> bool:
+        return bool(self.sandbox) and not _env_flag(NO_SANDBOX_ENV)
 
-    guard_flag = Unicode(
-        "AUTOGRADER-FLAG: checks guarded: the notebook's code replaced {what} (restored before "
-        "the tests ran)",
-        help="Stdout line printed in a test cell when the guard restored something.",
-    ).tag(config=True)
+    def preprocess(self, nb, resources):
+        from nbgrader.coursedir import CourseDirectory
 
-    _guarding: bool = False  # the guard is installed in the kernel
+        from .course import SEED_ENV, SOURCE_DIR
+        from .grading.gradebook import ClassGradebook
+        from .grading.pipeline import GradeOptions
+        from .grading.sandbox import sandbox_available
 
-    def preprocess(self, nb, resources=None, km=None):
-        """Execute ``nb`` as nbgrader does, with the notebook's deadline set from now."""
-        self.start_clock()
-        self._guarding = False
-        try:
-            return super().preprocess(nb, resources, km=km)
-        finally:
-            self._deadline = None
-
-    async def _run_silently(self, code: str, result: str | None = None):
-        """Run ``code`` in the kernel, invisibly (no outputs, no history); the repr of the
-        expression ``result`` afterwards, or None."""
-        exprs = {"result": result} if result else {}
-        msg_id = await ensure_async(self.kc.execute(
-            code, silent=True, store_history=False, user_expressions=exprs, allow_stdin=False))
-        reply = await self.async_wait_for_reply(msg_id)
-        if not reply or reply["content"].get("status") != "ok" or not result:
-            return None
-        value = reply["content"].get("user_expressions", {}).get("result", {})
-        return value.get("data", {}).get("text/plain") if value.get("status") == "ok" else None
-
-    async def before_cell(self, cell) -> list[str]:
-        """Install the guard before the first code cell; run it before each test cell.
-        Returns what it restored."""
-        if not self._guarding:
-            self._guarding = True
-            await self._run_silently(_GUARD_INSTALL.format(
-                imports=list(self.guard_imports), patterns=list(self.guard_modules)))
-            return []
-        if not is_test_cell(cell):
-            return []
-        text = await self._run_silently("", result=_GUARD_CHECK)
-        try:
-            restored = ast.literal_eval(text) if text else ["the guard of the checks"]
-        except (ValueError, SyntaxError):
-            restored = ["the guard of the checks"]
-        return [str(x) for x in restored]
-
-    def after_cell(self, cell, restored) -> None:
-        """Put the guard's flag first in the test cell's outputs."""
-        if restored:
-            self.log.warning("Restored before a test cell: %s", ", ".join(restored))
-            what = ", ".join(restored[:3]) + (f" and {len(restored) - 3} more"
-                                              if len(restored) > 3 else "")
-            text = self.guard_flag.format(what=what) + "\n"
-            cell.outputs.insert(0, NotebookNode(output_type="stream", name="stdout", text=text))
+        ids = resources["nbgrader"]
+        student, assignment, name = ids["student"], ids["assignment"], ids["notebook"]
+        coursedir = CourseDirectory(config=self.config)
+        root = Path(coursedir.root).resolve()
+        source = Path(coursedir.format_path(coursedir.source_directory, ".", assignment))
+        source = source.resolve()
+        if source.parent.name != SOURCE_DIR:
+            raise RuntimeError(f"the course's judge reads the assignment from a folder named "
+                               f"{SOURCE_DIR}/ (nbgrader's source directory); got {source}")
+        sandboxed = self._sandboxed()
+        if sandboxed:
+            problem = sandbox_available()
+            if problem:
+                raise RuntimeError(
+                    f"cannot sandbox the students' kernels: {problem}. Or, for code you trust, "
+                    f"set {NO_SANDBOX_ENV}=1 (every notebook is then flagged 'unsandboxed')")
+        info, solutions = _assignment(str(source.parent.parent), assignment, _stamp(source))
+        if name not in info.sources:
+            raise RuntimeError(f"{name}.ipynb is not a notebook of {assignment} in {source}")
+        submitted = Path(coursedir.format_path(coursedir.submitted_directory, student,
+                                               assignment)) / f"{name}.ipynb"
+        opts = GradeOptions(jobs=1, seed=os.environ.get(SEED_ENV) or None,
+                            cell_timeout=self.cell_timeout,
+                            notebook_timeout=self.notebook_timeout, progress=False,
+                            sandbox=sandboxed, hide=(str(root), *self.hide))
+        result = _judge(info, name, student, submitted, opts, solutions[name])
+        graded = result["executed"]
+        nb.cells = graded.cells
+        for key in ("kernelspec", "language_info"):
+            if key in graded.metadata:
+                nb.metadata[key] = graded.metadata[key]
+        with ClassGradebook(root, ids.get("db_url") or coursedir.db_url,
+                            course_id=coursedir.course_id) as book:
+            run = book.begin_run(assignment, key=f"nbgrader autograde {os.getpid()}",
+                                 resume=False)
+            book.record_verdict(run, _result(student, assignment, name, result, info),
+                                result.get("detail", ""))
+            book.finish_run(run)
+        self.log.info("Judged %s/%s/%s: %s, %g of %g points%s", student, assignment, name,
+                      result["status"], result["score"], info.max_score[name],
+                      f" (flags: {', '.join(result['flags'])})" if result["flags"] else "")
+        return nb, resources
 
 
-class StderrNeverCostsPoints(NbGraderPreprocessor):
-    """Relabel stderr text of autograded test cells as stdout, so warnings do not zero a cell."""
+def _judge(info, name: str, student: str, submitted: Path, opts, solution) -> dict:
+    """Grade the handed-in file as ``grade`` grades one notebook; a submission that cannot be
+    graded gets the release with every test at 0 and the reason."""
+    from .grading.pipeline import (
+        changed_test_cells,
+        grade_notebook,
+        kernel_library,
+        not_graded_notebook,
+        read_notebook_file,
+        set_notes,
+    )
 
-    def preprocess_cell(self, cell, resources, cell_index):
-        if is_test_cell(cell):
-            for output in cell.get("outputs", []):
-                if output.output_type == "stream" and output.name == "stderr":
-                    output.name = "stdout"
-        return cell, resources
+    src = info.sources[name]
+    flags: list[str] = [] if opts.sandbox else ["unsandboxed"]
+    try:
+        student_nb = read_notebook_file(submitted)
+    except (ValueError, OSError) as exc:
+        detail = str(exc) if isinstance(exc, ValueError) else f"cannot read it ({exc.strerror})"
+        return _failed(src, "invalid", detail, flags, opts, not_graded_notebook)
+    flags += changed_test_cells(student_nb, src.known_tests)
+    work = Path(tempfile.mkdtemp(prefix="rotations-autograde-"))
+    os.chmod(work, 0o711)
+    try:
+        lib = kernel_library(work)
+        result = grade_notebook(info, name, student, student_nb, work / "s", opts, solution,
+                                lib)
+    except Exception as exc:  # noqa: BLE001 - a bug or an odd notebook: this notebook only
+        return _failed(src, "error", f"{type(exc).__name__}: {exc}"[:300],
+                       flags + ["autograder-error"], opts, not_graded_notebook)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)  # the student's scratch: untrusted
+    result["flags"] = flags + [f for f in result["flags"] if f not in flags]
+    set_notes(result["executed"], flags=result["flags"], sandboxed=opts.sandbox)
+    return result
 
 
-class HideHiddenTestTracebacks(NbGraderPreprocessor):
-    """Cut the tracebacks of test cells to their last line: the message, never the test code."""
+def _failed(src, status, detail, flags, opts, not_graded_notebook) -> dict:
+    return dict(status=status, score=0.0, flags=flags, detail=detail,
+                tests={gid: (0.0, points) for gid, points, _ in src.tests}, messages={},
+                executed=not_graded_notebook(src, status, detail, flags, opts.sandbox))
 
-    def preprocess_cell(self, cell, resources, cell_index):
-        if is_test_cell(cell):
-            for output in cell.get("outputs", []):
-                if output.output_type == "error":
-                    output.traceback = [f"{output.ename}: {output.evalue}"]
-        return cell, resources
+
+def _result(student, assignment, name, result, info):
+    from .grading.results import CellResult, NotebookResult
+
+    cells = [CellResult(gid, pts, score, result.get("messages", {}).get(gid, ""))
+             for gid, (score, pts) in result["tests"].items()]
+    return NotebookResult(student, assignment, name, result["status"], result["score"],
+                          info.max_score[name], list(result["flags"]), cells,
+                          result["executed"])
 
 
 class CanonicalReleaseMetadata(NbGraderPreprocessor):

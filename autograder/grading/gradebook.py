@@ -539,6 +539,39 @@ class ClassGradebook:
                 comment.auto_comment = _messages_after(r.executed, name, judged) or None
         return rows
 
+    def record_verdict(self, run: Run, result: NotebookResult, detail: str = "") -> None:
+        """Record the judge's verdict on one notebook that ``nbgrader autograde`` graded: the
+        latest status, score and flags (``rotations_result``) and the history rows, notebook
+        and test cells (``detail``, why a notebook was not graded, is the notebook row's
+        message).  nbgrader's own tables and files are written by its converter
+        (``SaveAutoGrades`` scores the autograded notebook, which carries these verdicts)."""
+        now = _now()
+        r = result
+
+        def work(s: Session):
+            s.execute(RESULTS.delete().where(RESULTS.c.student_id == r.student_id,
+                                             RESULTS.c.assignment == r.assignment,
+                                             RESULTS.c.notebook == r.notebook))
+            s.execute(RESULTS.insert().values(
+                student_id=r.student_id, assignment=r.assignment, notebook=r.notebook,
+                run_id=run.id, status=r.status, score=float(r.score),
+                max_score=float(r.max_score), flags=json.dumps(r.flags), recorded_at=now))
+            rows = [dict(grade_id="", status=r.status, auto_score=float(r.score),
+                         max_score=float(r.max_score), message=detail,
+                         flags=json.dumps(r.flags))]
+            rows += [dict(grade_id=c.grade_id, status=r.status, auto_score=float(c.score),
+                          max_score=float(c.points), message=c.message, flags=None)
+                     for c in r.cells]
+            s.execute(HISTORY.insert(), [dict(row, run_id=run.id, recorded_at=now,
+                                              student_id=r.student_id, assignment=r.assignment,
+                                              notebook=r.notebook) for row in rows])
+            s.execute(RUN_STUDENTS.delete().where(RUN_STUDENTS.c.run_id == run.id,
+                                                  RUN_STUDENTS.c.student_id == r.student_id))
+            s.execute(RUN_STUDENTS.insert().values(run_id=run.id, student_id=r.student_id,
+                                                   recorded_at=now))
+        self._transaction(work, what=f"recording {r.student_id}",
+                          lock=_lock_key(r.assignment, r.student_id))
+
     # -- reading ---------------------------------------------------------------------------
     def history(self, student: str | None = None, assignment: str | None = None) -> list[dict]:
         """Every recorded score, oldest first (optionally of one student / assignment)."""

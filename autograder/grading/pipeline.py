@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import math
 import multiprocessing
 import os
 import re
@@ -78,6 +79,8 @@ class SourceNotebook:
     manual: list[tuple[str, float]] = field(default_factory=list)
     #: functions the assignment does not allow (``check_integrity(..., forbidden=[...])``)
     forbidden: list[str] = field(default_factory=list)
+    #: grade_id -> the released cell (its nbgrader metadata carries the release's checksum)
+    released: dict[str, object] = field(default_factory=dict)
 
     @property
     def max_score(self) -> float:
@@ -115,7 +118,7 @@ def load_source_notebook(path: Path, released: Path | None, visible_only: bool =
     rel = nbformat.read(released, as_version=4) if released and released.exists() else None
     from .integrity import forbidden_in
 
-    tests, known, stubs, manual, forbidden = [], {}, {}, [], []
+    tests, known, stubs, manual, forbidden, rel_cells = [], {}, {}, [], [], {}
     for cell in nb.cells:
         meta = nbgrader_meta(cell)
         if cell_role(cell) == "test":
@@ -129,11 +132,13 @@ def load_source_notebook(path: Path, released: Path | None, visible_only: bool =
     for cell in rel.cells if rel is not None else []:
         meta = nbgrader_meta(cell)
         gid = meta.get("grade_id")
+        if gid and isinstance(gid, str):
+            rel_cells[gid] = cell
         if cell_role(cell) == "test" and gid in known:
             known[gid].add(cell.source.strip())
         elif cell_role(cell) == "answer" and gid:
             stubs[gid] = cell.source
-    return SourceNotebook(path.stem, nb, tests, known, stubs, manual, forbidden)
+    return SourceNotebook(path.stem, nb, tests, known, stubs, manual, forbidden, rel_cells)
 
 
 def load_assignment(course: Path, assignment: str, visible_only: bool = False) -> Assignment:
@@ -167,6 +172,8 @@ class GradeOptions:
     #: False: re-grade everyone even if an interrupted run of the same SUBMISSIONS and OUT
     #: had recorded some students already
     resume: bool = True
+    #: folders a kernel without a sandbox must not see besides the course checkout
+    hide: tuple = ()
 
 
 def read_notebook_file(path: Path):
@@ -192,18 +199,54 @@ def read_notebook_file(path: Path):
     for cell in nb.cells:
         if not isinstance(cell, dict) or not isinstance(cell.get("source", ""), str):
             raise ValueError("not a Jupyter notebook (a cell without source text)")
+    problem = metadata_problem(nb)
+    if problem:
+        raise ValueError(problem)
     return nb
+
+
+def metadata_problem(nb) -> str | None:
+    """What is wrong with the notebook's nbgrader metadata (a learner edited it by hand), in
+    words; None when nbgrader can read it."""
+    for number, cell in enumerate(nb.cells, start=1):
+        meta = cell.get("metadata", {})
+        if not isinstance(meta, dict):
+            return f"the metadata of cell {number} is not a mapping (it was edited by hand)"
+        grader = meta.get("nbgrader")
+        if grader is None:
+            continue
+        if not isinstance(grader, dict):
+            return f"the nbgrader metadata of cell {number} is not a mapping (edited by hand)"
+        gid = grader.get("grade_id")
+        if gid is not None and not (isinstance(gid, str) and gid):
+            return (f"the grade_id of cell {number} is {type(gid).__name__} {gid!r:.40}, "
+                    "expected the text of the released notebook")
+        for key in ("grade", "solution", "locked", "task"):
+            if key in grader and not isinstance(grader[key], bool):
+                return f"the nbgrader flag {key!r} of cell {number} is not true or false"
+        points = grader.get("points")
+        if points is not None and (isinstance(points, bool) or not isinstance(
+                points, (int, float)) or not math.isfinite(points) or points < 0):
+            return (f"the points of cell {number} are {points!r:.40}, expected a number "
+                    "(as released)")
+        if grader.get("grade") and points is None:
+            return f"cell {number} is marked for grading but has no points"
+    return None
 
 
 def kernel_library(where: Path) -> Path:
     """A folder holding only ``autograder/kernel`` (and an empty ``autograder`` package): all
-    of the course a sandboxed kernel may import."""
+    of the course a kernel may import; and, as its ``sitecustomize``, the kernel's start-up
+    (:mod:`autograder.kernel.startup`), which hides the course from a kernel without a
+    sandbox."""
     lib = where / "kernel-lib"
-    if not (lib / "autograder" / "kernel" / "harness.py").exists():
+    if not (lib / "sitecustomize.py").exists():
         pkg = lib / "autograder"
-        shutil.copytree(Path(__file__).resolve().parents[1] / "kernel", pkg / "kernel",
-                        ignore=shutil.ignore_patterns("__pycache__"), dirs_exist_ok=True)
+        here = Path(__file__).resolve().parents[1] / "kernel"
+        shutil.copytree(here, pkg / "kernel", ignore=shutil.ignore_patterns("__pycache__"),
+                        dirs_exist_ok=True)
         (pkg / "__init__.py").write_text('"""The kernel side of the course\'s grading only."""\n')
+        shutil.copyfile(here / "startup.py", lib / "sitecustomize.py")
     return lib
 
 
@@ -215,39 +258,242 @@ def _payload_outcomes(run_cell, gid: str):
     return None
 
 
-def _verdict_output(verdict) -> dict:
-    if verdict.passed:
-        return {"output_type": "stream", "name": "stdout", "text": verdict.message + "\n"}
-    return {"output_type": "error", "ename": "TestFailed",
-            "evalue": f"{verdict.score:g} of {verdict.points:g} points",
-            "traceback": verdict.message.splitlines() or ["failed"]}
+def _verdict_outputs(verdict) -> list[dict]:
+    """The outputs of a graded test cell, scored by ``nbgrader.utils.determine_grade`` exactly
+    as the judge scored it: an error for 0, nothing but text for full points, the score as the
+    last result for partial credit."""
+    text = {"output_type": "stream", "name": "stdout", "text": verdict.message + "\n"}
+    if verdict.passed or verdict.points <= 0:
+        return [text]
+    if verdict.score <= 0:
+        return [{"output_type": "error", "ename": "TestFailed",
+                 "evalue": f"{verdict.score:g} of {verdict.points:g} points",
+                 "traceback": verdict.message.splitlines() or ["failed"]}]
+    return [text, {"output_type": "execute_result", "execution_count": None, "metadata": {},
+                   "data": {"text/plain": repr(float(verdict.score))}}]
+
+
+#: Characters of a student's markdown turned into entities: no HTML of theirs, no link or
+#: image (``[x](javascript:...)``, ``[x]: url``) and no autolink (``<javascript:...>``).
+_STUDENT_MARKDOWN = {"&": "&amp;", "<": "&lt;", ">": "&gt;", "[": "&#91;", "]": "&#93;"}
+#: Every character markdown gives a meaning to, for text that must show as it is (flags).
+_PLAIN_TEXT = dict(_STUDENT_MARKDOWN, **{c: f"&#{ord(c)};" for c in "\\`*_|~$"})
+
+
+def student_markdown(text: str) -> str:
+    """A student's markdown as it may render for a learner or an instructor: formatting and
+    math kept, no HTML, link or image of theirs."""
+    return "".join(_STUDENT_MARKDOWN.get(ch, ch) for ch in text)
+
+
+def plain_markdown(text: str) -> str:
+    """``text`` shown literally in a markdown cell (one line)."""
+    return "".join(_PLAIN_TEXT.get(ch, ch) for ch in " ".join(str(text).split()))
+
+
+def _cell(cell_dict):
+    import nbformat
+
+    return nbformat.from_dict(cell_dict)
+
+
+def _with_release_meta(cell, source: SourceNotebook, gid: str):
+    """``cell`` with the instructor's nbgrader metadata of ``gid`` (the released cell's, with
+    its checksum: nbgrader's "No response." holds exactly when the source is unchanged)."""
+    import copy
+
+    ref = source.released.get(gid)
+    meta = nbgrader_meta(ref) if ref is not None else {}
+    if not meta:  # no release: the source notebook's cell
+        meta = next((nbgrader_meta(c) for c in source.nb.cells
+                     if nbgrader_meta(c).get("grade_id") == gid), {})
+    cell.metadata = {k: v for k, v in dict(cell.get("metadata") or {}).items()
+                     if isinstance(k, str) and k != "nbgrader"}
+    cell.metadata["nbgrader"] = copy.deepcopy(dict(meta))
+    return cell
 
 
 def feedback_notebook(asm, run, verdicts: dict, source: SourceNotebook):
-    """The notebook as graded, for the learner: their cells with their outputs, the visible
-    part of each test cell and its verdict; no hidden test code, inputs or probes."""
+    """The notebook as graded: the student's cells with their outputs, the visible part of each
+    test cell and its verdict; no hidden test code, inputs or probes.
+
+    It is also the autograded notebook nbgrader's ``SaveAutoGrades``, formgrader and
+    ``generate_feedback`` read, so every cell of the source with nbgrader metadata is in it
+    exactly once, with the instructor's metadata: each test cell (its outputs score what the
+    judge gave, see :func:`_verdict_outputs`), each answer cell (the student's first copy that
+    differs from the release, else the first; a deleted one as released, so it scores "No
+    response."). The student's other cells carry no nbgrader metadata."""
     import nbformat
 
     nb = nbformat.from_dict(nbformat.v4.new_notebook())
     nb.metadata = dict(asm.nb.metadata)
     sources = {gid: src for gid, _, src in source.tests}
-    for index, (cell, where) in enumerate(zip(asm.nb.cells, asm.origin, strict=True)):
-        cell = nbformat.from_dict(dict(cell))
+    order = {}  # grade_id -> position in the source
+    answers = set()
+    for i, c in enumerate(source.nb.cells):
+        gid = nbgrader_meta(c).get("grade_id")
+        if isinstance(gid, str) and gid:
+            order.setdefault(gid, i)
+            if cell_role(c) == "answer":
+                answers.add(gid)
+    chosen = {}
+    for cell, where in zip(asm.nb.cells, asm.origin, strict=True):
+        gid = nbgrader_meta(cell).get("grade_id") if where == "student" else None
+        if isinstance(gid, str) and gid in answers:
+            changed = cell.get("source", "").strip() != source.stub_answers.get(gid, "").strip()
+            if gid not in chosen or (changed and not chosen[gid][1]):
+                chosen[gid] = (id(cell), changed)
+    placed = []  # (cell, grade_id or None)
+    for index, (cell_in, where) in enumerate(zip(asm.nb.cells, asm.origin, strict=True)):
+        cell = _cell(dict(cell_in))
+        gid = None
         if where.startswith("test:"):
             gid = where[5:]
             cell.source = _visible(sources[gid]).rstrip() + "\n"
-            cell.outputs = [_verdict_output(verdicts[gid])]
+            cell.outputs = [nbformat.from_dict(o) for o in _verdict_outputs(verdicts[gid])]
             cell.execution_count = None
-            meta = cell.metadata.setdefault("nbgrader", {})
-            meta["score"] = verdicts[gid].score
-        elif cell.cell_type == "code":
-            ran = run.cells.get(index) if run else None
-            cell.outputs = list(ran.outputs) if ran else []
-            cell.execution_count = None
-        elif cell.cell_type == "markdown" and where == "student":
-            # the student's markdown is shown as text: no HTML (or script) of theirs renders
-            cell.source = cell.source.replace("&", "&amp;").replace("<", "&lt;")
-        nb.cells.append(cell)
+            cell = _with_release_meta(cell, source, gid)
+        else:
+            if cell.cell_type == "code":
+                ran = run.cells.get(index) if run else None
+                cell.outputs = list(ran.outputs) if ran else []
+                cell.execution_count = None
+            if where == "student":
+                mine = nbgrader_meta(cell_in).get("grade_id")
+                keep = isinstance(mine, str) and chosen.get(mine, (None,))[0] == id(cell_in)
+                unchanged = keep and not chosen[mine][1]
+                if cell.cell_type == "markdown" and not unchanged:
+                    cell.source = student_markdown(cell.source)
+                if keep:
+                    gid = mine
+                    cell = _with_release_meta(cell, source, gid)
+                else:
+                    cell.metadata = {k: v for k, v in dict(cell.get("metadata") or {}).items()
+                                     if isinstance(k, str) and k != "nbgrader"}
+            else:
+                mine = nbgrader_meta(cell).get("grade_id")
+                gid = mine if isinstance(mine, str) else None
+        placed.append((cell, gid))
+    for gid in sorted(answers - set(chosen), key=lambda g: order[g]):
+        ref = source.released.get(gid)
+        if ref is None:
+            continue
+        stub = _with_release_meta(_cell(dict(ref)), source, gid)
+        if stub.cell_type == "code":
+            stub.outputs, stub.execution_count = [], None
+        at = next((i for i, (_, g) in enumerate(placed)
+                   if g in order and order[g] > order[gid]), len(placed))
+        placed.insert(at, (stub, gid))
+    nb.cells = [c for c, _ in placed]
+    return nbformat.from_dict(nb)  # NotebookNode all the way down (outputs came as dicts)
+
+
+@dataclass
+class _NotJudged:
+    """The verdict on a test cell of a notebook that could not be graded."""
+
+    grade_id: str
+    points: float
+    message: str
+    score: float = 0.0
+    passed: bool = False
+
+
+def not_graded_notebook(source: SourceNotebook, status: str, detail: str, flags: list[str],
+                        sandboxed: bool = True):
+    """The graded notebook of a submission that could not be graded (unreadable, corrupted
+    metadata, a grader error): the release with every test cell at 0 saying why."""
+    import nbformat
+
+    stub = nbformat.v4.new_notebook()
+    stub.cells = [nbformat.from_dict(dict(c)) for c in source.released.values()
+                  if cell_role(c) == "answer"]
+    asm = assemble(stub, source.nb, {gid: "" for gid, _, _ in source.tests})
+    why = f"not graded ({status}): {detail}" if detail else f"not graded ({status})"
+    verdicts = {gid: _NotJudged(gid, points, why) for gid, points, _ in source.tests}
+    nb = feedback_notebook(asm, None, verdicts, source)
+    tests = {gid: (0.0, points) for gid, points, _ in source.tests}
+    return set_notes(nb, score_note(source, tests, status, detail), flags, sandboxed)
+
+
+#: Cell metadata key of the cells the grader adds (``{"role": "score" | "instructor"}``).
+NOTE_KEY = "rotations"
+
+
+def _note_cell(role: str, text: str):
+    import nbformat
+
+    cell = nbformat.v4.new_markdown_cell(text)
+    cell.metadata[NOTE_KEY] = {"role": role}
+    cell.pop("id", None)
+    cell["id"] = f"rotations-{role}"
+    return cell
+
+
+def _points(n: float) -> str:
+    return f"{n:g} point" + ("" if n == 1 else "s")
+
+
+def score_note(source: SourceNotebook, tests: dict, status: str = "graded",
+               detail: str = "") -> str:
+    """The score at the head of every graded page: the total and the points of each task."""
+    auto = sum(score for score, _ in tests.values())
+    auto_max = sum(p for _, p, _ in source.tests)
+    manual = sum(p for _, p in source.manual)
+    head = f"**Score: {auto:g} / {auto_max + manual:g}**"
+    if manual:
+        head += (f" (autograded tests {auto:g} / {auto_max:g}; the written answers, "
+                 f"{_points(manual)}, are graded by hand)")
+    lines = [head, ""]
+    if status != "graded":
+        lines += [f"Status: {plain_markdown(status)}" + (f": {plain_markdown(detail)}"
+                                                         if detail else ""), ""]
+    lines += ["| task | points |", "|---|---|"]
+    for gid, points, _ in source.tests:
+        score = tests.get(gid, (0.0, points))[0]
+        lines.append(f"| {plain_markdown(gid)} | {score:g} / {points:g} |")
+    for gid, points in source.manual:
+        lines.append(f"| {plain_markdown(gid)} (written answer) | graded by hand, "
+                     f"{_points(points)} |")
+    return "\n".join(lines)
+
+
+def instructor_note(flags: list[str], sandboxed: bool) -> str:
+    """What the judge noticed, for the instructor (formgrader), never in a student's feedback."""
+    lines = ["**For the instructor** (not in the student's feedback): graded by the course's "
+             "judge, " + ("the kernel in the bubblewrap sandbox." if sandboxed else
+                          "**the kernel without a sandbox** (unsandboxed).")]
+    shown = [f for f in flags if f != "needs-manual-grade"]
+    lines += ["", "Flags: " + ("; ".join(plain_markdown(f) for f in shown) if shown else "none")]
+    return "\n".join(lines)
+
+
+def set_notes(nb, score_text: str | None = None, flags: list[str] | None = None,
+              sandboxed: bool = True):
+    """Put (or replace) the score cell and the instructor's cell at the top of ``nb``."""
+    keep = {}
+    for cell in nb.cells:
+        role = (cell.get("metadata", {}).get(NOTE_KEY) or {}).get("role")
+        if role:
+            keep[role] = cell
+    cells = [c for c in nb.cells if not (c.get("metadata", {}).get(NOTE_KEY) or {}).get("role")]
+    head = []
+    if score_text is not None:
+        head.append(_note_cell("score", score_text))
+    elif "score" in keep:
+        head.append(keep["score"])
+    if flags is not None:
+        head.append(_note_cell("instructor", instructor_note(flags, sandboxed)))
+    elif "instructor" in keep:
+        head.append(keep["instructor"])
+    nb.cells = head + cells
+    return nb
+
+
+def without_instructor_notes(nb):
+    """``nb`` as a student may read it: the instructor's cell removed (in place)."""
+    nb.cells = [c for c in nb.cells
+                if (c.get("metadata", {}).get(NOTE_KEY) or {}).get("role") != "instructor"]
     return nb
 
 
@@ -255,15 +501,47 @@ def render_html(nb) -> str:
     """Feedback HTML of a graded notebook. Nothing of the student's renders as HTML: their
     markdown is escaped (:func:`feedback_notebook`) and only text and PNG/JPEG outputs are kept
     (:mod:`autograder.grading.execute`); the instructor's markdown renders as written."""
+    import copy
+
     from nbconvert import HTMLExporter
 
     exporter = HTMLExporter(template_name="lab")
-    body, _ = exporter.from_notebook_node(nb)
+    body, _ = exporter.from_notebook_node(without_instructor_notes(copy.deepcopy(nb)))
     return body
 
 
-def _kernel_env(lib_inside: Path) -> dict:
-    return {"PYTHONPATH": str(lib_inside), "MPLBACKEND": "Agg", "PYTHONUNBUFFERED": "1"}
+#: Environment variable naming the folders a kernel without a sandbox must not see (the
+#: start-up of :func:`kernel_library` hides them), so it sees what a sandboxed one does.
+HIDE_ENV = "ROTATIONS_KERNEL_HIDE"
+
+
+def _kernel_env(lib_inside: Path, hide: list[str] | None = None) -> dict:
+    env = {"PYTHONPATH": str(lib_inside), "MPLBACKEND": "Agg", "PYTHONUNBUFFERED": "1"}
+    if hide:
+        env[HIDE_ENV] = os.pathsep.join(hide)
+    return env
+
+
+def hidden_from_kernels(*more) -> list[str]:
+    """What a kernel without a sandbox must not see: the course checkout (its reference
+    package, checks and solutions; the environment inside it stays visible) and ``more``."""
+    from ..course import REPO_ROOT
+
+    return [str(Path(p).resolve()) for p in (REPO_ROOT, *more) if p]
+
+
+def submitted_work(student_nb, source: SourceNotebook) -> str:
+    """A digest of the code the student wrote (the cells that run as theirs): the same
+    notebook always gets the same hidden cases, a changed one gets new ones."""
+    import hashlib
+
+    asm = assemble(student_nb, source.nb, {gid: "" for gid, _, _ in source.tests})
+    digest = hashlib.sha256()
+    for cell, where in zip(asm.nb.cells, asm.origin, strict=True):
+        if where == "student" and cell.get("cell_type") == "code":
+            digest.update(cell.get("source", "").strip().encode("utf-8", "surrogatepass"))
+            digest.update(b"\0")
+    return digest.hexdigest()
 
 
 def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, scratch: Path,
@@ -276,9 +554,11 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
 
     start = time.perf_counter()
     src = info.sources[nb_name]
-    def ctx():  # hidden cases for this student, from the grader's seed
+    work = submitted_work(student_nb, src)
+
+    def ctx():  # hidden cases for this student and this code, from the grader's seed
         return (contextlib.nullcontext() if info.visible_only
-                else grading_student(opts.seed, student_id))
+                else grading_student(opts.seed, student_id, work))
 
     with ctx():
         plans = {gid: plan_cell(gid, source, solution) for gid, _, source in src.tests}
@@ -298,7 +578,8 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
         km, kc = sb.start_kernel(scratch, limits, sandbox=True, log=log,
                                  env=_kernel_env(KERNEL_MOUNT), extra_ro={lib: KERNEL_MOUNT})
     else:
-        km, kc = sb.start_kernel(scratch, limits, sandbox=False, env=_kernel_env(lib), log=log)
+        km, kc = sb.start_kernel(scratch, limits, sandbox=False, log=log,
+                                 env=_kernel_env(lib, hidden_from_kernels(*opts.hide)))
         flags.append("unsandboxed")
     try:
         code = {i: c.source for i, c in enumerate(asm.nb.cells) if c.cell_type == "code"}
@@ -339,8 +620,9 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
         detail = "a cell or the notebook ran out of time; the cells before kept their points"
     elif run.kernel_died:
         detail = "the kernel died; the cells that finished before kept their points"
-    return dict(status=status, score=score, flags=flags, detail=detail,
-                tests={gid: (v.score, v.points) for gid, v in verdicts.items()},
+    tests = {gid: (v.score, v.points) for gid, v in verdicts.items()}
+    set_notes(feedback, score_note(src, tests, status, detail), flags, sandboxed=opts.sandbox)
+    return dict(status=status, score=score, flags=flags, detail=detail, tests=tests,
                 messages={gid: v.message for gid, v in verdicts.items()},
                 executed=feedback, seconds=time.perf_counter() - start)
 
@@ -766,7 +1048,8 @@ def _notebook_result(row: Row, result: dict | None):
     if executed is not None:
         import nbformat
 
-        executed = nbformat.from_dict(executed)
+        executed = set_notes(nbformat.from_dict(executed), flags=list(row.flags),
+                             sandboxed="unsandboxed" not in row.flags)
     return NotebookResult(row.student_id, row.assignment, row.notebook, row.status, row.score,
                           row.max_score, list(row.flags), cells, executed)
 

@@ -138,10 +138,13 @@ class Corpus:
 
 
 def write(nb, folder: Path, name: str) -> Path:
-    """Write ``nb`` as ``folder/name`` (folders made); returns the path."""
+    """Write ``nb`` as ``folder/name`` (folders made); returns the path. The JSON is written
+    as it is, without nbformat's validation: a hostile notebook need not be valid."""
+    import json
+
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / name
-    nbformat.write(nb, path)
+    path.write_text(json.dumps(nb, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
     return path
 
 
@@ -150,3 +153,42 @@ def visible_text(path: Path) -> str:
     raw = path.read_text(encoding="utf-8")
     raw = re.sub(r"<(script|style)\b.*?</\1>", " ", raw, flags=re.S | re.I)
     return html.unescape(re.sub(r"<[^>]+>", "", raw))
+
+
+def in_ci() -> bool:
+    """True when the environment variable CI is set (to anything but '', '0', 'false', 'no')."""
+    import os
+
+    return os.environ.get("CI", "").strip().lower() not in ("", "0", "false", "no")
+
+
+def require_sandbox() -> None:
+    """Skip (with bubblewrap's install hint) unless the sandbox works here; fail under CI."""
+    import pytest
+
+    from autograder.grading.sandbox import sandbox_available
+
+    problem = sandbox_available()
+    if problem:
+        if in_ci():
+            pytest.fail(f"CI must run the sandboxed grading tests: {problem}", pytrace=False)
+        pytest.skip(problem)
+
+
+def corrupted_metadata(nb, how: str):
+    """``nb`` with the nbgrader metadata of its first answer cell edited by hand: ``list``
+    (grade_id a list), ``string`` (the cell's metadata a string) or ``word`` (points a word, on
+    the first test cell)."""
+    nb = copy.deepcopy(nb)
+    for cell in nb.cells:
+        meta = nbgrader_meta(cell)
+        if how == "list" and is_solution_cell(cell):
+            meta["grade_id"] = [meta["grade_id"]]
+            return nb
+        if how == "string" and is_solution_cell(cell):
+            cell["metadata"] = "nbgrader: solution"
+            return nb
+        if how == "word" and is_test_cell(cell):
+            meta["points"] = "ten"
+            return nb
+    raise ValueError(how)
