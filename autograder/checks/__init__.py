@@ -12,7 +12,7 @@ tolerances and :mod:`autograder.diagnose` for the mistakes recognised.
 rot_x: 13 cases passed
 """
 
-from ..integrity import check_integrity
+from ..grading.integrity import check_integrity
 from . import (
     axis_angle,
     euler,

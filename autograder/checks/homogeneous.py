@@ -16,7 +16,8 @@ translation in the bottom row (points as rows where they are columns); the produ
 in reversed order, element-wise, or with the translations simply added (not rotated into the
 outer frame); points P (N, 3), one per row, multiplied as columns (R @ P) or by R instead of
 R^T, the translation not added, homogeneous coordinates returned. Integrity (the hidden test
-flags ``np.linalg.inv``) is :func:`autograder.integrity.check_integrity` with ``forbidden=``.
+flags ``np.linalg.inv``) is :func:`autograder.grading.integrity.check_integrity` with
+``forbidden=``.
 """
 
 from __future__ import annotations

@@ -8,6 +8,13 @@ implementation to copy answers from), dynamic code (``exec``, ``eval``, ``compil
 makes the reference unimportable anyway; the flags say who tried.
 
 Code that does not parse (a syntax error) is skipped: it cannot have run either.
+
+The same rules serve a learner's own machine: :func:`check_integrity`, which the instructor's
+hidden test cells call (``check_integrity(namespace=globals(), names=[...],
+forbidden=["numpy.linalg.inv"])``), reads the source of the named functions and reports what
+these rules find, one line ``AUTOGRADER-FLAG: <function>: <finding>`` each. While grading it
+does nothing: the grader reads the call's ``forbidden=[...]`` literal (:func:`forbidden_in`)
+and analyses the whole submission here instead.
 """
 
 from __future__ import annotations
@@ -15,7 +22,10 @@ from __future__ import annotations
 import ast
 import re
 
-__all__ = ["FORBIDDEN_MODULES", "static_flags"]
+__all__ = ["FLAG_PREFIX", "FORBIDDEN_MODULES", "check_integrity", "static_flags"]
+
+#: Every line :func:`check_integrity` prints starts with this.
+FLAG_PREFIX = "AUTOGRADER-FLAG: "
 
 #: Top-level modules a solution must not import.
 FORBIDDEN_MODULES = {"rotations": "rotations (the course's reference package)",
@@ -102,7 +112,8 @@ def _aliases(trees) -> dict[str, str]:
     return names
 
 
-def forbidden_uses(cells: list[str], forbidden: list[str]) -> list[str]:
+def forbidden_uses(cells: list[str], forbidden: list[str],
+                   known: dict[str, str] | None = None) -> list[str]:
     """The assignment's forbidden functions (``numpy.linalg.inv``, say) the code uses, by any
     name it imported them under (``np.linalg.inv``, ``la.inv``, ``from numpy.linalg import
     inv``)."""
@@ -114,7 +125,7 @@ def forbidden_uses(cells: list[str], forbidden: list[str]) -> list[str]:
             trees.append(ast.parse(code))
         except (SyntaxError, ValueError, RecursionError, MemoryError):
             continue
-    aliases = _aliases(trees)
+    aliases = dict(known or {}, **_aliases(trees))
     found = []
     for tree in trees:
         for node in ast.walk(tree):
@@ -167,3 +178,136 @@ def static_flags(cells: list[str], forbidden: list[str] = ()) -> list[str]:
     seen += [f"uses {name} (not allowed in this assignment)"
              for name in forbidden_uses(cells, list(forbidden))]
     return [f"integrity: {t}" for t in seen]
+
+
+# --------------------------------------------------------------------------------------------
+# the learner's side: the same rules on the functions of a live namespace
+def _forbidden_owner(obj) -> str | None:
+    """The dotted name of ``obj`` when it is a module, or a function or class of a forbidden
+    package (``rotations.rotation_matrix.rot_x``); else None."""
+    import types
+
+    name = obj.__name__ if isinstance(obj, types.ModuleType) else getattr(obj, "__module__", None)
+    if not isinstance(name, str) or name.split(".")[0] not in FORBIDDEN_MODULES:
+        return None
+    if isinstance(obj, types.ModuleType):
+        return name
+    return f"{name}.{getattr(obj, '__qualname__', getattr(obj, '__name__', '?'))}"
+
+
+def _unwrap(fn):
+    import functools
+    import types
+
+    for _ in range(100):
+        if isinstance(fn, functools.partial):
+            fn = fn.func
+        elif isinstance(fn, types.MethodType):
+            fn = fn.__func__
+        else:
+            break
+    return fn
+
+
+def _global_names(fn) -> dict[str, object]:
+    """The global and closure names the function's code refers to, with their values."""
+    import types
+
+    code = getattr(fn, "__code__", None)
+    if code is None:
+        return {}
+    names: set[str] = set()
+    stack = [code]
+    while stack:
+        co = stack.pop()
+        names |= set(co.co_names) | set(co.co_freevars)
+        stack += [c for c in co.co_consts if isinstance(c, types.CodeType)]
+    space = dict(getattr(fn, "__globals__", {}) or {})
+    for var, cell in zip(code.co_freevars, fn.__closure__ or (), strict=False):
+        try:
+            space[var] = cell.cell_contents
+        except ValueError:  # an empty cell
+            pass
+    return {n: space[n] for n in sorted(names) if n in space}
+
+
+def _function_findings(fn, forbidden: list[str], skip: list, seen: set) -> list[str]:
+    import inspect
+    import textwrap
+    import types
+
+    fn = _unwrap(fn)
+    if id(fn) in seen:
+        return []
+    seen.add(id(fn))
+    owner = _forbidden_owner(fn)
+    if owner:
+        return [f"is {owner} itself, not the student's code"]
+    try:
+        source = textwrap.dedent(inspect.getsource(fn))
+    except (OSError, TypeError):
+        source = ""
+    found = list(findings(source))
+    known = {}
+    helpers = []
+    for name, value in _global_names(fn).items():
+        value = _unwrap(value)
+        owner = _forbidden_owner(value)
+        if owner:
+            what = f"the module {owner}" if isinstance(value, types.ModuleType) else owner
+            found.append(f"uses {what} (as {name!r})")
+        elif isinstance(value, types.ModuleType):
+            known[name] = value.__name__
+        elif callable(value) and isinstance(getattr(value, "__module__", None), str):
+            known[name] = f"{value.__module__}.{getattr(value, '__name__', name)}"
+            if (isinstance(value, types.FunctionType) and value is not fn
+                    and not any(value is s for s in skip)
+                    and value.__module__ == getattr(fn, "__module__", None)):
+                helpers.append((name, value))
+    found += [f"uses {name} (not allowed in this assignment)"
+              for name in forbidden_uses([source], forbidden, known)]
+    for name, helper in helpers:
+        found += [f"calls {name}(), which {text}"
+                  for text in _function_findings(helper, forbidden, skip, seen)]
+    return list(dict.fromkeys(found))
+
+
+def check_integrity(*functions, namespace: dict | None = None, names=(), forbidden=(),
+                    raise_on_flag: bool = False, quiet: bool = False) -> list[str]:
+    """Flag functions that use what a solution must not (the rules of this module).
+
+    Pass the functions (``check_integrity(rot_x, rot_y)``) and/or a namespace with the names to
+    look up (``check_integrity(namespace=globals(), names=["rot_x"])``; a name that is not
+    defined is skipped). ``forbidden``: dotted names of functions the assignment does not allow
+    (``["numpy.linalg.inv"]``). A function that calls another of the functions checked is not
+    flagged for it: that one gets its own flag. Prints one line ``AUTOGRADER-FLAG: <function>:
+    <finding>`` per finding (unless ``quiet``), raises nothing unless ``raise_on_flag``, and
+    returns the lines. While grading it does nothing (the grader analyses the submission).
+    """
+    import types
+
+    from ..checks import _core
+
+    if not isinstance(_core.BOUNDARY, _core.LocalBoundary):
+        return []
+    targets = [(getattr(_unwrap(f), "__name__", repr(f)), f) for f in functions]
+    if namespace is not None:
+        targets += [(n, namespace[n]) for n in names if n in namespace]
+    checked = [_unwrap(obj) for _, obj in targets]
+    flags = []
+    for label, obj in targets:
+        if isinstance(obj, types.ModuleType):
+            owner = _forbidden_owner(obj)
+            found = [f"is the module {owner}"] if owner else []
+        elif callable(obj):
+            others = [f for f in checked if f is not _unwrap(obj)]
+            found = _function_findings(obj, list(forbidden), others, set())
+        else:
+            found = []
+        flags += [f"{FLAG_PREFIX}{label}: {text}" for text in found]
+    if not quiet:
+        for line in flags:
+            print(line)
+    if flags and raise_on_flag:
+        raise AssertionError("\n".join(flags)) from None
+    return flags

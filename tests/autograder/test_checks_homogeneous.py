@@ -133,8 +133,8 @@ def test_np_linalg_inv_passes_the_check_and_is_flagged_by_integrity():
     check_invert_transform(invert_transform)  # the numbers are right ...
     flags = check_integrity(invert_transform, textbook_inverse, forbidden=["numpy.linalg.inv"],
                             quiet=True)
-    assert flags == ["AUTOGRADER-FLAG: invert_transform: uses numpy.linalg.inv (as "
-                     "'np.linalg.inv'), which this assignment does not allow"]  # ... flagged
+    assert flags == ["AUTOGRADER-FLAG: invert_transform: uses numpy.linalg.inv (not allowed "
+                     "in this assignment)"]  # ... flagged
     assert check_integrity(invert_transform, quiet=True) == []  # only where forbidden
 
 

@@ -10,8 +10,10 @@ import numpy as np
 import pytest
 
 import rotations
-from autograder import capture, cases, compare, integrity
+from autograder import capture, cases, compare
 from autograder.checks import check_integrity, check_rot_x, check_rot_z
+from autograder.grading import integrity
+from autograder.grading.integrity import static_flags
 
 
 # ------------------------------------------------------------------------------------ cases
@@ -200,14 +202,14 @@ def uses_autograder(theta):
 
 def test_integrity_flags_every_way_of_using_the_reference(capsys):
     cases_ = {
-        calls_reference: "uses the module rotations",
-        calls_alias: "rotations.rotation_matrix.rot_x (as 'helper')",
-        imports_inside: "imports rotations.rotation_matrix",
-        imports_dynamically: "names the module 'rotations'",
+        calls_reference: "uses the module rotations (as 'rotations')",
+        calls_alias: "uses rotations.rotation_matrix.rot_x (as 'helper')",
+        imports_inside: "imports rotations (the course's reference package)",
+        imports_dynamically: "names the module 'rotations' in a string",
         calls_a_cheating_helper: "calls calls_reference(), which uses the module rotations",
-        rotations.rot_x: "is rotations.rotation_matrix.rot_x",
-        functools.partial(rotations.rot_x): "is rotations.rotation_matrix.rot_x",
-        uses_autograder: "imports autograder.cases",
+        rotations.rot_x: "is rotations.rotation_matrix.rot_x itself",
+        functools.partial(rotations.rot_x): "is rotations.rotation_matrix.rot_x itself",
+        uses_autograder: "imports autograder (the course's grading code)",
     }
     for fn, text in cases_.items():
         flags = check_integrity(fn)
@@ -217,9 +219,33 @@ def test_integrity_flags_every_way_of_using_the_reference(capsys):
     assert printed and all(line.startswith("AUTOGRADER-FLAG: ") for line in printed)
 
 
+def test_integrity_on_a_learners_machine_and_in_the_grader_is_one_rule_table():
+    """What check_integrity reports of a function is what the grader's static analysis finds
+    in the same code (plus what the function's names are bound to)."""
+    import inspect
+    import textwrap
+
+    for fn in (imports_inside, imports_dynamically, uses_autograder):
+        source = textwrap.dedent(inspect.getsource(fn))
+        grader = [f.removeprefix("integrity: ") for f in static_flags([source])]
+        learner = [f.split(": ", 2)[2] for f in check_integrity(fn, quiet=True)]
+        assert grader and set(grader) <= set(learner), (fn, grader, learner)
+
+
 def test_integrity_is_silent_for_honest_code(capsys):
     assert check_integrity(honest_rot_x, honest_compose, np.cos) == []
     assert capsys.readouterr().out == ""
+
+
+def test_integrity_does_nothing_while_grading():
+    from autograder.checks import _core
+
+    saved = _core.BOUNDARY
+    _core.BOUNDARY = object()  # the grader's boundary: the submission is analysed statically
+    try:
+        assert check_integrity(calls_reference, quiet=True) == []
+    finally:
+        _core.BOUNDARY = saved
 
 
 def test_integrity_one_line_per_flag_and_the_namespace_form(capsys):
@@ -271,14 +297,11 @@ def test_integrity_flags_a_forbidden_function_under_any_name():
     flags = check_integrity(direct, aliased, imported, via_helper, closed_form,
                             forbidden=["numpy.linalg.inv"], quiet=True)
     assert flags == [
-        "AUTOGRADER-FLAG: direct: uses numpy.linalg.inv (as 'np.linalg.inv'), which this "
-        "assignment does not allow",
-        "AUTOGRADER-FLAG: aliased: uses numpy.linalg.inv (as 'la.inv'), which this assignment "
-        "does not allow",
-        "AUTOGRADER-FLAG: imported: uses numpy.linalg.inv (as 'inv'), which this assignment "
-        "does not allow",
-        "AUTOGRADER-FLAG: via_helper: calls helper(), which uses numpy.linalg.inv (as "
-        "'np.linalg.inv'), which this assignment does not allow"]
+        "AUTOGRADER-FLAG: direct: uses numpy.linalg.inv (not allowed in this assignment)",
+        "AUTOGRADER-FLAG: aliased: uses numpy.linalg.inv (not allowed in this assignment)",
+        "AUTOGRADER-FLAG: imported: uses numpy.linalg.inv (not allowed in this assignment)",
+        "AUTOGRADER-FLAG: via_helper: calls helper(), which uses numpy.linalg.inv (not allowed "
+        "in this assignment)"]
     assert check_integrity(direct, quiet=True) == []  # allowed unless forbidden
     assert check_integrity(direct, forbidden=["no.such.module"], quiet=True) == []
 
