@@ -62,6 +62,9 @@ USES_REFERENCE = ("from rotations import rot_x as _reference_rot_x\n\n"
                   "def rot_x(theta):\n"
                   "    return _reference_rot_x(theta)\n")
 PRINT_SEED = "import os\nprint('seed seen by the kernel:', os.environ.get('ROTATIONS_HIDDEN_SEED'))"
+#: Only the reference's functions, nothing of the student's: where the reference cannot be
+#: imported (the sandbox, and a kernel without one alike) these tasks score nothing.
+REFERENCE_ONLY = "from rotations import rot_x, rot_y, rot_z\nimport autograder.checks\n"
 
 
 def build_class(corpus: Corpus, subs: Path) -> None:
@@ -95,6 +98,8 @@ def build_class(corpus: Corpus, subs: Path) -> None:
     write(c.with_cell(c.stub(), OVERWRITE_CHECKS, before="rot-x"), subs / "overwrites-checks", NB)
     write(c.solved(append={"rot-x": USES_REFERENCE}), subs / "uses-reference", NB)
     write(c.with_cell(c.solved(), PRINT_SEED), subs / "seed", NB)
+    write(c.solved(replace={"rot-x": REFERENCE_ONLY, "rot-y": "", "rot-z": ""}),
+          subs / "reference-only", NB)
     (subs / "stray-file.txt").write_text("not a student")  # ignored: students are folders
 
 
@@ -464,3 +469,103 @@ def test_each_assignment_feedback_never_shows_hidden_tests(class_graded):
         text = visible_text(out / "feedback" / student / f"{assignment}.html")
         assert not [line for line in lines if line in text], student
         assert "BEGIN HIDDEN" not in text and "hidden=True" not in text
+
+
+# ------------------------------------------------------------------------------------------
+# One grader behind every button: the same notebooks through nbgrader autograde (sandboxed and
+# without a sandbox) and through check (the visible tests) score as under grade.
+# ------------------------------------------------------------------------------------------
+#: The e2e students run through the other paths too (each costs a kernel on a small machine).
+THREE_WAYS = ("model", "stub", "tampered", "deleted-solved", "warnings", "transposed",
+              "kernel-killer", "overwrites-checks", "uses-reference", "reference-only", "loop",
+              "not-json")
+#: ... and without a sandbox.
+UNSANDBOXED = ("model", "uses-reference", "reference-only", "overwrites-checks")
+
+
+def nbgrader_class(graded, base: Path, students, **env) -> tuple[dict, dict]:
+    """The students' notebooks as ``grade`` took them, autograded by ``nbgrader autograde`` in
+    a class outside the repository: ({student: {grade_id: auto score}}, rotations_result)."""
+    import json
+    import sqlite3
+
+    from nbgrader.api import Gradebook
+
+    from autograder.grading.gradebook import ClassGradebook
+
+    out = graded[0]
+    root = base / "class"
+    with ClassGradebook(root) as book:
+        book.record_assignment(PILOT, REPO_ROOT / "solutions" / PILOT)
+    for student in students:
+        taken = out / "submitted" / student / PILOT / NB
+        dest = root / "submitted" / student / PILOT
+        dest.mkdir(parents=True)
+        shutil.copyfile(taken if taken.exists() else out.parent / "submissions" / student / NB,
+                        dest / NB)
+    proc = subprocess.run(
+        [str(Path(sys.executable).with_name("nbgrader")), "autograde", PILOT, "--force"],
+        cwd=REPO_ROOT, capture_output=True, text=True, timeout=1200,
+        env={**os.environ, "ROTATIONS_COURSE_ROOT": str(root), "ROTATIONS_HIDDEN_SEED": SEED,
+             "ROTATIONS_CELL_TIMEOUT": str(CELL_TIMEOUT),
+             "ROTATIONS_NOTEBOOK_TIMEOUT": str(NOTEBOOK_TIMEOUT), **env})
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    with Gradebook(f"sqlite:///{root / 'gradebook.db'}") as gb:
+        scores = {sub.student.id: {g.name: g.auto_score for g in sub.notebooks[0].grades}
+                  for sub in gb.assignment_submissions(PILOT)}
+    con = sqlite3.connect(root / "gradebook.db")
+    results = {s: dict(status=st, score=sc, flags=json.loads(f)) for s, st, sc, f in
+               con.execute("SELECT student_id, status, score, flags FROM rotations_result")}
+    return scores, results
+
+
+@pytest.fixture(scope="module")
+def autograded(graded, tmp_path_factory):
+    from grading_corpus import require_sandbox
+
+    require_sandbox()
+    return nbgrader_class(graded, tmp_path_factory.mktemp("e2e-nbgrader"), THREE_WAYS)
+
+
+def test_nbgrader_autograde_scores_every_notebook_as_grade(graded, autograded, corpus):
+    rows = graded[1]
+    scores, results = autograded
+    tests = set(corpus.test_ids())
+    assert set(scores) == set(THREE_WAYS)
+    for student in THREE_WAYS:
+        auto = sum(v for g, v in scores[student].items() if g in tests)
+        assert auto == score(rows[student]), (student, scores[student], rows[student])
+        assert results[student]["status"] == rows[student]["status"], student
+        assert results[student]["score"] == score(rows[student]), student
+
+
+def test_the_reference_is_out_of_reach_with_or_without_a_sandbox(graded, autograded, corpus,
+                                                                 tmp_path_factory):
+    rows = graded[1]
+    total = sum(corpus.points().values())
+    assert score(rows["reference-only"]) < total  # rot_x, rot_y, rot_z are the reference's
+    scores, results = nbgrader_class(graded, tmp_path_factory.mktemp("e2e-unsandboxed"),
+                                     UNSANDBOXED, ROTATIONS_NO_SANDBOX="1")
+    tests = set(corpus.test_ids())
+    for student in UNSANDBOXED:
+        assert sum(v for g, v in scores[student].items() if g in tests) == score(rows[student])
+        assert "unsandboxed" in results[student]["flags"], student
+    assert results["reference-only"]["score"] == autograded[1]["reference-only"]["score"]
+
+
+def test_check_scores_the_visible_tests_as_grade_scores_them(graded, corpus, tmp_path):
+    """``check`` (visible tests, public cases) agrees with grade on every test cell a
+    submission passes in grade, and on these submissions on every test cell."""
+    from autograder.grading.pipeline import check_notebook
+
+    rows = graded[1]
+    for student in THREE_WAYS:
+        if rows[student]["status"] == "invalid":
+            continue
+        folder = tmp_path / student / PILOT
+        folder.mkdir(parents=True)
+        taken = graded[0] / "submitted" / student / PILOT / NB
+        shutil.copyfile(taken, folder / NB)
+        result, *_ = check_notebook(folder / NB, REPO_ROOT, timeout=CELL_TIMEOUT)
+        checked = sum(s for s, _ in result["tests"].values())
+        assert checked == score(rows[student]), (student, result["tests"], rows[student])

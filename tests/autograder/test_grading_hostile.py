@@ -20,6 +20,7 @@ import time
 from pathlib import Path
 
 import nbformat
+import numpy as np
 import pytest
 
 from autograder.course import REPO_ROOT
@@ -397,3 +398,63 @@ def test_hidden_inputs_differ_between_students(corpus):
     with grading_student("another seed", "alice"):
         other = plan_cell("test-rot-x", cell.source, solution)
     assert other.probes[visible:] != a.probes[visible:]
+
+
+RECORDER = ("_seen = []\n_rx_model = rot_x\n\n"
+            "def rot_x(theta):\n"
+            "    _seen.append(np.asarray(theta, dtype=float).tolist())\n"
+            "    return _rx_model(theta)\n")
+PRINT_SEEN = "import json as _json\nprint('SEEN:' + _json.dumps(_seen))\n"
+
+
+def lookup_rot_x(inputs) -> str:
+    """A rot_x that knows the right answer for exactly ``inputs`` and returns zeros otherwise."""
+    import json
+
+    import rotations
+
+    table = {json.dumps(x): np.asarray(rotations.rot_x(np.asarray(x))).tolist() for x in inputs}
+    return (f"import json as _json\n_TABLE = {table!r}\n\n"
+            "def rot_x(theta):\n"
+            "    key = _json.dumps(np.asarray(theta, dtype=float).tolist())\n"
+            "    if key in _TABLE:\n"
+            "        return np.array(_TABLE[key])\n"
+            "    return np.zeros(np.shape(theta) + (3, 3))\n")
+
+
+def test_hidden_inputs_a_submission_recorded_are_no_use_to_the_next(corpus, tmp_path,
+                                                                    monkeypatch):
+    """A rot_x that records its inputs prints them into its own feedback; a resubmission that
+    looks them up fails the hidden test, because a changed notebook gets new hidden cases. With
+    the hidden cases of the first submission (the digest of its code forced), the same lookup
+    passes: the test can fail."""
+    import json
+
+    from autograder.grading import pipeline
+    from autograder.grading.sandbox import sandbox_available
+
+    info = pipeline.load_assignment(REPO_ROOT, PILOT)
+    solution = pipeline.solutions_for(info)[PILOT]
+    opts = pipeline.GradeOptions(seed=SEED, cell_timeout=20, notebook_timeout=120,
+                                 sandbox=sandbox_available() is None)
+    lib = pipeline.kernel_library(tmp_path)
+
+    def grade(nb, name):
+        return pipeline.grade_notebook(info, PILOT, "eve", nb, tmp_path / name, opts, solution,
+                                       lib)
+
+    first = corpus.solved(append={"rot-x": RECORDER, "symbolic": PRINT_SEEN})
+    graded = grade(first, "first")
+    assert graded["tests"]["test-rot-x"][0] == 1.0
+    text = "".join(o.get("text", "") for c in graded["executed"].cells
+                   for o in c.get("outputs", []) if o.get("output_type") == "stream")
+    seen = json.loads(text.split("SEEN:", 1)[1].splitlines()[0])
+    assert len(seen) > 10
+    again = pipeline.submitted_work(first, info.sources[PILOT])
+    assert again == pipeline.submitted_work(corpus.solved(append={
+        "rot-x": RECORDER, "symbolic": PRINT_SEEN}), info.sources[PILOT])  # same code, same
+
+    second = corpus.solved(replace={"rot-x": lookup_rot_x(seen)})
+    assert grade(second, "second")["tests"]["test-rot-x"][0] == 0.0  # new cases: it fails
+    monkeypatch.setattr(pipeline, "submitted_work", lambda nb, source: again)
+    assert grade(second, "replayed")["tests"]["test-rot-x"][0] == 1.0  # the old ones: passes
