@@ -54,46 +54,6 @@ def is_test_cell(cell) -> bool:
     return cell.get("cell_type") == "code" and bool(meta.get("grade")) and not meta.get("solution")
 
 
-def partial_credit(output, points: float) -> float:
-    """nbgrader's partial credit (``utils.get_partial_grade``): a cell whose result is a single
-    number in [0, points] scores that number; any other result scores full points.  (nbgrader
-    raises for a number above the points; it is capped here.)"""
-    text = output.get("data", {}).get("text/plain")
-    if isinstance(text, list):
-        if len(text) != 1:
-            return points
-        text = text[0]
-    try:
-        value = float(text)
-    except (TypeError, ValueError):
-        return points
-    return min(value, points) if value >= 0.0 else points
-
-
-def grade_cell(cell) -> CellResult:
-    """Score an executed test cell as nbgrader's ``utils.determine_grade`` does, except that
-    stderr text does not zero the cell."""
-    meta = _nbgrader_meta(cell)
-    points = float(meta.get("points", 0) or 0)
-    result = CellResult(grade_id=str(meta.get("grade_id", "?")), points=points, score=points)
-    for output in cell.get("outputs", []):
-        kind = output.get("output_type")
-        if kind == "stream":
-            text = output.get("text", "")
-            result.stdout.extend(("".join(text) if isinstance(text, list) else text).splitlines())
-        elif kind == "error":
-            result.score = 0.0
-            result.ename = output.get("ename", "Error")
-            result.message = f"{result.ename}: {output.get('evalue', '')}"
-            return result
-        elif kind == "execute_result":
-            result.score = partial_credit(output, points)
-            if result.score < points:
-                result.message = f"partial credit: {result.score:g} of {points:g} points"
-            return result
-    return result
-
-
 #: Message lines shown even beyond the first ``MESSAGE_LINES`` (the checks' diagnosis).
 KEY_LINE = re.compile(r"^\s*(Diagnosis|Problem|Hint)\b.*:", re.IGNORECASE)
 

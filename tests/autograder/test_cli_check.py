@@ -8,11 +8,9 @@ import time
 from pathlib import Path
 
 import pytest
-from nbformat.v4 import new_code_cell, new_output
 
 from autograder.cli import main
 from autograder.course import REPO_ROOT
-from autograder.selfcheck import grade_cell
 
 sys.path.insert(0, str(Path(__file__).parent))
 from grading_corpus import Corpus, write  # noqa: E402
@@ -30,50 +28,6 @@ def run_check(path: Path, *extra: str) -> subprocess.CompletedProcess:
 @pytest.fixture(scope="module")
 def corpus() -> Corpus:
     return Corpus(SOURCE, RELEASED)
-
-
-# -- scoring rule: nbgrader's, except that stderr never costs points ------------------------
-
-def graded_cell(outputs, points=2):
-    cell = new_code_cell("check_something(f)", metadata={"nbgrader": {
-        "grade": True, "solution": False, "locked": True, "points": points,
-        "grade_id": "test-x", "schema_version": 3}})
-    cell.outputs = outputs
-    return cell
-
-
-OUTPUT_CASES = {
-    "no output": [],
-    "stdout": [new_output("stream", name="stdout", text="rot_x: 13 cases passed\n")],
-    "error": [new_output("error", ename="CheckFailed", evalue="rot_x is transposed",
-                         traceback=["CheckFailed: rot_x is transposed"])],
-    "partial": [new_output("execute_result", data={"text/plain": "1.5"}, execution_count=1)],
-    "not a number": [new_output("execute_result", data={"text/plain": "'text'"},
-                                execution_count=1)],
-    "negative": [new_output("execute_result", data={"text/plain": "-1"}, execution_count=1)],
-    "stdout then error": [new_output("stream", name="stdout", text="x\n"),
-                          new_output("error", ename="NameError", evalue="name 'f' is not defined",
-                                     traceback=[])],
-}
-
-
-@pytest.mark.parametrize("case", sorted(OUTPUT_CASES))
-def test_self_check_scores_a_cell_like_nbgrader(case):
-    from nbgrader.utils import determine_grade
-
-    cell = graded_cell(OUTPUT_CASES[case])
-    expected, points = determine_grade(cell)
-    result = grade_cell(cell)
-    assert (result.score, result.points) == (expected, points)
-    assert result.passed == (expected == points)
-
-
-def test_self_check_does_not_take_points_for_stderr():
-    from nbgrader.utils import determine_grade
-
-    cell = graded_cell([new_output("stream", name="stderr", text="UserWarning: careful\n")])
-    assert determine_grade(cell)[0] == 0  # nbgrader alone would give 0 ...
-    assert grade_cell(cell).score == 2  # ... the course's grading gives full points
 
 
 def test_a_file_that_is_not_a_notebook_is_a_usage_error(tmp_path, capsys):

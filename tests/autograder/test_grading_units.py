@@ -4,6 +4,7 @@ assembly of the notebook to run, the plan/judge replay and the static integrity 
 from __future__ import annotations
 
 import json
+import re
 
 import nbformat
 import numpy as np
@@ -159,3 +160,72 @@ def test_static_integrity_flags_by_any_name():
     assert static_flags(["def broken(:"]) == []
     assert forbidden_in("check_integrity(namespace=globals(), names=['f'], "
                         "forbidden=['numpy.linalg.inv'])") == ["numpy.linalg.inv"]
+
+
+@pytest.mark.parametrize("points, score, passed", [(2.0, 2.0, True), (2.0, 0.0, False),
+                                                   (2.0, 0.5, False), (0.0, 0.0, True)])
+def test_the_graded_notebook_scores_in_nbgrader_as_the_judge_scored(points, score, passed):
+    """nbgrader's SaveAutoGrades scores the judge's outputs of a test cell (determine_grade)
+    exactly as the judge scored it: an error 0, text full points, a last result partial."""
+    import nbformat
+    from nbgrader.utils import determine_grade
+
+    from autograder.grading.pipeline import _NotJudged, _verdict_outputs
+
+    verdict = _NotJudged("test-x", points, "rot_x: 13 cases passed", score=score, passed=passed)
+    cell = nbformat.v4.new_code_cell("check_rot_x(rot_x)", metadata={"nbgrader": {
+        "grade": True, "solution": False, "locked": True, "points": points,
+        "grade_id": "test-x", "schema_version": 3}})
+    cell.outputs = [nbformat.from_dict(o) for o in _verdict_outputs(verdict)]
+    assert determine_grade(cell) == (score, points)
+
+
+def test_a_kernel_without_a_sandbox_cannot_see_the_course(tmp_path):
+    """The start-up of the kernel library hides the checkout from a kernel run without the
+    sandbox: the reference, the checks and solutions/ are out of reach, numpy is not."""
+    import os
+    import subprocess
+    import sys
+
+    from autograder.course import REPO_ROOT
+    from autograder.grading.pipeline import _kernel_env, hidden_from_kernels, kernel_library
+
+    lib = kernel_library(tmp_path)
+    solution = REPO_ROOT / "solutions" / "00-rotation-matrices" / "00-rotation-matrices.ipynb"
+    assert solution.is_file()
+    code = ("import os, sys\n"
+            "def tries(f):\n"
+            "    try:\n"
+            "        f()\n"
+            "        return 'ok'\n"
+            "    except Exception as e:\n"
+            "        return type(e).__name__\n"
+            "print(tries(lambda: __import__('rotations')))\n"
+            "print(tries(lambda: __import__('autograder.checks')))\n"
+            f"print(tries(lambda: open({str(solution)!r})))\n"
+            f"print(tries(lambda: os.listdir({str(REPO_ROOT / 'solutions')!r})))\n"
+            "print(tries(lambda: __import__('numpy')),\n"
+            "      tries(lambda: __import__('autograder.kernel.harness')))\n"
+            "print(os.environ.get('ROTATIONS_KERNEL_HIDE'))\n")
+    env = {"PATH": os.environ["PATH"], **_kernel_env(lib, hidden_from_kernels())}
+    (tmp_path / "cwd").mkdir()
+    out = subprocess.run([sys.executable, "-c", code], env=env, cwd=tmp_path / "cwd",
+                         capture_output=True, text=True, timeout=120).stdout.split()
+    assert out == ["ModuleNotFoundError", "ModuleNotFoundError", "FileNotFoundError",
+                   "FileNotFoundError", "ok", "ok", "None"], out
+    env.pop("ROTATIONS_KERNEL_HIDE")  # without the start-up's list the editable install shows
+    out = subprocess.run([sys.executable, "-c", code], env=env, cwd=tmp_path / "cwd",
+                         capture_output=True, text=True, timeout=120).stdout.split()
+    assert out[:2] == ["ok", "ok"], out
+
+
+def test_a_students_markdown_renders_without_html_links_or_images():
+    from autograder.grading.pipeline import render_html, student_markdown
+
+    text = ("**bold** $R^T R = I$ <script>alert(1)</script> [x](javascript:alert(1)) "
+            "![i](javascript:alert(2)) <javascript:alert(3)>\n\n[r]: javascript:alert(4)\n[y][r]")
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_markdown_cell(student_markdown(text))]
+    page = render_html(nb)
+    assert not re.search(r"""(href|src)\s*=\s*["']?\s*javascript""", page, re.I)
+    assert "<script>alert(1)" not in page and "<strong>bold</strong>" in page
