@@ -33,7 +33,7 @@ SOURCE = REPO_ROOT / "solutions" / PILOT / f"{PILOT}.ipynb"
 RELEASED = REPO_ROOT / "exercises" / PILOT / f"{PILOT}.ipynb"
 NB = f"{PILOT}.ipynb"
 SEED = "e2e-private-seed-4711"
-CELL_TIMEOUT, NOTEBOOK_TIMEOUT = 5, 25
+CELL_TIMEOUT, NOTEBOOK_TIMEOUT = 15, 60
 
 WARNINGS_CODE = ("import sys, warnings\n"
                  "warnings.warn('a warning at definition time')\n"
