@@ -510,12 +510,11 @@ def render_html(nb) -> str:
     return body
 
 
-#: Environment variable naming the folders a kernel without a sandbox must not see (the
-#: start-up of :func:`kernel_library` hides them), so it sees what a sandboxed one does.
-HIDE_ENV = "ROTATIONS_KERNEL_HIDE"
-
-
 def _kernel_env(lib_inside: Path, hide: list[str] | None = None) -> dict:
+    """The kernel's variables: its library, and (a kernel without a sandbox) the folders its
+    start-up hides so that it sees what a sandboxed one does."""
+    from ..kernel.startup import HIDE_ENV
+
     env = {"PYTHONPATH": str(lib_inside), "MPLBACKEND": "Agg", "PYTHONUNBUFFERED": "1"}
     if hide:
         env[HIDE_ENV] = os.pathsep.join(hide)

@@ -75,4 +75,5 @@ def main():
         _install(hidden)
 
 
-main()
+if __name__ == "sitecustomize":  # as the kernel's start-up, not when imported by the grader
+    main()
