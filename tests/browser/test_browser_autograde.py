@@ -48,6 +48,7 @@ def handed_in(lab_server):
 
 def test_the_autograde_button_runs_the_sandboxed_judge(lab, handed_in):
     root, db = handed_in
+    lab.open_lab()  # logs the browser in (formgrader's API calls need the cookie)
     page = lab.page
     page.goto(lab.server.url(f"formgrader/manage_submissions/{PILOT}"))
     row = page.locator("tr", has=page.locator(f"text={STUDENT}"))
