@@ -1,10 +1,12 @@
-"""Shared test set-up: hypothesis profiles, the repository root, and the kernel switch."""
+"""Shared test set-up: hypothesis profiles, the repository root, the kernel switch, and
+``needs_bwrap`` for every test that runs a student's kernel in bubblewrap's sandbox."""
 
 import os
 from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
+from browser.labdriver import in_ci  # tests/ is on sys.path: the root conftest's folder
 from hypothesis import HealthCheck, settings
 
 from rotations import _compiled
@@ -52,3 +54,24 @@ def each_kernel(request):
         pytest.skip("rotations._kernels is not built (no C compiler at install time)")
     with kernels_as(request.param):
         yield request.param
+
+
+def require_bwrap() -> None:
+    """Skip the calling test (a learner's machine) or, with CI set, fail it, when bubblewrap's
+    sandbox cannot be used here; the reason says how to install it."""
+    from autograder.grading.sandbox import sandbox_available
+
+    problem = sandbox_available()
+    if problem is None:
+        return
+    message = f"this test needs bubblewrap's sandbox: {problem}"
+    if in_ci():
+        pytest.fail(f"{message} (CI is set, so this is a failure, not a skip)", pytrace=False)
+    pytest.skip(message)
+
+
+@pytest.fixture(scope="session")
+def needs_bwrap():
+    """Every test that starts a sandboxed kernel (``grade`` without ``--no-sandbox``,
+    ``start_kernel``) uses this: skipped without bubblewrap outside CI, failed in CI."""
+    require_bwrap()

@@ -714,9 +714,8 @@ def _check_sandbox(opts: GradeOptions) -> None:
         return
     problem = sandbox_available()
     if problem:
-        raise UsageError(f"cannot sandbox the students' kernels: {problem}. Install bubblewrap "
-                         "(Debian/Ubuntu: sudo apt-get install bubblewrap) or, for code you "
-                         "trust, pass --no-sandbox")
+        raise UsageError(f"cannot grade: {problem}. For code you "
+                         "trust, --no-sandbox grades without the sandbox")
 
 
 def _write_feedback(out: Path, student: str, nb: str, html: str | None, info, row: Row) -> None:

@@ -229,7 +229,8 @@ def kernel_env(scratch: Path, env: dict | None = None, tmp: str = "/tmp") -> dic
 
 
 def _bwrap() -> str | None:
-    return shutil.which("bwrap") or ("/usr/bin/bwrap" if os.path.exists("/usr/bin/bwrap") else None)
+    """bubblewrap as found on the grader's PATH."""
+    return shutil.which("bwrap")
 
 
 def _python_roots() -> list[str]:

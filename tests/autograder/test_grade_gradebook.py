@@ -24,7 +24,7 @@ from autograder.course import REPO_ROOT
 sys.path.insert(0, str(Path(__file__).parent))
 from grading_corpus import Corpus, write  # noqa: E402
 
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.usefixtures("needs_bwrap")]
 
 PILOT = "00-rotation-matrices"
 NB = f"{PILOT}.ipynb"

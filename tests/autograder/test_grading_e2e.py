@@ -125,7 +125,7 @@ def corpus() -> Corpus:
 
 
 @pytest.fixture(scope="module")
-def graded(tmp_path_factory, corpus):
+def graded(needs_bwrap, tmp_path_factory, corpus):
     """Grade the class once: (OUT, {student: row}, process, seconds, SUBMISSIONS states)."""
     base = tmp_path_factory.mktemp("e2e")
     subs, out = base / "submissions", base / "out"
@@ -386,7 +386,7 @@ def assignment_paths(assignment: str) -> tuple[Path, Path]:
 
 
 @pytest.fixture(scope="module", params=sorted(MISTAKES))
-def class_graded(request, tmp_path_factory):
+def class_graded(needs_bwrap, request, tmp_path_factory):
     """(assignment, corpus, OUT, {student: row}): model, stub and each mistake, graded once."""
     assignment = request.param
     corpus = Corpus(*assignment_paths(assignment))

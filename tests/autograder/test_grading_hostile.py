@@ -216,7 +216,7 @@ def corpus() -> Corpus:
 
 
 @pytest.fixture(scope="module")
-def graded(tmp_path_factory, corpus):
+def graded(needs_bwrap, tmp_path_factory, corpus):
     base = tmp_path_factory.mktemp("hostile")
     subs, out = base / "submissions", base / "out"
     build_class(corpus, subs, out)

@@ -2,7 +2,8 @@
 
 Every test runs real code in a kernel started by ``start_kernel`` and reads what it printed
 (``kernel_json``); the host side checks what it can see from outside.  Without bubblewrap the
-tests skip with the install hint, except under CI (``CI`` set), where they fail.
+tests skip with the install hint, except under CI (``CI`` set), where they fail
+(``needs_bwrap``, tests/conftest.py).
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ import errno
 import json
 import os
 import socket
+import subprocess
 import sys
 import textwrap
 import time
@@ -26,20 +28,6 @@ ROOT = Path(__file__).resolve().parents[2]
 SEED_ENV = "ROTATIONS_HIDDEN_SEED"
 
 pytestmark = pytest.mark.slow
-
-
-def in_ci() -> bool:
-    """True when the environment variable CI is set (to anything but '', '0', 'false', 'no')."""
-    return os.environ.get("CI", "").strip().lower() not in ("", "0", "false", "no")
-
-
-@pytest.fixture(scope="module")
-def bwrap_ok():
-    problem = sb.sandbox_available()
-    if problem:
-        if in_ci():
-            pytest.fail(f"CI must run the sandbox tests: {problem}")
-        pytest.skip(problem)
 
 
 def run(kc, code: str, timeout: float = 120) -> tuple[str, dict | None]:
@@ -90,7 +78,7 @@ def layout(tmp_path):
 
 
 @pytest.fixture
-def kernel(bwrap_ok, layout):
+def kernel(needs_bwrap, layout):
     """A sandboxed kernel with the default limits in ``layout['scratch']``."""
     km, kc = start_kernel(layout["scratch"], Limits())
     yield kc
@@ -123,6 +111,63 @@ def test_missing_bwrap_says_how_to_install(monkeypatch, tmp_path):
             start_kernel(tmp_path, Limits())
     finally:
         sb.sandbox_available.cache_clear()
+
+
+def test_without_bwrap_a_sandbox_test_skips_with_the_hint_and_fails_in_ci(monkeypatch):
+    import conftest  # tests/conftest.py: the shared needs_bwrap
+
+    monkeypatch.setattr(sb, "_bwrap", lambda: None)
+    sb.sandbox_available.cache_clear()
+    try:
+        monkeypatch.delenv("CI", raising=False)
+        with pytest.raises(pytest.skip.Exception, match="apt-get install bubblewrap"):
+            conftest.require_bwrap()
+        monkeypatch.setenv("CI", "true")
+        with pytest.raises(pytest.fail.Exception, match="CI is set, so this is a failure"):
+            conftest.require_bwrap()
+    finally:
+        sb.sandbox_available.cache_clear()
+
+
+@pytest.mark.parametrize("ci", ["", "1"], ids=["learner", "ci"])
+def test_grading_tests_skip_on_a_machine_without_bwrap_and_fail_in_ci(tmp_path, ci):
+    """The two grading tests a bare machine failed, run with a PATH that holds no bwrap."""
+    path = tmp_path / "bin"
+    path.mkdir()
+    (path / "python").symlink_to(sys.executable)
+    env = {k: v for k, v in os.environ.items() if k != "CI"}
+    env.update(PATH=str(path), **({"CI": ci} if ci else {}))
+    proc = subprocess.run(
+        [sys.executable, "-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider",
+         "tests/autograder/test_grade_gradebook.py", "-k",
+         "kill_minus_9_then_resume or canvas_download_and_a_roster"],
+        cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
+    report = proc.stdout + proc.stderr
+    assert report.count("bubblewrap (bwrap) is not installed") >= 2, report[-3000:]
+    assert report.count("apt-get install bubblewrap") >= 2, report[-3000:]
+    if ci:
+        assert proc.returncode != 0 and "2 error" in report, report[-3000:]
+        assert "CI is set, so this is a failure" in report
+    else:
+        assert proc.returncode == 0 and "2 skipped" in report, report[-3000:]
+
+
+def test_grade_without_bwrap_says_how_to_install_it_once(monkeypatch, tmp_path, capsys):
+    from autograder.cli import main
+
+    (tmp_path / "subs" / "ada").mkdir(parents=True)
+    monkeypatch.setattr(sb, "_bwrap", lambda: None)
+    sb.sandbox_available.cache_clear()
+    try:
+        code = main(["grade", "00-rotation-matrices", str(tmp_path / "subs"), "--out",
+                     str(tmp_path / "out")])
+    finally:
+        sb.sandbox_available.cache_clear()
+    err = capsys.readouterr().err
+    assert code == 2 and err.startswith("error: cannot grade: bubblewrap (bwrap) is not"), err
+    assert err.count("apt-get install bubblewrap") == 1 and "Install bubblewrap" not in err
+    assert err.count("cannot be sandboxed") + err.count("cannot sandbox") == 1, err
+    assert "--no-sandbox" in err
 
 
 def test_unusable_bwrap_says_why(monkeypatch):
@@ -219,7 +264,7 @@ def test_other_students_out_and_repository_are_invisible(kernel, layout):
     assert not {"vda", "sda", "nvme0n1", "mem", "kmsg"} & set(result["dev"])
 
 
-def test_reference_is_not_importable_but_extra_ro_is(bwrap_ok, layout):
+def test_reference_is_not_importable_but_extra_ro_is(needs_bwrap, layout):
     harness = layout["tmp"] / "harness" / "sandbox_harness_pkg"
     harness.mkdir(parents=True)
     (harness / "__init__.py").write_text("VALUE = 42\n")
@@ -254,7 +299,7 @@ def test_reference_is_not_importable_but_extra_ro_is(bwrap_ok, layout):
 
 # -- the environment -------------------------------------------------------------------------
 
-def test_environment_is_built_from_nothing(bwrap_ok, layout, monkeypatch):
+def test_environment_is_built_from_nothing(needs_bwrap, layout, monkeypatch):
     secret = f"seed-{uuid.uuid4()}"
     monkeypatch.setenv(SEED_ENV, secret)
     monkeypatch.setenv("JPY_PARENT_PID", str(os.getpid()))
@@ -337,7 +382,7 @@ FORK_UNTIL_REFUSED = """
 """
 
 
-def test_forking_past_the_process_limit_fails_in_that_sandbox_only(bwrap_ok, layout):
+def test_forking_past_the_process_limit_fails_in_that_sandbox_only(needs_bwrap, layout):
     limits = Limits(processes=8)
     other = layout["other"]
     km_a, kc_a = start_kernel(layout["scratch"], limits)
@@ -392,7 +437,7 @@ def test_memory_limit_stops_a_huge_allocation_not_ordinary_work(kernel, layout):
     assert (layout["scratch"] / "figure.png").stat().st_size > 1000
 
 
-def test_cpu_time_past_the_limit_ends_the_kernel(bwrap_ok, layout):
+def test_cpu_time_past_the_limit_ends_the_kernel(needs_bwrap, layout):
     km, kc = start_kernel(layout["scratch"], Limits(cpu_seconds=3))
     try:
         assert run(kc, "1 + 1")[1] is None and km.is_alive()
@@ -409,7 +454,7 @@ def test_cpu_time_past_the_limit_ends_the_kernel(bwrap_ok, layout):
     assert status == 128 + 24  # SIGXCPU, as bwrap passes it on
 
 
-def test_writing_past_the_file_size_limit_fails(bwrap_ok, layout):
+def test_writing_past_the_file_size_limit_fails(needs_bwrap, layout):
     km, kc = start_kernel(layout["scratch"], Limits(file_mb=2, tmp_mb=4))
     try:
         result = kernel_json(kc, """
@@ -465,7 +510,7 @@ def _leave_processes_running(kc, token: str) -> None:
 @pytest.mark.parametrize("sandboxed", [True, False], ids=["sandbox", "no-sandbox"])
 def test_processes_left_running_end_with_the_kernel(request, layout, sandboxed):
     if sandboxed:
-        request.getfixturevalue("bwrap_ok")
+        request.getfixturevalue("needs_bwrap")
     token = f"{time.time() % 1000:.6f}"  # a unique duration: sleep TOKEN
     km, kc = start_kernel(layout["scratch"], Limits(), sandbox=sandboxed)
     try:
@@ -488,14 +533,14 @@ def test_processes_left_running_end_with_the_kernel(request, layout, sandboxed):
     assert _host_pids_with(token) == []
 
 
-def test_stop_kernel_leaves_no_kernel_files(bwrap_ok, layout):
+def test_stop_kernel_leaves_no_kernel_files(needs_bwrap, layout):
     km, kc = start_kernel(layout["other"], Limits())
     stop_kernel(km)
     stop_kernel(km)  # twice is harmless
     assert sorted(p.name for p in layout["other"].iterdir()) == ["00-rotation-matrices.ipynb"]
 
 
-def test_a_kernel_that_cannot_start_is_reported_and_cleaned_up(bwrap_ok, layout):
+def test_a_kernel_that_cannot_start_is_reported_and_cleaned_up(needs_bwrap, layout):
     log = layout["tmp"] / "kernel.log"
     (layout["scratch"] / sb.CONNECTION_FILE).symlink_to("/etc/hostname")  # planted earlier
     with pytest.raises(RuntimeError, match="kernel did not start.*kernel.log"):
@@ -529,7 +574,7 @@ def test_unsandboxed_kernel_has_the_same_environment_and_limits(layout, monkeypa
 
 # -- cost ------------------------------------------------------------------------------------
 
-def test_benchmark_start_reports_the_sandbox_cost(bwrap_ok, capsys):
+def test_benchmark_start_reports_the_sandbox_cost(needs_bwrap, capsys):
     result = sb.benchmark_start(n=1)
     printed = capsys.readouterr().out
     assert "The sandbox costs" in printed

@@ -27,7 +27,7 @@ ANSWER = synth.ANSWER_ID
 
 
 @pytest.fixture
-def graded_class(lab_server, tmp_path):
+def graded_class(needs_bwrap, lab_server, tmp_path):
     """ada: the model answer (10 points, her written answer waiting); bo: the stub; cy: on the
     roster, nothing handed in. Graded by ``grade`` into the served course."""
     import subprocess
