@@ -15,6 +15,11 @@ from pathlib import Path
 
 from .course import REPO_ROOT, UsageError
 
+# nbformat validates notebooks with jsonschema, whose optional checker of the "iri" formats
+# (rfc3987_syntax) builds lark parsers when it is imported: seconds for every command.  No
+# notebook or nbgrader schema uses those formats, so the command line goes without it.
+sys.modules.setdefault("rfc3987_syntax", None)
+
 EPILOG = """\
 examples:
   python -m autograder release                       # regenerate every exercises/<assignment>/

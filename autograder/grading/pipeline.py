@@ -266,23 +266,11 @@ def _kernel_env(lib_inside: Path) -> dict:
     return {"PYTHONPATH": str(lib_inside), "MPLBACKEND": "Agg", "PYTHONUNBUFFERED": "1"}
 
 
-def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, scratch: Path,
-                   opts: GradeOptions, solution: dict, lib: Path) -> dict:
-    """Grade one notebook of one student; returns the row's fields plus the feedback."""
-    from ..cases import grading_student
+def start_student_kernel(info: Assignment, nb_name: str, student_nb, scratch: Path,
+                         opts: GradeOptions, lib: Path):
+    """Fill the student's scratch folder (the assignment's support files and the notebook) and
+    start its kernel there: (KernelManager, client, flags)."""
     from . import sandbox as sb
-    from .execute import run_cells
-    from .integrity import static_flags
-
-    start = time.perf_counter()
-    src = info.sources[nb_name]
-    def ctx():  # hidden cases for this student, from the grader's seed
-        return (contextlib.nullcontext() if info.visible_only
-                else grading_student(opts.seed, student_id))
-
-    with ctx():
-        plans = {gid: plan_cell(gid, source, solution) for gid, _, source in src.tests}
-    asm = assemble(student_nb, src.nb, {gid: p.harness_source() for gid, p in plans.items()})
 
     scratch.mkdir(parents=True, exist_ok=True)
     for item in info.folder.iterdir():  # the assignment's support files, not its notebooks
@@ -300,6 +288,35 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
     else:
         km, kc = sb.start_kernel(scratch, limits, sandbox=False, env=_kernel_env(lib), log=log)
         flags.append("unsandboxed")
+    return km, kc, flags
+
+
+def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, scratch: Path,
+                   opts: GradeOptions, solution: dict, lib: Path, *, plans: dict | None = None,
+                   kernel=None) -> dict:
+    """Grade one notebook of one student; returns the row's fields plus the feedback.
+
+    ``plans`` (grade id -> plan) replaces planning against ``solution``; ``kernel`` (a future
+    of :func:`start_student_kernel`, started by the caller) replaces starting the kernel."""
+    from ..cases import grading_student
+    from . import sandbox as sb
+    from .execute import run_cells
+    from .integrity import static_flags
+
+    start = time.perf_counter()
+    src = info.sources[nb_name]
+    def ctx():  # hidden cases for this student, from the grader's seed
+        return (contextlib.nullcontext() if info.visible_only
+                else grading_student(opts.seed, student_id))
+
+    if plans is None:
+        with ctx():
+            plans = {gid: plan_cell(gid, source, solution) for gid, _, source in src.tests}
+    asm = assemble(student_nb, src.nb, {gid: p.harness_source() for gid, p in plans.items()})
+
+    limits = opts.limits or sb.Limits()
+    km, kc, flags = (kernel.result() if kernel is not None else
+                     start_student_kernel(info, nb_name, student_nb, scratch, opts, lib))
     try:
         code = {i: c.source for i, c in enumerate(asm.nb.cells) if c.cell_type == "code"}
         run = run_cells(km, kc, code, opts.cell_timeout, opts.notebook_timeout,
@@ -961,13 +978,27 @@ def check_notebook(path: Path, course: Path, timeout: int = 30, sandbox: bool | 
                     "grader uses (fine for your own code)")
     opts = GradeOptions(cell_timeout=timeout, notebook_timeout=max(300, 10 * timeout),
                         sandbox=sandbox)
-    with tempfile.TemporaryDirectory(prefix="rotations-check-") as tmp:
+    from concurrent.futures import ThreadPoolExecutor
+
+    from . import sandbox as sb
+    from .plan_cache import visible_plans
+
+    src = info.sources[match]
+    with tempfile.TemporaryDirectory(prefix="rotations-check-") as tmp, \
+            ThreadPoolExecutor(1) as pool:
         os.chmod(tmp, 0o755)
         lib = kernel_library(Path(tmp))
-        solution = solutions_for(dataclasses.replace(info, notebooks=[match], sources={
-            match: info.sources[match]}))[match]
-        result = grade_notebook(info, match, "self-check", student_nb, Path(tmp) / "scratch",
-                                opts, solution, lib)
+        scratch = Path(tmp) / "scratch"
+        # the kernel starts while the visible tests are planned (or read from the cache)
+        kernel = pool.submit(start_student_kernel, info, match, student_nb, scratch, opts, lib)
+        try:
+            plans = visible_plans(info.folder / f"{match}.ipynb", src.tests, lambda: solutions_for(
+                dataclasses.replace(info, notebooks=[match], sources={match: src}))[match])
+            result = grade_notebook(info, match, "self-check", student_nb, scratch, opts, {},
+                                    lib, plans=plans, kernel=kernel)
+        finally:
+            if kernel.exception() is None:
+                sb.stop_kernel(kernel.result()[0])  # (a second stop is harmless)
     return result, info, match, note
 
 

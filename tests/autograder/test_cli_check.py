@@ -153,3 +153,32 @@ def test_a_cell_that_refuses_to_be_interrupted_ends_the_run(corpus, tmp_path):
     assert "could not be interrupted" in out and "catch KeyboardInterrupt" in out
     points = corpus.points()
     assert f"Score: {points['test-rot-x'] + points['test-rot-y']:g} / " in out
+
+
+@pytest.mark.slow
+def test_the_plan_cache_gives_the_same_report(corpus, tmp_path, monkeypatch):
+    """The plans of the visible tests are kept in the cache folder: a check that reads them
+    reports what a check that planned afresh reports, for a right and a wrong answer."""
+    import re
+
+    from autograder.grading.plan_cache import code_fingerprint
+
+    cache = tmp_path / "cache"
+    monkeypatch.setenv("ROTATIONS_CACHE_DIR", str(cache))
+    for kind in ("solved", "transposed"):
+        path = write(getattr(corpus, kind)(), tmp_path / kind, f"{PILOT}.ipynb")
+        reports = []
+        for _ in range(2):
+            proc = run_check(path)
+            assert proc.returncode == 0, proc.stderr
+            reports.append(re.sub(r"ran in [0-9.]+ s", "ran in - s", proc.stdout))
+        assert reports[0] == reports[1], kind
+        assert "Score: " in reports[0]
+    entries = list(cache.glob("*.json"))
+    assert len(entries) == 1  # one source notebook, one entry, read by the later checks
+    # a broken entry is planned afresh (and rewritten), with the same report
+    entries[0].write_text("{not json")
+    proc = run_check(path)
+    assert re.sub(r"ran in [0-9.]+ s", "ran in - s", proc.stdout) == reports[0]
+    assert entries[0].read_text().startswith('{"format"')
+    assert len(code_fingerprint()) == 64
