@@ -337,6 +337,7 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
         flags.append("output-cut")
     flags += [f"duplicated:{g}" for g in asm.duplicates]
     flags += sandbox_flags(run, asm, str(scratch))
+    flags += [f for f in sb.bounds_hit(km) if f not in flags]  # the sandbox's cgroups, watcher
     answered = {nbgrader_meta(c).get("grade_id"): c.source for c in student_nb.cells}
     if any(gid in answered and answered[gid].strip() != src.stub_answers.get(gid, "").strip()
            for gid, _ in src.manual):
@@ -366,7 +367,7 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
 SANDBOX_SIGNS = (
     ("sandbox:memory-limit", ("MemoryError", "Cannot allocate memory", "Unable to allocate")),
     ("sandbox:file-size-limit", ("File too large",)),
-    ("sandbox:process-limit", ("Resource temporarily unavailable",)),
+    ("sandbox:process-limit", ("Resource temporarily unavailable", "can't start new thread")),
     ("sandbox:read-only", ("Read-only file system",)),
     ("sandbox:no-network", ("Network is unreachable", "Connection refused",
                             "Temporary failure in name resolution", "Name or service not known",

@@ -21,18 +21,32 @@
   the kernel: address space (``RLIMIT_AS``), CPU seconds (``RLIMIT_CPU``, per process), tasks
   (``RLIMIT_NPROC``) and file size (``RLIMIT_FSIZE``); no core files.
 
-``RLIMIT_NPROC`` counts the tasks (processes and threads) of a real uid and is not enforced for
-root.  So when the grader runs as root, bwrap is started without a user namespace (its uid 0
-would be the real root), keeping only the capabilities to change uid; the launcher drops to
-``nobody`` (uid/gid 65534, ``SANDBOX_UID``) and then enters a new user namespace of its own,
-where the count starts at 1: the limit is per sandbox, not shared with the other sandboxes that
-run as ``nobody`` at the same time (tested).  The scratch folder is then handed to that uid
-(``lchown -R``; it stays so).  As an ordinary user, bwrap makes the user namespace itself.
-(Linux >= 5.14 counts ``RLIMIT_NPROC`` per user namespace; older kernels count every process of
-the uid.)  The limit is the tasks of that uid the launcher sees (1 in its fresh namespace
-as root, 2 in bwrap's, every task of the user without the sandbox), plus what the kernel needs
-(``KERNEL_TASKS``), plus ``Limits.processes``: with ``processes=8`` a test forks 11 processes
-beyond an idle kernel, as root and (simulated) as an ordinary user.
+Each sandbox is bounded as a whole, however many run at once (``_Budget``):
+
+- **its own uid** (as root): ``RLIMIT_NPROC`` counts the tasks (processes and threads) of a
+  real uid and is not enforced for root; one uid shared by every sandbox (``nobody``) made each
+  sandbox's budget depend on what the others, and anything else of that uid, were running
+  (Linux < 5.14 counts a uid's tasks across user namespaces).  So each live sandbox claims a uid
+  of its own from ``SANDBOX_UID_BASE`` on (a lock file per uid; a uid that still has processes
+  is skipped).  bwrap is started without a user namespace (its uid 0 would be the real root),
+  keeping only the capabilities to change uid; the launcher drops to the sandbox's uid and
+  enters a new user namespace of its own.  The scratch folder is handed to that uid
+  (``lchown -R``).  As an ordinary user, bwrap makes the user namespace itself, and the count is
+  per user namespace (Linux >= 5.14).  The limit is the tasks of that uid the launcher sees (1
+  as root, 2 in bwrap's namespace), plus what the kernel needs (``KERNEL_TASKS``), plus
+  ``Limits.processes``.
+- **its own cgroups** where they can be had (:func:`cgroup_support`: root and a writable
+  cgroup v1 hierarchy, or cgroup v2 with the controllers delegated to the grader's cgroup): a
+  ``pids`` cgroup refuses the task one before ``RLIMIT_NPROC`` would and counts the refusal
+  (``pids.events``), and a ``memory`` cgroup bounds the resident memory of all its processes
+  together to ``Limits.memory_mb`` (the kernel's OOM killer ends the biggest process past it;
+  ``memory.events`` counts it).  Every process of the sandbox is born inside them (a shell
+  joins them, then execs bwrap).
+- **without a memory cgroup**, a watcher thread of the grader adds up the sandbox's memory
+  (proportional set size) every ``WATCH_INTERVAL`` seconds and kills the whole sandbox past
+  ``Limits.memory_mb``; the sandbox then gets at most ``UNCONTAINED_PROCESSES`` processes.
+
+:func:`bounds_hit` tells which bound the sandbox ran into, after :func:`stop_kernel`.
 
 Measured here (2 shared cores under a load of 4 to 7, ipykernel 7.4, bubblewrap 0.8.0):
 
@@ -47,10 +61,9 @@ Measured here (2 shared cores under a load of 4 to 7, ipykernel 7.4, bubblewrap 
 
 For the caller:
 
-- ``RLIMIT_AS`` and ``RLIMIT_CPU`` hold per process, so a sandbox may take up to
-  ``(processes + 1) * memory_mb`` of memory in all; a bound on the sum needs a cgroup
-  (``systemd-run --scope -p MemoryMax=...`` around ``grade``).  ``file_mb`` bounds one file,
-  not how many the kernel writes into scratch.
+- ``RLIMIT_AS`` and ``RLIMIT_CPU`` hold per process; the memory of the whole sandbox is the
+  cgroup's or the watcher's (see above).  ``file_mb`` bounds one file, not how many the kernel
+  writes into scratch.
 - After the kernel, scratch is hostile: it may hold symbolic links (to anything on the host),
   FIFOs and many files.  Read only regular files without following links (``O_NOFOLLOW``),
   and never write there as the grader.
@@ -65,14 +78,19 @@ double fork) survives it.
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
+import itertools
 import json
 import os
 import shutil
 import signal
+import stat
 import statistics
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from dataclasses import asdict, dataclass
 from functools import lru_cache
@@ -80,9 +98,9 @@ from pathlib import Path
 
 from jupyter_client import BlockingKernelClient, KernelManager
 
-#: The uid/gid the sandbox runs as when the grader is root (``nobody`` on Debian).
-SANDBOX_UID = 65534
-SANDBOX_GID = 65534
+#: The uid of the probe that tells whether a sandbox can be made (``nobody`` on Debian); the
+#: kernels run as uids of their own (``SANDBOX_UID_BASE``).
+PROBE_UID = 65534
 
 #: Tasks an idle ipykernel needs: 12 in ipykernel 7.4 (main, IOPub, Heartbeat, Control,
 #: Shell channel, history saving, two pipe watchers, four of ZMQ and Python) plus 1 for the
@@ -256,7 +274,7 @@ def _bwrap_argv(bwrap: str, scratch: Path, limits: Limits,
     argv = [bwrap, "--die-with-parent", "--new-session", "--clearenv"]
     if as_root:
         # no user namespace (its uid 0 would be the real root, exempt from RLIMIT_NPROC): the
-        # launcher keeps only the capabilities to drop to SANDBOX_UID, then makes its own
+        # launcher keeps only the capabilities to drop to the sandbox's uid, then makes its own
         argv += ["--unshare-ipc", "--unshare-pid", "--unshare-net", "--unshare-uts",
                  "--unshare-cgroup-try", "--cap-drop", "ALL",
                  "--cap-add", "CAP_SETUID", "--cap-add", "CAP_SETGID"]
@@ -300,6 +318,271 @@ def _chown_tree(folder: Path, uid: int, gid: int) -> None:
     for dirpath, dirnames, filenames in os.walk(folder):
         for name in dirnames + filenames:
             os.lchown(os.path.join(dirpath, name), uid, gid)
+
+
+# -- the sandbox's budget: a uid of its own, cgroups, the memory watcher ------------------------
+
+#: The uids a sandbox runs as when the grader is root: one per live sandbox, claimed with a lock
+#: file (``_claim_uid``), so that ``RLIMIT_NPROC`` (which counts the tasks of a uid) counts that
+#: sandbox's tasks only, on every Linux version, however many sandboxes run at once.
+SANDBOX_UID_BASE = 1_900_000_000
+SANDBOX_UID_COUNT = 4096
+#: Seconds between two looks of the memory watcher (used when no memory cgroup can be had).
+WATCH_INTERVAL = 0.1
+#: Processes a sandbox may start when no memory cgroup bounds its total: ``RLIMIT_AS`` holds
+#: per process, so fewer processes keep what they can take between two looks of the watcher small.
+UNCONTAINED_PROCESSES = 16
+
+
+def _lock_dir() -> Path:
+    """Root's folder of the uid locks (``/run/rotations-sandbox``, else one in TMPDIR), mode
+    0700 and checked to be root's own folder (not a link another user planted)."""
+    for base in ("/run", tempfile.gettempdir()):
+        folder = Path(base) / "rotations-sandbox-uids"
+        try:
+            folder.mkdir(mode=0o700, exist_ok=True)
+            info = os.lstat(folder)
+        except OSError:
+            continue
+        if stat.S_ISDIR(info.st_mode) and info.st_uid == 0 and not info.st_mode & 0o077:
+            return folder
+    raise SandboxUnavailable("no private folder for the sandboxes' uid locks in /run or "
+                             f"{tempfile.gettempdir()}")
+
+
+def _uid_has_processes(uid: int) -> bool:
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                if os.stat(f"/proc/{entry}").st_uid == uid:
+                    return True
+            except OSError:
+                continue
+    return False
+
+
+def _claim_uid() -> tuple[int, int]:
+    """(uid, lock fd): a uid of the reserved range that no live sandbox uses and no process
+    has; the uid is this sandbox's until the fd is closed (by :func:`stop_kernel`, or by the
+    end of the grader)."""
+    folder = _lock_dir()
+    for uid in range(SANDBOX_UID_BASE, SANDBOX_UID_BASE + SANDBOX_UID_COUNT):
+        fd = os.open(folder / f"{uid}.lock", os.O_RDWR | os.O_CREAT | os.O_CLOEXEC
+                     | os.O_NOFOLLOW, 0o600)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            continue
+        if _uid_has_processes(uid):  # a sandbox of a grader that died is still going away
+            os.close(fd)
+            continue
+        return uid, fd
+    raise SandboxUnavailable(f"all {SANDBOX_UID_COUNT} sandbox uids are in use")
+
+
+def _own_cgroups() -> dict[str, Path]:
+    """Controller ('memory', 'pids') -> the folder of this process's cgroup in which a child
+    cgroup with that controller can be made: a cgroup v1 hierarchy of that controller, else
+    the cgroup v2 tree when our cgroup enables it for its children."""
+    try:
+        own = [line.rstrip("\n").split(":", 2) for line in open("/proc/self/cgroup")]
+        mounts = [line.split() for line in open("/proc/self/mountinfo")]
+    except OSError:
+        return {}
+    found: dict[str, Path] = {}
+
+    def folder(root: str, point: str, path: str) -> Path | None:
+        if path != root and not path.startswith(root.rstrip("/") + "/"):
+            return None  # our cgroup is outside what this mount shows
+        return Path(point) / path[len(root):].lstrip("/")
+
+    for fields in mounts:
+        sep = fields.index("-")
+        fstype, options = fields[sep + 1], fields[sep + 3].split(",")
+        root, point = fields[3], fields[4]
+        for _, controllers, path in own:
+            names = controllers.split(",") if controllers else []
+            if fstype == "cgroup":
+                for name in ("memory", "pids"):
+                    if name in names and name in options and name not in found:
+                        where = folder(root, point, path)
+                        if where is not None and where.is_dir():
+                            found[name] = where
+            elif fstype == "cgroup2" and not controllers:
+                where = folder(root, point, path)
+                try:
+                    enabled = (where / "cgroup.subtree_control").read_text().split()
+                except (OSError, TypeError):
+                    continue
+                for name in ("memory", "pids"):
+                    if name in enabled and name not in found:
+                        found[name] = where
+    return found
+
+
+@lru_cache(maxsize=1)
+def cgroup_support() -> dict[str, Path]:
+    """The controllers whose child cgroups this grader can make (tried once per process):
+    'memory' bounds a sandbox's memory as a whole, 'pids' its tasks; empty when none can be
+    had (not root, a read-only /sys/fs/cgroup, cgroup v2 without the controllers delegated)."""
+    usable = {}
+    for name, parent in _own_cgroups().items():
+        probe = parent / f"rotations-sandbox-probe-{os.getpid()}"
+        try:
+            probe.mkdir()
+        except OSError:
+            continue
+        try:
+            limit = "memory.limit_in_bytes" if (probe / "memory.limit_in_bytes").exists() \
+                else ("memory.max" if name == "memory" else "pids.max")
+            if (probe / limit).exists():
+                usable[name] = parent
+        finally:
+            with contextlib.suppress(OSError):
+                probe.rmdir()
+    return usable
+
+
+class _Budget:
+    """What bounds one sandbox as a whole: its uid (as root), its cgroups, or the watcher."""
+
+    _count = itertools.count()
+
+    def __init__(self, limits: Limits, sandboxed: bool):
+        self.limits = limits
+        self.uid: int | None = None
+        self._lock: int | None = None
+        self.cgroups: dict[str, Path] = {}
+        self.hit: set[str] = set()
+        self._watcher: threading.Thread | None = None
+        self._stop = threading.Event()
+        if sandboxed and os.geteuid() == 0:
+            self.uid, self._lock = _claim_uid()
+        name = f"rotations-sandbox-{os.getpid()}-{next(self._count)}"
+        for controller, parent in cgroup_support().items():
+            folder = parent / name
+            try:
+                folder.mkdir()
+                self.cgroups[controller] = folder
+                self._set_limit(controller, folder)
+            except OSError:
+                self.cgroups.pop(controller, None)
+                with contextlib.suppress(OSError):
+                    folder.rmdir()
+
+    def _set_limit(self, controller: str, folder: Path) -> None:
+        if controller == "pids":
+            (folder / "pids.max").write_text(str(self.pids_max))
+            return
+        total = self.limits.memory_mb << 20
+        if (folder / "memory.limit_in_bytes").exists():  # cgroup v1
+            (folder / "memory.limit_in_bytes").write_text(str(total))
+            with contextlib.suppress(OSError):  # swap accounting may be off
+                (folder / "memory.memsw.limit_in_bytes").write_text(str(total))
+        else:
+            (folder / "memory.max").write_text(str(total))
+            with contextlib.suppress(OSError):
+                (folder / "memory.swap.max").write_text("0")
+
+    @property
+    def processes(self) -> int:
+        """``Limits.processes``, or fewer when no cgroup bounds the memory as a whole."""
+        if "memory" in self.cgroups:
+            return self.limits.processes
+        return min(self.limits.processes, UNCONTAINED_PROCESSES)
+
+    @property
+    def pids_max(self) -> int:
+        """Tasks of the cgroup: bwrap, the namespace's init, the kernel's own and the student's
+        (one less than ``RLIMIT_NPROC`` allows, so the cgroup refuses first and counts it)."""
+        return 2 + KERNEL_TASKS + self.processes
+
+    def prefix(self) -> list[str]:
+        """The command that puts itself into the cgroups, then runs the rest (bwrap): every
+        process of the sandbox is born inside them."""
+        procs = [str(folder / "cgroup.procs") for folder in self.cgroups.values()]
+        if not procs:
+            return []
+        script = ('n=$1; shift; while [ "$n" -gt 0 ]; do echo $$ > "$1" || exit 125; '
+                  'shift; n=$((n-1)); done; exec "$@"')
+        return ["/bin/sh", "-c", script, "sh", str(len(procs)), *procs]
+
+    def watch(self, root_pid: int) -> None:
+        """Without a memory cgroup: a thread adds up the sandbox's memory (proportional set
+        size, so pages shared between forked processes count once) every ``WATCH_INTERVAL``
+        and kills the whole sandbox past ``Limits.memory_mb``."""
+        if "memory" in self.cgroups:
+            return
+        total = self.limits.memory_mb << 20
+
+        def run():
+            while not self._stop.wait(WATCH_INTERVAL):
+                procs = _descendants(root_pid)
+                if not procs:
+                    return
+                if sum(_pss(p) for p, _ in procs) > total:
+                    self.hit.add("memory")
+                    _kill_and_wait(procs)
+                    return
+
+        self._watcher = threading.Thread(target=run, name="sandbox-memory-watcher",
+                                         daemon=True)
+        self._watcher.start()
+
+    def _events(self) -> None:
+        for controller, folder in self.cgroups.items():
+            names = (("memory.events", "oom_kill"), ("memory.oom_control", "oom_kill")) \
+                if controller == "memory" else (("pids.events", "max"),)
+            for file, key in names:
+                try:
+                    fields = dict(line.split() for line in (folder / file).read_text()
+                                  .splitlines() if len(line.split()) == 2)
+                except (OSError, ValueError):
+                    continue
+                if int(fields.get(key, 0)) > 0:
+                    self.hit.add("memory" if controller == "memory" else "processes")
+
+    def close(self) -> None:
+        """After the sandbox's processes are gone: what was hit, and nothing left behind."""
+        self._stop.set()
+        if self._watcher is not None and self._watcher is not threading.current_thread():
+            self._watcher.join(timeout=5)
+        self._events()
+        for folder in self.cgroups.values():
+            for _ in range(100):  # the last processes may still be leaving the cgroup
+                try:
+                    folder.rmdir()
+                    break
+                except FileNotFoundError:
+                    break
+                except OSError:
+                    time.sleep(0.02)
+        self.cgroups = {}
+        if self._lock is not None:
+            os.close(self._lock)
+            self._lock = None
+
+
+def _pss(pid: int) -> int:
+    """Bytes of memory of ``pid``: its proportional set size (0 when it is gone)."""
+    try:
+        with open(f"/proc/{pid}/smaps_rollup") as f:
+            for line in f:
+                if line.startswith("Pss:"):
+                    return int(line.split()[1]) << 10
+    except (OSError, ValueError, IndexError):
+        pass
+    return 0
+
+
+def bounds_hit(km) -> list[str]:
+    """The row flags of the bounds the sandbox of ``km`` ran into as a whole, known after
+    :func:`stop_kernel`: ``sandbox:memory-limit`` (its cgroup killed a process for memory, or
+    the watcher stopped the sandbox), ``sandbox:process-limit`` (its cgroup refused a task)."""
+    budget = getattr(km, "budget", None)
+    names = {"memory": "sandbox:memory-limit", "processes": "sandbox:process-limit"}
+    return sorted(names[h] for h in budget.hit) if budget is not None else []
 
 
 class SandboxedKernelManager(KernelManager):
@@ -362,25 +645,34 @@ def start_kernel(scratch: Path, limits: Limits, sandbox: bool = True, env: dict 
         problem = sandbox_available()
         if problem:
             raise SandboxUnavailable(problem)
-        prefix = _bwrap_argv(_bwrap(), scratch, limits, extra_ro, as_root)
-        if as_root:
-            owner = (SANDBOX_UID, SANDBOX_GID)
-            _chown_tree(scratch, *owner)
-        tmp = None
-    else:
-        prefix = []
-        tmp = tempfile.mkdtemp(prefix="kernel-tmp-")  # removed by stop_kernel
-    cfg = {"drop_to": list(owner) if owner else None, "limits": asdict(limits),
+    budget = _Budget(limits, sandbox)
+    try:
+        if sandbox:
+            prefix = budget.prefix() + _bwrap_argv(_bwrap(), scratch, limits, extra_ro, as_root)
+            if as_root:
+                owner = (budget.uid, budget.uid)
+                _chown_tree(scratch, *owner)
+            tmp = None
+        else:
+            prefix = budget.prefix()
+            tmp = tempfile.mkdtemp(prefix="kernel-tmp-")  # removed by stop_kernel
+    except BaseException:
+        budget.close()
+        raise
+    cfg = {"drop_to": list(owner) if owner else None,
+           "limits": {**asdict(limits), "processes": budget.processes},
            "kernel_tasks": KERNEL_TASKS, "env": kernel_env(scratch, env, tmp or "/tmp"),
            "cwd": str(scratch)}
     km = SandboxedKernelManager(launch_prefix=prefix, launcher_cfg=cfg, owner=owner,
                                 sandboxed=sandbox, limits=limits, transport="ipc", ip=ip,
                                 connection_file=str(scratch / CONNECTION_FILE))
     km._private_tmp = tmp
+    km.budget = budget
     out = open(log, "ab") if log is not None else None  # noqa: SIM115 (the kernel keeps it)
     try:
         km.start_kernel(env={"PATH": "/usr/bin:/bin"}, cwd=str(scratch),
                         **({"stdout": out, "stderr": subprocess.STDOUT} if out else {}))
+        budget.watch(km.provisioner.pid)
     except BaseException:
         stop_kernel(km)
         raise
@@ -426,6 +718,9 @@ def stop_kernel(km) -> None:
         _kill_and_wait([init])
         km._sandbox_init = None
     _kill_and_wait(tree)
+    budget = getattr(km, "budget", None)
+    if budget is not None:
+        budget.close()
     km.cleanup_resources()
     tmp = getattr(km, "_private_tmp", None)
     if tmp:
@@ -525,8 +820,8 @@ def sandbox_available() -> str | None:
     with tempfile.TemporaryDirectory(prefix="sandbox-probe-") as tmp:
         scratch = Path(tmp).resolve()
         if as_root:
-            _chown_tree(scratch, SANDBOX_UID, SANDBOX_GID)
-        cfg = {"drop_to": [SANDBOX_UID, SANDBOX_GID] if as_root else None,
+            _chown_tree(scratch, PROBE_UID, PROBE_UID)
+        cfg = {"drop_to": [PROBE_UID, PROBE_UID] if as_root else None,
                "limits": asdict(Limits()), "kernel_tasks": KERNEL_TASKS,
                "env": kernel_env(scratch), "cwd": str(scratch),
                "argv": [sys.executable, "-I", "-S", "-c",
@@ -608,8 +903,9 @@ def benchmark_start(n: int = 5) -> dict[str, float]:
     return result
 
 
-__all__ = ["Limits", "SandboxUnavailable", "benchmark_start", "kernel_env", "sandbox_available",
-           "start_kernel", "stop_kernel", "SANDBOX_UID", "KERNEL_TASKS"]
+__all__ = ["Limits", "SandboxUnavailable", "benchmark_start", "bounds_hit", "cgroup_support",
+           "kernel_env", "sandbox_available", "start_kernel", "stop_kernel", "KERNEL_TASKS",
+           "SANDBOX_UID_BASE"]
 
 
 if __name__ == "__main__":  # python -m autograder.grading.sandbox [N]: the start cost

@@ -382,23 +382,96 @@ FORK_UNTIL_REFUSED = """
 """
 
 
-def test_forking_past_the_process_limit_fails_in_that_sandbox_only(needs_bwrap, layout):
+def test_two_sandboxes_at_once_neither_share_nor_steal_their_process_budget(needs_bwrap,
+                                                                             layout):
+    """Sandbox A forks until refused and keeps its children; B, started alongside, still gets
+    the whole budget; A gets nothing more; C, started while B's children live, gets it all
+    again. Each sandbox runs as a uid of its own (as root) and in a pids cgroup of its own
+    (where one can be had), which counts the refusal for the row's flag."""
     limits = Limits(processes=8)
-    other = layout["other"]
+    (layout["tmp"] / "third").mkdir()
     km_a, kc_a = start_kernel(layout["scratch"], limits)
-    km_b, kc_b = start_kernel(other, limits)
+    km_b, kc_b = start_kernel(layout["other"], limits)
+    km_c = None
     try:
         bomb = kernel_json(kc_a, FORK_UNTIL_REFUSED)
-        # the other sandbox, started with the same uid, still has its whole allowance
         neighbour = kernel_json(kc_b, FORK_UNTIL_REFUSED)
+        again_out, again_err = run(kc_a, FORK_UNTIL_REFUSED)  # A's budget is all used
+        km_c, kc_c = start_kernel(layout["tmp"] / "third", limits)
+        third = kernel_json(kc_c, FORK_UNTIL_REFUSED)
+        uids = {km.budget.uid for km in (km_a, km_b, km_c)}
     finally:
-        stop_kernel(km_a)
-        stop_kernel(km_b)
-    print("forks allowed beyond the kernel's own tasks:", bomb, neighbour)
+        for km in (km_a, km_b, km_c):
+            if km is not None:
+                stop_kernel(km)
+    print("forks allowed beyond the kernel's own tasks:", bomb, neighbour, third)
     assert bomb["refused"] == errno.EAGAIN
     assert limits.processes <= bomb["forked"] <= limits.processes + 4
     assert bomb["thread"] == "can't start new thread"  # threads count too
-    assert neighbour == bomb
+    assert neighbour == bomb == third
+    assert (again_err == {"ename": "RuntimeError", "evalue": "can't start new thread"}
+            or '"forked": 0' in again_out), (again_out, again_err)
+    if os.geteuid() == 0:
+        assert len(uids) == 3 and all(u >= sb.SANDBOX_UID_BASE for u in uids)
+    if "pids" in sb.cgroup_support():
+        for km in (km_a, km_b, km_c):
+            assert sb.bounds_hit(km) == ["sandbox:process-limit"]
+
+
+def test_an_ordinary_kernel_hits_no_bound_and_leaves_no_cgroup(needs_bwrap, layout):
+    km, kc = start_kernel(layout["scratch"], Limits())
+    try:
+        assert run(kc, "import numpy; x = numpy.ones(10**6).sum()")[1] is None
+        folders = dict(km.budget.cgroups)
+        assert folders.keys() == sb.cgroup_support().keys()
+        assert all(folder.is_dir() for folder in folders.values())
+    finally:
+        stop_kernel(km)
+    assert sb.bounds_hit(km) == []
+    assert not any(folder.exists() for folder in folders.values())
+
+
+HOLD_IN_CHILDREN = """
+    import json, subprocess, sys, time
+    code = ("import sys, time\\n"
+            "data = b'x' * (250 << 20)\\n"
+            "print('held', flush=True)\\n"
+            "time.sleep(120)\\n")
+    kids = [subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+            for _ in range(4)]
+    held = sum(kid.stdout.readline().strip() == "held" for kid in kids)
+    time.sleep(0.5)
+    alive = sum(kid.poll() is None for kid in kids)
+    print(json.dumps({"held": held, "alive": alive}))
+"""
+
+
+@pytest.mark.parametrize("how", ["cgroup", "watcher"])
+def test_memory_is_bounded_for_the_sandbox_as_a_whole(needs_bwrap, layout, monkeypatch, how):
+    """Four children of 250 MB each under a 600 MB bound: per process each is allowed, together
+    they are not. A memory cgroup kills the biggest (the kernel lives on); without one the
+    grader's watcher stops the whole sandbox. Either way the row is flagged."""
+    if how == "cgroup" and "memory" not in sb.cgroup_support():
+        pytest.skip("no memory cgroup can be made here (the watcher variant runs)")
+    if how == "watcher":
+        monkeypatch.setattr(sb, "cgroup_support", lambda: {})
+    km, kc = start_kernel(layout["scratch"], Limits(memory_mb=600, processes=8))
+    try:
+        if how == "cgroup":
+            result = kernel_json(kc, HOLD_IN_CHILDREN)
+            assert result["alive"] * 250 <= 600, result  # not all four: 1000 MB in all
+            assert run(kc, "1 + 1")[1] is None and km.is_alive()
+        else:
+            kc.execute(textwrap.dedent(HOLD_IN_CHILDREN))
+            deadline = time.monotonic() + 60
+            while km.is_alive() and time.monotonic() < deadline:
+                time.sleep(0.1)
+            assert not km.is_alive()  # the watcher stopped the sandbox
+            assert km.budget.processes == min(8, sb.UNCONTAINED_PROCESSES)
+    finally:
+        stop_kernel(km)
+    assert sb.bounds_hit(km) == ["sandbox:memory-limit"]
+    assert km.budget.cgroups == {}  # removed
 
 
 def test_memory_limit_stops_a_huge_allocation_not_ordinary_work(kernel, layout):
