@@ -9,7 +9,11 @@ messages are collected until the kernel is idle again, with
   works through the sandbox), and killed if it does not come back; the cells not run are
   marked so and the cells before keep what they produced;
 * a bound on the text kept per cell (``Limits.output_kb``; stdout, stderr, tracebacks), so a
-  50 MB print costs nothing but the time to read it;
+  50 MB print costs nothing but the time to read it, and per notebook (``NOTEBOOK_TEXT_CHARS``,
+  all cells together: many cells of output each under the cell's bound make no huge feedback);
+* a bound per notebook on the images kept (``MAX_IMAGE_CHARS``) and on the outcome payloads
+  kept (``NOTEBOOK_PAYLOAD_CHARS``: what a student's own displays of that MIME type can make
+  the grader hold); what is cut marks the cell ``truncated`` (the row's ``output-cut``);
 * only inert output kinds kept for feedback (text and PNG/JPEG images: no HTML, SVG or
   JavaScript that could run in an instructor's browser);
 * the outcome payloads of the harness (:data:`autograder.kernel.harness.MIME`) set apart.
@@ -20,6 +24,7 @@ finished before keep their results, and the run says ``kernel_died``.
 
 from __future__ import annotations
 
+import json
 import queue
 import time
 from dataclasses import dataclass, field
@@ -32,6 +37,10 @@ __all__ = ["CellRun", "RunResult", "run_cells"]
 MAX_IMAGE_CHARS = 4_000_000
 #: Largest outcome payloads per cell (several only if student code displays its own).
 MAX_PAYLOADS = 4
+#: Text kept per notebook, all cells together (each cell also has its own bound).
+NOTEBOOK_TEXT_CHARS = 2_000_000
+#: Outcome payloads kept per notebook, as JSON characters (the harness's own are far smaller).
+NOTEBOOK_PAYLOAD_CHARS = 16_000_000
 #: Seconds an interrupted kernel has to become idle before it is killed.
 INTERRUPT_GRACE = 5.0
 _KEEP_MIME = ("text/plain", "image/png", "image/jpeg")
@@ -60,20 +69,48 @@ class RunResult:
     seconds: float = 0.0
 
 
+@dataclass
+class _NotebookBudget:
+    """What the grader still accepts from the rest of the notebook (characters)."""
+
+    text: int = NOTEBOOK_TEXT_CHARS
+    images: int = MAX_IMAGE_CHARS
+    payloads: int = NOTEBOOK_PAYLOAD_CHARS
+    said: bool = False  # the cut of the notebook's text was told (in the cell it happened)
+
+
 class _Collector:
-    def __init__(self, run: CellRun, text_budget: int, images: list[int]):
-        self.run, self.budget, self.images = run, text_budget, images
+    def __init__(self, run: CellRun, text_budget: int, notebook: _NotebookBudget):
+        self.run, self.budget, self.notebook = run, text_budget, notebook
+
+    def _cut(self) -> None:
+        self.run.truncated = True
 
     def _text(self, text: str) -> str:
-        if len(text) <= self.budget:
-            self.budget -= len(text)
-            return text
-        cut = text[:max(0, self.budget)]
-        self.budget = 0
-        if not self.run.truncated:
-            self.run.truncated = True
-            cut += "\n[... output cut: more than the grader keeps per cell ...]\n"
-        return cut
+        room = min(self.budget, self.notebook.text)
+        where = "per cell" if self.budget <= self.notebook.text else "per notebook"
+        kept = text if len(text) <= room else text[:max(0, room)]
+        self.budget -= len(kept)
+        self.notebook.text -= len(kept)
+        if len(kept) < len(text) and not self.run.truncated:
+            self._cut()
+            if where == "per cell" or not self.notebook.said:  # the notebook's cut, said once
+                self.notebook.said = self.notebook.said or where == "per notebook"
+                kept += f"\n[... output cut: more than the grader keeps {where} ...]\n"
+        return kept
+
+    def _payload(self, payload) -> None:
+        if len(self.run.payloads) >= MAX_PAYLOADS:
+            return
+        try:
+            size = len(json.dumps(payload, separators=(",", ":")))
+        except (TypeError, ValueError):
+            return
+        if size > self.notebook.payloads:
+            self._cut()
+            return
+        self.notebook.payloads -= size
+        self.run.payloads.append(payload)
 
     def add(self, msg: dict) -> None:
         kind, content = msg["header"]["msg_type"], msg.get("content", {})
@@ -90,17 +127,19 @@ class _Collector:
         elif kind in ("display_data", "execute_result"):
             data = content.get("data", {}) or {}
             if MIME in data:
-                if len(self.run.payloads) < MAX_PAYLOADS:
-                    self.run.payloads.append(data[MIME])
+                self._payload(data[MIME])
                 return
             kept = {}
             if isinstance(data.get("text/plain"), str):
                 kept["text/plain"] = self._text(data["text/plain"])
             for mime in _KEEP_MIME[1:]:
                 img = data.get(mime)
-                if isinstance(img, str) and self.images[0] + len(img) <= MAX_IMAGE_CHARS:
-                    self.images[0] += len(img)
-                    kept[mime] = img
+                if isinstance(img, str):
+                    if len(img) <= self.notebook.images:
+                        self.notebook.images -= len(img)
+                        kept[mime] = img
+                    else:
+                        self._cut()
             if kept:
                 out = {"output_type": "display_data", "data": kept, "metadata": {}}
                 if kind == "execute_result":
@@ -153,7 +192,7 @@ def run_cells(km, kc, sources: dict[int, str], cell_timeout: float, notebook_tim
     start = time.monotonic()
     deadline = start + notebook_timeout
     result = RunResult()
-    images = [0]
+    notebook = _NotebookBudget()
     stopped = False
     for index, code in sources.items():
         run = CellRun(index)
@@ -167,7 +206,7 @@ def run_cells(km, kc, sources: dict[int, str], cell_timeout: float, notebook_tim
         if not km.is_alive():
             result.kernel_died = stopped = True
             continue
-        collector = _Collector(run, output_kb * 1024, images)
+        collector = _Collector(run, output_kb * 1024, notebook)
         # the harness cells stay out of In/Out: the probes are no business of the notebook
         harness = code.startswith("import autograder.kernel.harness")
         msg_id = kc.execute(code, store_history=not harness, allow_stdin=False,
