@@ -336,7 +336,7 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
     if any(c.truncated for c in run.cells.values()):
         flags.append("output-cut")
     flags += [f"duplicated:{g}" for g in asm.duplicates]
-    flags += sandbox_flags(run, asm, str(scratch))
+    flags += sandbox_flags(run, asm, str(km.home))
     flags += [f for f in sb.bounds_hit(km) if f not in flags]  # the sandbox's cgroups, watcher
     answered = {nbgrader_meta(c).get("grade_id"): c.source for c in student_nb.cells}
     if any(gid in answered and answered[gid].strip() != src.stub_answers.get(gid, "").strip()

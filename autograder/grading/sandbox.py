@@ -3,16 +3,21 @@
 ``start_kernel(scratch, limits)`` starts an ipykernel that
 
 - sees a read-only root made of ``/usr``, ``/bin``, ``/lib*``, ``/etc``, the grader's Python
-  (``sys.prefix`` and ``sys.base_prefix``, read-only, and nothing else of the folders around
-  them: a venv at ``/work/main/.venv`` shows ``/work/main`` holding only ``.venv``), the
-  read-only binds the caller asks for (``extra_ro``), and ``scratch``: the only writable place,
-  holding that student's copy of the notebook.  SUBMISSIONS, OUT, other students, the gradebook,
-  ``solutions/`` and ``rotations/`` are simply not there (the venv's editable install of
-  rotation-course points at the repository, which is not bound, so ``import rotations`` fails);
+  (a venv at ``VENV``, ``/opt/venv``, the installation it was made from at its own path), the
+  read-only folders the caller asks for (``extra_ro``, copied into a read-only tmpfs), and its
+  home ``HOME`` (``/home/student``): a tmpfs of ``Limits.scratch_mb`` holding copies of the
+  regular files of the host's ``scratch`` folder (the student's notebook), the only writable
+  place but ``/tmp``.  The host's ``scratch`` is not mounted: what the kernel writes never
+  reaches the host and is gone with the kernel, and no path of OUT is mounted.  SUBMISSIONS,
+  OUT, other students, the gradebook, ``solutions/`` and ``rotations/`` are simply not there
+  (the venv's editable install of rotation-course points at the repository, which is not
+  bound, so ``import rotations`` fails);
 - has a private ``/tmp`` (a tmpfs of ``Limits.tmp_mb``), a new ``/proc`` of its own PID
   namespace and a minimal ``/dev``;
 - has no network (new network namespace: only its own loopback, with nothing listening); the
-  grader talks to it over ZMQ's ``ipc`` transport, sockets ``scratch/.kernel-ipc-N``;
+  grader talks to it over ZMQ's ``ipc`` transport, with the connection file and the sockets in
+  a fresh runtime folder ``/tmp/rotations-kernel-XXXX`` bound at its own path (as root, the
+  kernel's uid may write there only until the kernel is ready);
 - has an environment built from nothing (:func:`kernel_env`): no variable of the grader
   (``ROTATIONS_HIDDEN_SEED``, ``JPY_PARENT_PID``, ...) reaches it;
 - runs in its own PID namespace with ``--die-with-parent``: :func:`stop_kernel` kills the
@@ -64,9 +69,15 @@ For the caller:
 - ``RLIMIT_AS`` and ``RLIMIT_CPU`` hold per process; the memory of the whole sandbox is the
   cgroup's or the watcher's (see above).  ``file_mb`` bounds one file, not how many the kernel
   writes into scratch.
-- After the kernel, scratch is hostile: it may hold symbolic links (to anything on the host),
-  FIFOs and many files.  Read only regular files without following links (``O_NOFOLLOW``),
-  and never write there as the grader.
+- What the kernel can still read about the host: the bind mounts in ``/proc/self/mountinfo``
+  (and bwrap's command line, ``/proc/1/cmdline``) name the host folders of the Python
+  installation and of the venv (a bind shows its source's path within its file system; so do
+  the venv's own files, e.g. its scripts' ``#!`` lines) and the runtime folder; no folder of
+  OUT, SUBMISSIONS or the student's scratch.
+- Without the sandbox the kernel works in ``scratch`` itself, which is then hostile after the
+  kernel: it may hold symbolic links (to anything on the host), FIFOs and many files.  Read
+  only regular files without following links (``O_NOFOLLOW``), and never write there as the
+  grader.
 - The sandbox dies with the *thread* that started it (``--die-with-parent``).
 - ``extra_ro`` destinations must lie outside ``/usr``, ``/etc`` and the Python folders.
 
@@ -107,9 +118,15 @@ PROBE_UID = 65534
 #: threads it starts while it runs a cell.
 KERNEL_TASKS = 13
 
-#: Connection file and ZMQ ipc socket prefix, inside ``scratch``.
-CONNECTION_FILE = ".kernel.json"
-IPC_PREFIX = ".kernel-ipc"
+#: Connection file and ZMQ ipc socket prefix, in the kernel's runtime folder (a fresh temporary
+#: folder of the grader, bound at the same path: the grader reaches the sockets there).
+CONNECTION_FILE = "kernel.json"
+IPC_PREFIX = "ipc"
+#: The student's home in the sandbox: a tmpfs of ``Limits.scratch_mb`` holding the files of the
+#: host's scratch folder (copied in, so no host path of it is mounted).
+HOME = "/home/student"
+#: Where a virtual environment of the grader's Python is bound in the sandbox.
+VENV = "/opt/venv"
 
 INSTALL_HINT = ("install it with `apt-get install bubblewrap` (Debian, Ubuntu; `dnf install "
                 "bubblewrap` on Fedora)")
@@ -135,6 +152,8 @@ class Limits:
                  carried here so that one object holds every limit.
     tmp_mb:      size of the sandbox's private ``/tmp`` and of its ``/dev/shm`` (tmpfs, each;
                  their pages are memory that ``RLIMIT_AS`` does not count, hence small).
+    scratch_mb:  size of the student's writable home (``HOME``, a tmpfs holding a copy of the
+                 notebook): one student filling it touches nobody else's.
     """
 
     memory_mb: int = 2048
@@ -143,6 +162,7 @@ class Limits:
     file_mb: int = 64
     output_kb: int = 256
     tmp_mb: int = 64
+    scratch_mb: int = 256
 
     def __post_init__(self):
         for name, value in asdict(self).items():
@@ -181,6 +201,9 @@ def own_tasks():  # tasks of our uid that we can see (those in inner user namesp
 drop = cfg["drop_to"]
 if drop:
     uid, gid = drop
+    for top, dirs, files in os.walk(cfg["home"]):  # the student's copies are the student's
+        for name in [top] + [os.path.join(top, n) for n in dirs + files]:
+            os.lchown(name, uid, gid)
     os.setgroups([])
     os.setgid(gid)
     os.setuid(uid)
@@ -206,16 +229,18 @@ os.execve(cfg["argv"][0], cfg["argv"], cfg["env"])
 """
 
 
-def kernel_env(scratch: Path, env: dict | None = None, tmp: str = "/tmp") -> dict[str, str]:
+def kernel_env(scratch: Path | str, env: dict | None = None, tmp: str = "/tmp",
+               python: str | None = None) -> dict[str, str]:
     """The kernel's whole environment, built from nothing: what a kernel needs, then ``env``.
 
     Nothing comes from the grader's own environment.  Caches and configuration of IPython,
     Jupyter and matplotlib go to ``tmp`` (the sandbox's private ``/tmp``; a fresh folder for
-    an unsandboxed kernel), so ``scratch`` keeps only the notebook (and the connection file
-    and sockets); ``HOME`` is ``scratch``.
+    an unsandboxed kernel), so ``scratch`` keeps only what the student writes; ``HOME`` is
+    ``scratch`` (the sandbox's ``HOME``).  ``python``: the kernel's Python (its folder comes
+    first on ``PATH``), by default the grader's.
     """
     base = {
-        "PATH": f"{sys.prefix}/bin:/usr/local/bin:/usr/bin:/bin",
+        "PATH": f"{os.path.dirname(python or sys.executable)}:/usr/local/bin:/usr/bin:/bin",
         "HOME": str(scratch),
         "LANG": "C.UTF-8",
         "TMPDIR": tmp,
@@ -251,32 +276,47 @@ def _bwrap() -> str | None:
     return shutil.which("bwrap")
 
 
-def _python_roots() -> list[str]:
-    """The folders the kernel's Python needs: the venv and the installation it was made from."""
+def _in_venv() -> bool:
+    return sys.prefix != sys.base_prefix
+
+
+def inside_python() -> str:
+    """The grader's Python as the sandbox sees it: a venv at ``VENV``, else where it is."""
+    if _in_venv():
+        return f"{VENV}/bin/{os.path.basename(sys.executable)}"
+    return sys.executable
+
+
+def _python_roots() -> list[tuple[str, str]]:
+    """(host, inside) folders the kernel's Python needs: the venv (at ``VENV``) and the
+    installation it was made from (at its own path)."""
     exe_root = os.path.dirname(os.path.dirname(os.path.realpath(sys.executable)))
-    roots = []
-    for p in sorted({os.path.realpath(p) for p in (sys.prefix, sys.exec_prefix, sys.base_prefix,
-                                                   sys.base_exec_prefix, exe_root)}):
+    roots: list[tuple[str, str]] = []
+    if _in_venv():
+        roots.append((os.path.realpath(sys.prefix), VENV))
+    bases = {os.path.realpath(p) for p in (sys.base_prefix, sys.base_exec_prefix)}
+    if not _in_venv():
+        bases |= {os.path.realpath(sys.prefix), exe_root}
+    for p in sorted(bases):
         if p in ("/", "/usr") or p.startswith("/usr/"):
             continue  # bound anyway
-        if not any(p.startswith(r + "/") for r in roots):
-            roots.append(p)
-    # a venv is also reached through its own, unresolved path (sys.prefix)
-    for p in (sys.prefix, sys.base_prefix):
-        if p not in roots and not p.startswith("/usr/") and p != "/usr" and os.path.isdir(p):
-            if not any(p.startswith(r + "/") for r in roots):
-                roots.append(p)
+        if not any(p.startswith(h + "/") or p == h for h, _ in roots):
+            roots.append((p, p))
     return roots
 
 
-def _bwrap_argv(bwrap: str, scratch: Path, limits: Limits,
-                extra_ro: dict[Path, Path] | None, as_root: bool) -> list[str]:
+def _bwrap_argv(bwrap: str, limits: Limits, as_root: bool, runtime: Path,
+                files: list[tuple[int, str]], ro_folders: list[str]) -> list[str]:
+    """bwrap's command line: a root of read-only binds, the student's tmpfs home, the
+    read-only tmpfs folders ``ro_folders``, ``files`` (fd, path inside) copied in, and the
+    kernel's runtime folder bound read-write at its own path."""
     argv = [bwrap, "--die-with-parent", "--new-session", "--clearenv"]
     if as_root:
         # no user namespace (its uid 0 would be the real root, exempt from RLIMIT_NPROC): the
-        # launcher keeps only the capabilities to drop to the sandbox's uid, then makes its own
+        # launcher keeps only the capabilities to hand the home to the sandbox's uid and to
+        # drop to it, then makes its own
         argv += ["--unshare-ipc", "--unshare-pid", "--unshare-net", "--unshare-uts",
-                 "--unshare-cgroup-try", "--cap-drop", "ALL",
+                 "--unshare-cgroup-try", "--cap-drop", "ALL", "--cap-add", "CAP_CHOWN",
                  "--cap-add", "CAP_SETUID", "--cap-add", "CAP_SETGID"]
     else:
         argv += ["--unshare-all", "--unshare-user", "--disable-userns"]
@@ -288,14 +328,13 @@ def _bwrap_argv(bwrap: str, scratch: Path, limits: Limits,
     argv += ["--ro-bind", "/usr", "/usr", "--ro-bind", "/etc", "/etc",
              "--proc", "/proc", "--dev", "/dev", "--remount-ro", "/dev",
              "--perms", "1777", "--size", str(limits.tmp_mb << 20), "--tmpfs", "/dev/shm",
-             "--perms", "1777", "--size", str(limits.tmp_mb << 20), "--tmpfs", "/tmp"]
-    binds = [("--ro-bind", root, root) for root in _python_roots()]
-    binds += [("--ro-bind", str(Path(host).resolve(strict=True)), str(inside))
-              for host, inside in (extra_ro or {}).items()]
-    # (the launcher enters scratch: as root, bwrap has no right to, scratch being nobody's)
-    binds.append(("--bind", str(scratch), str(scratch)))
+             "--perms", "1777", "--size", str(limits.tmp_mb << 20), "--tmpfs", "/tmp",
+             "--size", str(limits.scratch_mb << 20), "--tmpfs", HOME]
+    binds = [("--ro-bind", host, inside) for host, inside in _python_roots()]
+    binds += [("--tmpfs", None, folder) for folder in ro_folders]
+    binds.append(("--bind", str(runtime), str(runtime)))
     bound = {"/usr", "/etc", "/proc", "/dev"}  # trees bwrap cannot make folders in
-    made = {"/tmp"}
+    made = {"/tmp", HOME}
     for option, source, dest in binds:
         # the folders leading to a bind would be made by bwrap with mode 0700 (as root): make
         # them 0555, so that the sandbox's uid can pass through them but not write there
@@ -306,18 +345,41 @@ def _bwrap_argv(bwrap: str, scratch: Path, limits: Limits,
             if ancestor not in made and not inside_bound:
                 argv += ["--perms", "0555", "--dir", ancestor]
                 made.add(ancestor)
-        argv += [option, source, dest]
+        argv += [option, dest] if source is None else [option, source, dest]
         bound.add(dest)
+    for fd, dest in files:
+        argv += ["--perms", "0644", "--file", str(fd), dest]
+    for folder in ro_folders:
+        argv += ["--remount-ro", folder]
     argv += ["--remount-ro", "/", "--chdir", "/"]  # the folders made above: read-only too
     return argv
 
 
-def _chown_tree(folder: Path, uid: int, gid: int) -> None:
-    """Hand ``folder`` and everything in it to uid/gid (symbolic links themselves, not targets)."""
-    os.lchown(folder, uid, gid)
+def _regular_files(folder: Path, inside: str, top_only: bool) -> list[tuple[Path, str]]:
+    """(host file, path inside) of the regular files of ``folder`` (links are not followed,
+    FIFOs and the like skipped); ``top_only``: not its subfolders."""
+    found = []
     for dirpath, dirnames, filenames in os.walk(folder):
-        for name in dirnames + filenames:
-            os.lchown(os.path.join(dirpath, name), uid, gid)
+        if top_only:
+            dirnames.clear()
+        dirnames[:] = [d for d in dirnames if d != "__pycache__"]
+        for name in sorted(filenames):
+            path = Path(dirpath, name)
+            if stat.S_ISREG(os.lstat(path).st_mode):
+                found.append((path, str(Path(inside, path.relative_to(folder)))))
+    return found
+
+
+def _open_files(pairs: list[tuple[Path, str]]) -> list[tuple[int, str]]:
+    fds = []
+    try:
+        for path, dest in pairs:
+            fds.append((os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_CLOEXEC), dest))
+    except BaseException:
+        for fd, _ in fds:
+            os.close(fd)
+        raise
+    return fds
 
 
 # -- the sandbox's budget: a uid of its own, cgroups, the memory watcher ------------------------
@@ -590,24 +652,29 @@ class SandboxedKernelManager(KernelManager):
     :func:`start_kernel`; the connection file is handed to the sandbox's uid when needed."""
 
     def __init__(self, *, launch_prefix: list[str], launcher_cfg: dict,
-                 owner: tuple[int, int] | None, sandboxed: bool, limits: Limits, **kwargs):
+                 owner: tuple[int, int] | None, sandboxed: bool, limits: Limits,
+                 python: str, **kwargs):
         super().__init__(**kwargs)
         self._launch_prefix = launch_prefix
         self._launcher_cfg = launcher_cfg
         self._owner = owner
+        self._python = python
         self.sandboxed = sandboxed
         self.limits = limits
+        self.home = launcher_cfg["cwd"]  # the student's folder, as the kernel sees it
+        self.budget: _Budget | None = None
         self._sandbox_init: tuple[int, str] | None = None  # (host pid, start time) of PID 1
         self._sandbox_client: BlockingKernelClient | None = None
         self._private_tmp: str | None = None  # the unsandboxed kernel's /tmp
+        self._runtime: str | None = None  # connection file and sockets
 
     def format_kernel_cmd(self, extra_arguments=None) -> list[str]:
         cfg = dict(self._launcher_cfg)
         # parent_handle=1: "my parent is an init", so no parent poller (in a PID namespace it
         # would see parent pid 1 and quit) and no "Ctrl-C will not work" banner
-        cfg["argv"] = [sys.executable, "-m", "ipykernel_launcher", "-f", self.connection_file,
+        cfg["argv"] = [self._python, "-m", "ipykernel_launcher", "-f", self.connection_file,
                        "--IPKernelApp.parent_handle=1"]
-        return self._launch_prefix + [sys.executable, "-I", "-S", "-c", _LAUNCHER,
+        return self._launch_prefix + [self._python, "-I", "-S", "-c", _LAUNCHER,
                                       json.dumps(cfg)]
 
     def write_connection_file(self, **kwargs) -> None:
@@ -616,29 +683,33 @@ class SandboxedKernelManager(KernelManager):
             os.chown(self.connection_file, *self._owner, follow_symlinks=False)
 
 
+def _runtime_folder() -> Path:
+    """A fresh folder for the kernel's connection file and sockets, with a short path that
+    names nothing of the grader's (``/tmp/rotations-kernel-XXXX``)."""
+    base = "/tmp" if os.path.isdir("/tmp") and os.access("/tmp", os.W_OK) else None
+    return Path(tempfile.mkdtemp(prefix="rotations-kernel-", dir=base))
+
+
 def start_kernel(scratch: Path, limits: Limits, sandbox: bool = True, env: dict | None = None,
                  extra_ro: dict[Path, Path] | None = None, *, startup_timeout: float = 60.0,
                  log: Path | None = None) -> tuple[KernelManager, BlockingKernelClient]:
-    """Start an ipykernel whose only writable place is `scratch` (which holds that student's
-    notebook copy); returns a started jupyter_client KernelManager and a started, ready
-    blocking client.
+    """Start an ipykernel for the student whose files are in ``scratch``; returns a started
+    jupyter_client KernelManager and a started, ready blocking client.
 
-    ``env`` is added to :func:`kernel_env` (e.g. ``PYTHONPATH`` of a harness bound by
-    ``extra_ro``, a map host path -> path in the sandbox, read-only).  ``sandbox=False``: the
-    same kernel, environment and limits without bwrap (see the module's docstring).  The
-    kernel's stdout/stderr (and bwrap's messages) go to ``log`` if given, else to ours.
-    Raises :class:`SandboxUnavailable` when ``sandbox`` and bwrap cannot be used, and
-    ``RuntimeError`` when the kernel does not become ready within ``startup_timeout``.
+    Sandboxed, the regular files at the top of ``scratch`` are copied into the sandbox's home
+    (``HOME``, a tmpfs of ``Limits.scratch_mb``: the only writable place but ``/tmp``), and
+    ``scratch`` itself is not mounted: nothing the kernel writes reaches the host, and what it
+    wrote is gone with it.  ``extra_ro`` (host folder -> folder in the sandbox) is copied in the
+    same way, read-only (e.g. a harness on ``PYTHONPATH``, given in ``env``, which is added to
+    :func:`kernel_env`).  ``sandbox=False``: the same kernel, environment and limits without
+    bwrap, in ``scratch`` itself (see the module's docstring).  The kernel's stdout/stderr
+    (and bwrap's messages) go to ``log`` if given, else to ours.  Raises
+    :class:`SandboxUnavailable` when ``sandbox`` and bwrap cannot be used, and ``RuntimeError``
+    when the kernel does not become ready within ``startup_timeout``.
     """
     scratch = Path(scratch).resolve(strict=True)
     if not scratch.is_dir():
         raise NotADirectoryError(f"scratch must be a folder: {scratch}")
-    ip = str(scratch / IPC_PREFIX)
-    if len(os.fsencode(ip)) + 2 > _SUN_PATH_MAX:
-        raise ValueError(f"scratch path too long for the kernel's Unix sockets ({ip}-N must be "
-                         f"at most {_SUN_PATH_MAX} bytes): use a shorter OUT folder")
-    for stale in [scratch / CONNECTION_FILE, *scratch.glob(IPC_PREFIX + "-*")]:
-        stale.unlink(missing_ok=True)  # left by an earlier kernel: maybe links planted there
     as_root = os.geteuid() == 0
     owner = None
     if sandbox:
@@ -646,37 +717,60 @@ def start_kernel(scratch: Path, limits: Limits, sandbox: bool = True, env: dict 
         if problem:
             raise SandboxUnavailable(problem)
     budget = _Budget(limits, sandbox)
+    runtime = _runtime_folder()
+    fds: list[tuple[int, str]] = []
     try:
+        if len(os.fsencode(str(runtime / IPC_PREFIX))) + 2 > _SUN_PATH_MAX:
+            raise ValueError(f"the kernel's sockets in {runtime} would have too long a path "
+                             f"(at most {_SUN_PATH_MAX} bytes): set a shorter TMPDIR")
         if sandbox:
-            prefix = budget.prefix() + _bwrap_argv(_bwrap(), scratch, limits, extra_ro, as_root)
+            pairs = _regular_files(scratch, HOME, top_only=True)
+            for host, inside in (extra_ro or {}).items():
+                pairs += _regular_files(Path(host).resolve(strict=True), str(inside), False)
+            fds = _open_files(pairs)
+            prefix = budget.prefix() + _bwrap_argv(
+                _bwrap(), limits, as_root, runtime, fds,
+                [str(inside) for inside in (extra_ro or {}).values()])
             if as_root:
                 owner = (budget.uid, budget.uid)
-                _chown_tree(scratch, *owner)
-            tmp = None
+                os.chown(runtime, *owner)  # the kernel makes its sockets there
+            home, tmp, python = HOME, None, inside_python()
         else:
             prefix = budget.prefix()
             tmp = tempfile.mkdtemp(prefix="kernel-tmp-")  # removed by stop_kernel
+            home, python = str(scratch), sys.executable
     except BaseException:
+        for fd, _ in fds:
+            os.close(fd)
         budget.close()
+        shutil.rmtree(runtime, ignore_errors=True)
         raise
-    cfg = {"drop_to": list(owner) if owner else None,
+    cfg = {"drop_to": list(owner) if owner else None, "home": home,
            "limits": {**asdict(limits), "processes": budget.processes},
-           "kernel_tasks": KERNEL_TASKS, "env": kernel_env(scratch, env, tmp or "/tmp"),
-           "cwd": str(scratch)}
+           "kernel_tasks": KERNEL_TASKS,
+           "env": kernel_env(home, env, tmp or "/tmp", python), "cwd": home}
     km = SandboxedKernelManager(launch_prefix=prefix, launcher_cfg=cfg, owner=owner,
-                                sandboxed=sandbox, limits=limits, transport="ipc", ip=ip,
-                                connection_file=str(scratch / CONNECTION_FILE))
+                                sandboxed=sandbox, limits=limits, python=python,
+                                transport="ipc", ip=str(runtime / IPC_PREFIX),
+                                connection_file=str(runtime / CONNECTION_FILE))
     km._private_tmp = tmp
+    km._runtime = str(runtime)
     km.budget = budget
-    out = open(log, "ab") if log is not None else None  # noqa: SIM115 (the kernel keeps it)
+    # the kernel's output goes to a file in the runtime folder (its path names nothing of the
+    # grader's: the kernel can read where its stdout goes), appended to ``log`` when it stops
+    km._log = (runtime / "kernel.log", Path(log)) if log is not None else None
+    out = open(runtime / "kernel.log", "ab") if log is not None else None  # noqa: SIM115
     try:
-        km.start_kernel(env={"PATH": "/usr/bin:/bin"}, cwd=str(scratch),
+        km.start_kernel(env={"PATH": "/usr/bin:/bin"}, cwd="/" if sandbox else str(scratch),
+                        pass_fds=[fd for fd, _ in fds],
                         **({"stdout": out, "stderr": subprocess.STDOUT} if out else {}))
         budget.watch(km.provisioner.pid)
     except BaseException:
         stop_kernel(km)
         raise
     finally:
+        for fd, _ in fds:
+            os.close(fd)
         if out is not None:
             out.close()
     kc = km.blocking_client()
@@ -689,6 +783,9 @@ def start_kernel(scratch: Path, limits: Limits, sandbox: bool = True, env: dict 
         where = f" (see {log})" if log else ""
         raise RuntimeError(f"the {'sandboxed ' if sandbox else ''}kernel did not start{where}: "
                            f"{exc}") from exc
+    if owner is not None:  # the sockets are made: the kernel may write nothing more there
+        os.chown(runtime, 0, 0)
+        os.chmod(runtime, 0o755)
     if sandbox:
         km._sandbox_init = _namespace_init(km.provisioner.pid)
     return km, kc
@@ -722,10 +819,16 @@ def stop_kernel(km) -> None:
     if budget is not None:
         budget.close()
     km.cleanup_resources()
-    tmp = getattr(km, "_private_tmp", None)
-    if tmp:
-        shutil.rmtree(tmp, ignore_errors=True)
-        km._private_tmp = None
+    logs = getattr(km, "_log", None)
+    if logs is not None:
+        km._log = None
+        with contextlib.suppress(OSError), open(logs[0], "rb") as src, open(logs[1], "ab") as dst:
+            shutil.copyfileobj(src, dst)
+    for attr in ("_private_tmp", "_runtime"):
+        folder = getattr(km, attr, None)
+        if folder:
+            shutil.rmtree(folder, ignore_errors=True)
+            setattr(km, attr, None)
 
 
 # -- /proc helpers ----------------------------------------------------------------------------
@@ -818,22 +921,22 @@ def sandbox_available() -> str | None:
                 + INSTALL_HINT)
     as_root = os.geteuid() == 0
     with tempfile.TemporaryDirectory(prefix="sandbox-probe-") as tmp:
-        scratch = Path(tmp).resolve()
+        runtime = Path(tmp).resolve()
         if as_root:
-            _chown_tree(scratch, PROBE_UID, PROBE_UID)
-        cfg = {"drop_to": [PROBE_UID, PROBE_UID] if as_root else None,
+            os.chown(runtime, PROBE_UID, PROBE_UID)
+        cfg = {"drop_to": [PROBE_UID, PROBE_UID] if as_root else None, "home": HOME,
                "limits": asdict(Limits()), "kernel_tasks": KERNEL_TASKS,
-               "env": kernel_env(scratch), "cwd": str(scratch),
-               "argv": [sys.executable, "-I", "-S", "-c",
+               "env": kernel_env(HOME, python=inside_python()), "cwd": str(runtime),
+               "argv": [inside_python(), "-I", "-S", "-c",
                         "import os; open('probe', 'w').write(str(os.getuid()))"]}
-        argv = _bwrap_argv(bwrap, scratch, Limits(), None, as_root) + [
-            sys.executable, "-I", "-S", "-c", _LAUNCHER, json.dumps(cfg)]
+        argv = _bwrap_argv(bwrap, Limits(), as_root, runtime, [], []) + [
+            inside_python(), "-I", "-S", "-c", _LAUNCHER, json.dumps(cfg)]
         try:
             proc = subprocess.run(argv, capture_output=True, text=True, timeout=60,
                                   env={"PATH": "/usr/bin:/bin"})
         except (OSError, subprocess.TimeoutExpired) as exc:
             return f"bubblewrap ({bwrap}) could not be run: {exc}; reinstall it: {INSTALL_HINT}"
-        if proc.returncode != 0 or not (scratch / "probe").exists():
+        if proc.returncode != 0 or not (runtime / "probe").exists():
             version = subprocess.run([bwrap, "--version"], capture_output=True,
                                      text=True).stdout.strip()
             return (f"bubblewrap is installed ({version or bwrap}) but cannot make a sandbox "

@@ -190,12 +190,13 @@ def test_limits_reject_nonsense():
 
 # -- the file system -------------------------------------------------------------------------
 
-def test_writes_outside_scratch_fail(kernel, layout):
-    site = Path(sys.prefix, "lib", f"python{sys.version_info[0]}.{sys.version_info[1]}",
+def test_writes_outside_the_home_fail_and_the_home_stays_inside(kernel, layout):
+    site = Path(sb.VENV, "lib", f"python{sys.version_info[0]}.{sys.version_info[1]}",
                 "site-packages")
     targets = [Path("/etc/planted"), Path("/usr/planted"), Path("/planted"), Path("/dev/planted"),
-               Path(sys.prefix) / "planted", site / "sitecustomize.py",
-               Path(sys.base_prefix) / "planted", layout["scratch"].parent / "planted",
+               Path(sb.VENV) / "planted", site / "sitecustomize.py",
+               Path(sys.base_prefix) / "planted", Path(sys.prefix) / "planted",
+               layout["scratch"] / "planted", layout["scratch"].parent / "planted",
                layout["other"] / "planted"]
     result = kernel_json(kernel, f"""
         import json, os
@@ -207,25 +208,30 @@ def test_writes_outside_scratch_fail(kernel, layout):
                 result[path] = "written"
             except OSError as exc:
                 result[path] = exc.errno
-        with open("own.txt", "w") as f:          # scratch itself is writable
+        with open("own.txt", "w") as f:          # the home is writable
             f.write("mine")
         with open("/tmp/private.txt", "w") as f:  # and so is the private /tmp
             f.write("mine")
-        print(json.dumps(result))
+        print(json.dumps({{"result": result, "home": os.getcwd(), "files": sorted(os.listdir()),
+                          "notebook": open("00-rotation-matrices.ipynb").read()}}))
     """)
-    for path, outcome in result.items():
+    for path, outcome in result["result"].items():
         assert outcome in (errno.EROFS, errno.EACCES, errno.ENOENT), (path, outcome)
-    assert sum(outcome == errno.EROFS for outcome in result.values()) >= 6  # read-only mounts
+    assert sum(outcome == errno.EROFS for outcome in result["result"].values()) >= 6
     for target in targets:
         assert not target.exists(), target
-    assert (layout["scratch"] / "own.txt").read_text() == "mine"
+    assert result["home"] == sb.HOME == "/home/student"
+    assert result["files"] == ["00-rotation-matrices.ipynb", "own.txt"]  # the copy, and its own
+    assert result["notebook"] == "{}"
+    assert sorted(p.name for p in layout["scratch"].iterdir()) == ["00-rotation-matrices.ipynb"]
     assert not Path("/tmp/private.txt").exists()  # the sandbox's /tmp is its own
 
 
 def test_other_students_out_and_repository_are_invisible(kernel, layout):
-    hidden = [layout["other"] / "00-rotation-matrices.ipynb",
+    hidden = [layout["scratch"] / "00-rotation-matrices.ipynb",
+              layout["other"] / "00-rotation-matrices.ipynb",
               layout["subs"] / "00-rotation-matrices.ipynb",
-              layout["out"] / "gradebook.db", layout["out"] / "grades.csv",
+              layout["out"] / "gradebook.db", layout["out"] / "grades.csv", Path(sys.prefix),
               ROOT / "solutions", ROOT / "rotations", ROOT / "autograder", ROOT / "README.md"]
     for path in hidden:
         assert path.exists(), path  # the host sees them: the test can fail
@@ -237,31 +243,47 @@ def test_other_students_out_and_repository_are_invisible(kernel, layout):
                 seen[path] = os.listdir(path) if os.path.isdir(path) else open(path).read()
             except OSError as exc:
                 seen[path] = type(exc).__name__
-        listing = {{d: sorted(os.listdir(d)) for d in
-                   ({str(layout["scratch"].parent)!r}, {str(layout["out"])!r},
-                    os.path.dirname(sys.prefix), "/")}}
         pids = [p for p in os.listdir("/proc") if p.isdigit()]
         try:
             os.kill({os.getpid()}, 0)  # the grader's pid
             grader = "reachable"
         except OSError as exc:
             grader = type(exc).__name__
-        print(json.dumps({{"seen": seen, "listing": listing, "pids": len(pids), "grader": grader,
-                          "dev": sorted(os.listdir("/dev"))}}))
+        links = []
+        for pid in pids:
+            try:
+                fds = os.listdir(f"/proc/{{pid}}/fd")
+            except OSError:
+                continue
+            for fd in fds:
+                try:
+                    links.append(os.readlink(f"/proc/{{pid}}/fd/{{fd}}"))
+                except OSError:
+                    pass
+        print(json.dumps({{"seen": seen, "root": sorted(os.listdir("/")), "pids": len(pids),
+                          "grader": grader, "dev": sorted(os.listdir("/dev")),
+                          "prefix": sys.prefix, "mountinfo": open("/proc/self/mountinfo").read(),
+                          "environ": dict(os.environ), "fds": links,
+                          "cmdline": open("/proc/self/cmdline").read()
+                                     + open("/proc/1/cmdline").read()}}))
     """)
     for path, what in result["seen"].items():
         assert what in ("FileNotFoundError", "PermissionError"), (path, what)
-    listing = result["listing"]
-    assert listing[str(layout["scratch"].parent)] == ["alice"]
-    assert listing[str(layout["out"])] == ["work"]
-    assert listing[os.path.dirname(sys.prefix)] == [os.path.basename(sys.prefix)]
-    assert set(listing["/"]) <= {"bin", "sbin", "lib", "lib32", "lib64", "libx32", "usr", "etc",
-                                 "proc", "dev", "tmp", *(Path(p).parts[1] for p in
-                                                         (sys.prefix, sys.base_prefix,
-                                                          str(layout["scratch"])))}
+    assert set(result["root"]) <= {"bin", "sbin", "lib", "lib32", "lib64", "libx32", "usr",
+                                   "etc", "proc", "dev", "tmp", "home", "opt",
+                                   Path(sys.base_prefix).parts[1]}
     assert result["pids"] <= 3  # its own PID namespace: bwrap's init, the kernel, no grader
     assert result["grader"] == "ProcessLookupError"
     assert not {"vda", "sda", "nvme0n1", "mem", "kmsg"} & set(result["dev"])
+    # no host path of the grader's folders (OUT, the student's scratch, the test's folder) in
+    # what the kernel can read about itself; the venv is at a neutral path
+    assert result["prefix"] == sb.VENV or sys.prefix == sys.base_prefix
+    seen_by_kernel = "\n".join([result["mountinfo"], json.dumps(result["environ"]),
+                                 result["cmdline"], *result["fds"]])
+    for host in (layout["out"], layout["scratch"], layout["tmp"], ROOT / "autograder"):
+        assert str(host) not in seen_by_kernel, host
+    print("host folders the kernel's mountinfo still names:", sorted(
+        {line.split()[3] for line in result["mountinfo"].splitlines()} - {"/", "/newroot"}))
 
 
 def test_reference_is_not_importable_but_extra_ro_is(needs_bwrap, layout):
@@ -323,7 +345,7 @@ def test_environment_is_built_from_nothing(needs_bwrap, layout, monkeypatch):
     assert SEED_ENV not in env and "GRADER_ONLY_VARIABLE" not in env
     assert "JPY_PARENT_PID" not in env
     assert secret not in json.dumps(env) and result["leaks"] == []
-    assert env["HOME"] == str(layout["scratch"]) and env["MPLBACKEND"] == "Agg"
+    assert env["HOME"] == sb.HOME and env["MPLBACKEND"] == "Agg"
     assert env["OPENBLAS_NUM_THREADS"] == "1" and env["COURSE_HARNESS"] == "yes"
 
 
@@ -476,7 +498,7 @@ def test_memory_is_bounded_for_the_sandbox_as_a_whole(needs_bwrap, layout, monke
 
 def test_memory_limit_stops_a_huge_allocation_not_ordinary_work(kernel, layout):
     result = kernel_json(kernel, """
-        import json, resource
+        import json, os, resource
         import numpy as np, sympy as sp
         import matplotlib.pyplot as plt
         try:
@@ -500,6 +522,7 @@ def test_memory_limit_stops_a_huge_allocation_not_ordinary_work(kernel, layout):
                           "svd": bool(np.allclose(u @ np.diag(s) @ vt, a)),
                           "simplified": simplified,
                           "as_limit": resource.getrlimit(resource.RLIMIT_AS)[0],
+                          "figure": os.path.getsize("figure.png"),
                           "vm_peak_kb": int(status["VmPeak"].split()[0])}))
     """)
     print(f"kernel address space peak with numpy, sympy, matplotlib and a 1 GiB array: "
@@ -507,7 +530,7 @@ def test_memory_limit_stops_a_huge_allocation_not_ordinary_work(kernel, layout):
     assert result["huge"] == "MemoryError"
     assert result["as_limit"] == Limits().memory_mb << 20
     assert result["big_sum"] == 2.0**7 and result["svd"] and result["simplified"] == "1"
-    assert (layout["scratch"] / "figure.png").stat().st_size > 1000
+    assert result["figure"] > 1000
 
 
 def test_cpu_time_past_the_limit_ends_the_kernel(needs_bwrap, layout):
@@ -552,14 +575,52 @@ def test_writing_past_the_file_size_limit_fails(needs_bwrap, layout):
             for i in range(10):
                 if os.path.exists(f"/tmp/fill{i}"):
                     os.remove(f"/tmp/fill{i}")  # IPython keeps its history in /tmp
-            print(json.dumps({"big": outcome, "tmp_written": tmp_written, "tmp": tmp_error}))
+            print(json.dumps({"big": outcome, "tmp_written": tmp_written, "tmp": tmp_error,
+                              "small_size": os.path.getsize("small.bin"),
+                              "big_size": os.path.getsize("big.bin")}))
         """)
     finally:
         stop_kernel(km)
     assert result["big"] == errno.EFBIG
     assert result["tmp"] == errno.ENOSPC and 2 <= result["tmp_written"] < 4
-    assert (layout["scratch"] / "small.bin").stat().st_size == 2**20
-    assert (layout["scratch"] / "big.bin").stat().st_size <= 2 * 2**20
+    assert result["small_size"] == 2**20 and result["big_size"] <= 2 * 2**20
+    assert not (layout["scratch"] / "small.bin").exists()  # written in the sandbox's home only
+
+
+def test_a_student_filling_the_home_harms_no_one_after(needs_bwrap, layout):
+    """The home is a tmpfs of Limits.scratch_mb: filling it fails there (ENOSPC), the host's
+    scratch and file system get nothing, and the next kernel in that scratch starts clean.
+    A link planted in the host's scratch is not followed into the sandbox."""
+    (layout["scratch"] / "planted-link").symlink_to("/etc/hostname")
+    limits = Limits(scratch_mb=8, file_mb=64)
+    fill = """
+        import json, os
+        written, error = 0, None
+        try:
+            with open("filler.bin", "wb") as f:
+                for _ in range(64):
+                    f.write(b"x" * 2**20)
+                    f.flush()
+                    written += 1
+        except OSError as exc:
+            error = exc.errno
+        print(json.dumps({"written": written, "error": error, "files": sorted(os.listdir())}))
+    """
+    km, kc = start_kernel(layout["scratch"], limits)
+    try:
+        first = kernel_json(kc, fill)
+    finally:
+        stop_kernel(km)
+    km, kc = start_kernel(layout["scratch"], limits)
+    try:
+        after = kernel_json(kc, "import json, os; print(json.dumps(sorted(os.listdir())))")
+    finally:
+        stop_kernel(km)
+    assert first["error"] == errno.ENOSPC and first["written"] < 8
+    assert first["files"] == ["00-rotation-matrices.ipynb", "filler.bin"]  # no planted link
+    assert after == ["00-rotation-matrices.ipynb"]  # cleared: the next one starts clean
+    assert sorted(p.name for p in layout["scratch"].iterdir()) == [
+        "00-rotation-matrices.ipynb", "planted-link"]
 
 
 # -- nothing outlives the kernel --------------------------------------------------------------
@@ -619,7 +680,8 @@ def test_a_kernel_that_cannot_start_is_reported_and_cleaned_up(needs_bwrap, layo
     with pytest.raises(RuntimeError, match="kernel did not start.*kernel.log"):
         start_kernel(layout["scratch"], Limits(memory_mb=24), log=log, startup_timeout=30)
     assert "MemoryError" in log.read_text()  # what the kernel said, kept in the log
-    assert sorted(p.name for p in layout["scratch"].iterdir()) == ["00-rotation-matrices.ipynb"]
+    # the link planted in scratch is neither followed nor replaced, nor its target handed over
+    assert (layout["scratch"] / sb.CONNECTION_FILE).readlink() == Path("/etc/hostname")
     assert Path("/etc/hostname").stat().st_uid == 0
 
 
