@@ -96,13 +96,16 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run the students' kernels without the bubblewrap sandbox (only for "
                         "code you trust: every row is flagged 'unsandboxed')")
     p.add_argument("--memory-mb", type=_positive_int, default=None, metavar="MB",
-                   help="address space of a student's kernel (default 2048)")
+                   help="memory of a student's sandbox, all its processes together, and "
+                        "address space of each (default 2048)")
     p.add_argument("--cpu-seconds", type=_positive_int, default=None, metavar="S",
                    help="CPU time of a student's kernel (default 600)")
     p.add_argument("--processes", type=_positive_int, default=None, metavar="N",
                    help="processes and threads a student's kernel may start (default 64)")
     p.add_argument("--file-mb", type=_positive_int, default=None, metavar="MB",
                    help="largest file a student's kernel may write (default 64)")
+    p.add_argument("--scratch-mb", type=_positive_int, default=None, metavar="MB",
+                   help="size of a student's writable home in the sandbox (default 256)")
     p.add_argument("--output-kb", type=_positive_int, default=None, metavar="KB",
                    help="output text kept per cell for feedback and logs (default 256)")
     p.add_argument("--db", metavar="URL", default=None,
@@ -165,7 +168,7 @@ def _limits(args):
     from .grading.sandbox import Limits
 
     given = {name: getattr(args, name) for name in ("memory_mb", "cpu_seconds", "processes",
-                                                    "file_mb", "output_kb")
+                                                    "file_mb", "output_kb", "scratch_mb")
              if getattr(args, name) is not None}
     return replace(Limits(), **given)
 
