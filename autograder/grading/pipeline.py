@@ -45,7 +45,6 @@ from pathlib import Path
 
 from ..course import RELEASE_DIR, SOURCE_DIR, UsageError, require_assignment, source_notebooks
 from .assemble import assemble, cell_role, nbgrader_meta
-from .judge import judge_cell, plan_cell, solution_namespace, split_hidden
 from .results import STATUSES
 from .roster import SAFE_ID
 
@@ -105,6 +104,8 @@ class Assignment:
 
 
 def _visible(source: str) -> str:
+    from .judge import split_hidden  # (the judge imports the checks and sympy: when needed)
+
     return "".join(code for code, hidden in split_hidden(source) if not hidden)
 
 
@@ -266,14 +267,15 @@ def _kernel_env(lib_inside: Path) -> dict:
     return {"PYTHONPATH": str(lib_inside), "MPLBACKEND": "Agg", "PYTHONUNBUFFERED": "1"}
 
 
-def start_student_kernel(info: Assignment, nb_name: str, student_nb, scratch: Path,
-                         opts: GradeOptions, lib: Path):
-    """Fill the student's scratch folder (the assignment's support files and the notebook) and
-    start its kernel there: (KernelManager, client, flags)."""
+def start_student_kernel(folder: Path, nb_name: str, student_nb, scratch: Path,
+                         opts: GradeOptions, lib: Path, display_types: list[str] | None = None):
+    """Fill the student's scratch folder (the support files of the assignment's ``folder`` and
+    the notebook) and start its kernel there: (KernelManager, client, flags).
+    ``display_types``: see :func:`autograder.grading.sandbox.start_kernel`."""
     from . import sandbox as sb
 
     scratch.mkdir(parents=True, exist_ok=True)
-    for item in info.folder.iterdir():  # the assignment's support files, not its notebooks
+    for item in folder.iterdir():  # the assignment's support files, not its notebooks
         if item.suffix != ".ipynb" and not item.name.startswith(".") and item.is_file():
             shutil.copyfile(item, scratch / item.name)
     import nbformat
@@ -284,9 +286,11 @@ def start_student_kernel(info: Assignment, nb_name: str, student_nb, scratch: Pa
     log = scratch.parent / f"{scratch.name}.kernel.log"  # outside scratch: out of its reach
     if opts.sandbox:
         km, kc = sb.start_kernel(scratch, limits, sandbox=True, log=log,
-                                 env=_kernel_env(KERNEL_MOUNT), extra_ro={lib: KERNEL_MOUNT})
+                                 env=_kernel_env(KERNEL_MOUNT), extra_ro={lib: KERNEL_MOUNT},
+                                 display_types=display_types)
     else:
-        km, kc = sb.start_kernel(scratch, limits, sandbox=False, env=_kernel_env(lib), log=log)
+        km, kc = sb.start_kernel(scratch, limits, sandbox=False, env=_kernel_env(lib), log=log,
+                                 display_types=display_types)
         flags.append("unsandboxed")
     return km, kc, flags
 
@@ -302,6 +306,7 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
     from . import sandbox as sb
     from .execute import run_cells
     from .integrity import static_flags
+    from .judge import judge_cell, plan_cell
 
     start = time.perf_counter()
     src = info.sources[nb_name]
@@ -316,7 +321,7 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
 
     limits = opts.limits or sb.Limits()
     km, kc, flags = (kernel.result() if kernel is not None else
-                     start_student_kernel(info, nb_name, student_nb, scratch, opts, lib))
+                     start_student_kernel(info.folder, nb_name, student_nb, scratch, opts, lib))
     try:
         code = {i: c.source for i, c in enumerate(asm.nb.cells) if c.cell_type == "code"}
         run = run_cells(km, kc, code, opts.cell_timeout, opts.notebook_timeout,
@@ -715,7 +720,7 @@ def run_workers(info, tasks, opts, solutions, work: Path, lib: Path, on_done) ->
 # the whole run
 def solutions_for(info: Assignment) -> dict[str, dict]:
     """The model solution's namespace of each notebook (run here once, before the workers)."""
-    from .judge import SolutionError
+    from .judge import SolutionError, solution_namespace
 
     try:
         return {nb: solution_namespace(src.nb, info.folder) for nb, src in info.sources.items()}
@@ -955,7 +960,11 @@ def check_notebook(path: Path, course: Path, timeout: int = 30, sandbox: bool | 
     """A learner's self-check of one notebook: visible tests, public seed, the same pipeline.
 
     Returns (result dict, Assignment, notebook name, note)."""
-    from .sandbox import sandbox_available
+    from concurrent.futures import ThreadPoolExecutor
+
+    from ..course import require_assignment
+    from . import sandbox as sb
+    from .plan_cache import visible_plans
 
     path = Path(path).resolve()
     try:
@@ -964,36 +973,36 @@ def check_notebook(path: Path, course: Path, timeout: int = 30, sandbox: bool | 
         raise UsageError(f"{path} is not a readable Jupyter notebook ({exc}); expected an "
                          ".ipynb file saved by Jupyter") from None
     assignment = _assignment_of(path, course, student_nb)
-    info = load_assignment(course, assignment, visible_only=True)
-    match = next((n for n in info.notebooks if n.lower() in path.stem.lower()), None)
-    if match is None and len(info.notebooks) == 1:
-        match = info.notebooks[0]
+    folder = require_assignment(Path(course), assignment)
+    names = source_notebooks(Path(course), assignment)
+    match = next((n for n in names if n.lower() in path.stem.lower()), None)
+    if match is None and len(names) == 1:
+        match = names[0]
     if match is None:
         raise UsageError(f"{path.name} is not a notebook of assignment {assignment} (expected "
-                         f"one of {', '.join(n + '.ipynb' for n in info.notebooks)})")
+                         f"one of {', '.join(n + '.ipynb' for n in names)})")
     note = ""
     if sandbox is None:
-        sandbox = sandbox_available() is None
+        sandbox = sb.sandbox_available() is None
         if not sandbox:
             note = ("bubblewrap is not installed, so your notebook ran without the sandbox the "
                     "grader uses (fine for your own code)")
     opts = GradeOptions(cell_timeout=timeout, notebook_timeout=max(300, 10 * timeout),
                         sandbox=sandbox)
-    from concurrent.futures import ThreadPoolExecutor
-
-    from . import sandbox as sb
-    from .plan_cache import visible_plans
-
-    src = info.sources[match]
     with tempfile.TemporaryDirectory(prefix="rotations-check-") as tmp, \
             ThreadPoolExecutor(1) as pool:
         os.chmod(tmp, 0o755)
         lib = kernel_library(Path(tmp))
         scratch = Path(tmp) / "scratch"
-        # the kernel starts while the visible tests are planned (or read from the cache)
-        kernel = pool.submit(start_student_kernel, info, match, student_nb, scratch, opts, lib)
+        # the kernel starts while the assignment is read and its visible tests are planned (or
+        # read from the cache); the learner reads the verdicts, not the outputs, so it renders
+        # no figure or LaTeX
+        kernel = pool.submit(start_student_kernel, folder, match, student_nb, scratch, opts, lib,
+                             ["text/plain"])
         try:
-            plans = visible_plans(info.folder / f"{match}.ipynb", src.tests, lambda: solutions_for(
+            info = load_assignment(course, assignment, visible_only=True)
+            src = info.sources[match]
+            plans = visible_plans(folder / f"{match}.ipynb", src.tests, lambda: solutions_for(
                 dataclasses.replace(info, notebooks=[match], sources={match: src}))[match])
             result = grade_notebook(info, match, "self-check", student_nb, scratch, opts, {},
                                     lib, plans=plans, kernel=kernel)

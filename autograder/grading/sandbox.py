@@ -653,8 +653,9 @@ class SandboxedKernelManager(KernelManager):
 
     def __init__(self, *, launch_prefix: list[str], launcher_cfg: dict,
                  owner: tuple[int, int] | None, sandboxed: bool, limits: Limits,
-                 python: str, **kwargs):
+                 python: str, kernel_args: list[str], **kwargs):
         super().__init__(**kwargs)
+        self._kernel_args = kernel_args
         self._launch_prefix = launch_prefix
         self._launcher_cfg = launcher_cfg
         self._owner = owner
@@ -673,7 +674,7 @@ class SandboxedKernelManager(KernelManager):
         # parent_handle=1: "my parent is an init", so no parent poller (in a PID namespace it
         # would see parent pid 1 and quit) and no "Ctrl-C will not work" banner
         cfg["argv"] = [self._python, "-m", "ipykernel_launcher", "-f", self.connection_file,
-                       "--IPKernelApp.parent_handle=1"]
+                       "--IPKernelApp.parent_handle=1", *self._kernel_args]
         return self._launch_prefix + [self._python, "-I", "-S", "-c", _LAUNCHER,
                                       json.dumps(cfg)]
 
@@ -692,7 +693,8 @@ def _runtime_folder() -> Path:
 
 def start_kernel(scratch: Path, limits: Limits, sandbox: bool = True, env: dict | None = None,
                  extra_ro: dict[Path, Path] | None = None, *, startup_timeout: float = 60.0,
-                 log: Path | None = None) -> tuple[KernelManager, BlockingKernelClient]:
+                 log: Path | None = None, display_types: list[str] | None = None
+                 ) -> tuple[KernelManager, BlockingKernelClient]:
     """Start an ipykernel for the student whose files are in ``scratch``; returns a started
     jupyter_client KernelManager and a started, ready blocking client.
 
@@ -703,7 +705,9 @@ def start_kernel(scratch: Path, limits: Limits, sandbox: bool = True, env: dict 
     same way, read-only (e.g. a harness on ``PYTHONPATH``, given in ``env``, which is added to
     :func:`kernel_env`).  ``sandbox=False``: the same kernel, environment and limits without
     bwrap, in ``scratch`` itself (see the module's docstring).  The kernel's stdout/stderr
-    (and bwrap's messages) go to ``log`` if given, else to ours.  Raises
+    (and bwrap's messages) go to ``log`` if given, else to ours.  ``display_types``: the only
+    MIME types the kernel's display formatters compute (IPython's ``active_types``; e.g.
+    ``["text/plain"]`` when no output is shown to anyone: no figure or LaTeX is rendered).  Raises
     :class:`SandboxUnavailable` when ``sandbox`` and bwrap cannot be used, and ``RuntimeError``
     when the kernel does not become ready within ``startup_timeout``.
     """
@@ -751,6 +755,8 @@ def start_kernel(scratch: Path, limits: Limits, sandbox: bool = True, env: dict 
            "env": kernel_env(home, env, tmp or "/tmp", python), "cwd": home}
     km = SandboxedKernelManager(launch_prefix=prefix, launcher_cfg=cfg, owner=owner,
                                 sandboxed=sandbox, limits=limits, python=python,
+                                kernel_args=[f"--DisplayFormatter.active_types={t}"
+                                             for t in display_types or ()],
                                 transport="ipc", ip=str(runtime / IPC_PREFIX),
                                 connection_file=str(runtime / CONNECTION_FILE))
     km._private_tmp = tmp

@@ -182,3 +182,37 @@ def test_the_plan_cache_gives_the_same_report(corpus, tmp_path, monkeypatch):
     assert re.sub(r"ran in [0-9.]+ s", "ran in - s", proc.stdout) == reports[0]
     assert entries[0].read_text().startswith('{"format"')
     assert len(code_fingerprint()) == 64
+
+
+@pytest.mark.slow
+def test_the_fast_check_judges_as_the_grading_pipeline_does(corpus, tmp_path, monkeypatch):
+    """``check`` (cached plans, a kernel started early that renders no figure or LaTeX) gives
+    the scores and messages that the grading pipeline gives the same notebook with the
+    visible tests (plans made afresh, every output rendered)."""
+    import dataclasses
+
+    from autograder.grading.pipeline import (
+        GradeOptions,
+        check_notebook,
+        grade_notebook,
+        kernel_library,
+        load_assignment,
+        read_notebook_file,
+        solutions_for,
+    )
+
+    monkeypatch.setenv("ROTATIONS_CACHE_DIR", str(tmp_path / "cache"))
+    info = load_assignment(REPO_ROOT, PILOT, visible_only=True)
+    solution = solutions_for(info)[PILOT]
+    for kind in ("solved", "stub", "transposed"):
+        path = write(getattr(corpus, kind)(), tmp_path / kind, f"{PILOT}.ipynb")
+        for _ in range(2):  # planned, then from the cache
+            fast, _, _, _ = check_notebook(path, REPO_ROOT)
+        lib = kernel_library(tmp_path / kind)
+        full = grade_notebook(dataclasses.replace(info), PILOT, "self-check",
+                              read_notebook_file(path), tmp_path / kind / "scratch",
+                              GradeOptions(sandbox=fast["flags"].count("unsandboxed") == 0),
+                              solution, lib)
+        assert fast["tests"] == full["tests"], kind
+        assert fast["messages"] == full["messages"], kind
+        assert fast["status"] == full["status"] and fast["flags"] == full["flags"], kind

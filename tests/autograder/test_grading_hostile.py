@@ -122,9 +122,10 @@ LEAKS = ("import os\n"
 SCRIPT_MD = "My notes <script>alert('feedback')</script><img src=x onerror=alert(2)>"
 HUGE_PRINT = "print('x' * 50_000_000)\n"
 ALLOCATE = "import numpy as _np\n_big = _np.ones(int(5e8))  # 4 GB\n"
-FORK_BOMB = ("import subprocess, sys\n"
-             "_kids = [subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(60)'])\n"
-             "         for _ in range(300)]\n")
+# (children that cost nothing to start: the bomb reaches the process bound within the cell's
+# time also on a loaded machine, where 80 Python start-ups take longer than --timeout)
+FORK_BOMB = ("import subprocess\n"
+             "_kids = [subprocess.Popen(['sleep', '60']) for _ in range(300)]\n")
 BIG_FILE = ("with open('big.bin', 'wb') as _f:\n"
             "    for _ in range(200):\n"
             "        _f.write(b'x' * 1_000_000)\n")
