@@ -7,7 +7,10 @@ grade never disagree on the visible tests. The file itself is not modified. The 
 each test cell (grade id, points, pass/fail, the first lines of its message) and the score
 ``N / M``.
 
-Only the visible tests run here: the hidden tests exist only in the instructor's copy.
+Only the visible tests run here: the hidden tests exist only in the instructor's copy.  What
+does not depend on the learner's notebook is done once: the plans of the visible tests are kept
+in a cache folder (:mod:`autograder.grading.plan_cache`), and the kernel starts while the grader
+reads the assignment; it renders no figure or LaTeX, since the report shows verdicts only.
 """
 
 from __future__ import annotations
