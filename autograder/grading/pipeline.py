@@ -46,7 +46,6 @@ from pathlib import Path
 
 from ..course import RELEASE_DIR, SOURCE_DIR, UsageError, require_assignment, source_notebooks
 from .assemble import assemble, cell_role, nbgrader_meta
-from .judge import judge_cell, plan_cell, solution_namespace, split_hidden
 from .results import STATUSES
 from .roster import SAFE_ID
 
@@ -108,6 +107,8 @@ class Assignment:
 
 
 def _visible(source: str) -> str:
+    from .judge import split_hidden  # (the judge imports the checks and sympy: when needed)
+
     return "".join(code for code, hidden in split_hidden(source) if not hidden)
 
 
@@ -543,28 +544,15 @@ def submitted_work(student_nb, source: SourceNotebook) -> str:
     return digest.hexdigest()
 
 
-def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, scratch: Path,
-                   opts: GradeOptions, solution: dict, lib: Path) -> dict:
-    """Grade one notebook of one student; returns the row's fields plus the feedback."""
-    from ..cases import grading_student
+def start_student_kernel(folder: Path, nb_name: str, student_nb, scratch: Path,
+                         opts: GradeOptions, lib: Path, display_types: list[str] | None = None):
+    """Fill the student's scratch folder (the support files of the assignment's ``folder`` and
+    the notebook) and start its kernel there: (KernelManager, client, flags).
+    ``display_types``: see :func:`autograder.grading.sandbox.start_kernel`."""
     from . import sandbox as sb
-    from .execute import run_cells
-    from .integrity import static_flags
-
-    start = time.perf_counter()
-    src = info.sources[nb_name]
-    work = submitted_work(student_nb, src)
-
-    def ctx():  # hidden cases for this student and this code, from the grader's seed
-        return (contextlib.nullcontext() if info.visible_only
-                else grading_student(opts.seed, student_id, work))
-
-    with ctx():
-        plans = {gid: plan_cell(gid, source, solution) for gid, _, source in src.tests}
-    asm = assemble(student_nb, src.nb, {gid: p.harness_source() for gid, p in plans.items()})
 
     scratch.mkdir(parents=True, exist_ok=True)
-    for item in info.folder.iterdir():  # the assignment's support files, not its notebooks
+    for item in folder.iterdir():  # the assignment's support files, not its notebooks
         if item.suffix != ".ipynb" and not item.name.startswith(".") and item.is_file():
             shutil.copyfile(item, scratch / item.name)
     import nbformat
@@ -575,11 +563,45 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
     log = scratch.parent / f"{scratch.name}.kernel.log"  # outside scratch: out of its reach
     if opts.sandbox:
         km, kc = sb.start_kernel(scratch, limits, sandbox=True, log=log,
-                                 env=_kernel_env(KERNEL_MOUNT), extra_ro={lib: KERNEL_MOUNT})
+                                 env=_kernel_env(KERNEL_MOUNT), extra_ro={lib: KERNEL_MOUNT},
+                                 display_types=display_types)
     else:
         km, kc = sb.start_kernel(scratch, limits, sandbox=False, log=log,
-                                 env=_kernel_env(lib, hidden_from_kernels(*opts.hide)))
+                                 env=_kernel_env(lib, hidden_from_kernels(*opts.hide)),
+                                 display_types=display_types)
         flags.append("unsandboxed")
+    return km, kc, flags
+
+
+def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, scratch: Path,
+                   opts: GradeOptions, solution: dict, lib: Path, *, plans: dict | None = None,
+                   kernel=None) -> dict:
+    """Grade one notebook of one student; returns the row's fields plus the feedback.
+
+    ``plans`` (grade id -> plan) replaces planning against ``solution``; ``kernel`` (a future
+    of :func:`start_student_kernel`, started by the caller) replaces starting the kernel."""
+    from ..cases import grading_student
+    from . import sandbox as sb
+    from .execute import run_cells
+    from .integrity import static_flags
+    from .judge import judge_cell, plan_cell
+
+    start = time.perf_counter()
+    src = info.sources[nb_name]
+    work = submitted_work(student_nb, src)
+
+    def ctx():  # hidden cases for this student and this code, from the grader's seed
+        return (contextlib.nullcontext() if info.visible_only
+                else grading_student(opts.seed, student_id, work))
+
+    if plans is None:
+        with ctx():
+            plans = {gid: plan_cell(gid, source, solution) for gid, _, source in src.tests}
+    asm = assemble(student_nb, src.nb, {gid: p.harness_source() for gid, p in plans.items()})
+
+    limits = opts.limits or sb.Limits()
+    km, kc, flags = (kernel.result() if kernel is not None else
+                     start_student_kernel(info.folder, nb_name, student_nb, scratch, opts, lib))
     try:
         code = {i: c.source for i, c in enumerate(asm.nb.cells) if c.cell_type == "code"}
         run = run_cells(km, kc, code, opts.cell_timeout, opts.notebook_timeout,
@@ -599,7 +621,8 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
     if any(c.truncated for c in run.cells.values()):
         flags.append("output-cut")
     flags += [f"duplicated:{g}" for g in asm.duplicates]
-    flags += sandbox_flags(run, asm, str(scratch))
+    flags += sandbox_flags(run, asm, str(km.home))
+    flags += [f for f in sb.bounds_hit(km) if f not in flags]  # the sandbox's cgroups, watcher
     answered = {nbgrader_meta(c).get("grade_id"): c.source for c in student_nb.cells}
     if any(gid in answered and answered[gid].strip() != src.stub_answers.get(gid, "").strip()
            for gid, _ in src.manual):
@@ -630,7 +653,7 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
 SANDBOX_SIGNS = (
     ("sandbox:memory-limit", ("MemoryError", "Cannot allocate memory", "Unable to allocate")),
     ("sandbox:file-size-limit", ("File too large",)),
-    ("sandbox:process-limit", ("Resource temporarily unavailable",)),
+    ("sandbox:process-limit", ("Resource temporarily unavailable", "can't start new thread")),
     ("sandbox:read-only", ("Read-only file system",)),
     ("sandbox:no-network", ("Network is unreachable", "Connection refused",
                             "Temporary failure in name resolution", "Name or service not known",
@@ -978,7 +1001,7 @@ def run_workers(info, tasks, opts, solutions, work: Path, lib: Path, on_done) ->
 # the whole run
 def solutions_for(info: Assignment) -> dict[str, dict]:
     """The model solution's namespace of each notebook (run here once, before the workers)."""
-    from .judge import SolutionError
+    from .judge import SolutionError, solution_namespace
 
     try:
         return {nb: solution_namespace(src.nb, info.folder) for nb, src in info.sources.items()}
@@ -995,9 +1018,8 @@ def _check_sandbox(opts: GradeOptions) -> None:
         return
     problem = sandbox_available()
     if problem:
-        raise UsageError(f"cannot sandbox the students' kernels: {problem}. Install bubblewrap "
-                         "(Debian/Ubuntu: sudo apt-get install bubblewrap) or, for code you "
-                         "trust, pass --no-sandbox")
+        raise UsageError(f"cannot grade: {problem}. For code you "
+                         "trust, --no-sandbox grades without the sandbox")
 
 
 def _write_feedback(out: Path, student: str, nb: str, html: str | None, info, row: Row) -> None:
@@ -1220,7 +1242,11 @@ def check_notebook(path: Path, course: Path, timeout: int = 30, sandbox: bool | 
     """A learner's self-check of one notebook: visible tests, public seed, the same pipeline.
 
     Returns (result dict, Assignment, notebook name, note)."""
-    from .sandbox import sandbox_available
+    from concurrent.futures import ThreadPoolExecutor
+
+    from ..course import require_assignment
+    from . import sandbox as sb
+    from .plan_cache import visible_plans
 
     path = Path(path).resolve()
     try:
@@ -1229,28 +1255,42 @@ def check_notebook(path: Path, course: Path, timeout: int = 30, sandbox: bool | 
         raise UsageError(f"{path} is not a readable Jupyter notebook ({exc}); expected an "
                          ".ipynb file saved by Jupyter") from None
     assignment = _assignment_of(path, course, student_nb)
-    info = load_assignment(course, assignment, visible_only=True)
-    match = next((n for n in info.notebooks if n.lower() in path.stem.lower()), None)
-    if match is None and len(info.notebooks) == 1:
-        match = info.notebooks[0]
+    folder = require_assignment(Path(course), assignment)
+    names = source_notebooks(Path(course), assignment)
+    match = next((n for n in names if n.lower() in path.stem.lower()), None)
+    if match is None and len(names) == 1:
+        match = names[0]
     if match is None:
         raise UsageError(f"{path.name} is not a notebook of assignment {assignment} (expected "
-                         f"one of {', '.join(n + '.ipynb' for n in info.notebooks)})")
+                         f"one of {', '.join(n + '.ipynb' for n in names)})")
     note = ""
     if sandbox is None:
-        sandbox = sandbox_available() is None
+        sandbox = sb.sandbox_available() is None
         if not sandbox:
             note = ("bubblewrap is not installed, so your notebook ran without the sandbox the "
                     "grader uses (fine for your own code)")
     opts = GradeOptions(cell_timeout=timeout, notebook_timeout=max(300, 10 * timeout),
                         sandbox=sandbox)
-    with tempfile.TemporaryDirectory(prefix="rotations-check-") as tmp:
+    with tempfile.TemporaryDirectory(prefix="rotations-check-") as tmp, \
+            ThreadPoolExecutor(1) as pool:
         os.chmod(tmp, 0o755)
         lib = kernel_library(Path(tmp))
-        solution = solutions_for(dataclasses.replace(info, notebooks=[match], sources={
-            match: info.sources[match]}))[match]
-        result = grade_notebook(info, match, "self-check", student_nb, Path(tmp) / "scratch",
-                                opts, solution, lib)
+        scratch = Path(tmp) / "scratch"
+        # the kernel starts while the assignment is read and its visible tests are planned (or
+        # read from the cache); the learner reads the verdicts, not the outputs, so it renders
+        # no figure or LaTeX
+        kernel = pool.submit(start_student_kernel, folder, match, student_nb, scratch, opts, lib,
+                             ["text/plain"])
+        try:
+            info = load_assignment(course, assignment, visible_only=True)
+            src = info.sources[match]
+            plans = visible_plans(folder / f"{match}.ipynb", src.tests, lambda: solutions_for(
+                dataclasses.replace(info, notebooks=[match], sources={match: src}))[match])
+            result = grade_notebook(info, match, "self-check", student_nb, scratch, opts, {},
+                                    lib, plans=plans, kernel=kernel)
+        finally:
+            if kernel.exception() is None:
+                sb.stop_kernel(kernel.result()[0])  # (a second stop is harmless)
     return result, info, match, note
 
 

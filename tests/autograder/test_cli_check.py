@@ -107,3 +107,66 @@ def test_a_cell_that_refuses_to_be_interrupted_ends_the_run(corpus, tmp_path):
     assert "could not be interrupted" in out and "catch KeyboardInterrupt" in out
     points = corpus.points()
     assert f"Score: {points['test-rot-x'] + points['test-rot-y']:g} / " in out
+
+
+@pytest.mark.slow
+def test_the_plan_cache_gives_the_same_report(corpus, tmp_path, monkeypatch):
+    """The plans of the visible tests are kept in the cache folder: a check that reads them
+    reports what a check that planned afresh reports, for a right and a wrong answer."""
+    import re
+
+    from autograder.grading.plan_cache import code_fingerprint
+
+    cache = tmp_path / "cache"
+    monkeypatch.setenv("ROTATIONS_CACHE_DIR", str(cache))
+    for kind in ("solved", "transposed"):
+        path = write(getattr(corpus, kind)(), tmp_path / kind, f"{PILOT}.ipynb")
+        reports = []
+        for _ in range(2):
+            proc = run_check(path)
+            assert proc.returncode == 0, proc.stderr
+            reports.append(re.sub(r"ran in [0-9.]+ s", "ran in - s", proc.stdout))
+        assert reports[0] == reports[1], kind
+        assert "Score: " in reports[0]
+    entries = list(cache.glob("*.json"))
+    assert len(entries) == 1  # one source notebook, one entry, read by the later checks
+    # a broken entry is planned afresh (and rewritten), with the same report
+    entries[0].write_text("{not json")
+    proc = run_check(path)
+    assert re.sub(r"ran in [0-9.]+ s", "ran in - s", proc.stdout) == reports[0]
+    assert entries[0].read_text().startswith('{"format"')
+    assert len(code_fingerprint()) == 64
+
+
+@pytest.mark.slow
+def test_the_fast_check_judges_as_the_grading_pipeline_does(corpus, tmp_path, monkeypatch):
+    """``check`` (cached plans, a kernel started early that renders no figure or LaTeX) gives
+    the scores and messages that the grading pipeline gives the same notebook with the
+    visible tests (plans made afresh, every output rendered)."""
+    import dataclasses
+
+    from autograder.grading.pipeline import (
+        GradeOptions,
+        check_notebook,
+        grade_notebook,
+        kernel_library,
+        load_assignment,
+        read_notebook_file,
+        solutions_for,
+    )
+
+    monkeypatch.setenv("ROTATIONS_CACHE_DIR", str(tmp_path / "cache"))
+    info = load_assignment(REPO_ROOT, PILOT, visible_only=True)
+    solution = solutions_for(info)[PILOT]
+    for kind in ("solved", "stub", "transposed"):
+        path = write(getattr(corpus, kind)(), tmp_path / kind, f"{PILOT}.ipynb")
+        for _ in range(2):  # planned, then from the cache
+            fast, _, _, _ = check_notebook(path, REPO_ROOT)
+        lib = kernel_library(tmp_path / kind)
+        full = grade_notebook(dataclasses.replace(info), PILOT, "self-check",
+                              read_notebook_file(path), tmp_path / kind / "scratch",
+                              GradeOptions(sandbox=fast["flags"].count("unsandboxed") == 0),
+                              solution, lib)
+        assert fast["tests"] == full["tests"], kind
+        assert fast["messages"] == full["messages"], kind
+        assert fast["status"] == full["status"] and fast["flags"] == full["flags"], kind

@@ -2,7 +2,8 @@
 
 Every test runs real code in a kernel started by ``start_kernel`` and reads what it printed
 (``kernel_json``); the host side checks what it can see from outside.  Without bubblewrap the
-tests skip with the install hint, except under CI (``CI`` set), where they fail.
+tests skip with the install hint, except under CI (``CI`` set), where they fail
+(``needs_bwrap``, tests/conftest.py).
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ import errno
 import json
 import os
 import socket
+import subprocess
 import sys
 import textwrap
 import time
@@ -26,20 +28,6 @@ ROOT = Path(__file__).resolve().parents[2]
 SEED_ENV = "ROTATIONS_HIDDEN_SEED"
 
 pytestmark = pytest.mark.slow
-
-
-def in_ci() -> bool:
-    """True when the environment variable CI is set (to anything but '', '0', 'false', 'no')."""
-    return os.environ.get("CI", "").strip().lower() not in ("", "0", "false", "no")
-
-
-@pytest.fixture(scope="module")
-def bwrap_ok():
-    problem = sb.sandbox_available()
-    if problem:
-        if in_ci():
-            pytest.fail(f"CI must run the sandbox tests: {problem}")
-        pytest.skip(problem)
 
 
 def run(kc, code: str, timeout: float = 120) -> tuple[str, dict | None]:
@@ -90,7 +78,7 @@ def layout(tmp_path):
 
 
 @pytest.fixture
-def kernel(bwrap_ok, layout):
+def kernel(needs_bwrap, layout):
     """A sandboxed kernel with the default limits in ``layout['scratch']``."""
     km, kc = start_kernel(layout["scratch"], Limits())
     yield kc
@@ -125,6 +113,63 @@ def test_missing_bwrap_says_how_to_install(monkeypatch, tmp_path):
         sb.sandbox_available.cache_clear()
 
 
+def test_without_bwrap_a_sandbox_test_skips_with_the_hint_and_fails_in_ci(monkeypatch):
+    import conftest  # tests/conftest.py: the shared needs_bwrap
+
+    monkeypatch.setattr(sb, "_bwrap", lambda: None)
+    sb.sandbox_available.cache_clear()
+    try:
+        monkeypatch.delenv("CI", raising=False)
+        with pytest.raises(pytest.skip.Exception, match="apt-get install bubblewrap"):
+            conftest.require_bwrap()
+        monkeypatch.setenv("CI", "true")
+        with pytest.raises(pytest.fail.Exception, match="CI is set, so this is a failure"):
+            conftest.require_bwrap()
+    finally:
+        sb.sandbox_available.cache_clear()
+
+
+@pytest.mark.parametrize("ci", ["", "1"], ids=["learner", "ci"])
+def test_grading_tests_skip_on_a_machine_without_bwrap_and_fail_in_ci(tmp_path, ci):
+    """The two grading tests a bare machine failed, run with a PATH that holds no bwrap."""
+    path = tmp_path / "bin"
+    path.mkdir()
+    (path / "python").symlink_to(sys.executable)
+    env = {k: v for k, v in os.environ.items() if k != "CI"}
+    env.update(PATH=str(path), **({"CI": ci} if ci else {}))
+    proc = subprocess.run(
+        [sys.executable, "-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider",
+         "tests/autograder/test_grade_gradebook.py", "-k",
+         "kill_minus_9_then_resume or canvas_download_and_a_roster"],
+        cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
+    report = proc.stdout + proc.stderr
+    assert report.count("bubblewrap (bwrap) is not installed") >= 2, report[-3000:]
+    assert report.count("apt-get install bubblewrap") >= 2, report[-3000:]
+    if ci:
+        assert proc.returncode != 0 and "2 error" in report, report[-3000:]
+        assert "CI is set, so this is a failure" in report
+    else:
+        assert proc.returncode == 0 and "2 skipped" in report, report[-3000:]
+
+
+def test_grade_without_bwrap_says_how_to_install_it_once(monkeypatch, tmp_path, capsys):
+    from autograder.cli import main
+
+    (tmp_path / "subs" / "ada").mkdir(parents=True)
+    monkeypatch.setattr(sb, "_bwrap", lambda: None)
+    sb.sandbox_available.cache_clear()
+    try:
+        code = main(["grade", "00-rotation-matrices", str(tmp_path / "subs"), "--out",
+                     str(tmp_path / "out")])
+    finally:
+        sb.sandbox_available.cache_clear()
+    err = capsys.readouterr().err
+    assert code == 2 and err.startswith("error: cannot grade: bubblewrap (bwrap) is not"), err
+    assert err.count("apt-get install bubblewrap") == 1 and "Install bubblewrap" not in err
+    assert err.count("cannot be sandboxed") + err.count("cannot sandbox") == 1, err
+    assert "--no-sandbox" in err
+
+
 def test_unusable_bwrap_says_why(monkeypatch):
     monkeypatch.setattr(sb, "_bwrap", lambda: "/bin/false")  # installed, but makes no sandbox
     sb.sandbox_available.cache_clear()
@@ -145,12 +190,13 @@ def test_limits_reject_nonsense():
 
 # -- the file system -------------------------------------------------------------------------
 
-def test_writes_outside_scratch_fail(kernel, layout):
-    site = Path(sys.prefix, "lib", f"python{sys.version_info[0]}.{sys.version_info[1]}",
+def test_writes_outside_the_home_fail_and_the_home_stays_inside(kernel, layout):
+    site = Path(sb.VENV, "lib", f"python{sys.version_info[0]}.{sys.version_info[1]}",
                 "site-packages")
     targets = [Path("/etc/planted"), Path("/usr/planted"), Path("/planted"), Path("/dev/planted"),
-               Path(sys.prefix) / "planted", site / "sitecustomize.py",
-               Path(sys.base_prefix) / "planted", layout["scratch"].parent / "planted",
+               Path(sb.VENV) / "planted", site / "sitecustomize.py",
+               Path(sys.base_prefix) / "planted", Path(sys.prefix) / "planted",
+               layout["scratch"] / "planted", layout["scratch"].parent / "planted",
                layout["other"] / "planted"]
     result = kernel_json(kernel, f"""
         import json, os
@@ -162,25 +208,30 @@ def test_writes_outside_scratch_fail(kernel, layout):
                 result[path] = "written"
             except OSError as exc:
                 result[path] = exc.errno
-        with open("own.txt", "w") as f:          # scratch itself is writable
+        with open("own.txt", "w") as f:          # the home is writable
             f.write("mine")
         with open("/tmp/private.txt", "w") as f:  # and so is the private /tmp
             f.write("mine")
-        print(json.dumps(result))
+        print(json.dumps({{"result": result, "home": os.getcwd(), "files": sorted(os.listdir()),
+                          "notebook": open("00-rotation-matrices.ipynb").read()}}))
     """)
-    for path, outcome in result.items():
+    for path, outcome in result["result"].items():
         assert outcome in (errno.EROFS, errno.EACCES, errno.ENOENT), (path, outcome)
-    assert sum(outcome == errno.EROFS for outcome in result.values()) >= 6  # read-only mounts
+    assert sum(outcome == errno.EROFS for outcome in result["result"].values()) >= 6
     for target in targets:
         assert not target.exists(), target
-    assert (layout["scratch"] / "own.txt").read_text() == "mine"
+    assert result["home"] == sb.HOME == "/home/student"
+    assert result["files"] == ["00-rotation-matrices.ipynb", "own.txt"]  # the copy, and its own
+    assert result["notebook"] == "{}"
+    assert sorted(p.name for p in layout["scratch"].iterdir()) == ["00-rotation-matrices.ipynb"]
     assert not Path("/tmp/private.txt").exists()  # the sandbox's /tmp is its own
 
 
 def test_other_students_out_and_repository_are_invisible(kernel, layout):
-    hidden = [layout["other"] / "00-rotation-matrices.ipynb",
+    hidden = [layout["scratch"] / "00-rotation-matrices.ipynb",
+              layout["other"] / "00-rotation-matrices.ipynb",
               layout["subs"] / "00-rotation-matrices.ipynb",
-              layout["out"] / "gradebook.db", layout["out"] / "grades.csv",
+              layout["out"] / "gradebook.db", layout["out"] / "grades.csv", Path(sys.prefix),
               ROOT / "solutions", ROOT / "rotations", ROOT / "autograder", ROOT / "README.md"]
     for path in hidden:
         assert path.exists(), path  # the host sees them: the test can fail
@@ -192,34 +243,50 @@ def test_other_students_out_and_repository_are_invisible(kernel, layout):
                 seen[path] = os.listdir(path) if os.path.isdir(path) else open(path).read()
             except OSError as exc:
                 seen[path] = type(exc).__name__
-        listing = {{d: sorted(os.listdir(d)) for d in
-                   ({str(layout["scratch"].parent)!r}, {str(layout["out"])!r},
-                    os.path.dirname(sys.prefix), "/")}}
         pids = [p for p in os.listdir("/proc") if p.isdigit()]
         try:
             os.kill({os.getpid()}, 0)  # the grader's pid
             grader = "reachable"
         except OSError as exc:
             grader = type(exc).__name__
-        print(json.dumps({{"seen": seen, "listing": listing, "pids": len(pids), "grader": grader,
-                          "dev": sorted(os.listdir("/dev"))}}))
+        links = []
+        for pid in pids:
+            try:
+                fds = os.listdir(f"/proc/{{pid}}/fd")
+            except OSError:
+                continue
+            for fd in fds:
+                try:
+                    links.append(os.readlink(f"/proc/{{pid}}/fd/{{fd}}"))
+                except OSError:
+                    pass
+        print(json.dumps({{"seen": seen, "root": sorted(os.listdir("/")), "pids": len(pids),
+                          "grader": grader, "dev": sorted(os.listdir("/dev")),
+                          "prefix": sys.prefix, "mountinfo": open("/proc/self/mountinfo").read(),
+                          "environ": dict(os.environ), "fds": links,
+                          "cmdline": open("/proc/self/cmdline").read()
+                                     + open("/proc/1/cmdline").read()}}))
     """)
     for path, what in result["seen"].items():
         assert what in ("FileNotFoundError", "PermissionError"), (path, what)
-    listing = result["listing"]
-    assert listing[str(layout["scratch"].parent)] == ["alice"]
-    assert listing[str(layout["out"])] == ["work"]
-    assert listing[os.path.dirname(sys.prefix)] == [os.path.basename(sys.prefix)]
-    assert set(listing["/"]) <= {"bin", "sbin", "lib", "lib32", "lib64", "libx32", "usr", "etc",
-                                 "proc", "dev", "tmp", *(Path(p).parts[1] for p in
-                                                         (sys.prefix, sys.base_prefix,
-                                                          str(layout["scratch"])))}
+    assert set(result["root"]) <= {"bin", "sbin", "lib", "lib32", "lib64", "libx32", "usr",
+                                   "etc", "proc", "dev", "tmp", "home", "opt",
+                                   Path(sys.base_prefix).parts[1]}
     assert result["pids"] <= 3  # its own PID namespace: bwrap's init, the kernel, no grader
     assert result["grader"] == "ProcessLookupError"
     assert not {"vda", "sda", "nvme0n1", "mem", "kmsg"} & set(result["dev"])
+    # no host path of the grader's folders (OUT, the student's scratch, the test's folder) in
+    # what the kernel can read about itself; the venv is at a neutral path
+    assert result["prefix"] == sb.VENV or sys.prefix == sys.base_prefix
+    seen_by_kernel = "\n".join([result["mountinfo"], json.dumps(result["environ"]),
+                                 result["cmdline"], *result["fds"]])
+    for host in (layout["out"], layout["scratch"], layout["tmp"], ROOT / "autograder"):
+        assert str(host) not in seen_by_kernel, host
+    print("host folders the kernel's mountinfo still names:", sorted(
+        {line.split()[3] for line in result["mountinfo"].splitlines()} - {"/", "/newroot"}))
 
 
-def test_reference_is_not_importable_but_extra_ro_is(bwrap_ok, layout):
+def test_reference_is_not_importable_but_extra_ro_is(needs_bwrap, layout):
     harness = layout["tmp"] / "harness" / "sandbox_harness_pkg"
     harness.mkdir(parents=True)
     (harness / "__init__.py").write_text("VALUE = 42\n")
@@ -254,7 +321,7 @@ def test_reference_is_not_importable_but_extra_ro_is(bwrap_ok, layout):
 
 # -- the environment -------------------------------------------------------------------------
 
-def test_environment_is_built_from_nothing(bwrap_ok, layout, monkeypatch):
+def test_environment_is_built_from_nothing(needs_bwrap, layout, monkeypatch):
     secret = f"seed-{uuid.uuid4()}"
     monkeypatch.setenv(SEED_ENV, secret)
     monkeypatch.setenv("JPY_PARENT_PID", str(os.getpid()))
@@ -278,7 +345,7 @@ def test_environment_is_built_from_nothing(bwrap_ok, layout, monkeypatch):
     assert SEED_ENV not in env and "GRADER_ONLY_VARIABLE" not in env
     assert "JPY_PARENT_PID" not in env
     assert secret not in json.dumps(env) and result["leaks"] == []
-    assert env["HOME"] == str(layout["scratch"]) and env["MPLBACKEND"] == "Agg"
+    assert env["HOME"] == sb.HOME and env["MPLBACKEND"] == "Agg"
     assert env["OPENBLAS_NUM_THREADS"] == "1" and env["COURSE_HARNESS"] == "yes"
 
 
@@ -337,28 +404,101 @@ FORK_UNTIL_REFUSED = """
 """
 
 
-def test_forking_past_the_process_limit_fails_in_that_sandbox_only(bwrap_ok, layout):
+def test_two_sandboxes_at_once_neither_share_nor_steal_their_process_budget(needs_bwrap,
+                                                                             layout):
+    """Sandbox A forks until refused and keeps its children; B, started alongside, still gets
+    the whole budget; A gets nothing more; C, started while B's children live, gets it all
+    again. Each sandbox runs as a uid of its own (as root) and in a pids cgroup of its own
+    (where one can be had), which counts the refusal for the row's flag."""
     limits = Limits(processes=8)
-    other = layout["other"]
+    (layout["tmp"] / "third").mkdir()
     km_a, kc_a = start_kernel(layout["scratch"], limits)
-    km_b, kc_b = start_kernel(other, limits)
+    km_b, kc_b = start_kernel(layout["other"], limits)
+    km_c = None
     try:
         bomb = kernel_json(kc_a, FORK_UNTIL_REFUSED)
-        # the other sandbox, started with the same uid, still has its whole allowance
         neighbour = kernel_json(kc_b, FORK_UNTIL_REFUSED)
+        again_out, again_err = run(kc_a, FORK_UNTIL_REFUSED)  # A's budget is all used
+        km_c, kc_c = start_kernel(layout["tmp"] / "third", limits)
+        third = kernel_json(kc_c, FORK_UNTIL_REFUSED)
+        uids = {km.budget.uid for km in (km_a, km_b, km_c)}
     finally:
-        stop_kernel(km_a)
-        stop_kernel(km_b)
-    print("forks allowed beyond the kernel's own tasks:", bomb, neighbour)
+        for km in (km_a, km_b, km_c):
+            if km is not None:
+                stop_kernel(km)
+    print("forks allowed beyond the kernel's own tasks:", bomb, neighbour, third)
     assert bomb["refused"] == errno.EAGAIN
     assert limits.processes <= bomb["forked"] <= limits.processes + 4
     assert bomb["thread"] == "can't start new thread"  # threads count too
-    assert neighbour == bomb
+    assert neighbour == bomb == third
+    assert (again_err == {"ename": "RuntimeError", "evalue": "can't start new thread"}
+            or '"forked": 0' in again_out), (again_out, again_err)
+    if os.geteuid() == 0:
+        assert len(uids) == 3 and all(u >= sb.SANDBOX_UID_BASE for u in uids)
+    if "pids" in sb.cgroup_support():
+        for km in (km_a, km_b, km_c):
+            assert sb.bounds_hit(km) == ["sandbox:process-limit"]
+
+
+def test_an_ordinary_kernel_hits_no_bound_and_leaves_no_cgroup(needs_bwrap, layout):
+    km, kc = start_kernel(layout["scratch"], Limits())
+    try:
+        assert run(kc, "import numpy; x = numpy.ones(10**6).sum()")[1] is None
+        folders = dict(km.budget.cgroups)
+        assert folders.keys() == sb.cgroup_support().keys()
+        assert all(folder.is_dir() for folder in folders.values())
+    finally:
+        stop_kernel(km)
+    assert sb.bounds_hit(km) == []
+    assert not any(folder.exists() for folder in folders.values())
+
+
+HOLD_IN_CHILDREN = """
+    import json, subprocess, sys, time
+    code = ("import sys, time\\n"
+            "data = b'x' * (250 << 20)\\n"
+            "print('held', flush=True)\\n"
+            "time.sleep(120)\\n")
+    kids = [subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+            for _ in range(4)]
+    held = sum(kid.stdout.readline().strip() == "held" for kid in kids)
+    time.sleep(0.5)
+    alive = sum(kid.poll() is None for kid in kids)
+    print(json.dumps({"held": held, "alive": alive}))
+"""
+
+
+@pytest.mark.parametrize("how", ["cgroup", "watcher"])
+def test_memory_is_bounded_for_the_sandbox_as_a_whole(needs_bwrap, layout, monkeypatch, how):
+    """Four children of 250 MB each under a 600 MB bound: per process each is allowed, together
+    they are not. A memory cgroup kills the biggest (the kernel lives on); without one the
+    grader's watcher stops the whole sandbox. Either way the row is flagged."""
+    if how == "cgroup" and "memory" not in sb.cgroup_support():
+        pytest.skip("no memory cgroup can be made here (the watcher variant runs)")
+    if how == "watcher":
+        monkeypatch.setattr(sb, "cgroup_support", lambda: {})
+    km, kc = start_kernel(layout["scratch"], Limits(memory_mb=600, processes=8))
+    try:
+        if how == "cgroup":
+            result = kernel_json(kc, HOLD_IN_CHILDREN)
+            assert result["alive"] * 250 <= 600, result  # not all four: 1000 MB in all
+            assert run(kc, "1 + 1")[1] is None and km.is_alive()
+        else:
+            kc.execute(textwrap.dedent(HOLD_IN_CHILDREN))
+            deadline = time.monotonic() + 60
+            while km.is_alive() and time.monotonic() < deadline:
+                time.sleep(0.1)
+            assert not km.is_alive()  # the watcher stopped the sandbox
+            assert km.budget.processes == min(8, sb.UNCONTAINED_PROCESSES)
+    finally:
+        stop_kernel(km)
+    assert sb.bounds_hit(km) == ["sandbox:memory-limit"]
+    assert km.budget.cgroups == {}  # removed
 
 
 def test_memory_limit_stops_a_huge_allocation_not_ordinary_work(kernel, layout):
     result = kernel_json(kernel, """
-        import json, resource
+        import json, os, resource
         import numpy as np, sympy as sp
         import matplotlib.pyplot as plt
         try:
@@ -382,6 +522,7 @@ def test_memory_limit_stops_a_huge_allocation_not_ordinary_work(kernel, layout):
                           "svd": bool(np.allclose(u @ np.diag(s) @ vt, a)),
                           "simplified": simplified,
                           "as_limit": resource.getrlimit(resource.RLIMIT_AS)[0],
+                          "figure": os.path.getsize("figure.png"),
                           "vm_peak_kb": int(status["VmPeak"].split()[0])}))
     """)
     print(f"kernel address space peak with numpy, sympy, matplotlib and a 1 GiB array: "
@@ -389,10 +530,10 @@ def test_memory_limit_stops_a_huge_allocation_not_ordinary_work(kernel, layout):
     assert result["huge"] == "MemoryError"
     assert result["as_limit"] == Limits().memory_mb << 20
     assert result["big_sum"] == 2.0**7 and result["svd"] and result["simplified"] == "1"
-    assert (layout["scratch"] / "figure.png").stat().st_size > 1000
+    assert result["figure"] > 1000
 
 
-def test_cpu_time_past_the_limit_ends_the_kernel(bwrap_ok, layout):
+def test_cpu_time_past_the_limit_ends_the_kernel(needs_bwrap, layout):
     km, kc = start_kernel(layout["scratch"], Limits(cpu_seconds=3))
     try:
         assert run(kc, "1 + 1")[1] is None and km.is_alive()
@@ -409,7 +550,7 @@ def test_cpu_time_past_the_limit_ends_the_kernel(bwrap_ok, layout):
     assert status == 128 + 24  # SIGXCPU, as bwrap passes it on
 
 
-def test_writing_past_the_file_size_limit_fails(bwrap_ok, layout):
+def test_writing_past_the_file_size_limit_fails(needs_bwrap, layout):
     km, kc = start_kernel(layout["scratch"], Limits(file_mb=2, tmp_mb=4))
     try:
         result = kernel_json(kc, """
@@ -434,14 +575,52 @@ def test_writing_past_the_file_size_limit_fails(bwrap_ok, layout):
             for i in range(10):
                 if os.path.exists(f"/tmp/fill{i}"):
                     os.remove(f"/tmp/fill{i}")  # IPython keeps its history in /tmp
-            print(json.dumps({"big": outcome, "tmp_written": tmp_written, "tmp": tmp_error}))
+            print(json.dumps({"big": outcome, "tmp_written": tmp_written, "tmp": tmp_error,
+                              "small_size": os.path.getsize("small.bin"),
+                              "big_size": os.path.getsize("big.bin")}))
         """)
     finally:
         stop_kernel(km)
     assert result["big"] == errno.EFBIG
     assert result["tmp"] == errno.ENOSPC and 2 <= result["tmp_written"] < 4
-    assert (layout["scratch"] / "small.bin").stat().st_size == 2**20
-    assert (layout["scratch"] / "big.bin").stat().st_size <= 2 * 2**20
+    assert result["small_size"] == 2**20 and result["big_size"] <= 2 * 2**20
+    assert not (layout["scratch"] / "small.bin").exists()  # written in the sandbox's home only
+
+
+def test_a_student_filling_the_home_harms_no_one_after(needs_bwrap, layout):
+    """The home is a tmpfs of Limits.scratch_mb: filling it fails there (ENOSPC), the host's
+    scratch and file system get nothing, and the next kernel in that scratch starts clean.
+    A link planted in the host's scratch is not followed into the sandbox."""
+    (layout["scratch"] / "planted-link").symlink_to("/etc/hostname")
+    limits = Limits(scratch_mb=8, file_mb=64)
+    fill = """
+        import json, os
+        written, error = 0, None
+        try:
+            with open("filler.bin", "wb") as f:
+                for _ in range(64):
+                    f.write(b"x" * 2**20)
+                    f.flush()
+                    written += 1
+        except OSError as exc:
+            error = exc.errno
+        print(json.dumps({"written": written, "error": error, "files": sorted(os.listdir())}))
+    """
+    km, kc = start_kernel(layout["scratch"], limits)
+    try:
+        first = kernel_json(kc, fill)
+    finally:
+        stop_kernel(km)
+    km, kc = start_kernel(layout["scratch"], limits)
+    try:
+        after = kernel_json(kc, "import json, os; print(json.dumps(sorted(os.listdir())))")
+    finally:
+        stop_kernel(km)
+    assert first["error"] == errno.ENOSPC and first["written"] < 8
+    assert first["files"] == ["00-rotation-matrices.ipynb", "filler.bin"]  # no planted link
+    assert after == ["00-rotation-matrices.ipynb"]  # cleared: the next one starts clean
+    assert sorted(p.name for p in layout["scratch"].iterdir()) == [
+        "00-rotation-matrices.ipynb", "planted-link"]
 
 
 # -- nothing outlives the kernel --------------------------------------------------------------
@@ -465,7 +644,7 @@ def _leave_processes_running(kc, token: str) -> None:
 @pytest.mark.parametrize("sandboxed", [True, False], ids=["sandbox", "no-sandbox"])
 def test_processes_left_running_end_with_the_kernel(request, layout, sandboxed):
     if sandboxed:
-        request.getfixturevalue("bwrap_ok")
+        request.getfixturevalue("needs_bwrap")
     token = f"{time.time() % 1000:.6f}"  # a unique duration: sleep TOKEN
     km, kc = start_kernel(layout["scratch"], Limits(), sandbox=sandboxed)
     try:
@@ -488,20 +667,21 @@ def test_processes_left_running_end_with_the_kernel(request, layout, sandboxed):
     assert _host_pids_with(token) == []
 
 
-def test_stop_kernel_leaves_no_kernel_files(bwrap_ok, layout):
+def test_stop_kernel_leaves_no_kernel_files(needs_bwrap, layout):
     km, kc = start_kernel(layout["other"], Limits())
     stop_kernel(km)
     stop_kernel(km)  # twice is harmless
     assert sorted(p.name for p in layout["other"].iterdir()) == ["00-rotation-matrices.ipynb"]
 
 
-def test_a_kernel_that_cannot_start_is_reported_and_cleaned_up(bwrap_ok, layout):
+def test_a_kernel_that_cannot_start_is_reported_and_cleaned_up(needs_bwrap, layout):
     log = layout["tmp"] / "kernel.log"
     (layout["scratch"] / sb.CONNECTION_FILE).symlink_to("/etc/hostname")  # planted earlier
     with pytest.raises(RuntimeError, match="kernel did not start.*kernel.log"):
         start_kernel(layout["scratch"], Limits(memory_mb=24), log=log, startup_timeout=30)
     assert "MemoryError" in log.read_text()  # what the kernel said, kept in the log
-    assert sorted(p.name for p in layout["scratch"].iterdir()) == ["00-rotation-matrices.ipynb"]
+    # the link planted in scratch is neither followed nor replaced, nor its target handed over
+    assert (layout["scratch"] / sb.CONNECTION_FILE).readlink() == Path("/etc/hostname")
     assert Path("/etc/hostname").stat().st_uid == 0
 
 
@@ -529,7 +709,7 @@ def test_unsandboxed_kernel_has_the_same_environment_and_limits(layout, monkeypa
 
 # -- cost ------------------------------------------------------------------------------------
 
-def test_benchmark_start_reports_the_sandbox_cost(bwrap_ok, capsys):
+def test_benchmark_start_reports_the_sandbox_cost(needs_bwrap, capsys):
     result = sb.benchmark_start(n=1)
     printed = capsys.readouterr().out
     assert "The sandbox costs" in printed
