@@ -60,8 +60,11 @@ __all__ = [
     "arccos_nan",
     "axis_sign_lost",
     "PRECISION_LOSS",
-    "SINGULAR",
-    "SINGULAR_NAN",
+    "SINGULAR_AXIS_ANGLE",
+    "SINGULAR_EXP",
+    "SINGULAR_LOG",
+    "SINGULAR_SLERP",
+    "singular_euler",
     "QUATERNION_ORDER",
     "TRANSPOSED",
 ]
@@ -89,19 +92,42 @@ PRECISION_LOSS = (
     "well-conditioned quantities instead, e.g. theta = atan2(|v|, (tr R - 1)/2) with v the "
     "vector (r32 - r23, r13 - r31, r21 - r12) / 2."
 )
-SINGULAR_NAN = (
-    "NaN or inf at a singular input (angle 0 or pi, or gimbal lock): a formula divides by 0 "
-    "there (by sin(angle), or by the cosine (Tait-Bryan) or sine (proper Euler) of the middle "
-    "angle). Handle that case separately. Angle-axis and log: the syllabus' formula is undefined "
-    "at 0 and 180 degrees; at 0 any axis is right, at 180 degrees read the axis from "
-    "R + I = 2 k k^T. Euler angles at gimbal lock: only the sum or difference of the first and "
-    "third angles is determined; set the third to 0 and solve the first with atan2 from the "
-    "2x2 block of R that still depends on it."
+#: What to do at the singular inputs of each topic, said only by the check of that topic (see
+#: :func:`singular_nan_pattern` and :func:`singular_pattern`).
+SINGULAR_AXIS_ANGLE = (
+    "at angle 0 the axis is undefined and (r32 - r23, ...) / (2 sin alpha) is 0/0: any unit axis "
+    "is right there; at 180 degrees sin alpha = 0 too: read the axis from R + I = 2 k k^T (its "
+    "largest column, normalised). Compute the angle with atan2(|v|, (tr R - 1)/2)."
 )
-SINGULAR = (
-    "your function is right for ordinary inputs but fails at the singular ones (angle 0 or pi, "
-    "or gimbal lock) and next to them: " + SINGULAR_NAN.split(": ", 1)[1]
+SINGULAR_LOG = (
+    "at |w| = 0 the log is 0 (no division by sin); at |w| = pi sin(|w|) = 0 and the axis comes "
+    "from R + I = 2 k k^T (its largest column, normalised), times pi."
 )
+SINGULAR_EXP = (
+    "at w = 0 the coefficients sin(t)/t and (1 - cos t)/t^2 are 0/0: use their limits (1 and "
+    "1/2), or their Taylor series for small t."
+)
+SINGULAR_SLERP = (
+    "when q0 and q1 are (almost) the same rotation, omega = 0 and sin(omega) = 0: the weights "
+    "sin((1 - t) omega)/sin(omega) are 0/0. Below a threshold, use the linear interpolation "
+    "(1 - t) q0 + t q1 and normalise."
+)
+
+
+def singular_euler(axes: str, lock_zero: int = 2) -> str:
+    """What to do at gimbal lock for the sequence ``axes``, setting ``angles[lock_zero]`` to 0."""
+    proper = axes[0] == axes[2]
+    where = ("middle angle 0 or pi, where its sine is 0" if proper else
+             "middle angle +-pi/2, where its cosine is 0")
+    which = {0: "first", 2: "third"}[lock_zero]
+    other = {0: "third", 2: "first"}[lock_zero]
+    return (f"at gimbal lock ({where}) the entries your formulas divide or take atan2 of are "
+            "0 exactly, and only the sum or difference of the first and third angles is "
+            f"determined. Detect the lock with a threshold, set the {which} angle to 0 (as the "
+            f"task says) and solve the {other} one with atan2 from the entries of R that do not "
+            "vanish there.")
+
+
 QUATERNION_ORDER = (
     "your quaternion is in SCALAR-FIRST order (w, x, y, z); this course uses the notes' order "
     "(x, y, z, w) with the scalar part w = cos(alpha/2) LAST: q = (a_x s, a_y s, a_z s, c) with "
@@ -199,10 +225,12 @@ def exception_message(task: str, case: Case, exc: BaseException) -> str:
     if case.is_batch:
         return msg + (". Your function fails on this batch input: it is probably not "
                       "vectorised (see the diagnosis).")
-    if case.kind in ("singular", "near") and isinstance(exc, (ZeroDivisionError, ValueError,
-                                                               FloatingPointError)):
-        return msg + (". This input is singular (angle 0 or pi, or gimbal lock): your code "
-                      "probably divides by a quantity that is 0 here.")
+    if case.kind in ("singular", "near") and (
+            isinstance(exc, (ZeroDivisionError, FloatingPointError))
+            or (isinstance(exc, ValueError) and "math domain error" in low)):
+        what = ("divides by a quantity that is 0 here" if not isinstance(exc, ValueError) else
+                "takes math.acos / math.asin / math.sqrt of a number just outside its domain")
+        return msg + f". This input is singular (angle 0 or pi, or gimbal lock): your code {what}."
     return msg + "."
 
 
@@ -345,16 +373,18 @@ def precision_pattern(failures, error_below: float = 1e-4) -> str | None:
     return None
 
 
-def singular_nan_pattern(failures) -> str | None:
-    """When the failures are NaN/inf at singular or near-singular inputs."""
-    if failures and all(f.case.kind in ("near", "singular") and f.nan for f in failures):
-        return SINGULAR_NAN
+def singular_nan_pattern(failures, hint: str | None) -> str | None:
+    """When the failures are NaN/inf at singular or near-singular inputs: the topic's ``hint``
+    (None: no diagnosis; the values speak)."""
+    if hint and failures and all(f.case.kind in ("near", "singular") and f.nan for f in failures):
+        return "NaN or inf at the singular inputs: " + hint
     return None
 
 
-def singular_pattern(failures) -> str | None:
-    """When only singular and near-singular inputs fail (NaN, exceptions or wrong values)."""
-    if failures and all(f.case.kind in ("near", "singular") for f in failures) and any(
+def singular_pattern(failures, hint: str | None) -> str | None:
+    """When only singular and near-singular inputs fail (NaN, exceptions or wrong values): the
+    topic's ``hint`` (None: no diagnosis)."""
+    if hint and failures and all(f.case.kind in ("near", "singular") for f in failures) and any(
             f.case.kind == "singular" for f in failures):
-        return SINGULAR
+        return "your function is right for ordinary inputs and fails at the singular ones: " + hint
     return None

@@ -206,8 +206,7 @@ def form_verdict(value, expected, case: Case, what: str = "a numpy array") -> Ve
         return Verdict(shape)
     nan = diagnose.nan_message(value, case)
     if nan:
-        return Verdict(nan, diagnose.SINGULAR_NAN if case.kind in ("singular", "near") else None,
-                       nan=True)
+        return Verdict(nan, nan=True)
     return None
 
 
@@ -277,12 +276,14 @@ def _report(task: str, failures: list[Failure], n_cases: int, pattern: str | Non
     return "\n".join(lines)
 
 
-def run_check(task: str, student_fn, cases, reference, judge, extra_pattern=None) -> None:
+def run_check(task: str, student_fn, cases, reference, judge, extra_pattern=None,
+              singular: str | None = None) -> None:
     """Run ``student_fn`` on ``cases`` and compare with ``reference``; see the module docstring.
 
     ``extra_pattern(failures, cases)`` may return a diagnosis that explains all failures
     together (tried before the built-in patterns: not vectorised, NaN at singular inputs,
-    precision loss).
+    precision loss). ``singular``: what to do at this task's singular inputs, said only when the
+    failures are exactly those inputs (None: no such diagnosis, the values speak).
     """
     if not callable(student_fn):
         raise CheckFailed(
@@ -313,9 +314,9 @@ def run_check(task: str, student_fn, cases, reference, judge, extra_pattern=None
         if extra_pattern is not None:
             pattern = extra_pattern(failures, cases)
         pattern = (pattern or diagnose.not_vectorised_pattern(failures, cases)
-                   or diagnose.singular_nan_pattern(failures)
+                   or diagnose.singular_nan_pattern(failures, singular)
                    or diagnose.precision_pattern(failures)
-                   or diagnose.singular_pattern(failures))
+                   or diagnose.singular_pattern(failures, singular))
         raise CheckFailed(_report(task, failures, len(cases), pattern)) from None
     note = ""
     if n_warnings:

@@ -108,8 +108,22 @@ def _caller(student_fn, axes, frame, generic):
     return student_fn
 
 
+def exact_lock(R) -> np.ndarray:
+    """A gimbal-lock matrix as a mathematician writes it: the entries that are 0 or +-1 in exact
+    arithmetic (cos and sin of the locked middle angle, about 1e-17 off when computed) set
+    exactly, so atan2 of two of them is atan2(0, 0) and an extraction without a gimbal-lock
+    branch cannot rebuild R by luck."""
+    R = np.array(R, dtype=float)
+    R[np.abs(R) < 1e-12] = 0.0
+    R[np.abs(R - 1.0) < 1e-12] = 1.0
+    R[np.abs(R + 1.0) < 1e-12] = -1.0
+    return R
+
+
 def _euler_matrix_cases(axes, frame, hidden, batch):
-    """Rotation matrices built from the Euler angle cases (gimbal lock included) + random R."""
+    """Rotation matrices built from the Euler angle cases + random R. At each gimbal lock (both
+    of them: middle angle +-pi/2 for Tait-Bryan, 0 and pi for proper Euler) the matrix is given
+    twice: as computed (rounding noise where 0 belongs) and built exactly (:func:`exact_lock`)."""
     out = []
     for c in _cases.euler_angle_cases(axes, frame, hidden, batch):
         R = _ref.matrix_from_euler(c.args[0], axes, frame)
@@ -119,6 +133,10 @@ def _euler_matrix_cases(axes, frame, hidden, batch):
             text, note = text + "]", " (" + note
         out.append(_cases.Case(f"R = matrix_from_euler({text}, {axes!r}, {frame!r}){note}",
                                (R,), kind=c.kind))
+        if c.kind == "singular":
+            out.append(_cases.Case(
+                f"R = matrix_from_euler({text}, {axes!r}, {frame!r}) built exactly, its zeros "
+                f"exactly 0 and its ones exactly +-1{note}", (exact_lock(R),), kind="singular"))
     gen = _cases.rng(f"euler-matrices/{axes}/{frame}", hidden)
     for i, R in enumerate(_cases.random_rotation_matrices(gen, 4 if hidden else 2)):
         out.append(_cases.Case(f"R = random rotation #{i + 1}", (R,)))
@@ -166,7 +184,7 @@ def check_matrix_from_euler(student_fn, axes: str | None = None, frame: str | No
 @learner_facing
 def check_euler_from_matrix(student_fn, axes: str, frame: str, check_ranges: bool = True,
                             hidden: bool = False, batch: bool = False,
-                            generic: bool = False) -> None:
+                            generic: bool = False, lock_zero: int = 2) -> None:
     """Check ``student_fn(R)`` -> angles (3,) with matrix_from_euler(angles, axes, frame) = R.
 
     Compared by the rotation the angles build (any split is right at gimbal lock); with
@@ -174,13 +192,20 @@ def check_euler_from_matrix(student_fn, axes: str, frame: str, check_ranges: boo
     gimbal lock) are captured and cost nothing. ``generic=True``: ``student_fn(R, axes, frame)``.
     Diagnoses: another convention (named), reversed order, degrees, the inverse rotation (R
     read transposed), NaN at gimbal lock, precision loss near it (asin/acos of one entry).
+    ``lock_zero``: the angle (0 or 2, the first or the third) the task sets to 0 at gimbal
+    lock; the expected angles shown there and the diagnosis follow it.
     """
     axes, frame = axes.lower(), frame.lower()
     if (axes, frame) not in CONVENTIONS:
         raise ValueError(f"check_euler_from_matrix: unknown convention ({axes!r}, {frame!r})")
+    if lock_zero not in (0, 2):
+        raise ValueError("check_euler_from_matrix: lock_zero is 0 (the first angle) or 2")
     task = "euler_from_matrix" if generic else task_name(student_fn, "euler_from_matrix")
 
     def ref(R):
+        if lock_zero == 0:  # fixed a1a2a3 (t1, t2, t3) = moving a3a2a1 (t3, t2, t1), and back
+            twin = "moving" if frame == "fixed" else "fixed"
+            return _ref.euler_from_matrix(R, axes[::-1], twin)[..., ::-1]
         return _ref.euler_from_matrix(R, axes, frame)
 
     def judge(case, value, expected):
@@ -206,19 +231,25 @@ def check_euler_from_matrix(student_fn, axes: str, frame: str, check_ranges: boo
         return None
 
     def pattern(failures, cases):
-        if all(f.case.kind in ("near", "singular") for f in failures) and all(
-                f.error is not None and ROTATION_ATOL < f.error < 1e-3 for f in failures) and \
-                any(f.case.kind == "near" for f in failures):
-            return ("precision loss near gimbal lock: your angles are right for ordinary "
-                    "rotations but off by a small amount close to gimbal lock. asin or acos of a "
-                    "single entry near +-1 loses half the digits; compute the middle angle with "
-                    "atan2 of two quantities, e.g. atan2(-r31, sqrt(r11^2 + r21^2)) instead of "
-                    "asin(-r31).")
-        return None
+        if not all(f.case.kind in ("near", "singular") for f in failures):
+            return None
+        small = [f for f in failures if f.error is not None and ROTATION_ATOL < f.error < 1e-3]
+        near = [f for f in small if f.case.kind == "near"]
+        lock = [f for f in failures if f.case.kind == "singular" and f not in small]
+        if not near:
+            return None
+        text = ("precision loss near gimbal lock: your angles are right for ordinary "
+                "rotations but off by a small amount close to gimbal lock. asin or acos of a "
+                "single entry near +-1 loses half the digits; compute the middle angle with "
+                "atan2 of two quantities, e.g. atan2(-r31, sqrt(r11^2 + r21^2)) instead of "
+                "asin(-r31).")
+        if lock:
+            text += " And exactly at the lock: " + diagnose.singular_euler(axes, lock_zero)
+        return text
 
     run_check(task, _caller(student_fn, axes, frame, generic),
               _euler_matrix_cases(axes, frame, hidden, batch), ref, judge,
-              extra_pattern=pattern)
+              extra_pattern=pattern, singular=diagnose.singular_euler(axes, lock_zero))
 
 
 
@@ -380,7 +411,8 @@ def check_euler_solutions(student_fn, axes: str, frame: str, hidden: bool = Fals
                            + ", with the first and third angles wrapped into (-pi, pi].", 0.0)
         return None
 
-    run_check(task, student_fn, _euler_matrix_cases(axes, frame, hidden, False), ref, judge)
+    run_check(task, student_fn, _euler_matrix_cases(axes, frame, hidden, False), ref, judge,
+              singular=diagnose.singular_euler(axes))
 
 
 # ------------------------------------------------------------------- which convention is it?

@@ -114,7 +114,7 @@ def check_exp_so3(student_fn, hidden: bool = False, batch: bool = False) -> None
         return None
 
     run_check("exp_so3", student_fn, _rotation_vector_cases("exp_so3", hidden, batch), ref,
-              judge, extra_pattern=pattern)
+              judge, extra_pattern=pattern, singular=diagnose.SINGULAR_EXP)
 
 
 @learner_facing
@@ -173,7 +173,7 @@ def check_log_so3(student_fn, hidden: bool = False, batch: bool = False,
     run_check("log_so3", student_fn,
               _cases.rotation_matrix_cases("log_so3", hidden, batch)
               + _cases.rounding_cases("log_so3", hidden), ref, judge,
-              extra_pattern=_named_singular_pattern)
+              extra_pattern=_named_singular_pattern, singular=diagnose.SINGULAR_LOG)
 
 
 # ------------------------------------------------------------------------------------ unskew

@@ -265,7 +265,8 @@ def _check_axis_angle_extraction(task, student_fn, cases, rotation_of, reference
                                "(-k, 2 pi - t).", 0.0)
         return None
 
-    run_check(task, student_fn, cases, reference, judge, extra_pattern=_named_singular_pattern)
+    run_check(task, student_fn, cases, reference, judge, extra_pattern=_named_singular_pattern,
+              singular=diagnose.SINGULAR_AXIS_ANGLE)
 
 
 def _named_singular_pattern(failures, cases):
@@ -351,7 +352,8 @@ def check_slerp(student_fn, hidden: bool = False, batch: bool = False) -> None:
              lambda: _lerp(q0, q1, t, normalise=True)),
         ])
 
-    run_check("slerp", student_fn, _slerp_cases(hidden, batch), ref, judge)
+    run_check("slerp", student_fn, _slerp_cases(hidden, batch), ref, judge,
+              singular=diagnose.SINGULAR_SLERP)
 
 
 def _lerp(q0, q1, t, normalise):

@@ -6,6 +6,11 @@ can fail to prove a true identity, so when it does not reach 0 the difference is
 the answer is accepted when every point agrees to :data:`SYMBOLIC_ATOL` (relative to the size of
 the expected value), and rejected with the first point where it does not.
 
+``unit=("k_x", "k_y", "k_z")`` names symbols that form a unit vector in the task (the axis k
+of a rotation): an answer that uses k_x^2 + k_y^2 + k_z^2 = 1 is equal on the unit sphere only,
+so then the numeric points put those symbols on the unit sphere (and the answer is right when it
+agrees there).
+
 Symbols are matched by name: a student who writes ``a, b = sp.symbols("a b", real=True)`` has
 other sympy objects than the expected ``sp.symbols("a b")``, but the same variables.
 """
@@ -72,13 +77,19 @@ def _as_sympy(value, name: str, matrix: bool):
         _fail(f"{name}: your answer is a {type(value).__name__}; expected a sympy expression.")
 
 
-def _points(symbols: list[sp.Symbol], topic: str, hidden: bool = False):
+def _points(symbols: list[sp.Symbol], topic: str, hidden: bool = False, unit=()):
+    """Seeded random points; the symbols named in ``unit`` together on the unit sphere."""
     gen = _cases.rng(f"symbolic/{topic}", hidden)
     pts = []
     for _ in range(N_POINTS):
         pt = {}
         for s in symbols:
             pt[s] = float(gen.uniform(0.1, 3.0) if s.is_positive else gen.uniform(-3.0, 3.0))
+        on_sphere = [s for s in symbols if s.name in unit]
+        if on_sphere:
+            norm = float(np.sqrt(sum(pt[s] ** 2 for s in on_sphere)))
+            for s in on_sphere:
+                pt[s] /= norm
         pts.append(pt)
     return pts
 
@@ -90,8 +101,9 @@ def _value(expr, point) -> complex:
         return complex("nan")
 
 
-def _compare(student, expected, symbols, topic, hidden=False):
-    """None when equal, else (point, student value, expected value)."""
+def _compare(student, expected, symbols, topic, hidden=False, unit=()):
+    """None when equal (on the unit sphere of the ``unit`` symbols, when given), else
+    (point, student value, expected value)."""
     diff = sp.expand(student - expected)
     if diff == 0:
         return None
@@ -100,7 +112,7 @@ def _compare(student, expected, symbols, topic, hidden=False):
             return None
     except Exception:  # noqa: BLE001 - fall back to numbers when simplify gives up
         pass
-    for pt in _points(symbols, topic, hidden):
+    for pt in _points(symbols, topic, hidden, unit):
         s, e = _value(student, pt), _value(expected, pt)
         if not (abs(s - e) <= SYMBOLIC_ATOL * (1 + abs(e))):
             return pt, s, e
@@ -117,19 +129,20 @@ def _point_text(pt) -> str:
 
 @learner_facing
 def check_symbolic_equal(student_expr, expected, symbols=None, name: str = "expression",
-                         wrong_answers=(), hidden: bool = False) -> None:
+                         wrong_answers=(), hidden: bool = False, unit=()) -> None:
     """Check that a sympy expression equals ``expected`` (simplify, then random points).
 
     ``symbols``: extra symbols (or names) the answer may use besides those of ``expected``.
     ``wrong_answers``: ``(message, expression)`` pairs of known mistakes, named on a match.
     ``hidden=True`` draws the numeric points from the private seed (``ROTATIONS_HIDDEN_SEED``).
+    ``unit``: names of symbols that form a unit vector (equal on the unit sphere is equal).
     """
     student_expr = student_answer(student_expr, name)
     by_name = _expected_symbols(expected, symbols)
     expected = sp.sympify(expected)
     student = _rename(_as_sympy(student_expr, name, matrix=False), by_name, name)
     syms = sorted(by_name.values(), key=lambda s: s.name)
-    bad = _compare(student, expected, syms, name, hidden)
+    bad = _compare(student, expected, syms, name, hidden, unit)
     if bad is None:
         print(f"{name}: correct")
         return
@@ -137,7 +150,7 @@ def check_symbolic_equal(student_expr, expected, symbols=None, name: str = "expr
     lines = [f"{name}: not equal to the expected expression.", f"Your answer: {student}",
              f"At {_point_text(pt)} your answer is {_num(s)}, the expected value is {_num(e)}."]
     for message, wrong in wrong_answers:
-        if _compare(student, sp.sympify(wrong), syms, name) is None:
+        if _compare(student, sp.sympify(wrong), syms, name, unit=unit) is None:
             lines.append(f"Diagnosis: {message}")
             break
     raise CheckFailed("\n".join(lines)) from None
@@ -145,13 +158,14 @@ def check_symbolic_equal(student_expr, expected, symbols=None, name: str = "expr
 
 @learner_facing
 def check_symbolic_matrix(student_matrix, expected, symbols=None, name: str = "matrix",
-                          wrong_answers=(), hidden: bool = False) -> None:
+                          wrong_answers=(), hidden: bool = False, unit=()) -> None:
     """Check that a sympy Matrix equals ``expected`` entry by entry.
 
     On failure the message names the first entry that differs, shows both entries and a point
     where their values differ. The transpose of ``expected`` is recognised (the inverse
     rotation), and so is each ``(message, matrix)`` of ``wrong_answers`` (e.g. the product in
     the other order). ``hidden=True`` draws the numeric points from the private seed.
+    ``unit``: names of symbols that form a unit vector (equal on the unit sphere is equal).
     """
     student_matrix = student_answer(student_matrix, name)
     expected = sp.ImmutableMatrix(expected)
@@ -164,7 +178,8 @@ def check_symbolic_matrix(student_matrix, expected, symbols=None, name: str = "m
                           f"{expected.shape}.") from None
     for i in range(expected.rows):
         for j in range(expected.cols):
-            bad = _compare(student[i, j], expected[i, j], syms, f"{name}[{i},{j}]", hidden)
+            bad = _compare(student[i, j], expected[i, j], syms, f"{name}[{i},{j}]", hidden,
+                           unit)
             if bad is None:
                 continue
             pt, s, e = bad
@@ -179,7 +194,8 @@ def check_symbolic_matrix(student_matrix, expected, symbols=None, name: str = "m
             for message, wrong in candidates:
                 wrong = sp.ImmutableMatrix(wrong)
                 if wrong.shape == student.shape and all(
-                        _compare(student[k, m], wrong[k, m], syms, f"{name}-alt") is None
+                        _compare(student[k, m], wrong[k, m], syms, f"{name}-alt",
+                                 unit=unit) is None
                         for k in range(wrong.rows) for m in range(wrong.cols)):
                     lines.append(f"Diagnosis: {message}")
                     break

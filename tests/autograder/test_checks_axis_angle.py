@@ -59,8 +59,8 @@ def test_equivalent_pairs_pass_when_ranges_are_not_asked():
 
 def test_notes_formula_fails_at_the_singular_angles():
     msg = failure(check_axis_angle_from_matrix, notes_formula)
-    assert "Input: R = I" in msg and "NaN" in msg
-    assert "singular" in msg and "R + I = 2 k k^T" in msg
+    assert "R = I" in msg and "NaN" in msg
+    assert "sin(alpha) = 0" in msg and "R + I = 2 k k^T" in msg
 
 
 def test_acos_precision_loss_near_0_and_pi():

@@ -98,7 +98,8 @@ def test_a_textbook_atan2_solution_passes_also_hidden(capsys):
 def test_asin_loses_precision_near_gimbal_lock():
     msg = failure(check_euler_from_matrix, asin_xyz_fixed, "xyz", "fixed")
     assert "precision loss near gimbal lock" in msg and "atan2" in msg
-    assert "1 of " in msg and "near gimbal lock" in msg
+    # no gimbal-lock branch either: the exact lock matrices fail too, and both are said
+    assert "3 of " in msg and "near gimbal lock" in msg and "exactly at the lock" in msg
 
 
 def test_no_gimbal_lock_branch_fails_at_the_lock():
@@ -188,7 +189,7 @@ def test_dividing_by_the_sine_of_the_middle_angle_gets_the_gimbal_lock_hint():
                              np.arctan2(R[2, 1] / s, -R[2, 0] / s)])
 
     msg = failure(check_euler_from_matrix, divides_zyz, "zyz", "moving")
-    assert "gimbal lock" in msg and "set the third to 0" in msg, msg
+    assert "gimbal lock" in msg and "set the third angle to 0" in msg, msg
 
 
 # --------------------------------------------------------------- the checks of assignments 01-03

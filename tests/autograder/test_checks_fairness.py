@@ -1,0 +1,197 @@
+"""Every task judged fairly: wrong work loses its points, right work keeps them, and each
+diagnosis is shown only when the check has evidence for it.
+
+The mistakes are written as a learner writes them (in the style of assignment_mistakes.py);
+each test states what the check must say about it.
+"""
+
+import numpy as np
+import pytest
+import sympy as sp
+
+import rotations
+from autograder.checks import (
+    check_euler_from_matrix,
+    check_euler_solutions,
+    check_slerp,
+    check_symbolic_matrix,
+)
+from autograder.checks.euler import exact_lock
+from rotations import symbolic as reference
+
+
+def failure(check, *args, **kwargs) -> str:
+    with pytest.raises(AssertionError) as info:
+        check(*args, **kwargs)
+    return str(info.value)
+
+
+# ------------------------------------------------------------ gimbal lock, built exactly
+def fixed_xyz_no_lock_branch(R):
+    """01 task 3 with atan2 everywhere and no gimbal-lock branch."""
+    R = np.asarray(R, dtype=float)
+    beta = np.arctan2(-R[2, 0], np.hypot(R[0, 0], R[1, 0]))
+    return np.array([np.arctan2(R[2, 1], R[2, 2]), beta, np.arctan2(R[1, 0], R[0, 0])])
+
+
+def xyz_moving_no_lock_branch(R):
+    """03 task 3 (R = R_x(a) R_y(b) R_z(c)) with no gimbal-lock branch."""
+    R = np.asarray(R, dtype=float)
+    beta = np.arctan2(R[0, 2], np.hypot(R[0, 0], R[0, 1]))
+    return np.array([np.arctan2(-R[1, 2], R[2, 2]), beta, np.arctan2(-R[0, 1], R[0, 0])])
+
+
+def zxz_lock_branch_at_zero_only(R):
+    """03 task 2 (b): a gimbal-lock branch for beta = 0, none for beta = pi."""
+    R = np.asarray(R, dtype=float)
+    beta = np.arctan2(np.hypot(R[0, 2], R[1, 2]), R[2, 2])
+    if abs(R[2, 2] - 1.0) < 1e-12:
+        return np.array([np.arctan2(R[1, 0], R[0, 0]), 0.0, 0.0])
+    return np.array([np.arctan2(R[0, 2], -R[1, 2]), beta, np.arctan2(R[2, 0], R[2, 1])])
+
+
+def zyz_solutions_no_lock_branch(R):
+    """02 task 2: both branches, no gimbal-lock branch."""
+    R = np.asarray(R, dtype=float)
+    beta = np.arctan2(np.hypot(R[0, 2], R[1, 2]), R[2, 2])
+    first = np.array([np.arctan2(R[1, 2], R[0, 2]), beta, np.arctan2(R[2, 1], -R[2, 0])])
+    second = first + np.array([np.pi, 0.0, np.pi])
+    second[1] = -beta
+    second = np.where(second > np.pi, second - 2 * np.pi, second)
+    return np.stack([first, second])
+
+
+@pytest.mark.parametrize("hidden", [False, True])
+@pytest.mark.parametrize("student, axes, frame", [
+    (fixed_xyz_no_lock_branch, "xyz", "fixed"),
+    (xyz_moving_no_lock_branch, "xyz", "moving"),
+    (zxz_lock_branch_at_zero_only, "zxz", "moving"),
+])
+def test_an_extraction_without_its_gimbal_lock_branch_fails(student, axes, frame, hidden):
+    msg = failure(check_euler_from_matrix, student, axes, frame, hidden=hidden)
+    assert "built exactly" in msg and "gimbal lock" in msg
+    assert ("Diagnosis: your function is right for ordinary inputs and fails at the singular"
+            in msg) or "And exactly at the lock: at gimbal lock" in msg
+
+
+@pytest.mark.parametrize("hidden", [False, True])
+def test_both_solutions_without_a_lock_branch_fail(hidden):
+    msg = failure(check_euler_solutions, zyz_solutions_no_lock_branch, "zyz", "moving",
+                  hidden=hidden)
+    assert "built exactly" in msg
+
+
+@pytest.mark.parametrize("axes, frame", [("xyz", "fixed"), ("xyz", "moving"), ("zxz", "moving"),
+                                         ("zyz", "moving")])
+def test_exact_lock_matrices_are_rotations_with_exact_zeros_at_both_locks(axes, frame):
+    from autograder.checks.euler import _euler_matrix_cases
+
+    exact = [c.args[0] for c in _euler_matrix_cases(axes, frame, False, False)
+             if "built exactly" in c.label]
+    assert len(exact) == 2  # both signs of the lock (+-pi/2), or both locks (0 and pi)
+    middles = set()
+    for R in exact:
+        assert np.all(rotations.is_rotation_matrix(R, 1e-15))
+        assert np.sum(R == 0.0) >= 4 and np.sum(np.abs(R) == 1.0) >= 1
+        middles.add(round(float(rotations.euler_from_matrix(R, axes, frame)[1]), 6))
+    assert len(middles) == 2
+    assert np.array_equal(exact_lock(np.eye(3) + 1e-17), np.eye(3))
+
+
+def test_the_reference_and_a_textbook_extraction_pass_the_exact_locks(capsys):
+    def with_branch(R):
+        R = np.asarray(R, dtype=float)
+        cos_beta = np.hypot(R[0, 0], R[1, 0])
+        beta = np.arctan2(-R[2, 0], cos_beta)
+        if cos_beta < 1e-12:
+            return np.array([0.0, beta, np.arctan2(-R[0, 1], R[1, 1])])
+        return np.array([np.arctan2(R[2, 1], R[2, 2]), beta, np.arctan2(R[1, 0], R[0, 0])])
+
+    check_euler_from_matrix(with_branch, "xyz", "fixed", lock_zero=0, hidden=True)
+    assert "cases passed" in capsys.readouterr().out
+
+
+# ----------------------------------------------- 01: the expected split at the lock is the task's
+def test_at_gimbal_lock_the_expected_angles_and_hint_follow_the_tasks_gamma_0():
+    """01 asks for gamma = 0 (angles[0]) at the lock: the Expected line shows that split and the
+    hint says the first angle, not the reference's own choice of the third."""
+    def alpha_zero(R):  # sets alpha = 0 at lock and gets gamma wrong there
+        R = np.asarray(R, dtype=float)
+        cos_beta = np.hypot(R[0, 0], R[1, 0])
+        beta = np.arctan2(-R[2, 0], cos_beta)
+        if cos_beta < 1e-12:
+            return np.array([np.arctan2(R[0, 1], R[1, 1]), beta, 0.0])
+        return np.array([np.arctan2(R[2, 1], R[2, 2]), beta, np.arctan2(R[1, 0], R[0, 0])])
+
+    msg = failure(check_euler_from_matrix, alpha_zero, "xyz", "fixed", lock_zero=0)
+    expected = msg.split("Expected:\n", 1)[1].splitlines()[0]
+    assert expected.strip().startswith("[0.") or expected.strip().startswith("[ 0.")
+    assert "set the first angle to 0 (as the task says)" in msg
+    assert "set the third" not in msg
+
+
+# ------------------------------------------------------------ evidence-based diagnoses only
+def test_an_unrelated_value_error_at_a_singular_input_is_not_called_a_division_by_zero():
+    def raises_value_error(R):
+        R = np.asarray(R, dtype=float)
+        if np.allclose(R, np.eye(3)):
+            raise ValueError("R must not be the identity")
+        return rotations.euler_from_matrix(R, "zyz", "moving")
+
+    msg = failure(check_euler_from_matrix, raises_value_error, "zyz", "moving")
+    assert "ValueError: R must not be the identity" in msg
+    assert "divides by" not in msg
+
+
+def test_a_math_domain_error_is_named_as_such():
+    import math
+
+    def math_acos(R):
+        R = np.asarray(R, dtype=float)
+        beta = math.acos(R[2, 2] * (1 + 1e-15) if R[2, 2] > 0.999 else R[2, 2])
+        return rotations.euler_from_matrix(R, "zyz", "moving") if beta < 4 else None
+
+    msg = failure(check_euler_from_matrix, math_acos, "zyz", "moving")
+    assert "math domain error" in msg and "just outside its domain" in msg
+
+
+def test_a_slerp_failing_at_its_singular_inputs_is_not_told_about_euler_angles():
+    def slerp_divides(q0, q1, t):
+        q0, q1 = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)
+        if q0 @ q1 < 0:
+            q1 = -q1
+        omega = np.arccos(np.clip(q0 @ q1, -1, 1))
+        t = np.asarray(t, dtype=float)[..., None]
+        return (np.sin((1 - t) * omega) * q0 + np.sin(t * omega) * q1) / np.sin(omega)
+
+    msg = failure(check_slerp, slerp_divides)
+    assert "gimbal" not in msg and "Euler" not in msg and "syllabus" not in msg
+
+
+# ---------------------------------------------------------- sympy: equal on the unit sphere
+_K = sp.symbols("k_x k_y k_z", real=True)
+_ALPHA = sp.Symbol("alpha", real=True)
+
+
+def test_05_an_answer_that_uses_a_unit_axis_is_right():
+    """R = I + sin a [k] + (1 - cos a) [k]^2: equal to k k^T (1 - cos) + cos I + sin [k] only
+    where |k| = 1, which the task's k is."""
+    K = reference.skew(_K)
+    R_aa = sp.eye(3) + sp.sin(_ALPHA) * K + (1 - sp.cos(_ALPHA)) * K * K
+    expected = reference.exp_so3(sp.symbols("k_x k_y k_z"), sp.Symbol("alpha"))
+    check_symbolic_matrix(R_aa, expected, name="R_aa", unit=("k_x", "k_y", "k_z"))
+    check_symbolic_matrix(R_aa, expected, name="R_aa", unit=("k_x", "k_y", "k_z"), hidden=True)
+    wrong = sp.eye(3) + sp.sin(_ALPHA) * K + (1 + sp.cos(_ALPHA)) * K * K
+    assert "differs" in failure(check_symbolic_matrix, wrong, expected, name="R_aa",
+                                unit=("k_x", "k_y", "k_z"))
+
+
+def test_07_v_rot_from_the_double_cross_product_is_right():
+    k, theta = sp.Matrix(_K), sp.Symbol("theta", real=True)
+    v = sp.Matrix(sp.symbols("v_x v_y v_z", real=True))
+    v_perp = -k.cross(k.cross(v))  # = v - k (k . v) when |k| = 1
+    v_rot = v - v_perp + sp.cos(theta) * v_perp + sp.sin(theta) * k.cross(v)
+    expected = reference.exp_so3(list(sp.symbols("k_x k_y k_z")), sp.Symbol("theta")) * \
+        sp.Matrix(sp.symbols("v_x v_y v_z"))
+    check_symbolic_matrix(v_rot, expected, name="v_rot", unit=("k_x", "k_y", "k_z"))
+    assert "differs" in failure(check_symbolic_matrix, v_rot, expected, name="v_rot")
