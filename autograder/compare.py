@@ -127,10 +127,20 @@ def euler_range_problems(angles, axes: str) -> list[str]:
     for i, name in ((0, "first"), (2, "third")):
         bad = (a[:, i] <= -np.pi - s) | (a[:, i] > np.pi + s)
         if bad.any():
-            problems.append(f"the {name} angle {a[bad, i][0]:.6g} is outside (-pi, pi]")
+            problems.append(f"the {name} angle {_beside(a[bad, i][0], np.pi)} is outside "
+                            "(-pi, pi]")
     bad = (a[:, 1] < lo - s) | (a[:, 1] > hi + s)
     if bad.any():
         kind = "proper Euler" if proper else "Tait-Bryan"
-        problems.append(f"the middle angle {a[bad, 1][0]:.6g} is outside {text} (the range for "
-                        f"a {kind} sequence such as {axes.upper()})")
+        edge = hi if a[bad, 1][0] > hi else lo
+        problems.append(f"the middle angle {_beside(a[bad, 1][0], edge)} is outside {text} (the "
+                        f"range for a {kind} sequence such as {axes.upper()})")
     return problems
+
+
+def _beside(x: float, edge: float) -> str:
+    """``x`` with enough digits to tell it from the end of its range ``edge`` (and that end's
+    value when they are close): 1.5707963267948968 beside pi/2 = 1.5707963267948966."""
+    if abs(x - edge) < 1e-4:
+        return f"{float(x)!r} (the end of the range is {float(edge)!r}, {x - edge:+.2g} away)"
+    return f"{x:.6g}"

@@ -48,6 +48,7 @@ __all__ = [
     "non_unit",
     "not_a_rotation",
     "not_implemented_message",
+    "float32_pattern",
     "not_vectorised_pattern",
     "precision_pattern",
     "singular_nan_pattern",
@@ -353,14 +354,52 @@ def non_unit(vec, what: str = "axis") -> str | None:
 
 
 # ------------------------------------------------------------------- patterns over failures
+def _shape_of(x):
+    try:
+        return np.shape(np.asarray(x, dtype=float))
+    except (TypeError, ValueError):
+        return None
+
+
 def not_vectorised_pattern(failures, cases) -> str | None:
-    """When every failure is a batch input and at least one single input passed."""
+    """When every failure is a batch input and at least one single input passed; the shapes
+    named are those of the first failing batch (its first array input and the expected
+    answer)."""
     if failures and all(f.case.is_batch for f in failures) and any(
             not c.is_batch for c in cases):
+        f = failures[0]
+        shapes = [s for s in (_shape_of(a) for a in f.case.args) if s]
+        expected = f.expected if not isinstance(f.expected, tuple) else f.expected[0]
+        out = _shape_of(expected)
+        example = ""
+        if shapes and out is not None:
+            example = (f" Here the input has shape {shapes[0]} and the answer must have shape "
+                       f"{out}.")
         return ("your function is right for single inputs but fails on batches: it is not "
                 "vectorised. The task asks for any leading batch shape (and plain lists): use "
-                "np.asarray(theta), numpy functions that work element-wise, and build the "
-                "result with the batch shape in front, e.g. np.zeros(theta.shape + (3, 3)).")
+                "np.asarray on the input, numpy functions that work element-wise, index with "
+                "[..., i] for the last axes, and build the result with the batch shape in "
+                "front (np.zeros(batch_shape + shape_of_one_answer))." + example)
+    return None
+
+
+def _low_precision_in(value) -> str | None:
+    if isinstance(value, (tuple, list)):
+        return next((m for m in (low_precision(v) for v in value) if m), None)
+    return low_precision(value)
+
+
+def float32_pattern(failures) -> str | None:
+    """When the failing answers were computed in single precision (their dtype says so) and
+    each is off by a small amount only: float32 explains them, whatever else they look like
+    (not a unit vector, an arccos precision loss)."""
+    found = [(f, _low_precision_in(f.outcome.value)) for f in failures if not f.outcome.raised]
+    found = [(f, m) for f, m in found if m]
+    if found and len(found) == len(failures) and all(
+            f.error is None or f.error < 1e-2 for f, _ in found):
+        for f, _ in found:
+            f.verdict.diagnosis = None
+        return found[0][1]
     return None
 
 

@@ -38,6 +38,8 @@ class CellResult:
     message: str = ""
     ename: str = ""
     stdout: list[str] = field(default_factory=list)
+    task: str = ""        # the heading of the task the cell tests ("Task 2: ...")
+    first_line: str = ""  # the test cell's first line (what it tests, in words)
 
     @property
     def passed(self) -> bool:
@@ -104,8 +106,14 @@ def _wrap(line: str, width: int) -> list[str]:
 
 
 def message_lines(text: str, n: int = MESSAGE_LINES, width: int = 92) -> list[str]:
-    """The first ``n`` lines of a failure message, then its diagnosis lines; wrapped."""
+    """The first ``n`` lines of a failure message, then its diagnosis lines; wrapped. A cut
+    never falls between "Expected:" and the value it announces (the excerpt runs on to the
+    "Problem:" line that follows the value, within a few lines)."""
     lines = text.strip().splitlines()
+    if any(line.startswith(("Your function returned:", "Expected:")) for line in lines[:n]):
+        end = next((i for i, line in enumerate(lines) if line.startswith("Problem:")), None)
+        if end is not None and n <= end < n + 12:
+            n = end + 1
     shown = [w for line in lines[:n] for w in _wrap(line, width)]
     extra = [line for line in lines[n:] if KEY_LINE.match(line)]
     if extra:
@@ -116,11 +124,31 @@ def message_lines(text: str, n: int = MESSAGE_LINES, width: int = 92) -> list[st
     return shown
 
 
+def task_headings(nb) -> dict[int, str]:
+    """``{cell index: the heading of the task it belongs to}`` ("Task 2: ..."): Jupyter shows
+    no cell numbers, so cells are named by their task."""
+    out, current = {}, ""
+    for index, cell in enumerate(nb.cells):
+        if cell.cell_type == "markdown":
+            first = (cell.source.strip().splitlines() or [""])[0]
+            heading = re.match(r"^#{2,3}\s+(Task\b.*)$", first)
+            if heading:
+                current = re.sub(r"\$([^$]*)\$", r"\1", heading.group(1)).strip()
+        out[index] = current
+    return out
+
+
+def _first_line(source: str) -> str:
+    return next((line.strip() for line in source.splitlines() if line.strip()), "")[:100]
+
+
 def cell_errors(nb) -> list[str]:
     """One line per code cell outside the tests that ended in an error (a learner's cell that
-    raised or ran out of time explains the test failures after it)."""
+    raised or ran out of time explains the test failures after it), named by its task and
+    its first line."""
     out = []
-    for index, cell in enumerate(nb.cells, start=1):
+    tasks = task_headings(nb)
+    for index, cell in enumerate(nb.cells):
         if cell.cell_type != "code" or is_test_cell(cell):
             continue
         errors = [o for o in cell.get("outputs", []) if o.get("output_type") == "error"
@@ -130,7 +158,9 @@ def cell_errors(nb) -> list[str]:
         # a timed-out cell has the interrupt's KeyboardInterrupt and the timeout: say timeout
         output = next((o for o in errors if o.get("ename") == "CellTimeoutError"), errors[0])
         gid = _nbgrader_meta(cell).get("grade_id")
-        where = f"cell {index}" + (f" ({gid})" if gid else "")
+        where = (f"{tasks[index]}, " if tasks.get(index) else "") + (
+            f"the cell that starts {_first_line(cell.source)!r}" if cell.source.strip() else
+            "an empty cell") + (f" ({gid})" if gid else "")
         first = (str(output.get("evalue", "")).strip().splitlines() or [""])[0]
         out.append(f"{where}: {output.get('ename', 'Error')}: {first}"[:200])
     return out
@@ -143,8 +173,11 @@ def format_report(path: Path, results: list[CellResult], seconds: float, note: s
     lines = [f"Self-check of {path} ({len(results)} graded test cells, ran in {seconds:.1f} s)", ""]
     for r in results:
         status = "pass" if r.passed else "FAIL"
-        lines.append(f"  {status}  {r.grade_id:<{width}}  {r.score:g} / {r.points:g}")
+        task = f"  {r.task}" if r.task else ""
+        lines.append(f"  {status}  {r.grade_id:<{width}}  {r.score:g} / {r.points:g}{task}")
         if not r.passed:
+            if r.first_line:
+                lines.append(f"        test: {r.first_line}")
             lines.extend("        " + text for text in message_lines(r.message or "no message"))
     if errors:
         lines += ["", "Cells outside the tests that failed (fix these first):"]
@@ -170,8 +203,12 @@ def self_check(path: Path, timeout: int = 30, course: Path | None = None,
     ensure_tools_on_path()
     result, info, nb_name, note = check_notebook(path, Path(course or REPO_ROOT),
                                                  timeout=timeout, sandbox=sandbox)
-    results = [CellResult(gid, points, result["tests"][gid][0], result["messages"][gid])
-               for gid, points, _ in info.sources[nb_name].tests]
+    executed = result["executed"]
+    tasks = task_headings(executed)
+    task_of = {_nbgrader_meta(c).get("grade_id"): tasks[i] for i, c in enumerate(executed.cells)}
+    results = [CellResult(gid, points, result["tests"][gid][0], result["messages"][gid],
+                          task=task_of.get(gid, ""), first_line=_first_line(source))
+               for gid, points, source in info.sources[nb_name].tests]
     notes = [n for n in (note, result.get("detail", "")) if n]
     if "kernel-died" in result["flags"]:
         notes.append("the kernel died (the notebook's code ended the Python process); later "

@@ -310,8 +310,8 @@ def run_check(task: str, student_fn, cases, reference, judge, extra_pattern=None
         if verdict is not None:
             failures.append(Failure(case, outcome, expected, verdict))
     if failures:
-        pattern = None
-        if extra_pattern is not None:
+        pattern = diagnose.float32_pattern(failures)
+        if pattern is None and extra_pattern is not None:
             pattern = extra_pattern(failures, cases)
         pattern = (pattern or diagnose.not_vectorised_pattern(failures, cases)
                    or diagnose.singular_nan_pattern(failures, singular)

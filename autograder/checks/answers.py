@@ -61,6 +61,9 @@ def judge_number(answer, expected, name: str, atol: float = 1e-6,
         _not_answered(name)
     expected = np.asarray(expected, dtype=float)
     try:
+        if np.asarray(answer).dtype.kind in "USO" and any(
+                isinstance(x, str) for x in np.ravel(np.asarray(answer, dtype=object))):
+            raise TypeError("a string is not a number")
         value = np.asarray(answer, dtype=float)
     except (TypeError, ValueError):
         raise CheckFailed(f"{name}: your answer is {type(answer).__name__} {answer!r:.60}; "

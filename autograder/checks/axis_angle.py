@@ -139,15 +139,37 @@ def check_rotation_angle_between(student_fn, hidden: bool = False) -> None:
                 float(_angle_between(np.swapaxes(R1, -1, -2), R2)) - expected) > 1e-6:
             diagnosis = ("you measured the angle of R1 R2; the rotation from R1 to R2 is "
                          "R1^T R2 (R1^-1 = R1^T).")
-        elif case.kind in ("near", "singular") and err < 1e-4:
-            diagnosis = ("precision loss: arccos((tr - 1)/2) near 0 and pi loses half the "
-                         "digits (arccos(1 - e) ~ sqrt(2 e)): for orientations 1e-9 apart it "
-                         "is off by about 1e-8. Use atan2(|v|, (tr - 1)/2) with "
-                         "v = (r32 - r23, r13 - r31, r21 - r12) / 2 of R1^T R2.")
+        elif expected > 1e-12 and abs(t + float(expected)) <= 1e-9:
+            diagnosis = ("your angle is the negative of the expected one: (-k, -alpha) is the "
+                         "same rotation as (k, alpha), but the task asks for the angle in "
+                         "[0, pi] (take the axis so that the angle is positive).")
+        elif abs(t - _frobenius(R1, R2)) <= 1e-9 * max(1.0, t):
+            diagnosis = ("you returned the Frobenius norm |R1 - R2|_F, a distance between the "
+                         "matrices: it is 2 sqrt(2) sin(theta / 2), not the angle theta. The "
+                         "angle of R1^T R2 is atan2(|v|, (tr - 1)/2), "
+                         "v = (r32 - r23, r13 - r31, r21 - r12) / 2.")
         return Verdict(f"wrong angle: off by {err:.3g} rad.", diagnosis, err)
 
+    def pattern(failures, cases):
+        named = _named_singular_pattern(failures, cases)
+        if named:
+            return named
+        if all(f.case.kind in ("near", "singular") and f.verdict.diagnosis is None and
+               f.error is not None and f.error < 1e-4 for f in failures):
+            return ("precision loss near 0 or pi: your angle is right for the ordinary pairs "
+                    "and off by a small amount only where the orientations are (almost) equal "
+                    "or half a turn apart. arccos (or arcsin) of a number near +-1 loses half "
+                    "the digits (arccos(1 - e) ~ sqrt(2 e)): for orientations 1e-9 apart it is "
+                    "off by about 1e-8. Use atan2(|v|, (tr - 1)/2) with "
+                    "v = (r32 - r23, r13 - r31, r21 - r12) / 2 of R1^T R2.")
+        return None
+
     run_check("rotation_angle_between", student_fn, _angle_pair_cases(hidden), _angle_between,
-              judge, extra_pattern=_named_singular_pattern)
+              judge, extra_pattern=pattern)
+
+
+def _frobenius(R1, R2) -> float:
+    return float(np.linalg.norm(np.asarray(R1, dtype=float) - np.asarray(R2, dtype=float)))
 
 
 _EQUIVALENT_OPTIONS = {

@@ -638,8 +638,13 @@ def _as_numbers(answer, name: str) -> np.ndarray:
         answer = sorted(answer, key=float)
     if not isinstance(answer, (list, tuple, np.ndarray)):
         answer = [answer]
+    items = np.ravel(np.asarray(answer, dtype=object))
+    if any(isinstance(x, str) for x in items):
+        raise CheckFailed(f"{name}: your answer {answer!r:.80} holds strings; expected numbers "
+                          "(radians), e.g. [0.5, 1.5] or float(s) of sympy's solutions, not "
+                          "'0.5'.") from None
     try:
-        return np.array([float(x) for x in np.ravel(np.asarray(answer, dtype=object))])
+        return np.array([float(x) for x in items])
     except (TypeError, ValueError):
         raise CheckFailed(f"{name}: your answer is {type(answer).__name__} {answer!r:.80}; "
                           "expected a list of numbers (radians), e.g. [0.5, 1.5].") from None
@@ -675,11 +680,17 @@ def check_singular_middle_angles(answer, axes: str, name: str = "singular_middle
         b = np.unique(np.round(_wrapped(b), 9))
         return a.shape == b.shape and np.allclose(a, b, atol=1e-8)
 
-    if values.size and np.isfinite(values).all() and same_set(values, expected):
+    inside = bool(np.all((values > -np.pi + 1e-9) & (values <= np.pi + 1e-9)))
+    if values.size and np.isfinite(values).all() and same_set(values, expected) and inside:
         print(f"{name}: correct")
         return
     lines = [f"{name}: wrong.", "Your answer:", format_value(values)]
-    if values.size and same_set(np.radians(values), expected):
+    if values.size and np.isfinite(values).all() and same_set(values, expected):
+        outside = [float(v) for v in values if not -np.pi + 1e-9 < v <= np.pi + 1e-9]
+        lines.append(f"Diagnosis: the task asks for the angles in (-pi, pi]; {outside[0]!r} is "
+                     "outside it (the same angle as one inside, plus or minus 2 pi). Solve on "
+                     "sp.Interval.Lopen(-sp.pi, sp.pi).")
+    elif values.size and same_set(np.radians(values), expected):
         lines.append("Diagnosis: your angles are in degrees; give them in radians (sympy's "
                      "solveset gives exact multiples of pi).")
     elif values.size and same_set(values, other):

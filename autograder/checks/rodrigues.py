@@ -266,15 +266,15 @@ def check_rotate_frame(student_fn, uses: dict | None = None, hidden: bool = Fals
         F, k, theta = case.args
         F = np.asarray(F, dtype=float)
         verdict = judge_array(value, expected, case, [
+            ("you returned the rotated axes as ROWS; return them as the COLUMNS of a 3x3 "
+             "(np.stack(axes, axis=-1), or np.column_stack).", lambda: np.swapaxes(expected,
+                                                                                    -1, -2)),
             ("you rotated the ROWS of F; the axes of a frame are the COLUMNS of F (F[:, i]).",
              lambda: np.stack([_ref.rodrigues(F[i, :], k, theta) for i in range(3)], axis=0)
              .T),
             ("you rotated the ROWS of F and returned them as rows: the axes of a frame are the "
              "COLUMNS of F (F[:, i]), and the result holds them as columns too.",
              lambda: np.stack([_ref.rodrigues(F[i, :], k, theta) for i in range(3)], axis=0)),
-            ("you returned the rotated axes as ROWS; return them as the COLUMNS of a 3x3 "
-             "(np.stack(axes, axis=-1), or np.column_stack).", lambda: np.swapaxes(expected,
-                                                                                    -1, -2)),
             (diagnose.DEGREES_IN, lambda: _rotate_frame(F, k, np.radians(theta))),
             ("your frame is turned by -theta (the cross product k x v has the wrong sign in "
              "rodrigues, or theta is negated).", lambda: _rotate_frame(F, k, -theta)),

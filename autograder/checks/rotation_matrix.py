@@ -54,12 +54,17 @@ _FORMULA = {
 }
 
 
-def _check_elementary(axis: str, student_fn, hidden: bool, batch: bool) -> None:
+def _check_elementary(axis: str, student_fn, hidden: bool, batch: bool,
+                      array_only: bool = False) -> None:
     ref = _ELEMENTARY[axis]
     task = f"rot_{axis}"
 
     def judge(case, value, expected):
         (theta,) = case.args
+        if array_only and isinstance(value, (list, tuple)):
+            return Verdict(f"returned a Python {type(value).__name__}; the task asks for a "
+                           "numpy array, not a list.", "wrap the rows in np.array([...]): a "
+                           "list has no @, .T or .shape, so the next tasks could not use it.")
         alternatives = [(diagnose.DEGREES_IN, lambda: ref(np.radians(theta))),
                         (diagnose.DEGREES_OUT, lambda: ref(np.degrees(theta)))]
         for other in "xyz".replace(axis, ""):
@@ -80,13 +85,16 @@ def _check_elementary(axis: str, student_fn, hidden: bool, batch: bool) -> None:
 
 
 @learner_facing
-def check_rot_x(student_fn, hidden: bool = False, batch: bool = False) -> None:
+def check_rot_x(student_fn, hidden: bool = False, batch: bool = False,
+                array_only: bool = False) -> None:
     """Check ``student_fn(theta)`` = R_x(theta) = [[1, 0, 0], [0, c, -s], [0, s, c]].
 
     ``batch=True``: also an array of angles of shape (5,) (and (2, 3) when hidden) and a plain
     list, each of which must give one matrix per angle, shape ``np.shape(theta) + (3, 3)``.
+    ``array_only=True`` (where the task says "a numpy array, not a list"): a list of the right
+    numbers is wrong.
     """
-    _check_elementary("x", student_fn, hidden, batch)
+    _check_elementary("x", student_fn, hidden, batch, array_only)
 
 
 @learner_facing
@@ -366,6 +374,14 @@ def check_compose_answer(answer, a: float, b: float, first: str = "z", second: s
             pass
     verdict = judge_array(answer, expected, case, alternatives, rotation=column is None,
                           atol=atol)
+    if verdict is not None and column is not None and np.shape(answer) in ((3, 1), (1, 3)):
+        flat = np.ravel(np.asarray(answer, dtype=float))
+        if np.max(np.abs(flat - expected)) <= atol:
+            verdict.diagnosis = (f"the values are right, but {name} is a "
+                                 f"{'column' if np.shape(answer) == (3, 1) else 'row'} matrix "
+                                 f"of shape {np.shape(answer)}; the task asks for a flat array "
+                                 f"of 3 numbers, shape (3,): take the column with R[:, "
+                                 f"{column}] (not R[:, {column}:{column + 1}]) or .ravel().")
     if verdict is not None:
         lines = [f"{name}: wrong.", "Your answer:", format_value(answer),
                  f"Problem: {verdict.problem}"]

@@ -397,6 +397,9 @@ def judge_cell(plan: CellPlan, source: str, points: float, outcomes: list | None
                 msg = f"The test itself failed to run: {type(err).__name__}: {err}"
             if hidden and not isinstance(err, NoResults):
                 msg = _hidden_text(msg)
+                if any(not s.hidden and not s.passed and _hidden_text(s.text) == msg
+                       for s in verdict.statements):
+                    continue  # the visible test failed the same way (one answer): said once
             verdict.statements.append(StatementResult(hidden, False, msg))
     if all_ok and verdict.statements:
         verdict.score = float(points)

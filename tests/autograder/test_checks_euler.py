@@ -405,8 +405,9 @@ def test_singular_middle_angles(capsys):
     check_singular_middle_angles([-np.pi / 2, np.pi / 2], "zxy")
     check_singular_middle_angles(sp.FiniteSet(-sp.pi / 2, sp.pi / 2), "zxy")
     check_singular_middle_angles([sp.pi, 0], "zyz")
-    check_singular_middle_angles([0.0, -np.pi], "yxy")  # -pi is pi
-    assert capsys.readouterr().out.count("correct") == 4
+    assert capsys.readouterr().out.count("correct") == 3
+    # the task fixes the interval (-pi, pi]: -pi is the same angle as pi, but outside it
+    assert "outside it" in failure(check_singular_middle_angles, [0.0, -np.pi], "yxy")
     assert "in degrees" in failure(check_singular_middle_angles, [-90, 90], "zxy")
     assert "proper Euler" in failure(check_singular_middle_angles, [0, np.pi], "zxy")
     assert "Tait-Bryan" in failure(check_singular_middle_angles, [-np.pi / 2, np.pi / 2], "zyz")

@@ -195,3 +195,147 @@ def test_07_v_rot_from_the_double_cross_product_is_right():
         sp.Matrix(sp.symbols("v_x v_y v_z"))
     check_symbolic_matrix(v_rot, expected, name="v_rot", unit=("k_x", "k_y", "k_z"))
     assert "differs" in failure(check_symbolic_matrix, v_rot, expected, name="v_rot")
+
+
+# ------------------------------------------------------------------- shapes, types, intervals
+def _zx(a, b):
+    return rotations.rot_z(a) @ rotations.rot_x(b)
+
+
+def test_00_y_B_as_a_column_is_diagnosed_as_a_shape_problem():
+    from autograder.checks import check_compose_answer
+
+    column = _zx(np.radians(90), np.radians(30))[:, 1:2]
+    msg = failure(check_compose_answer, column, a=np.radians(90), b=np.radians(30), first="z",
+                  second="x", frame="moving", column=1, name="y_B")
+    assert "expected shape (3,)" in msg
+    assert "Diagnosis: the values are right, but y_B is a column matrix of shape (3, 1)" in msg
+
+
+def test_00_rot_x_as_a_list_is_wrong_where_the_task_says_not_a_list(capsys):
+    from autograder.checks import check_rot_x
+
+    def rot_x(t):
+        c, s = np.cos(t), np.sin(t)
+        return [[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]]
+
+    msg = failure(check_rot_x, rot_x, array_only=True)
+    assert "the task asks for a numpy array, not a list" in msg
+    check_rot_x(rot_x)  # elsewhere a list of the right numbers is judged by its values
+    assert "cases passed" in capsys.readouterr().out
+
+
+def test_02_singular_angles_outside_the_interval_and_strings_are_wrong():
+    from autograder.checks import check_singular_middle_angles
+
+    msg = failure(check_singular_middle_angles, [np.pi / 2, 3 * np.pi / 2], "zxy")
+    assert "(-pi, pi]" in msg and "4.71238898038469" in msg
+    msg = failure(check_singular_middle_angles, ["-1.5707963267948966", "1.5707963267948966"],
+                  "zxy")
+    assert "holds strings" in msg
+
+
+def test_a_number_given_as_a_string_is_wrong():
+    from autograder.checks import check_log_pi_count, check_raw_axis_length
+
+    assert "expected a number" in failure(check_log_pi_count, "2")
+    assert "expected a number" in failure(check_raw_axis_length, str(np.sqrt(20.0)))
+
+
+def test_an_angle_just_outside_its_range_is_printed_with_enough_digits():
+    from autograder.compare import euler_range_problems
+
+    (problem,) = euler_range_problems([0.1, np.pi / 2 + 2e-12, 0.2], "xyz")
+    assert repr(np.pi / 2 + 2e-12) in problem and "1.5707963267948966" in problem
+
+
+# --------------------------------------------------------------- float32 named as such
+def _f32(f):
+    def wrapped(*args):
+        out = f(*args)
+        if isinstance(out, tuple):
+            return tuple(np.asarray(o, dtype=np.float32) for o in out)
+        return np.asarray(out, dtype=np.float32)
+    wrapped.__name__ = f.__name__
+    return wrapped
+
+
+@pytest.mark.parametrize("check, reference_fn", [
+    ("check_axis_angle_from_matrix", "axis_angle_from_matrix"),
+    ("check_quaternion_from_matrix", "quaternion_from_matrix"),
+    ("check_slerp", "slerp"),
+    ("check_log_so3", "log_so3"),
+    ("check_rodrigues", "rodrigues"),
+    ("check_exp_so3", "exp_so3"),
+])
+def test_float32_is_recognised_in_every_check(check, reference_fn):
+    import autograder.checks as checks
+
+    msg = failure(getattr(checks, check), _f32(getattr(rotations, reference_fn)))
+    assert "Diagnosis: your result was computed in float32" in msg
+    diagnosis = msg.split("Diagnosis:")[1].split("Other failing inputs")[0]
+    assert "unit vector" not in diagnosis and "arccos" not in diagnosis
+
+
+# --------------------------------------------------- 05 and 07: the mistake named rightly
+def test_05_the_negative_angle_and_the_frobenius_norm_are_named():
+    from autograder.checks import check_rotation_angle_between
+
+    def negative(R1, R2):  # (-k, -alpha): the same rotation, the angle negated
+        return -float(rotations.axis_angle_from_matrix(np.asarray(R1).T @ R2)[1])
+
+    def frobenius(R1, R2):
+        return float(np.linalg.norm(np.asarray(R1) - np.asarray(R2)))
+
+    for student, words in ((negative, "the negative of the expected one"),
+                           (frobenius, "Frobenius norm")):
+        msg = failure(check_rotation_angle_between, student)
+        assert words in msg and "precision loss" not in msg, msg
+
+
+def test_07_axes_returned_as_rows_are_named_as_such():
+    from autograder.checks import check_rotate_frame
+
+    def rotate_frame(F, k, theta):  # the right columns, stacked as rows
+        F = np.asarray(F, dtype=float)
+        return np.stack([rotations.rodrigues(F[:, i], k, theta) for i in range(3)])
+
+    msg = failure(check_rotate_frame, rotate_frame)
+    first = msg.split("Other failing inputs")[0]
+    assert "you returned the rotated axes as ROWS" in first and "rotated the ROWS" not in first
+
+
+def test_the_vectorisation_hint_speaks_of_the_inputs_own_shape():
+    from autograder.checks import check_matrix_from_euler
+
+    def one_at_a_time(angles):
+        t1, t2, t3 = angles
+        return rotations.rot_z(t3) @ rotations.rot_y(t2) @ rotations.rot_x(t1)
+
+    msg = failure(check_matrix_from_euler, one_at_a_time, "xyz", "fixed", batch=True)
+    assert "the input has shape (4, 3) and the answer must have shape (4, 3, 3)" in msg
+    assert "theta.shape" not in msg
+
+
+# ------------------------------------------------------------------ the CLI's excerpt
+def test_the_cli_excerpt_shows_the_expected_value_and_names_cells_by_task():
+    import nbformat
+
+    from autograder.selfcheck import cell_errors, message_lines
+
+    message = "\n".join(["f: 2 of 9 cases failed.", "Input: R = I", "Your function returned:",
+                         "    [[1, 0, 0],", "     [0, 1, 0],", "     [0, 0, 1]]", "Expected:",
+                         "    [[0, 1, 0],", "     [1, 0, 0],", "     [0, 0, 1]]",
+                         "Problem: wrong values.", "Other failing inputs:", "  - x", "  - y"])
+    shown = message_lines(message)
+    assert shown[shown.index("Expected:") + 1].strip() == "[[0, 1, 0],"
+    assert "Problem: wrong values." in shown
+
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_markdown_cell("## Task 2: the product, symbolically (2 points)"),
+                nbformat.v4.new_code_cell("R_xyz = Rz * Ry\nraise ValueError('oops')")]
+    nb.cells[1].outputs = [nbformat.v4.new_output("error", ename="ValueError", evalue="oops",
+                                                  traceback=[])]
+    (line,) = cell_errors(nb)
+    assert line.startswith("Task 2: the product, symbolically (2 points), the cell that starts "
+                           "'R_xyz = Rz * Ry'") and "cell 2" not in line

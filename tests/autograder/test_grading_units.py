@@ -159,3 +159,18 @@ def test_static_integrity_flags_by_any_name():
     assert static_flags(["def broken(:"]) == []
     assert forbidden_in("check_integrity(namespace=globals(), names=['f'], "
                         "forbidden=['numpy.linalg.inv'])") == ["numpy.linalg.inv"]
+
+
+def test_a_hidden_failure_the_same_as_the_visible_one_is_said_once():
+    """A question with one answer: its hidden test fails exactly as the visible one did, and
+    the feedback says so once (the cell still scores 0)."""
+    source = ("from autograder.checks import check_gimbal_lock_combination\n"
+              "check_gimbal_lock_combination(lock_answer, 'xyz', 'fixed', np.pi / 2)\n"
+              "### BEGIN HIDDEN TESTS\ncheck_gimbal_lock_combination(lock_answer, 'xyz', "
+              "'fixed', np.pi / 2, hidden=True)\n### END HIDDEN TESTS\n")
+    plan = plan_cell("t", source, {"lock_answer": "b"})
+    bad = [answer_probe(p, {"lock_answer": "a"}) for p in plan.probes]
+    verdict = judge_cell(plan, source, 1, bad)
+    assert verdict.score == 0
+    assert verdict.message.count("so the sum is not what it keeps") == 1
+    assert "A hidden test failed" not in verdict.message
