@@ -4,10 +4,13 @@ A task that builds on an earlier function of the same assignment takes that func
 check's ``uses={"name": function}`` argument. The check calls the earlier function on the same
 inputs (unconditionally, before judging, so the sequence of calls never depends on what the
 student returned) and, when the later answer is wrong against the reference but right for what
-the student's own earlier function returned, passes it with the message::
+the student's own earlier function returned, passes it with the message (:func:`carried_message`)::
 
-    identify_convention is right for your matrix_from_euler, but matrix_from_euler is wrong:
-    fix task 1 first
+    identify_convention is right for your matrix_from_euler; matrix_from_euler is wrong: fix
+    task 1 first (error carried forward: identify_convention keeps its points)
+
+An earlier *answer* (a sympy matrix, a computed array) is read through the boundary the same way
+(``uses={"R_xyz": R_xyz}``) and judged the same way.
 
 That credit is given only when the earlier function's results are *valid* (for a function that
 returns rotations: finite rotation matrices) and *depend on their input* (they are not all the
@@ -21,13 +24,25 @@ import numpy as np
 
 from ._core import CheckFailed, call_student
 
-__all__ = ["Earlier", "earlier_function"]
+__all__ = ["Earlier", "carried_message", "earlier_function", "valid_values"]
+
+
+def carried_message(task: str, name: str, fix: str | int | None, carried: int | None = None,
+                    n: int | None = None) -> str:
+    """The one message of error carried forward. ``fix``: the task number (or words such as
+    "task 5 (a)") of the earlier answer ``name``; ``carried`` of ``n`` cases were judged with
+    it (when only some were)."""
+    where = (f"task {fix}" if isinstance(fix, int) else fix) or name
+    count = (f"; {carried} of {n} cases were judged with your {name}"
+             if carried is not None and n is not None and carried < n else "")
+    return (f"{task} is right for your {name}; {name} is wrong: fix {where} first (error "
+            f"carried forward: {task} keeps its points{count}).")
 
 
 class Earlier:
     """The outcomes of the student's earlier function on the inputs a check needs."""
 
-    def __init__(self, name: str, task_number: int | None):
+    def __init__(self, name: str, task_number: int | str | None):
         self.name = name
         self.task_number = task_number
         self.values: dict = {}
@@ -43,10 +58,8 @@ class Earlier:
             self.values[key] = outcome.value
         return self.values[key]
 
-    def message(self, task: str) -> str:
-        fix = f"fix task {self.task_number} first" if self.task_number else (
-            f"fix {self.name} first")
-        return f"{task} is right for your {self.name}, but {self.name} is wrong: {fix}"
+    def message(self, task: str, carried: int | None = None, n: int | None = None) -> str:
+        return carried_message(task, self.name, self.task_number, carried, n)
 
 
 def earlier_function(uses, name: str, check: str):
@@ -90,3 +103,18 @@ def varying(values) -> bool:
     first = arrays[0]
     return any(a.shape != first.shape or np.max(np.abs(a - first), initial=0.0) > 1e-9
                for a in arrays[1:])
+
+
+def valid_values(values, shape=None) -> bool:
+    """True when every value is a finite real array (of ``shape``, when given) and they are not
+    all the same: an earlier answer that earns credit downstream must depend on its input."""
+    arrays = []
+    for v in values:
+        try:
+            a = np.asarray(v, dtype=float)
+        except (TypeError, ValueError):
+            return False
+        if (shape is not None and a.shape != shape) or not np.isfinite(a).all():
+            return False
+        arrays.append(a)
+    return varying(arrays)

@@ -50,11 +50,14 @@ def judge_choice(answer, correct: str, options: dict[str, str], name: str,
 
 
 def judge_number(answer, expected, name: str, atol: float = 1e-6,
-                 wrong: tuple[tuple[str, object], ...] = (), unit: str = "") -> None:
+                 wrong: tuple[tuple[str, object], ...] = (), unit: str = "",
+                 accept: tuple[tuple[str, object], ...] = ()) -> None:
     """Judge a numeric answer (a number or an array of numbers) within ``atol``.
 
     ``wrong``: ``(message, value)`` pairs of known mistakes (degrees for radians, a sign, ...)
-    named when the answer matches one. The expected value is never printed.
+    named when the answer matches one. ``accept``: ``(message, value)`` pairs of answers that
+    are right for the learner's own earlier answer (error carried forward), passed with the
+    message. The expected value is never printed.
     """
     answer = student_answer(answer, name)
     if answer is None:
@@ -79,6 +82,11 @@ def judge_number(answer, expected, name: str, atol: float = 1e-6,
     if err <= atol:
         print(f"{name}: correct")
         return
+    for message, candidate in accept:
+        cand = np.asarray(candidate, dtype=float)
+        if cand.shape == value.shape and np.max(np.abs(value - cand), initial=0.0) <= atol:
+            print(message)
+            return
     lines = [f"{name}: wrong.", "Your answer:", format_value(answer)]
     for message, candidate in wrong:
         cand = np.asarray(candidate, dtype=float)

@@ -29,6 +29,7 @@ from ..compare import ROTATION_ATOL, euler_range_problems, euler_rotation_error
 from ._core import (
     CheckFailed,
     Verdict,
+    call_student,
     form_verdict,
     format_value,
     judge_array,
@@ -37,7 +38,14 @@ from ._core import (
     student_answer,
     task_name,
 )
-from ._forward import Earlier, earlier_function, rotation_like, varying
+from ._forward import (
+    Earlier,
+    carried_message,
+    earlier_function,
+    rotation_like,
+    valid_values,
+    varying,
+)
 from .answers import judge_choice, judge_number
 
 __all__ = [
@@ -493,6 +501,11 @@ def check_identify_convention(student_fn, uses=None, hidden: bool = False) -> No
 
     def judge(case, value, expected):
         conv, problem = _parse_convention(value)
+        if problem and value is None and earlier_valid and not earlier_right and not any(
+                euler_rotation_error_safe(earlier.values[(index[id(case)], c)], case.args[1])
+                <= ROTATION_ATOL for c in CONVENTIONS):
+            forwarded.append(case)  # no convention rebuilds R with their matrix_from_euler
+            return None
         if problem:
             return Verdict(problem)
         angles, R = case.args
@@ -526,7 +539,7 @@ def check_identify_convention(student_fn, uses=None, hidden: bool = False) -> No
 
     run_check(task, student_fn, cases, ref, judge)
     if forwarded:
-        print(earlier.message(task))
+        print(earlier.message(task, len(forwarded), len(cases)))
 
 
 def euler_rotation_error_safe(value, expected) -> float:
@@ -762,14 +775,25 @@ DRONE_ATTITUDE = np.array([
 
 @learner_facing
 def check_drone_attitude(answer, axes: str = "xyz", frame: str = "fixed",
-                         name: str = "drone_rpy", hidden: bool = False) -> None:
+                         name: str = "drone_rpy", hidden: bool = False,
+                         uses: dict | None = None, task: str | None = None) -> None:
     """Check ``answer`` = the angles of :data:`DRONE_ATTITUDE` in the convention (axes, frame),
     in DEGREES, in the standard ranges. The default is roll, pitch, yaw: X-Y-Z fixed angles
     (gamma, beta, alpha), R = R_z(yaw) R_y(pitch) R_x(roll), pitch in [-90, 90], roll and yaw
     in (-180, 180]. The expected angles are never printed. Diagnoses: radians, the angles in
     reversed order ((yaw, pitch, roll) for roll-pitch-yaw), another convention (named), the
-    inverse rotation, out of range, rounded numbers typed."""
+    inverse rotation, out of range, rounded numbers typed.
+
+    ``uses={"fixed_xyz_from_matrix": f}``: the learner's X-Y-Z fixed extraction, called on the
+    drone's matrix and two others; when it is wrong (finite angles that depend on R) the
+    answer it gives (in degrees; reversed for the moving Z-Y'-X'' twin) passes (error carried
+    forward, "fix ``task`` first")."""
     answer = student_answer(answer, name)
+    own_name, own_fn = next(iter((uses or {}).items()), (None, None))
+    own = []
+    if own_fn is not None:  # every call, unconditionally, before judging
+        own = [call_student(own_fn, M.copy()) for M in
+               (DRONE_ATTITUDE, _ref.rot_x(0.4) @ _ref.rot_y(-0.7), _ref.rot_z(2.0))]
     if answer is None:
         raise CheckFailed(f"{name}: not answered yet: it is still None. Assign your answer to "
                           f"{name} in the cell above (and run that cell).") from None
@@ -787,6 +811,16 @@ def check_drone_attitude(answer, axes: str = "xyz", frame: str = "fixed",
     if np.isfinite(got).all() and np.max(np.abs(got - expected)) <= 1e-6:
         print(f"{name}: correct")
         return
+    if own and not any(o.raised for o in own) and valid_values([o.value for o in own], (3,)):
+        mine = np.degrees(np.asarray(own[0].value, dtype=float))
+        if (axes, frame) == ("zyx", "moving"):  # fixed X-Y-Z read in reverse
+            mine = mine[::-1]
+        wrong = euler_rotation_error(np.asarray(own[0].value, dtype=float), R, "xyz",
+                                     "fixed") > 1e-8
+        if wrong and np.max(np.abs(got - mine)) <= 1e-6:
+            print(f"{name}: correct for your {own_name}")
+            print(carried_message(name, own_name, task))
+            return
     lines = [f"{name}: wrong.", "Your answer:", format_value(got)]
     err = euler_rotation_error(np.radians(got), R, axes, frame)
     if err <= 1e-8:
@@ -820,17 +854,42 @@ def _middle_entry(axes: str, frame: str) -> tuple[int, int]:
 
 @learner_facing
 def check_middle_angle_entry(answer, axes: str, frame: str, name: str = "middle_entry",
-                             hidden: bool = False) -> None:
+                             hidden: bool = False, uses: dict | None = None,
+                             middle: str = "beta", task: str | None = None) -> None:
     """Check ``answer`` = (row, column), Python indices from 0, of the one entry of the
     convention's matrix that depends on the middle angle alone (found with sympy here, e.g.
     r31 = -sin(beta) for X-Y-Z fixed: (2, 0)). Diagnoses: indices from 1, row and column
-    swapped. The expected entry is never printed."""
+    swapped. The expected entry is never printed.
+
+    ``uses={"R_xyz": R_xyz}``: the learner's own sympy matrix (read first); when it is wrong
+    there (the right entry does not depend on the symbol named ``middle`` alone) an entry of it
+    that does is right for it (error carried forward, "fix ``task`` first")."""
     i, j = _middle_entry(axes.lower(), frame.lower())
-    judge_number(answer, (i, j), name, atol=1e-9, wrong=(
+    accept = ()
+    if uses:
+        own_name, own = next(iter(uses.items()))
+        own = student_answer(own, own_name)
+        entries = _entries_of_one_symbol(own, middle)
+        if entries and (i, j) not in entries:
+            message = carried_message(name, own_name, task)
+            accept = tuple((f"{name}: correct for your {own_name}\n{message}", e)
+                           for e in entries)
+    judge_number(answer, (i, j), name, atol=1e-9, accept=accept, wrong=(
         ("you counted from 1; Python indices start at 0 (r11 is R[0, 0]).", (i + 1, j + 1)),
         ("row and column are swapped: (row, column), r_ij is R[i - 1, j - 1].", (j, i)),
         ("row and column are swapped, and Python indices start at 0.", (j + 1, i + 1)),
     ))
+
+
+def _entries_of_one_symbol(matrix, symbol: str) -> list[tuple[int, int]]:
+    """The (row, column) of the entries of a 3x3 sympy matrix whose only symbol is named
+    ``symbol`` (none when ``matrix`` is not such a matrix)."""
+    import sympy as sp
+
+    if not isinstance(matrix, sp.MatrixBase) or matrix.shape != (3, 3):
+        return []
+    return [(r, c) for r in range(3) for c in range(3)
+            if {s.name for s in matrix[r, c].free_symbols} == {symbol}]
 
 
 # ----------------------------------------------------------------------------------------------

@@ -38,6 +38,7 @@ from ._core import (
     run_check,
     student_answer,
 )
+from ._forward import carried_message
 from .answers import judge_choice, judge_number
 
 __all__ = ["check_exp_se3", "check_exp_series", "check_exp_so3", "check_log_pi_count",
@@ -85,15 +86,54 @@ def check_skew(student_fn, hidden: bool = False, batch: bool = False) -> None:
     run_check("skew", student_fn, _vector_cases("skew", hidden, batch), _ref.skew, judge)
 
 
+def _coefficients(t):
+    """sin(t)/t and (1 - cos t)/t^2 of Rodrigues' formula in w, with their limits at 0."""
+    if t < 1e-4:
+        return 1.0 - t * t / 6.0, 0.5 - t * t / 24.0
+    return np.sin(t) / t, 2.0 * np.sin(t / 2.0) ** 2 / (t * t)
+
+
+def _own_skews(uses, inputs):
+    """The learner's skew on every input (called unconditionally), the skews it gave (None
+    where it raised or gave no finite 3x3), and whether to build on them: wrong somewhere,
+    finite everywhere and input-dependent."""
+    fn = (uses or {}).get("skew")
+    if fn is None:
+        return [], False
+    own = _own_values(fn, [np.asarray(x, dtype=float).copy() for x in inputs], (3, 3))
+    usable = all(W is not None for W in own) and _input_dependent(own) and any(
+        matrix_error(W, _ref.skew(x)) > MATRIX_ATOL for W, x in zip(own, inputs, strict=True))
+    return own, usable
+
+
 @learner_facing
-def check_exp_so3(student_fn, hidden: bool = False, batch: bool = False) -> None:
+def check_exp_so3(student_fn, hidden: bool = False, batch: bool = False,
+                  uses: dict | None = None) -> None:
     """Check ``student_fn(w)`` = exp([w]) (Rodrigues' formula) for rotation vectors w.
 
     Cases include w = 0 (where dividing by |w| gives NaN), tiny and near-pi rotations.
+    ``uses={"skew": skew}`` (task 1): called on every w; an exp_so3 equal to Rodrigues'
+    formula with the learner's own (wrong, input-dependent) skew passes (error carried
+    forward).
     """
     ref = _ref.exp_so3
+    cases = _rotation_vector_cases("exp_so3", hidden, batch)
+    singles = [c for c in cases if not c.is_batch]
+    own, usable = _own_skews(uses, [c.args[0] for c in singles])
+    own_by_case = {id(c): W for c, W in zip(singles, own, strict=True)} if own else {}
+    carried = []
 
     def judge(case, value, expected):
+        verdict = _judge_exp_so3(case, value, expected)
+        W = own_by_case.get(id(case))
+        if verdict is not None and usable and W is not None and verdict.error is not None:
+            A, B = _coefficients(float(np.linalg.norm(case.args[0])))
+            if matrix_error(value, np.eye(3) + A * W + B * (W @ W)) <= MATRIX_ATOL:
+                carried.append(case)
+                return None
+        return verdict
+
+    def _judge_exp_so3(case, value, expected):
         (w,) = case.args
         w = np.asarray(w, dtype=float)
         t = np.linalg.norm(w, axis=-1)
@@ -113,8 +153,10 @@ def check_exp_so3(student_fn, hidden: bool = False, batch: bool = False) -> None
                         "1/2 - t^2/24) separately.")
         return None
 
-    run_check("exp_so3", student_fn, _rotation_vector_cases("exp_so3", hidden, batch), ref,
-              judge, extra_pattern=pattern, singular=diagnose.SINGULAR_EXP)
+    run_check("exp_so3", student_fn, cases, ref, judge, extra_pattern=pattern,
+              singular=diagnose.SINGULAR_EXP)
+    if carried:
+        print(_carried_message("exp_so3", "skew", carried, len(cases)))
 
 
 @learner_facing
@@ -313,8 +355,11 @@ def _input_dependent(values) -> bool:
 
 
 def _carried_message(task, earlier, carried, n):
-    return (f"{task} is right for your {earlier}, but {earlier} is wrong: fix that task first "
-            f"({len(carried)} of {n} cases were judged with your {earlier}).")
+    return carried_message(task, earlier, _TASKS_08.get(earlier), len(carried), n)
+
+
+#: The task of assignment 08 that writes each earlier function (for "fix task N first").
+_TASKS_08 = {"skew": 1, "exp_so3": 3, "log_so3": 4}
 
 
 @learner_facing
@@ -340,22 +385,40 @@ def check_exp_se3(student_fn, uses: dict | None = None, hidden: bool = False,
     own_by_case = {id(c): R for c, R in pairs}
     own_wrong = any(R is None or matrix_error(R, _ref.exp_so3(np.asarray(c.args[0])[:3]))
                     > MATRIX_ATOL for c, R in pairs)
-    own_valid = bool(own) and all(R is not None and diagnose.not_a_rotation(R) is None
-                                  for R in own) and _input_dependent(own)
-    carried = []
+    own_valid = bool(own) and all(R is not None for R in own) and _input_dependent(own)
+    skews, skew_usable = _own_skews(uses, [np.asarray(c.args[0])[:3] for c in singles])
+    skew_by_case = {id(c): W for c, W in zip(singles, skews, strict=True)} if skews else {}
+    carried, carried_skew = [], []
 
     def judge(case, value, expected):
         verdict = _judge_exp_se3(case, value, expected)
+        if verdict is None or verdict.error is None:
+            return verdict
         mine = own_by_case.get(id(case))
-        if verdict is not None and own_wrong and own_valid and mine is not None:
-            if matrix_error(value, _H(mine, expected[:3, 3])) <= MATRIX_ATOL:
-                carried.append(case)
-                return None
+        R = mine if (own_wrong and own_valid and mine is not None) else expected[:3, :3]
+        if own_wrong and own_valid and mine is not None and matrix_error(
+                value, _H(mine, expected[:3, 3])) <= MATRIX_ATOL:
+            carried.append(case)
+            return None
+        W = skew_by_case.get(id(case))
+        if skew_usable and W is not None:
+            xi = np.asarray(case.args[0], dtype=float)
+            t = float(np.linalg.norm(xi[:3]))
+            B = 0.5 - t * t / 24.0 if t < 1e-4 else (1.0 - np.cos(t)) / (t * t)
+            C = 1.0 / 6.0 - t * t / 120.0 if t < 1e-4 else (t - np.sin(t)) / t**3
+            V = np.eye(3) + B * W + C * (W @ W)
+            A2, B2 = _coefficients(t)
+            for rot in (R, np.eye(3) + A2 * W + B2 * (W @ W)):
+                if matrix_error(value, _H(rot, V @ xi[3:])) <= MATRIX_ATOL:
+                    carried_skew.append(case)
+                    return None
         return verdict
 
     run_check("exp_se3", student_fn, cases, ref, judge, extra_pattern=_twist_nan_pattern)
     if carried:
         print(_carried_message("exp_se3", "exp_so3", carried, len(cases)))
+    if carried_skew:
+        print(_carried_message("exp_se3", "skew", carried_skew, len(cases)))
 
 
 def _judge_exp_se3(case, value, expected):
@@ -412,17 +475,40 @@ def check_log_se3(student_fn, uses: dict | None = None, hidden: bool = False,
     own_wrong = any(w is None or matrix_error(_ref.exp_so3(w), np.asarray(c.args[0])[:3, :3])
                     > ROTATION_ATOL for c, w in pairs)
     own_valid = bool(own) and all(w is not None for w in own) and _input_dependent(own)
-    carried = []
+    skews, skew_usable = _own_skews(
+        uses, [_ref.log_so3(np.asarray(c.args[0])[:3, :3]) for c in singles])
+    skew_by_case = {id(c): W for c, W in zip(singles, skews, strict=True)} if skews else {}
+    carried, carried_skew = [], []
 
     def judge(case, value, expected):
         verdict = _judge(case, value, expected)
+        if verdict is None or verdict.error is None:
+            return verdict
         mine = own_by_case.get(id(case))
+        d = np.asarray(case.args[0], dtype=float)[:3, 3]
+        tol = 1e-9 * max(1.0, float(np.abs(d).max()))
         if verdict is not None and own_wrong and own_valid and mine is not None:
-            d = np.asarray(case.args[0], dtype=float)[:3, 3]
             mine_xi = np.concatenate([mine, np.linalg.solve(_V(mine), d)])
-            if matrix_error(value, mine_xi) <= 1e-9 * max(1.0, float(np.abs(d).max())):
+            if matrix_error(value, mine_xi) <= tol:
                 carried.append(case)
                 return None
+        W = skew_by_case.get(id(case))
+        if verdict is not None and skew_usable and W is not None:
+            w = _ref.log_so3(np.asarray(case.args[0], dtype=float)[:3, :3])
+            t = float(np.linalg.norm(w))
+            D = 1.0 / 12.0 + t * t / 720.0 if t < 1e-4 else (
+                1.0 - 0.5 * t / np.tan(0.5 * t)) / (t * t)
+            B = 0.5 - t * t / 24.0 if t < 1e-4 else (1.0 - np.cos(t)) / (t * t)
+            C = 1.0 / 6.0 - t * t / 120.0 if t < 1e-4 else (t - np.sin(t)) / t**3
+            candidates = [(np.eye(3) - 0.5 * W + D * (W @ W)) @ d]
+            try:
+                candidates.append(np.linalg.solve(np.eye(3) + B * W + C * (W @ W), d))
+            except np.linalg.LinAlgError:
+                pass
+            for v in candidates:
+                if matrix_error(value, np.concatenate([w, v])) <= tol:
+                    carried_skew.append(case)
+                    return None
         return verdict
 
     def _judge(case, value, expected):
@@ -461,6 +547,8 @@ def check_log_se3(student_fn, uses: dict | None = None, hidden: bool = False,
     run_check("log_se3", student_fn, cases, ref, judge, extra_pattern=_twist_nan_pattern)
     if carried:
         print(_carried_message("log_se3", "log_so3", carried, len(cases)))
+    if carried_skew:
+        print(_carried_message("log_se3", "skew", carried_skew, len(cases)))
 
 
 # ------------------------------------------------------------- the series, symbolically

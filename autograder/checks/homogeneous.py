@@ -26,10 +26,17 @@ import numpy as np
 import rotations as _ref
 
 from .. import cases as _cases
-from ..compare import ROTATION_ATOL, euler_range_problems, euler_rotation_error
+from ..compare import (
+    MATRIX_ATOL,
+    ROTATION_ATOL,
+    euler_range_problems,
+    euler_rotation_error,
+    matrix_error,
+)
 from ._core import (
     CheckFailed,
     Verdict,
+    call_student,
     format_value,
     judge_array,
     learner_facing,
@@ -37,7 +44,7 @@ from ._core import (
     student_answer,
     task_name,
 )
-from ._forward import Earlier, earlier_function, varying
+from ._forward import Earlier, carried_message, earlier_function, valid_values, varying
 from .answers import judge_number
 
 __all__ = [
@@ -152,24 +159,50 @@ def _inverse_mistakes(H):
 
 
 @learner_facing
-def check_invert_transform(student_fn, hidden: bool = False) -> None:
+def check_invert_transform(student_fn, hidden: bool = False, uses: dict | None = None) -> None:
     """Check ``student_fn(H)`` = H^{-1} = [[R^T, -R^T d], [0, 0, 0, 1]] (closed form).
 
     Cases: the identity, the notes' W_H_B and W_H_G, a pure translation, a pure rotation, a
     half turn, random transforms. Diagnoses: [[R^T, d]], [[R^T, -d]] (translation not
     rotated), [[R^T, -R d]], the rotation not inverted, H^T, H returned unchanged.
     ``np.linalg.inv`` gives the right numbers; the hidden test's integrity check flags it.
+
+    ``uses={"homogeneous": homogeneous}`` (task 1): called on (R^T, -R^T d) of every case; an
+    inverse equal to what it builds, while it is wrong (finite 4x4 results that depend on
+    their input), passes (error carried forward).
     """
     task = task_name(student_fn, "invert_transform")
     cases = [_cases.Case(f"H = [[R, d], [0, 0, 0, 1]] with {label}", (_ref.homogeneous(R, d),),
                          kind=kind) for label, R, d, kind in _pose_cases("invert", hidden)]
     cases.insert(2, _cases.Case("H = the notes' W_H_G", (W_H_G,), kind="special"))
+    own_fn = earlier_function(uses, "homogeneous", "check_invert_transform")
+    own = []
+    if own_fn is not None:  # every call, unconditionally, before judging
+        for case in cases:
+            R, d = _blocks(case.args[0])
+            own.append(call_student(own_fn, R.T.copy(), -R.T @ d))
+    own_values = [None if o.raised else o.value for o in own]
+    own_valid = bool(own) and not any(o.raised for o in own) and valid_values(own_values,
+                                                                              (4, 4))
+    own_wrong = own_valid and any(
+        matrix_error(np.asarray(v, dtype=float), _ref.invert_transform(c.args[0])) > MATRIX_ATOL
+        for v, c in zip(own_values, cases, strict=True))
+    index = {id(c): i for i, c in enumerate(cases)}
+    carried = []
 
     def judge(case, value, expected):
         (H,) = case.args
-        return judge_array(value, expected, case, _inverse_mistakes(H), rotation=False)
+        verdict = judge_array(value, expected, case, _inverse_mistakes(H), rotation=False)
+        if verdict is not None and verdict.error is not None and own_wrong:
+            mine = np.asarray(own_values[index[id(case)]], dtype=float)
+            if matrix_error(np.asarray(value, dtype=float), mine) <= MATRIX_ATOL:
+                carried.append(case)
+                return None
+        return verdict
 
     run_check(task, student_fn, cases, _ref.invert_transform, judge)
+    if carried:
+        print(carried_message(task, "homogeneous", 1, len(carried), len(cases)))
 
 
 # ---------------------------------------------------------------------------- points (N, 3)
@@ -317,6 +350,12 @@ def check_worked_example(answer, uses=None, name: str = "B_H_G", hidden: bool = 
     if earlier_fn is not None:
         earlier.call(earlier_fn, "W_H_B", W_H_B.copy())
         earlier.call(earlier_fn, "W_H_G", W_H_G.copy())
+    chain_fn = earlier_function(uses, "chain", "check_worked_example")
+    chained = Earlier("chain", 5)
+    if chain_fn is not None:  # the right inverse chained by the learner's chain, and two more
+        chained.call(chain_fn, "B_H_G", [_ref.invert_transform(W_H_B), W_H_G.copy()])
+        chained.call(chain_fn, "W_H_G W_H_B", [W_H_G.copy(), W_H_B.copy()])
+        chained.call(chain_fn, "W_H_B", [W_H_B.copy()])
     if answer is None:
         raise CheckFailed(f"{name}: not answered yet: it is still None. Assign your answer to "
                           f"{name} in the cell above (and run that cell).") from None
@@ -343,6 +382,14 @@ def check_worked_example(answer, uses=None, name: str = "B_H_G", hidden: bool = 
             print(f"{name}: correct for your invert_transform")
             print(earlier.message(name))
             return
+    if verdict.error is not None and chain_fn is not None and not chained.raised and \
+            valid_values(list(chained.values.values()), (4, 4)):
+        mine = np.asarray(chained.values["B_H_G"], dtype=float)
+        if np.max(np.abs(mine - expected)) > 1e-9 and np.max(
+                np.abs(np.asarray(answer, float) - mine)) <= 1e-9:
+            print(f"{name}: correct for your chain")
+            print(chained.message(name))
+            return
     problem = verdict.problem
     if verdict.error is not None:  # never say where it differs: that would give away task (c)
         problem = f"your {name} is not (W_H_B)^-1 W_H_G."
@@ -363,15 +410,23 @@ def _is_transform(value) -> bool:
 
 
 @learner_facing
-def check_worked_example_angles(answer, name: str = "zxz_angles", hidden: bool = False) -> None:
+def check_worked_example_angles(answer, name: str = "zxz_angles", hidden: bool = False,
+                                uses: dict | None = None, task: str | None = None) -> None:
     """Check ``answer`` = the Z-X-Z Euler angles (moving axes) of ^B_G R in DEGREES, first and
     third in (-180, 180], middle in [0, 180]: R = R_z(alpha) R_x(beta) R_z(gamma).
 
     Compared by the rotation they rebuild, then the ranges. Diagnoses: radians, the notes'
     R_z R_y R_z (Z-Y-Z angles), another convention (named), the angles of ^G_B R (the inverse),
     the other solution branch. The expected angles are never printed.
+
+    ``uses={"B_H_G": B_H_G}`` (and ``task``, the task that computes it): the learner's own
+    transform, read after the answer; when it is wrong but its rotation block is a rotation,
+    angles that rebuild that block (in range) pass (error carried forward).
     """
     answer = student_answer(answer, name)
+    own_name, own = next(iter((uses or {}).items()), (None, None))
+    if own_name is not None:
+        own = student_answer(own, own_name)
     if answer is None:
         raise CheckFailed(f"{name}: not answered yet: it is still None. Assign your answer to "
                           f"{name} in the cell above (and run that cell).") from None
@@ -385,6 +440,14 @@ def check_worked_example_angles(answer, name: str = "zxz_angles", hidden: bool =
                           "numbers (alpha, beta, gamma) in degrees.") from None
     R = (_ref.invert_transform(W_H_B) @ W_H_G)[:3, :3]
     err = euler_rotation_error(np.radians(got), R, "zxz", "moving")
+    if err > ROTATION_ATOL * 100 and own_name is not None and _is_transform(own):
+        own_R = np.asarray(own, dtype=float)[:3, :3]
+        if np.max(np.abs(own_R - R)) > 1e-9 and euler_rotation_error(
+                np.radians(got), own_R, "zxz", "moving") <= ROTATION_ATOL * 100 and not \
+                euler_range_problems(np.radians(got), "zxz"):
+            print(f"{name}: correct for your {own_name}")
+            print(carried_message(name, own_name, task))
+            return
     if err <= ROTATION_ATOL * 100:
         problems = euler_range_problems(np.radians(got), "zxz")
         if not problems:

@@ -31,6 +31,7 @@ from ._core import (
     run_check,
     task_name,
 )
+from ._forward import carried_message, valid_values
 from .answers import judge_choice, judge_number
 
 __all__ = ["check_raw_axis_length", "check_rodrigues", "check_rodrigues_axis",
@@ -213,18 +214,17 @@ def _rotate_frame(F, k, theta):
 
 
 def _valid_moving_frames(frames, cases) -> bool:
-    """Whether the frames built from a student's rodrigues are rotations that move with the
-    input: finite, orthonormal with det +1, and not the unmoved frame everywhere."""
+    """Whether the frames built from a student's rodrigues move with the input: finite 3x3,
+    and not the unmoved frame everywhere. (They need not be rotations: a rodrigues with a
+    wrong term is wrong in task 1, and rotate_frame built on it is right for it.)"""
     moved = False
     for F_student, case in zip(frames, cases, strict=True):
         if F_student is None or F_student.shape != (3, 3) or not np.isfinite(F_student).all():
             return False
-        if diagnose.not_a_rotation(F_student) is not None:
-            return False
         F, k, theta = case.args
         if abs(theta) > 1e-3 and matrix_error(F_student, F) > 1e-6:
             moved = True
-    return moved
+    return moved and valid_values(frames, (3, 3))
 
 
 @learner_facing
@@ -235,7 +235,7 @@ def check_rotate_frame(student_fn, uses: dict | None = None, hidden: bool = Fals
     ``uses={"rodrigues": rodrigues}`` (the learner's task-1 function): it is called on the same
     columns; when ``rotate_frame`` is wrong but equals what the learner's own (wrong, but
     valid and input-dependent) ``rodrigues`` gives, the task passes with the message "rotate_frame
-    is right for your rodrigues, but rodrigues is wrong: fix task 1 first" (error carried
+    is right for your rodrigues; rodrigues is wrong: fix task 1 first" (error carried
     forward). Diagnoses: the rows of F rotated, the result's axes as rows, theta in degrees.
     """
     task = task_name(student_fn, "rotate_frame")
@@ -288,8 +288,7 @@ def check_rotate_frame(student_fn, uses: dict | None = None, hidden: bool = Fals
 
     run_check(task, student_fn, cases, _rotate_frame, judge)
     if carried:
-        print(f"{task} is right for your rodrigues, but rodrigues is wrong: fix task 1 first "
-              f"({len(carried)} of {len(cases)} cases were judged with your rodrigues).")
+        print(carried_message(task, "rodrigues", 1, len(carried), len(cases)))
 
 
 # ------------------------------------------------------------------------------- a question

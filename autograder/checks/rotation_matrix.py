@@ -32,6 +32,7 @@ from ._core import (
     student_answer,
     task_name,
 )
+from ._forward import carried_message, valid_values
 
 __all__ = [
     "check_compose",
@@ -331,14 +332,14 @@ def check_compose(student_fn, first: str = "z", second: str = "x", frame: str = 
     run_check(task, student_fn, cases, ref, judge)
     for key in names:
         if key in carried:
-            print(f"{task} is right for your {key}, but {key} is wrong: fix {key} first "
-                  f"(error carried forward: {task} keeps its points).")
+            print(carried_message(task, key, {"rot_x": 1, "rot_y": 2, "rot_z": 3}.get(key)))
 
 
 @learner_facing
 def check_compose_answer(answer, a: float, b: float, first: str = "z", second: str = "x",
                          frame: str = "moving", column: int | None = None,
-                         name: str = "answer", atol: float = ANSWER_ATOL) -> None:
+                         name: str = "answer", atol: float = ANSWER_ATOL,
+                         uses: dict | None = None, task: str | None = None) -> None:
     """Check a numeric answer about the composition R (see :func:`check_compose`).
 
     With ``column=None`` the answer is the whole matrix R; with ``column=j`` it is column j of
@@ -346,8 +347,16 @@ def check_compose_answer(answer, a: float, b: float, first: str = "z", second: s
     are the axes of {B}). The expected value is not shown in the failure message (it is the
     answer to the question); the diagnosis is. Tolerance: ``atol`` (default
     :data:`ANSWER_ATOL`), so compute the answer with numpy rather than typing rounded numbers.
+
+    ``uses={"compose_zx": compose_zx}`` (and ``task``, e.g. "task 5 (a)", the task that writes
+    it): the learner's composition, called at (a, b) and two other pairs; an answer right for
+    it while it is wrong (3x3 results that depend on the angles) passes (error carried forward).
     """
     answer = student_answer(answer, name)
+    own_name, own_fn = next(iter((uses or {}).items()), (None, None))
+    own = []
+    if own_fn is not None:  # every call, unconditionally, before judging
+        own = [call_student(own_fn, *ab) for ab in ((a, b), (0.3, -1.1), (-2.0, 0.7))]
     ref = _compose_reference(first, second, frame)
     other = _compose_reference(first, second, "fixed" if frame == "moving" else "moving")
     R = ref(a, b)
@@ -382,6 +391,15 @@ def check_compose_answer(answer, a: float, b: float, first: str = "z", second: s
                                  f"of shape {np.shape(answer)}; the task asks for a flat array "
                                  f"of 3 numbers, shape (3,): take the column with R[:, "
                                  f"{column}] (not R[:, {column}:{column + 1}]) or .ravel().")
+    if verdict is not None and own and verdict.error is not None and not any(
+            o.raised for o in own) and valid_values([o.value for o in own], (3, 3)):
+        mine = np.asarray(own[0].value, dtype=float)
+        mine_answer = mine if column is None else mine[:, column]
+        if np.max(np.abs(mine - R)) > atol and np.max(np.abs(
+                np.asarray(answer, dtype=float) - mine_answer)) <= atol:
+            print(f"{name}: correct for your {own_name}")
+            print(carried_message(name, own_name, task))
+            return
     if verdict is not None:
         lines = [f"{name}: wrong.", "Your answer:", format_value(answer),
                  f"Problem: {verdict.problem}"]

@@ -22,6 +22,7 @@ import sympy as sp
 
 from .. import cases as _cases
 from ._core import CheckFailed, learner_facing, student_answer
+from ._forward import carried_message
 
 __all__ = ["N_POINTS", "SYMBOLIC_ATOL", "check_symbolic_equal", "check_symbolic_matrix"]
 
@@ -158,7 +159,9 @@ def check_symbolic_equal(student_expr, expected, symbols=None, name: str = "expr
 
 @learner_facing
 def check_symbolic_matrix(student_matrix, expected, symbols=None, name: str = "matrix",
-                          wrong_answers=(), hidden: bool = False, unit=()) -> None:
+                          wrong_answers=(), hidden: bool = False, unit=(),
+                          uses: dict | None = None, built=None, task: str | None = None
+                          ) -> None:
     """Check that a sympy Matrix equals ``expected`` entry by entry.
 
     On failure the message names the first entry that differs, shows both entries and a point
@@ -166,8 +169,17 @@ def check_symbolic_matrix(student_matrix, expected, symbols=None, name: str = "m
     rotation), and so is each ``(message, matrix)`` of ``wrong_answers`` (e.g. the product in
     the other order). ``hidden=True`` draws the numeric points from the private seed.
     ``unit``: names of symbols that form a unit vector (equal on the unit sphere is equal).
+
+    Error carried forward: ``uses={"v_rot": (v_rot, expected_v_rot)}`` is the learner's earlier
+    answer (read after this one) with its right value, and ``built(v_rot)`` what this answer
+    is made of it. When the earlier answer is wrong and this one equals ``built`` of it, it
+    passes with "fix ``task`` first".
     """
     student_matrix = student_answer(student_matrix, name)
+    own_name, own, own_expected = None, None, None
+    if uses:
+        own_name, (own, own_expected) = next(iter(uses.items()))
+        own = student_answer(own, own_name)
     expected = sp.ImmutableMatrix(expected)
     by_name = _expected_symbols(expected, symbols)
     student = _as_sympy(student_matrix, name, matrix=True)
@@ -182,6 +194,11 @@ def check_symbolic_matrix(student_matrix, expected, symbols=None, name: str = "m
                            unit)
             if bad is None:
                 continue
+            if own_name is not None and _carried(student, own, own_expected, built, by_name,
+                                                 syms, unit):
+                print(f"{name}: correct for your {own_name}")
+                print(carried_message(name, own_name, task))
+                return
             pt, s, e = bad
             lines = [f"{name}: entry [{i}, {j}] differs from the expected one.",
                      f"Your entry [{i}, {j}]: {student[i, j]}",
@@ -201,3 +218,29 @@ def check_symbolic_matrix(student_matrix, expected, symbols=None, name: str = "m
                     break
             raise CheckFailed("\n".join(lines)) from None
     print(f"{name}: correct ({expected.rows}x{expected.cols} entries equal)")
+
+
+def _same(a, b, syms, unit) -> bool:
+    return a.shape == b.shape and all(
+        _compare(a[k, m], b[k, m], syms, "forward", unit=unit) is None
+        for k in range(a.rows) for m in range(a.cols))
+
+
+def _carried(student, own, own_expected, built, by_name, syms, unit) -> bool:
+    """Whether ``student`` is ``built(own)`` for a wrong earlier answer ``own``."""
+    if built is None or not isinstance(own, sp.MatrixBase):
+        return False
+    try:
+        own_expected = sp.ImmutableMatrix(own_expected)
+        names = {s.name: s for s in own_expected.free_symbols} | by_name
+        free = own.free_symbols
+        if any(s.name not in names for s in free):
+            return False
+        own = sp.ImmutableMatrix(own.xreplace({s: names[s.name] for s in free}))
+        syms = sorted(set(syms) | own_expected.free_symbols, key=lambda s: s.name)
+        if _same(own, own_expected, syms, unit):
+            return False  # the earlier answer is right: this one is simply wrong
+        mine = sp.ImmutableMatrix(built(own))
+    except Exception:  # noqa: BLE001 - an earlier answer too odd to build on
+        return False
+    return _same(student, mine, syms, unit)

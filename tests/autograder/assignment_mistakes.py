@@ -12,6 +12,125 @@ from __future__ import annotations
 
 FULL = "full"
 
+# ---------------------------------------------- earlier answers that later tasks build on
+# (test_forward_dependencies.py: each costs only its own task, error carried forward)
+_ROT_X_TRANSPOSED = """
+def rot_x(theta):
+    c, s = np.cos(theta), np.sin(theta)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, s], [0.0, -s, c]])
+"""
+
+_ROT_Z_TRANSPOSED = """
+def rot_z(theta):
+    theta = np.asarray(theta, dtype=float)
+    c, s = np.cos(theta), np.sin(theta)
+    R = np.zeros(theta.shape + (3, 3))
+    R[..., 0, 0], R[..., 0, 1], R[..., 1, 0], R[..., 1, 1] = c, s, -s, c
+    R[..., 2, 2] = 1.0
+    return R
+"""
+
+_R_XYZ_MOVING = """
+alpha, beta, gamma = sp.symbols("alpha beta gamma", real=True)
+Rz = sp.Matrix([[sp.cos(alpha), -sp.sin(alpha), 0], [sp.sin(alpha), sp.cos(alpha), 0], [0, 0, 1]])
+Ry = sp.Matrix([[sp.cos(beta), 0, sp.sin(beta)], [0, 1, 0], [-sp.sin(beta), 0, sp.cos(beta)]])
+Rx = sp.Matrix([[1, 0, 0], [0, sp.cos(gamma), -sp.sin(gamma)], [0, sp.sin(gamma), sp.cos(gamma)]])
+R_xyz = Rx * Ry * Rz
+beta_entry = next((i, j) for i in range(3) for j in range(3)
+                  if R_xyz[i, j].free_symbols == {beta})
+"""
+
+_EXTRACT_REVERSED = """
+def fixed_xyz_from_matrix(R):
+    R = np.asarray(R, dtype=float)
+    cos_beta = np.hypot(R[0, 0], R[1, 0])
+    beta = np.arctan2(-R[2, 0], cos_beta)
+    if cos_beta < 1e-12:
+        return np.array([np.arctan2(-R[0, 1], R[1, 1]), beta, 0.0])
+    return np.array([np.arctan2(R[1, 0], R[0, 0]), beta, np.arctan2(R[2, 1], R[2, 2])])
+"""
+
+_MATRIX_TRANSPOSED_03 = """
+def matrix_from_euler(angles, axes, frame):
+    elementary = {"x": rot_x, "y": rot_y, "z": rot_z}
+    R1, R2, R3 = (elementary[axis](t) for axis, t in zip(axes, angles))
+    if frame == "fixed":
+        return (R3 @ R2 @ R1).T
+    return (R1 @ R2 @ R3).T
+"""
+
+_FRAMES_SWAPPED_03 = """
+def matrix_from_euler(angles, axes, frame):
+    elementary = {"x": rot_x, "y": rot_y, "z": rot_z}
+    R1, R2, R3 = (elementary[axis](t) for axis, t in zip(axes, angles))
+    if frame == "fixed":
+        return R1 @ R2 @ R3
+    return R3 @ R2 @ R1
+"""
+
+_HOMOGENEOUS_TRANSPOSED = """
+def homogeneous(R, d):
+    H = np.eye(4)
+    H[:3, :3] = np.asarray(R).T
+    H[:3, 3] = d
+    return H
+"""
+
+_INVERT_WITH_HOMOGENEOUS = """
+def invert_transform(H):
+    H = np.asarray(H, dtype=float)
+    R, d = H[:3, :3], H[:3, 3]
+    return homogeneous(R.T, -R.T @ d)
+"""
+
+_INVERT_KEEPS_D = """
+def invert_transform(H):
+    H = np.asarray(H, dtype=float)
+    H_inv = np.eye(4)
+    H_inv[:3, :3] = H[:3, :3].T
+    H_inv[:3, 3] = H[:3, 3]
+    return H_inv
+"""
+
+_CHAIN_REVERSED = """
+def chain(transforms):
+    H = np.eye(4)
+    for step in transforms:
+        H = np.asarray(step, dtype=float) @ H
+    return H
+"""
+
+_RODRIGUES_PLUS_COS = """
+def rodrigues(v, k, theta):
+    v, k = np.asarray(v, dtype=float), np.asarray(k, dtype=float)
+    if np.linalg.norm(k) == 0:
+        raise ValueError("k must not be 0")
+    k = k / np.linalg.norm(k)
+    c, s = np.cos(theta), np.sin(theta)
+    return v * c + np.cross(k, v) * s + (v @ k)[..., None] * k * (1 + c)
+"""
+
+_V_ROT_OTHER_WAY = """
+kx, ky, kz, vx, vy, vz, theta = sp.symbols("k_x k_y k_z v_x v_y v_z theta", real=True)
+k = sp.Matrix([kx, ky, kz])
+v = sp.Matrix([vx, vy, vz])
+v_par = k * k.dot(v)
+v_perp = v - v_par
+v_rot = v_par + sp.cos(theta) * v_perp - sp.sin(theta) * k.cross(v_perp)
+"""
+
+_SKEW_TRANSPOSED = """
+def skew(w):
+    w1, w2, w3 = np.asarray(w, dtype=float)
+    return np.array([[0.0, w3, -w2], [-w3, 0.0, w1], [w2, -w1, 0.0]])
+
+
+def unskew(W):
+    W = np.asarray(W, dtype=float)
+    return 0.5 * np.array([W[2, 1] - W[1, 2], W[0, 2] - W[2, 0], W[1, 0] - W[0, 1]])
+"""
+
+
 # ------------------------------------------------------------------------ 01-fixed-angles
 _SYM_01 = """
 alpha, beta, gamma = sp.symbols("alpha beta gamma", real=True)
@@ -44,6 +163,11 @@ drone_zyx_moving = np.degrees(fixed_xyz_from_matrix(R_drone))
                                 "lock": 'lock_answer = "a"'},
                                {"test-beta-entry": "you counted from 1",
                                 "test-lock": "so the sum is not what it keeps"}),
+    "moving-product-and-reversed-extraction": (
+        {"symbolic": _R_XYZ_MOVING, "extract": _EXTRACT_REVERSED},
+        {"test-symbolic": "rotation about the MOVING axes", "test-beta-entry": FULL,
+         "test-extract": "angles in reversed order", "test-drone-rpy": FULL,
+         "test-drone-zyx": FULL}),
 }
 
 # ------------------------------------------------------------------------ 02-euler-angles
@@ -112,6 +236,8 @@ def xyz_moving_from_matrix(R):
 def moving_equivalent(axes, angles):
     return axes[::-1], np.asarray(angles, dtype=float)
 """}, {"test-rule": "you reversed the axes but not the angles"}),
+    "matrix-transposed": ({"matrix": _MATRIX_TRANSPOSED_03},
+                          {"test-matrix": "TRANSPOSE", "test-identify": FULL}),
     "notes-zyz": ({"zxz-symbolic": """
 alpha, beta, gamma = sp.symbols("alpha beta gamma", real=True)
 """ + _HELPERS + """
@@ -137,6 +263,12 @@ def chain(transforms):
         H[:3, 3] = H[:3, 3] + step[:3, 3]
     return H
 """}, {"test-chain": "the translation is not rotated"}),
+    "homogeneous-transposed-and-chain-reversed": (
+        {"build": _HOMOGENEOUS_TRANSPOSED, "invert": _INVERT_WITH_HOMOGENEOUS,
+         "chain": _CHAIN_REVERSED},
+        {"test-build": "the rotation block is transposed", "test-invert": FULL,
+         "test-chain": "you multiplied in reversed order", "test-example": FULL,
+         "test-example-angles": FULL}),
     "points-as-columns": ({"points": """
 def transform_points(H, P):
     H = np.asarray(H, dtype=float)
@@ -266,6 +398,8 @@ def rotate_frame(F, k, theta):
 rows = [v_rot.subs({vx: e[0], vy: e[1], vz: e[2]}).T for e in ((1, 0, 0), (0, 1, 0), (0, 0, 1))]
 R_rod = sp.Matrix.vstack(*rows)
 '''}, {"test-frame": "ROWS of F", "test-matrix": "TRANSPOSE"}),
+    "v-rot-other-way": ({"derive": _V_ROT_OTHER_WAY},
+                        {"test-derive": "you turned v_perp the other way", "test-matrix": FULL}),
 }
 
 # ------------------------------------------------------------ 08-exponential-coordinates
@@ -314,6 +448,9 @@ def exp_so3(w):
     W = skew(w)
     return np.eye(3) + np.sin(t) / t * W + (1 - np.cos(t)) / t**2 * (W @ W)
 '''}, {"test-series": "do not alternate", "test-exp": "NaN"}),
+    "skew-transposed": ({"skew": _SKEW_TRANSPOSED},
+                        {"test-skew": "your matrix is -[w]", "test-exp": FULL,
+                         "test-exp-se3": FULL, "test-log-se3": FULL}),
 }
 
 MISTAKES = {

@@ -314,7 +314,7 @@ def test_identify_convention_right_and_error_carried_forward(capsys):
     assert "identify_convention: 8 cases passed" in out and "24 cases passed" in out
     assert "fix task 1 first" not in out
     check_identify_convention(identify(swapped), uses={"matrix_from_euler": swapped})
-    assert ("identify_convention is right for your matrix_from_euler, but matrix_from_euler "
+    assert ("identify_convention is right for your matrix_from_euler; matrix_from_euler "
             "is wrong: fix task 1 first") in capsys.readouterr().out
 
 

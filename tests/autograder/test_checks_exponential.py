@@ -161,7 +161,7 @@ def test_error_carried_forward_through_exp_so3_and_log_so3(capsys):
     bad_exp = lambda w: rotations.exp_so3(w).T  # noqa: E731 - valid rotations, wrong
     right_for_it = lambda xi: _H(bad_exp(xi[:3]), rotations.exp_se3(xi)[:3, 3])  # noqa: E731
     check_exp_se3(right_for_it, uses={"exp_so3": bad_exp})
-    assert "exp_se3 is right for your exp_so3, but exp_so3 is wrong" in capsys.readouterr().out
+    assert "exp_se3 is right for your exp_so3; exp_so3 is wrong" in capsys.readouterr().out
     failure(check_exp_se3, right_for_it)  # no uses: no credit
     failure(check_exp_se3, lambda xi: _H(np.eye(3), xi[3:]), uses={"exp_so3": lambda w: np.eye(3)})
 

@@ -195,7 +195,7 @@ def test_worked_example_mistakes_are_named_and_the_answer_never_shown():
 def test_worked_example_error_carried_forward(capsys):
     wrong = inverse_with(lambda R, d: -d)
     check_worked_example(wrong(W_H_B) @ W_H_G, uses={"invert_transform": wrong})
-    assert ("B_H_G is right for your invert_transform, but invert_transform is wrong: fix "
+    assert ("B_H_G is right for your invert_transform; invert_transform is wrong: fix "
             "task 2 first") in capsys.readouterr().out
     # no credit when the earlier function is right, or returns the same matrix for every input
     assert "wrong" in failure(check_worked_example, wrong(W_H_B) @ W_H_G,

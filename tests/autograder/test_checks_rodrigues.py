@@ -115,7 +115,7 @@ def test_frame_mistakes_are_named():
 def test_error_carried_forward_only_for_a_valid_input_dependent_earlier_function(capsys):
     backwards = lambda v, k, t: formula(v, k, t, cross=-1.0)  # noqa: E731 - a rotation by -t
     check_rotate_frame(frame_with(backwards), uses={"rodrigues": backwards})
-    assert "rotate_frame is right for your rodrigues, but rodrigues is wrong: fix task 1 first" \
+    assert "rotate_frame is right for your rodrigues; rodrigues is wrong: fix task 1 first" \
         in capsys.readouterr().out
     # without uses= there is no credit, and with a right rodrigues neither
     assert "v x k" not in failure(check_rotate_frame, frame_with(backwards))

@@ -347,7 +347,7 @@ def test_a_wrong_rot_x_costs_rot_x_not_compose(graded):
     row = graded["rows"]["wrong-rot-x"]
     page = visible_text(graded["out"] / "feedback" / "wrong-rot-x" / NB.replace(".ipynb",
                                                                                 ".html"))
-    assert "compose_zx is right for your rot_x, but rot_x is wrong" in page
+    assert "compose_zx is right for your rot_x; rot_x is wrong" in page
     assert "fixed versus moving frame swapped" not in page
     # rot_x (1) and y_B, computed from the student's own compose_zx (1), are lost; compose kept
     assert score(row) == 8.0
