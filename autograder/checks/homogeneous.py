@@ -49,6 +49,8 @@ from .answers import judge_number
 
 __all__ = [
     "check_G_origin_in_B",
+    "check_arm_tip",
+    "check_block_inverse",
     "check_chain",
     "check_homogeneous",
     "check_inverse_translation",
@@ -193,6 +195,8 @@ def check_invert_transform(student_fn, hidden: bool = False, uses: dict | None =
     def judge(case, value, expected):
         (H,) = case.args
         verdict = judge_array(value, expected, case, _inverse_mistakes(H), rotation=False)
+        if verdict is None:
+            verdict = _closed_form_verdict(H, value)
         if verdict is not None and verdict.error is not None and own_wrong:
             mine = np.asarray(own_values[index[id(case)]], dtype=float)
             if matrix_error(np.asarray(value, dtype=float), mine) <= MATRIX_ATOL:
@@ -203,6 +207,56 @@ def check_invert_transform(student_fn, hidden: bool = False, uses: dict | None =
     run_check(task, student_fn, cases, _ref.invert_transform, judge)
     if carried:
         print(carried_message(task, "homogeneous", 1, len(carried), len(cases)))
+
+
+#: Why the closed form: said when an inverse is right only up to rounding.
+CLOSED_FORM = (
+    "a general matrix inverse (np.linalg.inv, np.linalg.solve, np.linalg.pinv, or sympy's "
+    ".inv()) gives R^T only up to rounding. The closed form transposes R, which is exact: the "
+    "inverse of a pose is again exactly a pose (its rotation block exactly orthonormal, its "
+    "bottom row exactly [0, 0, 0, 1]), with no LU factorisation to round. The task asks for "
+    "the closed form: H^-1 from the blocks R and d of H."
+)
+
+
+def _closed_form_verdict(H, value) -> Verdict | None:
+    """The inverse's rotation block must be R^T and its bottom row [0, 0, 0, 1] exactly (what
+    the closed form gives, to the last bit); else a verdict that says why it matters."""
+    R, _ = _blocks(H)
+    got = np.asarray(value, dtype=float)
+    off = max(float(np.max(np.abs(got[:3, :3] - R.T))),
+              float(np.max(np.abs(got[3] - [0.0, 0.0, 0.0, 1.0]))))
+    if off == 0.0:
+        return None
+    return Verdict(f"right to rounding, but not exactly: the rotation block differs from R^T "
+                   f"(or the bottom row from [0, 0, 0, 1]) by {off:.2g}.", CLOSED_FORM, off)
+
+
+# ------------------------------------------------------- the inverse derived from H H^-1 = I
+@learner_facing
+def check_block_inverse(X, y, hidden: bool = False) -> None:
+    """Check the blocks of H^-1 = [[X, y], [0, 0, 0, 1]] that solve H H^-1 = I for
+    H = [[R_z(theta), d], [0, 0, 0, 1]], d = (d_x, d_y, d_z): X = R^T, y = -R^T d (sympy,
+    entry by entry). The expected blocks live here, not in the test cell, so the released
+    notebook does not give them away. Diagnoses: X = R (not inverted), y = d, -d (not rotated),
+    -R d, R^T d (the sign)."""
+    import sympy as sp
+
+    from rotations import symbolic as _sym
+
+    from .symbolic import check_symbolic_matrix
+
+    t = sp.Symbol("theta")
+    d = sp.Matrix(sp.symbols("d_x d_y d_z"))
+    R = _sym.rot_z(t)
+    check_symbolic_matrix(X, R.T, name="X_solved", hidden=hidden, wrong_answers=[
+        ("X is R itself: the product R X must be I, so X = R^-1, which for a rotation is "
+         "R^T.", R)])
+    check_symbolic_matrix(y, -R.T * d, name="y_solved", hidden=hidden, wrong_answers=[
+        ("y = d: the top-right block of H H^-1 is R y + d, and it must be 0.", d),
+        ("y = -d: R y + d = 0 gives y = -R^-1 d, and -d is not rotated back.", -d),
+        ("y = -R d: R y = -d is solved by y = -R^-1 d = -R^T d.", -R * d),
+        ("the sign: R y + d = 0 gives y = -R^T d.", R.T * d)])
 
 
 # ---------------------------------------------------------------------------- points (N, 3)
@@ -312,6 +366,82 @@ def check_chain(student_fn, hidden: bool = False) -> None:
     run_check(task, student_fn, cases, product, judge)
 
 
+# ------------------------------------------------------------- a robot arm's chain of frames
+#: The planar arm of assignment 04, task 5 (b): joint angles (radians) and link lengths (m).
+ARM_JOINTS = np.radians([30.0, 45.0, -60.0])
+ARM_LINKS = np.array([0.5, 0.4, 0.2])
+
+
+def arm_frames(joints=ARM_JOINTS, links=ARM_LINKS, tool_first=False):
+    """[^0H_1, ^1H_2, ^2H_3, ^3H_T]: joint i turns about its z axis by q_i; the next joint (and
+    the tool tip T) sits L_i along the x axis of frame i. ``tool_first`` (a mistake): the
+    offset put before the turn of each joint."""
+    q, L = np.asarray(joints, dtype=float), np.asarray(links, dtype=float)
+    offsets = [np.zeros(3), [L[0], 0.0, 0.0], [L[1], 0.0, 0.0]]
+    frames = [_ref.homogeneous(_ref.rot_z(qi), off) for qi, off in zip(q, offsets, strict=True)]
+    frames.append(_ref.homogeneous(np.eye(3), [L[2], 0.0, 0.0]))
+    if tool_first:
+        frames = [_ref.homogeneous(_ref.rot_z(qi), [Li, 0.0, 0.0]) for qi, Li in
+                  zip(q, L, strict=True)]
+    return frames
+
+
+def _tip(frames):
+    H = np.eye(4)
+    for F in frames:
+        H = H @ F
+    return H[:3, 3]
+
+
+@learner_facing
+def check_arm_tip(answer, uses: dict | None = None, name: str = "arm_tip",
+                  hidden: bool = False) -> None:
+    """Check ``answer`` = the tool tip of the arm :func:`arm_frames` in the base frame, the
+    translation of ^0H_1 ^1H_2 ^2H_3 ^3H_T. ``uses={"chain": chain, "homogeneous":
+    homogeneous}`` (tasks 5 (a) and 1): the chain called on the arm's four transforms, the
+    homogeneous on their blocks; a tip right for a wrong (input-dependent) one of them passes
+    (error carried forward). Diagnoses: the product in reversed order, the joint angles read as
+    degrees, the tool link left out, each link's offset put before its joint's turn. The
+    expected point is never printed."""
+    answer = student_answer(answer, name)
+    chain_fn = earlier_function(uses, "chain", "check_arm_tip")
+    own = Earlier("chain", "task 5 (a)")
+    if chain_fn is not None:  # every call, unconditionally, before judging
+        own.call(chain_fn, "arm", [F.copy() for F in arm_frames()])
+        own.call(chain_fn, "two", [W_H_B.copy(), W_H_G.copy()])
+        own.call(chain_fn, "one", [W_H_G.copy()])
+    build_fn = earlier_function(uses, "homogeneous", "check_arm_tip")
+    built = Earlier("homogeneous", 1)
+    if build_fn is not None:  # the arm's four (R, d), as the task writes them
+        for i, F in enumerate(arm_frames()):
+            built.call(build_fn, i, F[:3, :3].copy(), F[:3, 3].copy())
+    frames = arm_frames()
+    accept = ()
+    if chain_fn is not None and not own.raised and valid_values(list(own.values.values()),
+                                                                (4, 4)):
+        mine = np.asarray(own.values["arm"], dtype=float)[:3, 3]
+        if np.max(np.abs(mine - _tip(frames))) > 1e-9:
+            accept += ((f"{name}: correct for your chain\n{own.message(name)}", mine),)
+    if build_fn is not None and not built.raised and valid_values(list(built.values.values()),
+                                                                  (4, 4)):
+        mine = _tip([np.asarray(v, dtype=float) for v in built.values.values()])
+        if np.max(np.abs(mine - _tip(frames))) > 1e-9:
+            accept += ((f"{name}: correct for your homogeneous\n{built.message(name)}", mine),)
+    judge_number(answer, _tip(frames), name, atol=1e-9, accept=accept, wrong=(
+        ("you multiplied the chain in reversed order: the base frame's transform stands on "
+         "the LEFT, ^0H_T = ^0H_1 ^1H_2 ^2H_3 ^3H_T.", _tip(frames[::-1])),
+        ("you read the joint angles as degrees: they are given in radians (np.radians was "
+         "applied already).", _tip(arm_frames(np.radians(ARM_JOINTS)))),
+        ("the tool link is missing: the tip sits L3 along the x axis of the last joint's "
+         "frame, one more transform ^3H_T = homogeneous(I, [L3, 0, 0]).", _tip(frames[:3])),
+        ("each link's offset is put in the same transform as its own joint's turn, "
+         "homogeneous(rot_z(q_i), [L_i, 0, 0]): that moves L_i along the x axis of the frame "
+         "BEFORE the joint turns. Joint i+1 sits L_i along the x axis of frame i, after joint "
+         "i turned: ^iH_(i+1) = homogeneous(rot_z(q_(i+1)), [L_i, 0, 0]).",
+         _tip(arm_frames(tool_first=True))),
+    ))
+
+
 # ------------------------------------------------------------------ the notes' worked example
 def _worked_example_mistakes():
     inv = _ref.invert_transform
@@ -346,7 +476,7 @@ def check_worked_example(answer, uses=None, name: str = "B_H_G", hidden: bool = 
     """
     answer = student_answer(answer, name)
     earlier_fn = earlier_function(uses, "invert_transform", "check_worked_example")
-    earlier = Earlier("invert_transform", 2)
+    earlier = Earlier("invert_transform", 3)
     if earlier_fn is not None:
         earlier.call(earlier_fn, "W_H_B", W_H_B.copy())
         earlier.call(earlier_fn, "W_H_G", W_H_G.copy())

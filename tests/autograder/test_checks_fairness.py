@@ -339,3 +339,75 @@ def test_the_cli_excerpt_shows_the_expected_value_and_names_cells_by_task():
     (line,) = cell_errors(nb)
     assert line.startswith("Task 2: the product, symbolically (2 points), the cell that starts "
                            "'R_xyz = Rz * Ry'") and "cell 2" not in line
+
+
+# ------------------------------------------------------------------ closed forms (04)
+@pytest.mark.parametrize("inverse", [np.linalg.inv, np.linalg.pinv,
+                                     lambda H: np.linalg.solve(H, np.eye(4))])
+def test_04_a_general_inverse_fails_on_the_closed_forms_own_merit(inverse):
+    from autograder.checks import check_invert_transform
+
+    for hidden in (False, True):
+        msg = failure(check_invert_transform, inverse, hidden=hidden)
+        assert "right to rounding, but not exactly" in msg
+        assert "a general matrix inverse (np.linalg.inv" in msg
+
+
+def test_04_the_closed_form_written_any_way_passes(capsys):
+    from autograder.checks import check_invert_transform
+
+    def with_block(H):
+        H = np.asarray(H, dtype=float)
+        R, d = H[:3, :3], H[:3, 3]
+        return np.block([[R.T, (-R.T @ d)[:, None]], [np.zeros((1, 3)), np.ones((1, 1))]])
+
+    def with_rows(H):
+        H = np.asarray(H, dtype=float)
+        out = np.eye(4)
+        out[:3, :3] = np.transpose(H[:3, :3])
+        out[:3, 3] = -(H[:3, 3] @ H[:3, :3])
+        return out
+
+    for student in (with_block, with_rows):
+        check_invert_transform(student, hidden=True)
+    assert capsys.readouterr().out.count("cases passed") == 2
+
+
+def test_04_the_derived_inverse_is_checked_without_giving_it_away():
+    from autograder.checks import check_block_inverse
+    from rotations import symbolic as _sym
+
+    t = sp.Symbol("theta", real=True)
+    d = sp.Matrix(sp.symbols("d_x d_y d_z", real=True))
+    R = _sym.rot_z(t)
+    check_block_inverse(R.T, -R.T * d)
+    assert "y = -d: R y + d = 0" in failure(check_block_inverse, R.T, -d)
+    assert "y = -R d" in failure(check_block_inverse, R.T, -R * d)
+    assert "not answered yet" in failure(check_block_inverse, None, None)
+    import nbformat
+
+    from autograder.course import REPO_ROOT
+
+    released = nbformat.read(REPO_ROOT / "exercises" / "04-homogeneous-transforms" /
+                             "04-homogeneous-transforms.ipynb", as_version=4)
+    text = "\n".join(c.source for c in released.cells)
+    assert "-R^T d" not in text and "R^T, -R" not in text and "-R.T" not in text
+
+
+def test_04_the_arm_tip_names_its_mistakes_and_carries_a_wrong_chain_forward(capsys):
+    from autograder.checks import check_arm_tip
+    from autograder.checks.homogeneous import _tip, arm_frames
+
+    assert "reversed order" in failure(check_arm_tip, _tip(arm_frames()[::-1]))
+    assert "tool link is missing" in failure(check_arm_tip, _tip(arm_frames()[:3]))
+
+    def reversed_chain(transforms):
+        H = np.eye(4)
+        for T in transforms:
+            H = np.asarray(T, dtype=float) @ H
+        return H
+
+    check_arm_tip(reversed_chain(arm_frames())[:3, 3], uses={"chain": reversed_chain})
+    assert "chain is wrong: fix task 5 (a) first" in capsys.readouterr().out
+    constant = lambda transforms: np.eye(4)  # noqa: E731 - earns nothing downstream
+    failure(check_arm_tip, np.zeros(3), uses={"chain": constant})

@@ -126,11 +126,12 @@ def test_inverse_mistakes_are_named():
     assert "returned H unchanged" in failure(check_invert_transform, lambda H: H)
 
 
-def test_np_linalg_inv_passes_the_check_and_is_flagged_by_integrity():
+def test_np_linalg_inv_fails_on_exactness_and_is_flagged_by_integrity():
     def invert_transform(H):
         return np.linalg.inv(H)
 
-    check_invert_transform(invert_transform)  # the numbers are right ...
+    # the numbers are right to rounding, but the inverse of a pose is not exactly a pose
+    assert "a general matrix inverse" in failure(check_invert_transform, invert_transform)
     flags = check_integrity(invert_transform, textbook_inverse, forbidden=["numpy.linalg.inv"],
                             quiet=True)
     assert flags == ["AUTOGRADER-FLAG: invert_transform: uses numpy.linalg.inv (as "
@@ -196,7 +197,7 @@ def test_worked_example_error_carried_forward(capsys):
     wrong = inverse_with(lambda R, d: -d)
     check_worked_example(wrong(W_H_B) @ W_H_G, uses={"invert_transform": wrong})
     assert ("B_H_G is right for your invert_transform; invert_transform is wrong: fix "
-            "task 2 first") in capsys.readouterr().out
+            "task 3 first") in capsys.readouterr().out
     # no credit when the earlier function is right, or returns the same matrix for every input
     assert "wrong" in failure(check_worked_example, wrong(W_H_B) @ W_H_G,
                               uses={"invert_transform": textbook_inverse})

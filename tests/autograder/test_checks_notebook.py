@@ -89,6 +89,10 @@ def assert_well_formed(source) -> None:
     assert "hidden tests" in text.lower() and "visible tests" in text.lower()
 
 
+#: The checks that grade a sympy derivation (check_block_inverse runs check_symbolic_matrix on
+#: both blocks, with the expected blocks kept out of the released test cell).
+SYMBOLIC_CHECKS = ("check_symbolic_matrix", "check_symbolic_equal", "check_block_inverse")
+
 #: The assignments of issue 9 (fixed angles to homogeneous transforms), built to its list.
 ISSUE_9 = ["01-fixed-angles", "02-euler-angles", "03-conventions", "04-homogeneous-transforms"]
 
@@ -102,8 +106,7 @@ def test_each_assignment_has_the_parts_the_course_promises(assignment):
     tasks = [c for c in source.cells if c.cell_type == "markdown"
              and re.match(r"## Task \d+:", c.source)]
     assert 3 <= len(tasks) <= 6, [t.source.splitlines()[0] for t in tasks]
-    assert any("check_symbolic_matrix(" in c.source or "check_symbolic_equal(" in c.source
-               for c in tests)
+    assert any(any(f"{name}(" in c.source for name in SYMBOLIC_CHECKS) for c in tests)
     given = [c for c in source.cells if c.cell_type == "code"
              and not nbgrader_meta(c).get("solution") and not nbgrader_meta(c).get("grade")]
     assert given and all(nbgrader_meta(c)["locked"] for c in given)

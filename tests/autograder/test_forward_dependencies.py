@@ -52,9 +52,9 @@ DEPENDENCIES = {
     "04-homogeneous-transforms": [
         ("homogeneous with R transposed", {"build": _HOMOGENEOUS_TRANSPOSED,
                                            "invert": _INVERT_WITH_HOMOGENEOUS},
-         "test-build", {"test-invert": "fix task 1 first"}),
+         "test-build", {"test-invert": "fix task 1 first", "test-chain": "fix task 1 first"}),
         ("the inverse keeps d", {"invert": _INVERT_KEEPS_D}, "test-invert",
-         {"test-example": "fix task 2 first"}),
+         {"test-example": "fix task 3 first"}),
         ("the chain in reversed order", {"chain": _CHAIN_REVERSED}, "test-chain",
          {"test-example": "fix task 5 first", "test-example-angles": "fix task 6 (a) first"}),
     ],

@@ -447,12 +447,17 @@ USES_INV = ("import numpy.linalg as la\n\n"
 
 
 @pytest.mark.parametrize("class_graded", ["04-homogeneous-transforms"], indirect=True)
-def test_a_forbidden_function_is_flagged_never_punished(class_graded):
-    """Assignment 04 names np.linalg.inv as not allowed: flagged, never lost points."""
+def test_a_forbidden_function_is_flagged_and_fails_on_its_own_merits(class_graded):
+    """Assignment 04's closed-form task: np.linalg.inv is flagged (the flag costs nothing by
+    itself) and the task's test of what the closed form is for (the inverse of a pose is
+    exactly a pose) fails it, with feedback that says why; every other task keeps its points."""
     assignment, corpus, out, rows = class_graded
     row = rows["uses-inv"]
     assert "integrity: uses numpy.linalg.inv (not allowed in this assignment)" in flags(row)
-    assert score(row) == sum(corpus.points().values())  # right answers: every point
+    points = corpus.points()
+    assert score(row) == sum(points.values()) - points["test-invert"]
+    page = visible_text(out / "feedback" / "uses-inv" / f"{assignment}.html")
+    assert "a general matrix inverse (np.linalg.inv" in page
     assert not any("numpy.linalg.inv" in f for f in flags(rows["model"]))
 
 
