@@ -31,7 +31,40 @@ from .answers import judge_choice, judge_number
 from .quaternion import _check_axis_angle_extraction, _named_singular_pattern
 
 __all__ = ["check_axis_angle_from_matrix", "check_equivalent_pairs",
-           "check_matrix_from_axis_angle", "check_rotation_angle_between"]
+           "check_matrix_from_axis_angle", "check_rodrigues_inverse",
+           "check_rotation_angle_between"]
+
+
+@learner_facing
+def check_rodrigues_inverse(trace_R, v_R, hidden: bool = False) -> None:
+    """Check the two quantities of R(k, alpha) that give the pair back (lecture 05): its trace,
+    1 + 2 cos(alpha), and v = (r32 - r23, r13 - r31, r21 - r12) / 2 = sin(alpha) k, both on the
+    unit sphere of k (an answer that uses k_x^2 + k_y^2 + k_z^2 = 1 is right). The expected
+    expressions live here, not in the test cell. Diagnoses: v without the 1/2, v of the
+    transpose (the other sign), the trace of k k^T (1 - cos) alone."""
+    import sympy as sp
+
+    from .symbolic import check_symbolic_equal, check_symbolic_matrix
+
+    k = sp.symbols("k_x k_y k_z")
+    a = sp.Symbol("alpha")
+    unit = ("k_x", "k_y", "k_z")
+    check_symbolic_equal(trace_R, 1 + 2 * sp.cos(a), symbols=k, name="trace_R", unit=unit,
+                         hidden=hidden, wrong_answers=[
+                             ("that is the trace of cos(alpha) I alone: k k^T (1 - cos alpha) "
+                              "adds |k|^2 (1 - cos alpha) = 1 - cos alpha to it.",
+                              3 * sp.cos(a)),
+                             ("that is the trace of k k^T (1 - cos alpha) alone: the trace of "
+                              "cos(alpha) I is 3 cos(alpha), and [k] has zeros on its "
+                              "diagonal.", 1 - sp.cos(a))])
+    check_symbolic_matrix(v_R, sp.sin(a) * sp.Matrix(k), name="v_R", unit=unit, hidden=hidden,
+                          wrong_answers=[
+                              ("v is twice too long: the skew part (R - R^T)/2 has the 1/2, so "
+                               "v = (r32 - r23, r13 - r31, r21 - r12) / 2.",
+                               2 * sp.sin(a) * sp.Matrix(k)),
+                              ("v has the other sign: (r32 - r23, r13 - r31, r21 - r12), row "
+                               "minus column in that order (or is R_aa transposed?).",
+                               -sp.sin(a) * sp.Matrix(k))])
 
 
 @learner_facing

@@ -411,3 +411,24 @@ def test_04_the_arm_tip_names_its_mistakes_and_carries_a_wrong_chain_forward(cap
     assert "chain is wrong: fix task 5 (a) first" in capsys.readouterr().out
     constant = lambda transforms: np.eye(4)  # noqa: E731 - earns nothing downstream
     failure(check_arm_tip, np.zeros(3), uses={"chain": constant})
+
+
+# ------------------------------------------- 05: the pair back from the matrix, derived
+def test_05_the_trace_and_the_skew_part_are_derived_and_their_mistakes_named(capsys):
+    from autograder.checks import check_rodrigues_inverse
+
+    k = sp.Matrix(_K)
+    K = reference.skew(_K)
+    R = k * k.T * (1 - sp.cos(_ALPHA)) + sp.cos(_ALPHA) * sp.eye(3) + sp.sin(_ALPHA) * K
+
+    def vee(M):
+        return sp.Matrix([M[2, 1] - M[1, 2], M[0, 2] - M[2, 0], M[1, 0] - M[0, 1]])
+
+    # the trace left with |k|^2 in it is right: k is a unit vector
+    check_rodrigues_inverse(sp.expand(R.trace()), sp.simplify(vee(R) / 2))
+    assert capsys.readouterr().out.count("correct") == 2
+    assert "twice too long" in failure(check_rodrigues_inverse, 1 + 2 * sp.cos(_ALPHA), vee(R))
+    assert "other sign" in failure(check_rodrigues_inverse, 1 + 2 * sp.cos(_ALPHA),
+                                   vee(R.T) / 2)
+    assert "cos(alpha) I alone" in failure(check_rodrigues_inverse, 3 * sp.cos(_ALPHA),
+                                           vee(R) / 2)
