@@ -190,7 +190,7 @@ def check_rodrigues_axis(student_fn, hidden: bool = False) -> None:
 
 
 # ------------------------------------------------------------------------- a frame's axes
-def _frame_cases(hidden):
+def _frame_cases(hidden, batch=False):
     gen = _cases.rng("rodrigues/frame", hidden)
     C = _cases.Case
     n = 8 if hidden else 4
@@ -205,12 +205,23 @@ def _frame_cases(hidden):
         t = float(gen.uniform(-np.pi, np.pi))
         out.append(C(f"F = random frame #{i - 1}, k = {np.round(k[i], 4).tolist()}, "
                      f"theta = {t:.6g}", (F[i], k[i], t)))
+    if batch:  # the frames of several bodies, turned together
+        stack = _cases.random_rotation_matrices(gen, 4)
+        out.append(C(f"F = a stack of 4 frames, shape (4, 3, 3), k = "
+                     f"{np.round(k[0], 4).tolist()}, theta = 1.2", (stack, k[0], 1.2),
+                     kind="batch"))
+        if hidden:
+            out.append(C("F = a stack of shape (2, 3, 3, 3), theta = -2.5",
+                         (_cases.random_rotation_matrices(gen, 6).reshape(2, 3, 3, 3), k[1],
+                          -2.5), kind="batch"))
     return out
 
 
 def _rotate_frame(F, k, theta):
+    """The axes (columns) of F, or of each frame of a stack (..., 3, 3), rotated: the columns
+    as a batch of vectors for one call of rodrigues."""
     F = np.asarray(F, dtype=float)
-    return np.stack([_ref.rodrigues(F[:, i], k, theta) for i in range(3)], axis=-1)
+    return np.swapaxes(_ref.rodrigues(np.swapaxes(F, -1, -2), k, theta), -1, -2)
 
 
 def _valid_moving_frames(frames, cases) -> bool:
@@ -219,16 +230,18 @@ def _valid_moving_frames(frames, cases) -> bool:
     wrong term is wrong in task 1, and rotate_frame built on it is right for it.)"""
     moved = False
     for F_student, case in zip(frames, cases, strict=True):
-        if F_student is None or F_student.shape != (3, 3) or not np.isfinite(F_student).all():
+        if F_student is None or F_student.shape != np.shape(case.args[0]) or not np.isfinite(
+                F_student).all():
             return False
         F, k, theta = case.args
         if abs(theta) > 1e-3 and matrix_error(F_student, F) > 1e-6:
             moved = True
-    return moved and valid_values(frames, (3, 3))
+    return moved and valid_values(frames)
 
 
 @learner_facing
-def check_rotate_frame(student_fn, uses: dict | None = None, hidden: bool = False) -> None:
+def check_rotate_frame(student_fn, uses: dict | None = None, hidden: bool = False,
+                       batch: bool = False) -> None:
     """Check ``student_fn(F, k, theta)``: the axes of the frame F (its COLUMNS) each rotated by
     theta about the unit axis k with Rodrigues' formula; returns them as the columns of a 3x3.
 
@@ -237,22 +250,25 @@ def check_rotate_frame(student_fn, uses: dict | None = None, hidden: bool = Fals
     valid and input-dependent) ``rodrigues`` gives, the task passes with the message "rotate_frame
     is right for your rodrigues; rodrigues is wrong: fix task 1 first" (error carried
     forward). Diagnoses: the rows of F rotated, the result's axes as rows, theta in degrees.
+    ``batch=True``: also stacks of frames F (..., 3, 3), each frame's axes rotated.
     """
     task = task_name(student_fn, "rotate_frame")
-    cases = _frame_cases(hidden)
+    cases = _frame_cases(hidden, batch)
     earlier = (uses or {}).get("rodrigues")
     own = []
-    if earlier is not None:  # every call, unconditionally, before any judging
+    if earlier is not None:  # every call, unconditionally, before any judging: axis by axis
         for case in cases:
             F, k, theta = case.args
-            own.append([call_student(earlier, np.asarray(F)[:, i].copy(), k, theta)
-                        for i in range(3)])
+            frames = np.asarray(F, dtype=float).reshape(-1, 3, 3)
+            own.append([call_student(earlier, G[:, i].copy(), k, theta)
+                        for G in frames for i in range(3)])
     own_frames = []
-    for outcomes in own:
+    for outcomes, case in zip(own, cases, strict=False):
         try:
             cols = [np.asarray(o.value, dtype=float) for o in outcomes if not o.raised]
-            own_frames.append(np.stack(cols, axis=-1) if len(cols) == 3 and all(
-                c.shape == (3,) for c in cols) else None)
+            ok = len(cols) == len(outcomes) and all(c.shape == (3,) for c in cols)
+            own_frames.append(np.swapaxes(np.array(cols).reshape(-1, 3, 3), -1, -2)
+                              .reshape(np.shape(case.args[0])) if ok else None)
         except (TypeError, ValueError):
             own_frames.append(None)
     own_wrong = bool(own_frames) and any(
@@ -265,6 +281,13 @@ def check_rotate_frame(student_fn, uses: dict | None = None, hidden: bool = Fals
     def judge(case, value, expected):
         F, k, theta = case.args
         F = np.asarray(F, dtype=float)
+        if case.is_batch:
+            verdict = judge_array(value, expected, case, [
+                ("you returned each frame's rotated axes as ROWS; return them as the COLUMNS "
+                 "(swap the last two axes back).", lambda: np.swapaxes(expected, -1, -2)),
+                (diagnose.DEGREES_IN, lambda: _rotate_frame(F, k, np.radians(theta)))],
+                rotation=False)
+            return _forwarded(case, value, verdict)
         verdict = judge_array(value, expected, case, [
             ("you returned the rotated axes as ROWS; return them as the COLUMNS of a 3x3 "
              "(np.stack(axes, axis=-1), or np.column_stack).", lambda: np.swapaxes(expected,
@@ -279,7 +302,10 @@ def check_rotate_frame(student_fn, uses: dict | None = None, hidden: bool = Fals
             ("your frame is turned by -theta (the cross product k x v has the wrong sign in "
              "rodrigues, or theta is negated).", lambda: _rotate_frame(F, k, -theta)),
         ], rotation=False)
-        if verdict is not None and own_wrong and own_valid:
+        return _forwarded(case, value, verdict)
+
+    def _forwarded(case, value, verdict):
+        if verdict is not None and verdict.error is not None and own_wrong and own_valid:
             mine = own_frames[index[id(case)]]
             if mine is not None and matrix_error(value, mine) <= MATRIX_ATOL:
                 carried.append(case)

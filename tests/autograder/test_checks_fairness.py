@@ -432,3 +432,24 @@ def test_05_the_trace_and_the_skew_part_are_derived_and_their_mistakes_named(cap
                                    vee(R.T) / 2)
     assert "cos(alpha) I alone" in failure(check_rodrigues_inverse, 3 * sp.cos(_ALPHA),
                                            vee(R) / 2)
+
+
+# ------------------------------------------------------- 07: a stack of frames in one call
+def test_07_rotate_frame_turns_a_stack_of_frames_and_carries_a_wrong_rodrigues(capsys):
+    from autograder.checks import check_rotate_frame
+
+    def rotate_frame(F, k, theta, rodrigues=rotations.rodrigues):
+        return np.swapaxes(rodrigues(np.swapaxes(np.asarray(F, float), -1, -2), k, theta),
+                           -1, -2)
+
+    check_rotate_frame(rotate_frame, batch=True, hidden=True)
+
+    def one_frame_only(F, k, theta):
+        F = np.asarray(F, dtype=float)
+        return np.column_stack([rotations.rodrigues(F[:, i], k, theta) for i in range(3)])
+
+    assert "shape (4, 3, 3)" in failure(check_rotate_frame, one_frame_only, batch=True)
+    backwards = lambda v, k, t: rotations.rodrigues(v, k, -t)  # noqa: E731
+    check_rotate_frame(lambda F, k, t: rotate_frame(F, k, t, backwards), batch=True,
+                       uses={"rodrigues": backwards})
+    assert "rodrigues is wrong: fix task 1 first" in capsys.readouterr().out
