@@ -38,6 +38,8 @@ Rx = sp.Matrix([[1, 0, 0], [0, sp.cos(gamma), -sp.sin(gamma)], [0, sp.sin(gamma)
 R_xyz = Rx * Ry * Rz
 beta_entry = next((i, j) for i in range(3) for j in range(3)
                   if R_xyz[i, j].free_symbols == {beta})
+alpha_from = (-R_xyz[0, 1], R_xyz[0, 0])
+gamma_from = (-R_xyz[1, 2], R_xyz[2, 2])
 """
 
 _EXTRACT_REVERSED = """

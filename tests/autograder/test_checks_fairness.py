@@ -453,3 +453,24 @@ def test_07_rotate_frame_turns_a_stack_of_frames_and_carries_a_wrong_rodrigues(c
     check_rotate_frame(lambda F, k, t: rotate_frame(F, k, t, backwards), batch=True,
                        uses={"rodrigues": backwards})
     assert "rodrigues is wrong: fix task 1 first" in capsys.readouterr().out
+
+
+# ------------------------------------------------- 01: the angles read off the product
+def test_01_the_pairs_read_off_the_product_are_checked_symbolically():
+    from autograder.checks import check_angle_pairs
+
+    a, b, g = sp.symbols("alpha beta gamma", real=True)
+    R = reference.rot_z(a) * reference.rot_y(b) * reference.rot_x(g)
+    check_angle_pairs((R[1, 0], R[0, 0]), (R[2, 1], R[2, 2]))
+    assert "the other order" in failure(check_angle_pairs, (R[0, 0], R[1, 0]),
+                                        (R[2, 1], R[2, 2]))
+    assert "carries gamma, not alpha" in failure(check_angle_pairs, (R[2, 1], R[2, 2]),
+                                                 (R[1, 0], R[0, 0]))
+    import nbformat
+
+    from autograder.course import REPO_ROOT
+
+    released = nbformat.read(REPO_ROOT / "exercises" / "01-fixed-angles" /
+                             "01-fixed-angles.ipynb", as_version=4)
+    text = "\n".join(c.source for c in released.cells)
+    assert "(r_{11}, r_{21})" not in text and "r_{31} = -\\sin\\beta" not in text
