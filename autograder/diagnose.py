@@ -48,6 +48,7 @@ __all__ = [
     "non_unit",
     "not_a_rotation",
     "not_implemented_message",
+    "float32_pattern",
     "not_vectorised_pattern",
     "precision_pattern",
     "singular_nan_pattern",
@@ -60,8 +61,11 @@ __all__ = [
     "arccos_nan",
     "axis_sign_lost",
     "PRECISION_LOSS",
-    "SINGULAR",
-    "SINGULAR_NAN",
+    "SINGULAR_AXIS_ANGLE",
+    "SINGULAR_EXP",
+    "SINGULAR_LOG",
+    "SINGULAR_SLERP",
+    "singular_euler",
     "QUATERNION_ORDER",
     "TRANSPOSED",
 ]
@@ -89,19 +93,42 @@ PRECISION_LOSS = (
     "well-conditioned quantities instead, e.g. theta = atan2(|v|, (tr R - 1)/2) with v the "
     "vector (r32 - r23, r13 - r31, r21 - r12) / 2."
 )
-SINGULAR_NAN = (
-    "NaN or inf at a singular input (angle 0 or pi, or gimbal lock): a formula divides by 0 "
-    "there (by sin(angle), or by the cosine (Tait-Bryan) or sine (proper Euler) of the middle "
-    "angle). Handle that case separately. Angle-axis and log: the syllabus' formula is undefined "
-    "at 0 and 180 degrees; at 0 any axis is right, at 180 degrees read the axis from "
-    "R + I = 2 k k^T. Euler angles at gimbal lock: only the sum or difference of the first and "
-    "third angles is determined; set the third to 0 and solve the first with atan2 from the "
-    "2x2 block of R that still depends on it."
+#: What to do at the singular inputs of each topic, said only by the check of that topic (see
+#: :func:`singular_nan_pattern` and :func:`singular_pattern`).
+SINGULAR_AXIS_ANGLE = (
+    "at angle 0 the axis is undefined and (r32 - r23, ...) / (2 sin alpha) is 0/0: any unit axis "
+    "is right there; at 180 degrees sin alpha = 0 too: read the axis from R + I = 2 k k^T (its "
+    "largest column, normalised). Compute the angle with atan2(|v|, (tr R - 1)/2)."
 )
-SINGULAR = (
-    "your function is right for ordinary inputs but fails at the singular ones (angle 0 or pi, "
-    "or gimbal lock) and next to them: " + SINGULAR_NAN.split(": ", 1)[1]
+SINGULAR_LOG = (
+    "at |w| = 0 the log is 0 (no division by sin); at |w| = pi sin(|w|) = 0 and the axis comes "
+    "from R + I = 2 k k^T (its largest column, normalised), times pi."
 )
+SINGULAR_EXP = (
+    "at w = 0 the coefficients sin(t)/t and (1 - cos t)/t^2 are 0/0: use their limits (1 and "
+    "1/2), or their Taylor series for small t."
+)
+SINGULAR_SLERP = (
+    "when q0 and q1 are (almost) the same rotation, omega = 0 and sin(omega) = 0: the weights "
+    "sin((1 - t) omega)/sin(omega) are 0/0. Below a threshold, use the linear interpolation "
+    "(1 - t) q0 + t q1 and normalise."
+)
+
+
+def singular_euler(axes: str, lock_zero: int = 2) -> str:
+    """What to do at gimbal lock for the sequence ``axes``, setting ``angles[lock_zero]`` to 0."""
+    proper = axes[0] == axes[2]
+    where = ("middle angle 0 or pi, where its sine is 0" if proper else
+             "middle angle +-pi/2, where its cosine is 0")
+    which = {0: "first", 2: "third"}[lock_zero]
+    other = {0: "third", 2: "first"}[lock_zero]
+    return (f"at gimbal lock ({where}) the entries your formulas divide or take atan2 of are "
+            "0 exactly, and only the sum or difference of the first and third angles is "
+            f"determined. Detect the lock with a threshold, set the {which} angle to 0 (as the "
+            f"task says) and solve the {other} one with atan2 from the entries of R that do not "
+            "vanish there.")
+
+
 QUATERNION_ORDER = (
     "your quaternion is in SCALAR-FIRST order (w, x, y, z); this course uses the notes' order "
     "(x, y, z, w) with the scalar part w = cos(alpha/2) LAST: q = (a_x s, a_y s, a_z s, c) with "
@@ -199,10 +226,12 @@ def exception_message(task: str, case: Case, exc: BaseException) -> str:
     if case.is_batch:
         return msg + (". Your function fails on this batch input: it is probably not "
                       "vectorised (see the diagnosis).")
-    if case.kind in ("singular", "near") and isinstance(exc, (ZeroDivisionError, ValueError,
-                                                               FloatingPointError)):
-        return msg + (". This input is singular (angle 0 or pi, or gimbal lock): your code "
-                      "probably divides by a quantity that is 0 here.")
+    if case.kind in ("singular", "near") and (
+            isinstance(exc, (ZeroDivisionError, FloatingPointError))
+            or (isinstance(exc, ValueError) and "math domain error" in low)):
+        what = ("divides by a quantity that is 0 here" if not isinstance(exc, ValueError) else
+                "takes math.acos / math.asin / math.sqrt of a number just outside its domain")
+        return msg + f". This input is singular (angle 0 or pi, or gimbal lock): your code {what}."
     return msg + "."
 
 
@@ -325,14 +354,52 @@ def non_unit(vec, what: str = "axis") -> str | None:
 
 
 # ------------------------------------------------------------------- patterns over failures
+def _shape_of(x):
+    try:
+        return np.shape(np.asarray(x, dtype=float))
+    except (TypeError, ValueError):
+        return None
+
+
 def not_vectorised_pattern(failures, cases) -> str | None:
-    """When every failure is a batch input and at least one single input passed."""
+    """When every failure is a batch input and at least one single input passed; the shapes
+    named are those of the first failing batch (its first array input and the expected
+    answer)."""
     if failures and all(f.case.is_batch for f in failures) and any(
             not c.is_batch for c in cases):
+        f = failures[0]
+        shapes = [s for s in (_shape_of(a) for a in f.case.args) if s]
+        expected = f.expected if not isinstance(f.expected, tuple) else f.expected[0]
+        out = _shape_of(expected)
+        example = ""
+        if shapes and out is not None:
+            example = (f" Here the input has shape {shapes[0]} and the answer must have shape "
+                       f"{out}.")
         return ("your function is right for single inputs but fails on batches: it is not "
                 "vectorised. The task asks for any leading batch shape (and plain lists): use "
-                "np.asarray(theta), numpy functions that work element-wise, and build the "
-                "result with the batch shape in front, e.g. np.zeros(theta.shape + (3, 3)).")
+                "np.asarray on the input, numpy functions that work element-wise, index with "
+                "[..., i] for the last axes, and build the result with the batch shape in "
+                "front (np.zeros(batch_shape + shape_of_one_answer))." + example)
+    return None
+
+
+def _low_precision_in(value) -> str | None:
+    if isinstance(value, (tuple, list)):
+        return next((m for m in (low_precision(v) for v in value) if m), None)
+    return low_precision(value)
+
+
+def float32_pattern(failures) -> str | None:
+    """When the failing answers were computed in single precision (their dtype says so) and
+    each is off by a small amount only: float32 explains them, whatever else they look like
+    (not a unit vector, an arccos precision loss)."""
+    found = [(f, _low_precision_in(f.outcome.value)) for f in failures if not f.outcome.raised]
+    found = [(f, m) for f, m in found if m]
+    if found and len(found) == len(failures) and all(
+            f.error is None or f.error < 1e-2 for f, _ in found):
+        for f, _ in found:
+            f.verdict.diagnosis = None
+        return found[0][1]
     return None
 
 
@@ -345,16 +412,18 @@ def precision_pattern(failures, error_below: float = 1e-4) -> str | None:
     return None
 
 
-def singular_nan_pattern(failures) -> str | None:
-    """When the failures are NaN/inf at singular or near-singular inputs."""
-    if failures and all(f.case.kind in ("near", "singular") and f.nan for f in failures):
-        return SINGULAR_NAN
+def singular_nan_pattern(failures, hint: str | None) -> str | None:
+    """When the failures are NaN/inf at singular or near-singular inputs: the topic's ``hint``
+    (None: no diagnosis; the values speak)."""
+    if hint and failures and all(f.case.kind in ("near", "singular") and f.nan for f in failures):
+        return "NaN or inf at the singular inputs: " + hint
     return None
 
 
-def singular_pattern(failures) -> str | None:
-    """When only singular and near-singular inputs fail (NaN, exceptions or wrong values)."""
-    if failures and all(f.case.kind in ("near", "singular") for f in failures) and any(
+def singular_pattern(failures, hint: str | None) -> str | None:
+    """When only singular and near-singular inputs fail (NaN, exceptions or wrong values): the
+    topic's ``hint`` (None: no diagnosis)."""
+    if hint and failures and all(f.case.kind in ("near", "singular") for f in failures) and any(
             f.case.kind == "singular" for f in failures):
-        return SINGULAR
+        return "your function is right for ordinary inputs and fails at the singular ones: " + hint
     return None

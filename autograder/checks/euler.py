@@ -29,6 +29,7 @@ from ..compare import ROTATION_ATOL, euler_range_problems, euler_rotation_error
 from ._core import (
     CheckFailed,
     Verdict,
+    call_student,
     form_verdict,
     format_value,
     judge_array,
@@ -37,10 +38,18 @@ from ._core import (
     student_answer,
     task_name,
 )
-from ._forward import Earlier, earlier_function, rotation_like, varying
+from ._forward import (
+    Earlier,
+    carried_message,
+    earlier_function,
+    rotation_like,
+    valid_values,
+    varying,
+)
 from .answers import judge_choice, judge_number
 
 __all__ = [
+    "check_angle_pairs",
     "check_drone_attitude",
     "check_euler_from_matrix",
     "check_euler_solutions",
@@ -108,8 +117,22 @@ def _caller(student_fn, axes, frame, generic):
     return student_fn
 
 
+def exact_lock(R) -> np.ndarray:
+    """A gimbal-lock matrix as a mathematician writes it: the entries that are 0 or +-1 in exact
+    arithmetic (cos and sin of the locked middle angle, about 1e-17 off when computed) set
+    exactly, so atan2 of two of them is atan2(0, 0) and an extraction without a gimbal-lock
+    branch cannot rebuild R by luck."""
+    R = np.array(R, dtype=float)
+    R[np.abs(R) < 1e-12] = 0.0
+    R[np.abs(R - 1.0) < 1e-12] = 1.0
+    R[np.abs(R + 1.0) < 1e-12] = -1.0
+    return R
+
+
 def _euler_matrix_cases(axes, frame, hidden, batch):
-    """Rotation matrices built from the Euler angle cases (gimbal lock included) + random R."""
+    """Rotation matrices built from the Euler angle cases + random R. At each gimbal lock (both
+    of them: middle angle +-pi/2 for Tait-Bryan, 0 and pi for proper Euler) the matrix is given
+    twice: as computed (rounding noise where 0 belongs) and built exactly (:func:`exact_lock`)."""
     out = []
     for c in _cases.euler_angle_cases(axes, frame, hidden, batch):
         R = _ref.matrix_from_euler(c.args[0], axes, frame)
@@ -119,6 +142,10 @@ def _euler_matrix_cases(axes, frame, hidden, batch):
             text, note = text + "]", " (" + note
         out.append(_cases.Case(f"R = matrix_from_euler({text}, {axes!r}, {frame!r}){note}",
                                (R,), kind=c.kind))
+        if c.kind == "singular":
+            out.append(_cases.Case(
+                f"R = matrix_from_euler({text}, {axes!r}, {frame!r}) built exactly, its zeros "
+                f"exactly 0 and its ones exactly +-1{note}", (exact_lock(R),), kind="singular"))
     gen = _cases.rng(f"euler-matrices/{axes}/{frame}", hidden)
     for i, R in enumerate(_cases.random_rotation_matrices(gen, 4 if hidden else 2)):
         out.append(_cases.Case(f"R = random rotation #{i + 1}", (R,)))
@@ -166,7 +193,7 @@ def check_matrix_from_euler(student_fn, axes: str | None = None, frame: str | No
 @learner_facing
 def check_euler_from_matrix(student_fn, axes: str, frame: str, check_ranges: bool = True,
                             hidden: bool = False, batch: bool = False,
-                            generic: bool = False) -> None:
+                            generic: bool = False, lock_zero: int = 2) -> None:
     """Check ``student_fn(R)`` -> angles (3,) with matrix_from_euler(angles, axes, frame) = R.
 
     Compared by the rotation the angles build (any split is right at gimbal lock); with
@@ -174,13 +201,20 @@ def check_euler_from_matrix(student_fn, axes: str, frame: str, check_ranges: boo
     gimbal lock) are captured and cost nothing. ``generic=True``: ``student_fn(R, axes, frame)``.
     Diagnoses: another convention (named), reversed order, degrees, the inverse rotation (R
     read transposed), NaN at gimbal lock, precision loss near it (asin/acos of one entry).
+    ``lock_zero``: the angle (0 or 2, the first or the third) the task sets to 0 at gimbal
+    lock; the expected angles shown there and the diagnosis follow it.
     """
     axes, frame = axes.lower(), frame.lower()
     if (axes, frame) not in CONVENTIONS:
         raise ValueError(f"check_euler_from_matrix: unknown convention ({axes!r}, {frame!r})")
+    if lock_zero not in (0, 2):
+        raise ValueError("check_euler_from_matrix: lock_zero is 0 (the first angle) or 2")
     task = "euler_from_matrix" if generic else task_name(student_fn, "euler_from_matrix")
 
     def ref(R):
+        if lock_zero == 0:  # fixed a1a2a3 (t1, t2, t3) = moving a3a2a1 (t3, t2, t1), and back
+            twin = "moving" if frame == "fixed" else "fixed"
+            return _ref.euler_from_matrix(R, axes[::-1], twin)[..., ::-1]
         return _ref.euler_from_matrix(R, axes, frame)
 
     def judge(case, value, expected):
@@ -206,19 +240,25 @@ def check_euler_from_matrix(student_fn, axes: str, frame: str, check_ranges: boo
         return None
 
     def pattern(failures, cases):
-        if all(f.case.kind in ("near", "singular") for f in failures) and all(
-                f.error is not None and ROTATION_ATOL < f.error < 1e-3 for f in failures) and \
-                any(f.case.kind == "near" for f in failures):
-            return ("precision loss near gimbal lock: your angles are right for ordinary "
-                    "rotations but off by a small amount close to gimbal lock. asin or acos of a "
-                    "single entry near +-1 loses half the digits; compute the middle angle with "
-                    "atan2 of two quantities, e.g. atan2(-r31, sqrt(r11^2 + r21^2)) instead of "
-                    "asin(-r31).")
-        return None
+        if not all(f.case.kind in ("near", "singular") for f in failures):
+            return None
+        small = [f for f in failures if f.error is not None and ROTATION_ATOL < f.error < 1e-3]
+        near = [f for f in small if f.case.kind == "near"]
+        lock = [f for f in failures if f.case.kind == "singular" and f not in small]
+        if not near:
+            return None
+        text = ("precision loss near gimbal lock: your angles are right for ordinary "
+                "rotations but off by a small amount close to gimbal lock. asin or acos of a "
+                "single entry near +-1 loses half the digits; compute the middle angle with "
+                "atan2 of two quantities, e.g. atan2(-r31, sqrt(r11^2 + r21^2)) instead of "
+                "asin(-r31).")
+        if lock:
+            text += " And exactly at the lock: " + diagnose.singular_euler(axes, lock_zero)
+        return text
 
     run_check(task, _caller(student_fn, axes, frame, generic),
               _euler_matrix_cases(axes, frame, hidden, batch), ref, judge,
-              extra_pattern=pattern)
+              extra_pattern=pattern, singular=diagnose.singular_euler(axes, lock_zero))
 
 
 
@@ -380,7 +420,8 @@ def check_euler_solutions(student_fn, axes: str, frame: str, hidden: bool = Fals
                            + ", with the first and third angles wrapped into (-pi, pi].", 0.0)
         return None
 
-    run_check(task, student_fn, _euler_matrix_cases(axes, frame, hidden, False), ref, judge)
+    run_check(task, student_fn, _euler_matrix_cases(axes, frame, hidden, False), ref, judge,
+              singular=diagnose.singular_euler(axes))
 
 
 # ------------------------------------------------------------------- which convention is it?
@@ -461,6 +502,11 @@ def check_identify_convention(student_fn, uses=None, hidden: bool = False) -> No
 
     def judge(case, value, expected):
         conv, problem = _parse_convention(value)
+        if problem and value is None and earlier_valid and not earlier_right and not any(
+                euler_rotation_error_safe(earlier.values[(index[id(case)], c)], case.args[1])
+                <= ROTATION_ATOL for c in CONVENTIONS):
+            forwarded.append(case)  # no convention rebuilds R with their matrix_from_euler
+            return None
         if problem:
             return Verdict(problem)
         angles, R = case.args
@@ -494,7 +540,7 @@ def check_identify_convention(student_fn, uses=None, hidden: bool = False) -> No
 
     run_check(task, student_fn, cases, ref, judge)
     if forwarded:
-        print(earlier.message(task))
+        print(earlier.message(task, len(forwarded), len(cases)))
 
 
 def euler_rotation_error_safe(value, expected) -> float:
@@ -606,8 +652,13 @@ def _as_numbers(answer, name: str) -> np.ndarray:
         answer = sorted(answer, key=float)
     if not isinstance(answer, (list, tuple, np.ndarray)):
         answer = [answer]
+    items = np.ravel(np.asarray(answer, dtype=object))
+    if any(isinstance(x, str) for x in items):
+        raise CheckFailed(f"{name}: your answer {answer!r:.80} holds strings; expected numbers "
+                          "(radians), e.g. [0.5, 1.5] or float(s) of sympy's solutions, not "
+                          "'0.5'.") from None
     try:
-        return np.array([float(x) for x in np.ravel(np.asarray(answer, dtype=object))])
+        return np.array([float(x) for x in items])
     except (TypeError, ValueError):
         raise CheckFailed(f"{name}: your answer is {type(answer).__name__} {answer!r:.80}; "
                           "expected a list of numbers (radians), e.g. [0.5, 1.5].") from None
@@ -643,11 +694,17 @@ def check_singular_middle_angles(answer, axes: str, name: str = "singular_middle
         b = np.unique(np.round(_wrapped(b), 9))
         return a.shape == b.shape and np.allclose(a, b, atol=1e-8)
 
-    if values.size and np.isfinite(values).all() and same_set(values, expected):
+    inside = bool(np.all((values > -np.pi + 1e-9) & (values <= np.pi + 1e-9)))
+    if values.size and np.isfinite(values).all() and same_set(values, expected) and inside:
         print(f"{name}: correct")
         return
     lines = [f"{name}: wrong.", "Your answer:", format_value(values)]
-    if values.size and same_set(np.radians(values), expected):
+    if values.size and np.isfinite(values).all() and same_set(values, expected):
+        outside = [float(v) for v in values if not -np.pi + 1e-9 < v <= np.pi + 1e-9]
+        lines.append(f"Diagnosis: the task asks for the angles in (-pi, pi]; {outside[0]!r} is "
+                     "outside it (the same angle as one inside, plus or minus 2 pi). Solve on "
+                     "sp.Interval.Lopen(-sp.pi, sp.pi).")
+    elif values.size and same_set(np.radians(values), expected):
         lines.append("Diagnosis: your angles are in degrees; give them in radians (sympy's "
                      "solveset gives exact multiples of pi).")
     elif values.size and same_set(values, other):
@@ -719,14 +776,25 @@ DRONE_ATTITUDE = np.array([
 
 @learner_facing
 def check_drone_attitude(answer, axes: str = "xyz", frame: str = "fixed",
-                         name: str = "drone_rpy", hidden: bool = False) -> None:
+                         name: str = "drone_rpy", hidden: bool = False,
+                         uses: dict | None = None, task: str | None = None) -> None:
     """Check ``answer`` = the angles of :data:`DRONE_ATTITUDE` in the convention (axes, frame),
     in DEGREES, in the standard ranges. The default is roll, pitch, yaw: X-Y-Z fixed angles
     (gamma, beta, alpha), R = R_z(yaw) R_y(pitch) R_x(roll), pitch in [-90, 90], roll and yaw
     in (-180, 180]. The expected angles are never printed. Diagnoses: radians, the angles in
     reversed order ((yaw, pitch, roll) for roll-pitch-yaw), another convention (named), the
-    inverse rotation, out of range, rounded numbers typed."""
+    inverse rotation, out of range, rounded numbers typed.
+
+    ``uses={"fixed_xyz_from_matrix": f}``: the learner's X-Y-Z fixed extraction, called on the
+    drone's matrix and two others; when it is wrong (finite angles that depend on R) the
+    answer it gives (in degrees; reversed for the moving Z-Y'-X'' twin) passes (error carried
+    forward, "fix ``task`` first")."""
     answer = student_answer(answer, name)
+    own_name, own_fn = next(iter((uses or {}).items()), (None, None))
+    own = []
+    if own_fn is not None:  # every call, unconditionally, before judging
+        own = [call_student(own_fn, M.copy()) for M in
+               (DRONE_ATTITUDE, _ref.rot_x(0.4) @ _ref.rot_y(-0.7), _ref.rot_z(2.0))]
     if answer is None:
         raise CheckFailed(f"{name}: not answered yet: it is still None. Assign your answer to "
                           f"{name} in the cell above (and run that cell).") from None
@@ -744,6 +812,16 @@ def check_drone_attitude(answer, axes: str = "xyz", frame: str = "fixed",
     if np.isfinite(got).all() and np.max(np.abs(got - expected)) <= 1e-6:
         print(f"{name}: correct")
         return
+    if own and not any(o.raised for o in own) and valid_values([o.value for o in own], (3,)):
+        mine = np.degrees(np.asarray(own[0].value, dtype=float))
+        if (axes, frame) == ("zyx", "moving"):  # fixed X-Y-Z read in reverse
+            mine = mine[::-1]
+        wrong = euler_rotation_error(np.asarray(own[0].value, dtype=float), R, "xyz",
+                                     "fixed") > 1e-8
+        if wrong and np.max(np.abs(got - mine)) <= 1e-6:
+            print(f"{name}: correct for your {own_name}")
+            print(carried_message(name, own_name, task))
+            return
     lines = [f"{name}: wrong.", "Your answer:", format_value(got)]
     err = euler_rotation_error(np.radians(got), R, axes, frame)
     if err <= 1e-8:
@@ -777,17 +855,133 @@ def _middle_entry(axes: str, frame: str) -> tuple[int, int]:
 
 @learner_facing
 def check_middle_angle_entry(answer, axes: str, frame: str, name: str = "middle_entry",
-                             hidden: bool = False) -> None:
+                             hidden: bool = False, uses: dict | None = None,
+                             middle: str = "beta", task: str | None = None) -> None:
     """Check ``answer`` = (row, column), Python indices from 0, of the one entry of the
     convention's matrix that depends on the middle angle alone (found with sympy here, e.g.
     r31 = -sin(beta) for X-Y-Z fixed: (2, 0)). Diagnoses: indices from 1, row and column
-    swapped. The expected entry is never printed."""
+    swapped. The expected entry is never printed.
+
+    ``uses={"R_xyz": R_xyz}``: the learner's own sympy matrix (read first); when it is wrong
+    there (the right entry does not depend on the symbol named ``middle`` alone) an entry of it
+    that does is right for it (error carried forward, "fix ``task`` first")."""
     i, j = _middle_entry(axes.lower(), frame.lower())
-    judge_number(answer, (i, j), name, atol=1e-9, wrong=(
+    accept = ()
+    if uses:
+        own_name, own = next(iter(uses.items()))
+        own = student_answer(own, own_name)
+        entries = _entries_of_one_symbol(own, middle)
+        if entries and (i, j) not in entries:
+            message = carried_message(name, own_name, task)
+            accept = tuple((f"{name}: correct for your {own_name}\n{message}", e)
+                           for e in entries)
+    judge_number(answer, (i, j), name, atol=1e-9, accept=accept, wrong=(
         ("you counted from 1; Python indices start at 0 (r11 is R[0, 0]).", (i + 1, j + 1)),
         ("row and column are swapped: (row, column), r_ij is R[i - 1, j - 1].", (j, i)),
         ("row and column are swapped, and Python indices start at 0.", (j + 1, i + 1)),
     ))
+
+
+@learner_facing
+def check_angle_pairs(alpha_from, gamma_from, hidden: bool = False, uses: dict | None = None,
+                      task: str | None = None) -> None:
+    """Assignment 01, task 2 (c): the pairs of entries of R_z(alpha) R_y(beta) R_x(gamma) that
+    give the outer angles, read off the expanded product: ``alpha_from`` = (r21, r11) =
+    cos(beta) (sin(alpha), cos(alpha)), ``gamma_from`` = (r32, r33) = cos(beta) (sin(gamma),
+    cos(gamma)), so alpha = atan2(*alpha_from) for cos(beta) > 0. Each entry is checked with
+    the symbolic checks; the expected entries are not in the test cell. Diagnoses: the pair
+    in the other order (atan2 takes the sine first), a pair of the other angle.
+
+    ``uses={"R_xyz": R_xyz}`` (task 2 (a), read after the pairs): when the learner's matrix is
+    wrong, pairs of its own entries whose atan2 is the angle pass (error carried forward)."""
+    import sympy as sp
+
+    from .symbolic import check_symbolic_equal
+
+    a, b, g = sp.symbols("alpha beta gamma")
+    pairs = {"alpha_from": student_answer(alpha_from, "alpha_from"),
+             "gamma_from": student_answer(gamma_from, "gamma_from")}
+    if uses:
+        own_name, own = next(iter(uses.items()))
+        own = student_answer(own, own_name)
+        right = _sym_matrix_from_euler_named()
+        if _pairs_fit(own, right, pairs, a, b, g):
+            print(f"alpha_from, gamma_from: correct for your {own_name}")
+            print(carried_message("alpha_from and gamma_from", own_name, task))
+            return
+    for name, angle, other in (("alpha_from", a, g), ("gamma_from", g, a)):
+        pair = pairs[name]
+        if pair is None:
+            raise CheckFailed(f"{name}: not answered yet: it is still None. Assign your answer "
+                              f"to {name} in the cell above (and run that cell).") from None
+        if not isinstance(pair, (tuple, list)) or len(pair) != 2:
+            raise CheckFailed(f"{name}: expected a pair (two entries of R_xyz: the one with "
+                              f"the sine first), got {type(pair).__name__} {pair!r:.60}."
+                              ) from None
+        sine, cosine = sp.cos(b) * sp.sin(angle), sp.cos(b) * sp.cos(angle)
+        for part, value, expected, swapped in ((f"{name}[0]", pair[0], sine, cosine),
+                                               (f"{name}[1]", pair[1], cosine, sine)):
+            check_symbolic_equal(value, expected, symbols=(a, b, g), name=part, hidden=hidden,
+                                 wrong_answers=[
+                                     (f"the pair is in the other order: atan2 takes the "
+                                      f"sine part first, {name} = (cos(beta) sin, cos(beta) "
+                                      "cos).", swapped),
+                                     (f"this entry carries {other}, not {angle}.",
+                                      sp.cos(b) * (sp.sin(other) if part.endswith("[0]")
+                                                   else sp.cos(other)))])
+
+
+def _sym_matrix_from_euler_named():
+    import sympy as sp
+
+    from rotations import symbolic as _sym
+
+    a, b, g = sp.symbols("alpha beta gamma")
+    return _sym.rot_z(a) * _sym.rot_y(b) * _sym.rot_x(g)
+
+
+def _pairs_fit(own, right, pairs, a, b, g) -> bool:
+    """Whether ``own`` (the learner's sympy matrix) is wrong and each pair is two of its entries
+    (or their negatives) with atan2(pair) = the angle at random points (cos(beta) > 0): right
+    for their matrix."""
+    import sympy as sp
+
+    if not isinstance(own, sp.MatrixBase) or own.shape != (3, 3):
+        return False
+    try:
+        names = {"alpha": a, "beta": b, "gamma": g}
+        own = own.xreplace({s: names.get(s.name, s) for s in own.free_symbols})
+        entries = list(own)
+        gen = _cases.rng("angle-pairs/forward")
+        points = [{a: gen.uniform(-3, 3), b: gen.uniform(-1.4, 1.4), g: gen.uniform(-3, 3)}
+                  for _ in range(4)]
+        if all(abs(float((own - right).subs(p).norm())) < 1e-9 for p in points):
+            return False  # their matrix is right: the pairs are simply wrong
+        for name, angle in (("alpha_from", a), ("gamma_from", g)):
+            pair = pairs[name]
+            if not isinstance(pair, (tuple, list)) or len(pair) != 2:
+                return False
+            if not all(any(sp.simplify(x - e) == 0 or sp.simplify(x + e) == 0
+                           for e in entries) for x in pair):
+                return False
+            for p in points:
+                s, c = float(pair[0].subs(p)), float(pair[1].subs(p))
+                if abs(np.arctan2(s, c) - float(angle.subs(p))) > 1e-9:
+                    return False
+        return True
+    except (TypeError, ValueError, AttributeError):
+        return False
+
+
+def _entries_of_one_symbol(matrix, symbol: str) -> list[tuple[int, int]]:
+    """The (row, column) of the entries of a 3x3 sympy matrix whose only symbol is named
+    ``symbol`` (none when ``matrix`` is not such a matrix)."""
+    import sympy as sp
+
+    if not isinstance(matrix, sp.MatrixBase) or matrix.shape != (3, 3):
+        return []
+    return [(r, c) for r in range(3) for c in range(3)
+            if {s.name for s in matrix[r, c].free_symbols} == {symbol}]
 
 
 # ----------------------------------------------------------------------------------------------

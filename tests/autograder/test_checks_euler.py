@@ -98,7 +98,8 @@ def test_a_textbook_atan2_solution_passes_also_hidden(capsys):
 def test_asin_loses_precision_near_gimbal_lock():
     msg = failure(check_euler_from_matrix, asin_xyz_fixed, "xyz", "fixed")
     assert "precision loss near gimbal lock" in msg and "atan2" in msg
-    assert "1 of " in msg and "near gimbal lock" in msg
+    # no gimbal-lock branch either: the exact lock matrices fail too, and both are said
+    assert "3 of " in msg and "near gimbal lock" in msg and "exactly at the lock" in msg
 
 
 def test_no_gimbal_lock_branch_fails_at_the_lock():
@@ -188,7 +189,7 @@ def test_dividing_by_the_sine_of_the_middle_angle_gets_the_gimbal_lock_hint():
                              np.arctan2(R[2, 1] / s, -R[2, 0] / s)])
 
     msg = failure(check_euler_from_matrix, divides_zyz, "zyz", "moving")
-    assert "gimbal lock" in msg and "set the third to 0" in msg, msg
+    assert "gimbal lock" in msg and "set the third angle to 0" in msg, msg
 
 
 # --------------------------------------------------------------- the checks of assignments 01-03
@@ -313,7 +314,7 @@ def test_identify_convention_right_and_error_carried_forward(capsys):
     assert "identify_convention: 8 cases passed" in out and "24 cases passed" in out
     assert "fix task 1 first" not in out
     check_identify_convention(identify(swapped), uses={"matrix_from_euler": swapped})
-    assert ("identify_convention is right for your matrix_from_euler, but matrix_from_euler "
+    assert ("identify_convention is right for your matrix_from_euler; matrix_from_euler "
             "is wrong: fix task 1 first") in capsys.readouterr().out
 
 
@@ -404,8 +405,9 @@ def test_singular_middle_angles(capsys):
     check_singular_middle_angles([-np.pi / 2, np.pi / 2], "zxy")
     check_singular_middle_angles(sp.FiniteSet(-sp.pi / 2, sp.pi / 2), "zxy")
     check_singular_middle_angles([sp.pi, 0], "zyz")
-    check_singular_middle_angles([0.0, -np.pi], "yxy")  # -pi is pi
-    assert capsys.readouterr().out.count("correct") == 4
+    assert capsys.readouterr().out.count("correct") == 3
+    # the task fixes the interval (-pi, pi]: -pi is the same angle as pi, but outside it
+    assert "outside it" in failure(check_singular_middle_angles, [0.0, -np.pi], "yxy")
     assert "in degrees" in failure(check_singular_middle_angles, [-90, 90], "zxy")
     assert "proper Euler" in failure(check_singular_middle_angles, [0, np.pi], "zxy")
     assert "Tait-Bryan" in failure(check_singular_middle_angles, [-np.pi / 2, np.pi / 2], "zyz")

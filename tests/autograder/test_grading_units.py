@@ -229,3 +229,18 @@ def test_a_students_markdown_renders_without_html_links_or_images():
     page = render_html(nb)
     assert not re.search(r"""(href|src)\s*=\s*["']?\s*javascript""", page, re.I)
     assert "<script>alert(1)" not in page and "<strong>bold</strong>" in page
+
+
+def test_a_hidden_failure_the_same_as_the_visible_one_is_said_once():
+    """A question with one answer: its hidden test fails exactly as the visible one did, and
+    the feedback says so once (the cell still scores 0)."""
+    source = ("from autograder.checks import check_gimbal_lock_combination\n"
+              "check_gimbal_lock_combination(lock_answer, 'xyz', 'fixed', np.pi / 2)\n"
+              "### BEGIN HIDDEN TESTS\ncheck_gimbal_lock_combination(lock_answer, 'xyz', "
+              "'fixed', np.pi / 2, hidden=True)\n### END HIDDEN TESTS\n")
+    plan = plan_cell("t", source, {"lock_answer": "b"})
+    bad = [answer_probe(p, {"lock_answer": "a"}) for p in plan.probes]
+    verdict = judge_cell(plan, source, 1, bad)
+    assert verdict.score == 0
+    assert verdict.message.count("so the sum is not what it keeps") == 1
+    assert "A hidden test failed" not in verdict.message
