@@ -14,7 +14,7 @@ module                       lecture / assignment                   what
 ``rodrigues``                07-rodrigues                           rotating vectors about an axis
 ``exponential``              08-exponential-coordinates             so(3), SO(3), se(3), SE(3)
 ``symbolic``                 (all lectures)                         sympy twins for derivations
-``plotting``                 (all lectures)                         matplotlib frames and axes
+``plotting``                 (all lectures, via lectures.figures)   matplotlib frames and axes
 ===========================  =====================================  ===========================
 
 Every numeric function takes one item or a batch with any leading dimensions (and plain lists)

@@ -3,7 +3,7 @@
 Reusable by any test (lectures, plotting helpers)::
 
     from figure_checks import overlapping_labels, assert_no_overlapping_labels
-    fig = rp.plot_gimbal_lock("zyz", "moving")
+    fig = figures.plot_gimbal_lock("zyz", "moving")
     assert_no_overlapping_labels(fig)            # AssertionError naming the clashing labels
 
 (``tests/`` is on ``sys.path`` under pytest's default rootdir-relative import mode; elsewhere

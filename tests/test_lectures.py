@@ -4,8 +4,9 @@ Every notebook in ``course/`` is picked up automatically (parametrised by file n
 tests:
 
 * **static** (fast): stored without outputs and execution counts; the lecture derives with
-  ``rotations.symbolic``, draws with ``rotations.plotting`` (no plotting code pasted into the
-  notebook) and calls ``rp.notebook_figures()``; it has an "Errata" box for each mistake of the
+  ``rotations.symbolic``, draws with ``lectures.figures`` (the course-side figures, built on
+  ``rotations.plotting``; no plotting code pasted into the notebook) and calls
+  ``figures.notebook_figures()``; it has an "Errata" box for each mistake of the
   notes that it corrects (at least as many as listed in ``EXPECTED_ERRATA``, each followed by
   the sympy cell that shows it), and no formula in a box continues onto the next ``> `` line
   (that renders a stray ``>``); code lines fit the notebook column (88 characters); no tool is
@@ -140,15 +141,15 @@ def test_stored_without_outputs(lecture):
 
 
 def aliases(code: str) -> tuple[set[str], set[str]]:
-    """Names under which a notebook imports the package ``rotations`` and ``rotations.plotting``."""
+    """Names under which a notebook imports the package ``rotations`` and the lectures' figures
+    ``lectures.figures``."""
     ref, plot = set(), set()
     for m in re.finditer(r"^\s*import rotations(?: as (\w+))?\s*$", code, re.MULTILINE):
         ref.add(m.group(1) or "rotations")
-    for m in re.finditer(r"^\s*from rotations import plotting(?: as (\w+))?", code, re.MULTILINE):
-        plot.add(m.group(1) or "plotting")
-    for m in re.finditer(r"^\s*import rotations\.plotting as (\w+)", code, re.MULTILINE):
+    for m in re.finditer(r"^\s*from lectures import figures(?: as (\w+))?", code, re.MULTILINE):
+        plot.add(m.group(1) or "figures")
+    for m in re.finditer(r"^\s*import lectures\.figures as (\w+)", code, re.MULTILINE):
         plot.add(m.group(1))
-    plot |= {f"{r}.plotting" for r in ref}
     return ref, plot
 
 
@@ -168,9 +169,9 @@ def test_derives_with_sympy_and_draws_with_the_shared_helper(lecture):
                      re.MULTILINE), f"{lecture}: derive with rotations.symbolic"
     ref, plot = aliases(code)
     assert ref, f"{lecture}: import the reference package (import rotations as ...)"
-    assert _uses(plot, r"plot_\w+\(", code), f"{lecture}: no figure from rotations.plotting"
+    assert _uses(plot, r"plot_\w+\(", code), f"{lecture}: no figure from lectures.figures"
     # no plotting code pasted into the notebook: figures come from the shared helper
-    # (rotations.plotting has new_panels/plot_curves for 2D line plots too)
+    # (lectures.figures has new_panels/plot_curves for 2D line plots too)
     pasted = [
         src.splitlines()[0][:60] for src in code_sources(nb)
         if re.search(r"^\s*(import matplotlib|from matplotlib|from mpl_toolkits)|\bplt\.|"
@@ -179,7 +180,7 @@ def test_derives_with_sympy_and_draws_with_the_shared_helper(lecture):
     ]
     assert not pasted, (
         f"{lecture}: plotting code pasted into cells starting {pasted}; "
-        "draw with rotations.plotting (plot_frame, plot_curves, ...)"
+        "draw with lectures.figures (plot_frame, plot_curves, ...)"
     )
 
 
@@ -345,7 +346,7 @@ def test_figures_are_crisp_and_turnable(lecture):
     code = "\n".join(code_sources(read_cached(lecture)))
     ref, plot = aliases(code)
     assert _uses(plot, r"notebook_figures\(", code), (
-        f"{lecture}: call rp.notebook_figures() in the first cell (after %matplotlib inline): "
+        f"{lecture}: call figures.notebook_figures() in the first cell (after %matplotlib inline): "
         "retina PNGs headless, figures a learner can turn in JupyterLab"
     )
 
@@ -516,7 +517,7 @@ def test_notebook_figures_is_static_under_nbconvert_execute():
     from nbconvert.preprocessors import ExecutePreprocessor
 
     nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(
-        "%matplotlib inline\nfrom rotations import plotting as rp\nprint(rp.notebook_figures())")])
+        "%matplotlib inline\nfrom lectures import figures\nprint(figures.notebook_figures())")])
     nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3",
                                  "language": "python"}
     ExecutePreprocessor(timeout=CELL_TIMEOUT).preprocess(

@@ -4,7 +4,7 @@ Each lecture is opened through the file browser (folder, then notebook, by doubl
 with Run > Run All Cells. The page must then show:
 
 * no exception in any cell, and every code cell executed;
-* its figures: in a live JupyterLab ``rotations.plotting.notebook_figures`` makes them ipympl
+* its figures: in a live JupyterLab ``lectures.figures.notebook_figures`` makes them ipympl
   widgets a learner turns with the mouse (a ``.jupyter-matplotlib`` canvas), so the lecture must
   show at least one of those (or decoded PNG images, should ipympl be missing);
 * its sympy results typeset by MathJax (``mjx-container`` in the outputs, no ``mjx-merror``);

@@ -1,4 +1,5 @@
-"""rotations.plotting: figures build headless (Agg) and draw what the matrices say.
+"""rotations.plotting and the lectures' compositions built on it (lectures.figures): figures
+build headless (Agg) and draw what the matrices say.
 
 The helpers tag their artists with gids (see the module docstring), so these tests read the
 drawn line data back and compare it with the rotation it should show.
@@ -15,6 +16,7 @@ matplotlib.use("Agg", force=True)
 import matplotlib.pyplot as plt  # noqa: E402
 
 import rotations.plotting as rp  # noqa: E402
+from lectures import figures  # noqa: E402
 from rotations import euler_from_matrix, matrix_from_euler, rot_x, rot_y, rot_z  # noqa: E402
 from rotations.quaternion import matrix_from_quaternion, quaternion_from_axis_angle  # noqa: E402
 
@@ -142,7 +144,7 @@ def expected_steps(t, axes, frame):
 def test_plot_euler_sequence_draws_each_intermediate_frame(axes, frame):
     angles = np.array([35.0, -50.0, 120.0])
     t = np.deg2rad(angles)
-    fig = rp.plot_euler_sequence(angles, axes, frame, degrees=True)
+    fig = figures.plot_euler_sequence(angles, axes, frame, degrees=True)
     panels = fig.axes
     assert len(panels) == 4
     steps = expected_steps(t, axes, frame)
@@ -165,11 +167,11 @@ def test_plot_euler_sequence_draws_each_intermediate_frame(axes, frame):
 
 def test_plot_euler_sequence_rejects_bad_conventions_and_shapes():
     with pytest.raises(ValueError, match="unknown axis sequence"):
-        rp.plot_euler_sequence([0, 0, 0], "xxy", "moving")
+        figures.plot_euler_sequence([0, 0, 0], "xxy", "moving")
     with pytest.raises(ValueError, match="unknown frame"):
-        rp.plot_euler_sequence([0, 0, 0], "zyz", "body")
+        figures.plot_euler_sequence([0, 0, 0], "zyz", "body")
     with pytest.raises(ValueError, match=r"one triple"):
-        rp.plot_euler_sequence([[0, 0, 0], [1, 1, 1]], "zyz", "moving")
+        figures.plot_euler_sequence([[0, 0, 0], [1, 1, 1]], "zyz", "moving")
 
 
 @pytest.mark.parametrize(
@@ -177,7 +179,7 @@ def test_plot_euler_sequence_rejects_bad_conventions_and_shapes():
     [("zyz", "moving"), ("zyx", "moving"), ("xyz", "fixed"), ("xzx", "fixed"), ("yxz", "moving")],
 )
 def test_plot_gimbal_lock_aligns_outer_and_inner_axes(axes, frame):
-    fig = rp.plot_gimbal_lock(axes, frame, angles=(40.0, 30.0, 25.0), delta=35.0)
+    fig = figures.plot_gimbal_lock(axes, frame, angles=(40.0, 30.0, 25.0), delta=35.0)
     generic, locked, same = fig.axes
 
     def axis_dirs(ax):
@@ -228,7 +230,7 @@ def test_plot_trajectory_traces_axis_tips():
 def test_plot_slerp_starts_at_q0_ends_at_q1_constant_speed():
     q0 = quaternion_from_axis_angle([0, 0, 1], 0.3)
     q1 = quaternion_from_axis_angle([1, 1, 0], 2.0)
-    fig = rp.plot_slerp(q0, q1, n=7, length=1.0)
+    fig = figures.plot_slerp(q0, q1, n=7, length=1.0)
     ax = fig.axes[0]
     np.testing.assert_allclose(frame_matrix(ax, "0")[1], matrix_from_quaternion(q0), atol=1e-14)
     np.testing.assert_allclose(frame_matrix(ax, "1")[1], matrix_from_quaternion(q1), atol=1e-14)
@@ -236,7 +238,7 @@ def test_plot_slerp_starts_at_q0_ends_at_q1_constant_speed():
     steps = np.linalg.norm(np.diff(tips, axis=0), axis=1)
     np.testing.assert_allclose(steps, steps[0], rtol=1e-12)  # equal chords: constant speed
     with pytest.raises(ValueError, match="at least 2"):
-        rp.plot_slerp(q0, q1, n=1)
+        figures.plot_slerp(q0, q1, n=1)
 
 
 def test_bad_inputs_say_what_is_wrong():
@@ -258,7 +260,7 @@ def test_bad_inputs_say_what_is_wrong():
 
 
 def test_figures_render_to_png(tmp_path):
-    fig = rp.plot_euler_sequence([0.3, 0.4, 0.5], "zyx", "moving")
+    fig = figures.plot_euler_sequence([0.3, 0.4, 0.5], "zyx", "moving")
     path = tmp_path / "seq.png"
     fig.savefig(path, dpi=40)
     data = path.read_bytes()
@@ -267,18 +269,18 @@ def test_figures_render_to_png(tmp_path):
 
 def test_plot_curves_draws_each_curve_and_checks_shapes():
     x = np.linspace(0.0, 1.0, 11)
-    fig, (left, right) = rp.new_panels(2, titles=["a", "b"])
-    assert rp.plot_curves(x, {"sin": np.sin(x), "cos": np.cos(x)}, ax=left, logy=True) is left
+    fig, (left, right) = figures.new_panels(2, titles=["a", "b"])
+    assert figures.plot_curves(x, {"sin": np.sin(x), "cos": np.cos(x)}, ax=left, logy=True) is left
     data = {ln.get_gid(): np.asarray(ln.get_ydata()) for ln in left.lines}
     np.testing.assert_array_equal(data["curve:sin"], np.sin(x))
     np.testing.assert_array_equal(data["curve:cos"], np.cos(x))
     assert left.get_yscale() == "log" and right.get_title() == "b"
-    ax = rp.plot_curves(x, [("x^2", x**2)], xlabel="x")
+    ax = figures.plot_curves(x, [("x^2", x**2)], xlabel="x")
     assert ax.get_xlabel() == "x" and ax.figure is not fig
     with pytest.raises(ValueError, match=r"curve 'bad' has shape \(3,\), expected \(11,\)"):
-        rp.plot_curves(x, {"bad": [1, 2, 3]})
+        figures.plot_curves(x, {"bad": [1, 2, 3]})
     with pytest.raises(ValueError, match="curves is empty"):
-        rp.plot_curves(x, {})
+        figures.plot_curves(x, {})
 
 
 # ----------------------------------------------------------------------------------------------
@@ -289,9 +291,9 @@ def test_plot_curves_draws_each_curve_and_checks_shapes():
 def test_angle_set_figures_have_no_overlapping_labels(axes, frame):
     from figure_checks import assert_no_overlapping_labels
 
-    assert_no_overlapping_labels(rp.plot_euler_sequence([40, 50, 70], axes, frame, degrees=True),
-                                 what=f"plot_euler_sequence {axes} {frame}")
-    assert_no_overlapping_labels(rp.plot_gimbal_lock(axes, frame, angles=(30, 40, 50)),
+    sequence = figures.plot_euler_sequence([40, 50, 70], axes, frame, degrees=True)
+    assert_no_overlapping_labels(sequence, what=f"plot_euler_sequence {axes} {frame}")
+    assert_no_overlapping_labels(figures.plot_gimbal_lock(axes, frame, angles=(30, 40, 50)),
                                  what=f"plot_gimbal_lock {axes} {frame}")
 
 
@@ -305,7 +307,7 @@ def test_frames_side_by_side_have_no_overlapping_labels(seed):
 
 
 def test_four_step_figures_are_2x2_and_fit_a_notebook_column():
-    fig = rp.plot_euler_sequence([40, 50, 70], "zyz", "moving", degrees=True)
+    fig = figures.plot_euler_sequence([40, 50, 70], "zyz", "moving", degrees=True)
     rows = {round(ax.get_position().y0, 3) for ax in fig.axes}
     assert len(fig.axes) == 4 and len(rows) == 2
     assert fig.get_figwidth() <= 9.7, "wider than the notebook column: it would be shrunk"
@@ -313,18 +315,18 @@ def test_four_step_figures_are_2x2_and_fit_a_notebook_column():
 
 
 def test_notebook_figures_outside_ipython_is_static_and_rejects_unknown_modes():
-    assert rp.notebook_figures() == "static"
+    assert figures.notebook_figures() == "static"
     with pytest.raises(ValueError, match="'static' or 'interactive'"):
-        rp.notebook_figures("3d")
+        figures.notebook_figures("3d")
 
 
 @pytest.mark.parametrize("make", [
     lambda: rp.plot_frames(np.stack([rot_x(0.5), rot_y(0.5), rot_z(0.5)])),
     lambda: rp.plot_frames(rot_x(0.5)),
-    lambda: rp.plot_euler_sequence([20, 35, 60], "xyz", "fixed", degrees=True),
-    lambda: rp.plot_gimbal_lock("zyz", "moving"),
-    lambda: rp.plot_slerp([0, 0, 0, 1], [0, 0, 0.7071, 0.7071]),
-    lambda: rp.plot_curves(np.linspace(0, 1, 5), {"a": np.arange(5)}, xlabel="x",
+    lambda: figures.plot_euler_sequence([20, 35, 60], "xyz", "fixed", degrees=True),
+    lambda: figures.plot_gimbal_lock("zyz", "moving"),
+    lambda: figures.plot_slerp([0, 0, 0, 1], [0, 0, 0.7071, 0.7071]),
+    lambda: figures.plot_curves(np.linspace(0, 1, 5), {"a": np.arange(5)}, xlabel="x",
                            ylabel="y").figure,
 ], ids=["frames3", "frames1", "sequence", "gimbal", "slerp", "curves"])
 def test_no_label_is_cut_off_at_the_figure_edge(make):

@@ -1,4 +1,4 @@
-"""The plotting helpers of lectures 05-08 (the end of rotations/plotting.py): what they draw is
+"""The lectures' figure helpers of lectures 05-08 (lectures/figures.py): what they draw is
 what the rotations say, bad input gets a clear error, and their labels do not print over each
 other (tests/figure_checks.py)."""
 
@@ -13,9 +13,9 @@ matplotlib.use("Agg", force=True)
 import matplotlib.pyplot as plt  # noqa: E402
 
 import rotations as rt  # noqa: E402
-import rotations.plotting as rp  # noqa: E402
+from lectures import figures  # noqa: E402
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 import figure_checks  # noqa: E402
 
 
@@ -30,29 +30,29 @@ def lines_with(ax, gid):
 
 
 def test_mark_points_draws_dots_without_a_line():
-    ax = rp.plot_curves([0, 1, 2], {"y": [0, 1, 4]}, legend=False)
-    rp.mark_points(ax, [1, 2], [1, 4], label="marked", color="tab:red")
+    ax = figures.plot_curves([0, 1, 2], {"y": [0, 1, 4]}, legend=False)
+    figures.mark_points(ax, [1, 2], [1, 4], label="marked", color="tab:red")
     (dots,) = lines_with(ax, "points:marked")
     assert dots.get_linestyle() == "None" and dots.get_marker() == "o"
     assert np.allclose(dots.get_xydata(), [[1, 1], [2, 4]])
     with pytest.raises(ValueError, match="same length"):
-        rp.mark_points(ax, [1, 2], [1])
+        figures.mark_points(ax, [1, 2], [1])
 
 
 def test_label_point_places_text_and_rejects_bad_points():
-    ax = rp.new_axes()
-    rp.label_point(ax, [0.1, 0.2, 0.3], "$v$", gid="v")
+    ax = figures.new_axes()
+    figures.label_point(ax, [0.1, 0.2, 0.3], "$v$", gid="v")
     (text,) = [t for t in ax.texts if t.get_gid() == "v"]
     assert text.get_text() == "$v$"
     with pytest.raises(ValueError, match="2 or 3 coordinates"):
-        rp.label_point(ax, [0, 0, 0, 1], "bad")
+        figures.label_point(ax, [0, 0, 0, 1], "bad")
 
 
 def test_legend_below_collects_each_label_once():
-    fig, panels = rp.new_panels(ncols=2)
+    fig, panels = figures.new_panels(ncols=2)
     for ax in panels:
-        rp.plot_curves([0, 1], {"a": [0, 1], "b": [1, 0]}, ax=ax)
-    legend = rp.legend_below(fig)
+        figures.plot_curves([0, 1], {"a": [0, 1], "b": [1, 0]}, ax=ax)
+    legend = figures.legend_below(fig)
     assert [t.get_text() for t in legend.get_texts()] == ["a", "b"]
     assert all(ax.get_legend() is None for ax in panels)
 
@@ -67,7 +67,7 @@ def _slerp_paths(n=21):
 
 def test_orientation_paths_draw_the_frame_at_the_index_and_the_tip_paths():
     _, _, paths = _slerp_paths()
-    fig = rp.plot_orientation_paths(paths, index=5)
+    fig = figures.plot_orientation_paths(paths, index=5)
     assert len(fig.axes) == 2
     for ax, R in zip(fig.axes, paths.values(), strict=True):
         (x_axis,) = lines_with(ax, "t:x")
@@ -81,18 +81,18 @@ def test_orientation_paths_draw_the_frame_at_the_index_and_the_tip_paths():
 def test_orientation_paths_reject_bad_input():
     _, _, paths = _slerp_paths()
     with pytest.raises(ValueError, match="empty"):
-        rp.plot_orientation_paths({})
+        figures.plot_orientation_paths({})
     with pytest.raises(ValueError, match="index"):
-        rp.plot_orientation_paths(paths, index=99)
+        figures.plot_orientation_paths(paths, index=99)
     with pytest.raises(ValueError, match="same n"):
-        rp.plot_orientation_paths({"a": paths["slerp"], "b": paths["slerp"][:5]})
+        figures.plot_orientation_paths({"a": paths["slerp"], "b": paths["slerp"][:5]})
 
 
 @pytest.mark.parametrize("sign", [1.0, -1.0])
 def test_quaternion_arcs_are_the_short_and_the_long_way(sign):
     q0, q1, _ = _slerp_paths()
     q1 = sign * q1
-    ax = rp.plot_quaternion_arcs(q0, q1, t=0.5)
+    ax = figures.plot_quaternion_arcs(q0, q1, t=0.5)
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     omega = np.degrees(np.arccos(q0 @ q1))
     short, long = sorted([2 * omega, 360 - 2 * omega])
@@ -103,4 +103,4 @@ def test_quaternion_arcs_are_the_short_and_the_long_way(sign):
     ax.figure.canvas.draw()
     assert not figure_checks.overlapping_labels(ax.figure)
     with pytest.raises(ValueError, match="shape"):
-        rp.plot_quaternion_arcs(q0[:3], q1)
+        figures.plot_quaternion_arcs(q0[:3], q1)

@@ -1,0 +1,1 @@
+"""Course-side helpers of the lecture notebooks."""
