@@ -8,6 +8,13 @@ answer is wrong without printing the right one.
 
 >>> judge_choice("b", correct="a", options={"a": "...", "b": "..."}, name="q1",
 ...              why={"b": "b mixes up the frames."})          # doctest: +SKIP
+
+One tolerance rule for numbers a learner works out by hand (every check-yourself question of
+the course): an answer is right when it agrees with the exact value to :data:`HAND_DIGITS`
+significant digits, i.e. within one unit of the 4th significant digit of the largest entry
+(:func:`hand_tolerance`): 0.7071 for 1/sqrt(2), 1.571 (or 1.570) for pi/2, 0.6667 for 2/3,
+70.00 for 70. A value computed with numpy passes the same way. The echo of a wrong answer shows
+:data:`ECHO_DIGITS` significant digits, enough to see where it differs.
 """
 
 from __future__ import annotations
@@ -16,7 +23,19 @@ import numpy as np
 
 from ._core import CheckFailed, format_value, student_answer
 
-__all__ = ["judge_choice", "judge_number"]
+__all__ = ["judge_choice", "judge_number", "hand_tolerance", "HAND_DIGITS"]
+
+#: Significant digits a number worked out by hand must have right.
+HAND_DIGITS = 4
+#: Significant digits of the echo "Your answer:" of a wrong number.
+ECHO_DIGITS = 8
+
+
+def hand_tolerance(expected, digits: int = HAND_DIGITS) -> float:
+    """One unit of the ``digits``-th significant digit of the largest entry of ``expected``
+    (of 1 when every entry is 0): the tolerance of an answer worked out by hand."""
+    scale = float(np.max(np.abs(np.asarray(expected, dtype=float)), initial=0.0)) or 1.0
+    return float(10.0 ** (np.floor(np.log10(scale)) - (digits - 1)))
 
 
 def _not_answered(name: str):
@@ -49,17 +68,24 @@ def judge_choice(answer, correct: str, options: dict[str, str], name: str,
     raise CheckFailed("\n".join(lines)) from None
 
 
-def judge_number(answer, expected, name: str, atol: float = 1e-6,
+def judge_number(answer, expected, name: str, atol: float | None = None,
                  wrong: tuple[tuple[str, object], ...] = (), unit: str = "") -> None:
-    """Judge a numeric answer (a number or an array of numbers) within ``atol``.
+    """Judge a numeric answer (a number or an array of numbers).
 
-    ``wrong``: ``(message, value)`` pairs of known mistakes (degrees for radians, a sign, ...)
-    named when the answer matches one. The expected value is never printed.
+    ``atol=None`` (the default) is the course's rule for a number worked out by hand:
+    :data:`HAND_DIGITS` significant digits (:func:`hand_tolerance`); give ``atol`` for an answer
+    that must be computed (``0.0`` for a count). ``wrong``: ``(message, value)`` pairs of known
+    mistakes (degrees for radians, a sign, ...) named when the answer matches one; when it
+    matches several, all are named (no single cause can be told). The expected value is never
+    printed.
     """
     answer = student_answer(answer, name)
     if answer is None:
         _not_answered(name)
     expected = np.asarray(expected, dtype=float)
+    by_hand = atol is None
+    if by_hand:
+        atol = hand_tolerance(expected)
     try:
         value = np.asarray(answer, dtype=float)
     except (TypeError, ValueError):
@@ -76,14 +102,22 @@ def judge_number(answer, expected, name: str, atol: float = 1e-6,
     if err <= atol:
         print(f"{name}: correct")
         return
-    lines = [f"{name}: wrong.", "Your answer:", format_value(answer)]
-    for message, candidate in wrong:
-        cand = np.asarray(candidate, dtype=float)
-        if cand.shape == value.shape and np.max(np.abs(value - cand), initial=0.0) <= atol:
-            lines.append(f"Diagnosis: {message}")
-            break
-    else:
-        if err < 1e-2 * max(1.0, float(np.max(np.abs(expected), initial=0.0))):
+    lines = [f"{name}: wrong.", "Your answer:", format_value(answer, precision=ECHO_DIGITS)]
+    causes = [message for message, candidate in wrong
+              if np.asarray(candidate, dtype=float).shape == value.shape
+              and np.max(np.abs(value - np.asarray(candidate, dtype=float)), initial=0.0)
+              <= atol]
+    if len(causes) == 1:
+        lines.append(f"Diagnosis: {causes[0]}")
+    elif causes:
+        lines.append("Diagnosis: this answer fits more than one mistake; check each:")
+        lines.extend(f"  - {message}" for message in causes)
+    elif err < 1e-2 * max(1.0, float(np.max(np.abs(expected), initial=0.0))):
+        if by_hand:
+            lines.append(f"Diagnosis: close, but not right to {HAND_DIGITS} significant digits "
+                         f"(within {atol:g}{unit}): round the exact value, not an earlier "
+                         "rounded step, or compute it with numpy.")
+        else:
             lines.append(f"Diagnosis: close, but not within {atol:g}{unit}: compute the answer "
                          "with numpy instead of typing rounded numbers.")
     raise CheckFailed("\n".join(lines)) from None

@@ -799,7 +799,7 @@ def check_locked_alpha(answer, hidden: bool = False) -> None:
     gamma = 50 the same matrix needs alpha = 70 (at beta = +90 only alpha - gamma counts)."""
     from .answers import judge_number
 
-    judge_number(answer, 70.0, "locked_alpha", atol=1e-6, unit=" degrees", wrong=(
+    judge_number(answer, 70.0, "locked_alpha", unit=" degrees", wrong=(
         ("that keeps alpha + gamma = 40. At beta = +90 degrees the X-Y-Z fixed matrix depends "
          "on alpha - gamma only (sympy's R_lock above): keep alpha - gamma = 20.", -10.0),
         ("that is the angle in radians; the question asks for degrees.", np.radians(70.0)),
@@ -839,14 +839,17 @@ def check_fixed_to_moving(axes_answer, angles_answer, hidden: bool = False) -> N
     if angles is None or angles.shape != (3,) or not np.isfinite(angles).all():
         raise CheckFailed(f"my_angles: {angles_answer!r:.60} is not three numbers (degrees)."
                           ) from None
-    if np.allclose(angles, [30.0, 20.0, 10.0], atol=1e-6):
+    from .answers import hand_tolerance
+
+    tol = hand_tolerance([30.0, 20.0, 10.0])  # numbers worked out by hand: 4 digits
+    if np.allclose(angles, [30.0, 20.0, 10.0], rtol=0.0, atol=tol):
         print("fixed_to_moving: correct")
         return
     known = {(10.0, 20.0, 30.0): "the axes are reversed but the angles are not: reverse both, "
              "each angle stays with its axis.",
              tuple(np.radians([30.0, 20.0, 10.0])): "those are radians; the question asks for "
              "degrees."}
-    reason = next((m for v, m in known.items() if np.allclose(angles, v, atol=1e-6)),
+    reason = next((m for v, m in known.items() if np.allclose(angles, v, rtol=0.0, atol=tol)),
                   "each angle stays with its axis: the angle about z (10), about x (20), "
                   "about y (30), read in the order of the new sequence.")
     raise CheckFailed(f"my_angles: {angles.tolist()} is not right.\nDiagnosis: {reason}"
@@ -858,7 +861,7 @@ def check_tait_bryan_lock(answer, hidden: bool = False) -> None:
     """Lecture 03: the positive middle angle (degrees) at which X-Z-Y moving locks: 90."""
     from .answers import judge_number
 
-    judge_number(answer, 90.0, "tait_bryan_lock", atol=1e-6, unit=" degrees", wrong=(
+    judge_number(answer, 90.0, "tait_bryan_lock", unit=" degrees", wrong=(
         ("0 (and 180) are the locks of proper Euler sequences, whose first and last axes are "
          "the same. In X-Z-Y the first and last axes are different: they line up when the "
          "middle turn is a quarter turn.", 0.0),

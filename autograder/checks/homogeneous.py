@@ -467,6 +467,9 @@ def check_G_origin_in_B(answer, hidden: bool = False) -> None:
          "B_H_W = (W_H_B)^-1.", _ref.transform_points(W_H_B, origin_W)),
         ("you rotated without the translation: B_p = R^T (W_p - d), subtract d first.",
          W_H_B[:3, :3].T @ origin_W),
+        ("that is the offset d_G - d_B between the origins, still along the world's axes; "
+         "{B} is turned, so write the offset along {B}'s axes: B_p = R^T (W_p - d).",
+         origin_W - W_H_B[:3, 3]),
     ))
 
 

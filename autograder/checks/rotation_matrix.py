@@ -330,15 +330,23 @@ def check_compose(student_fn, first: str = "z", second: str = "x", frame: str = 
 @learner_facing
 def check_compose_answer(answer, a: float, b: float, first: str = "z", second: str = "x",
                          frame: str = "moving", column: int | None = None,
-                         name: str = "answer", atol: float = ANSWER_ATOL) -> None:
+                         name: str = "answer", atol: float = ANSWER_ATOL,
+                         by_hand: bool = False) -> None:
     """Check a numeric answer about the composition R (see :func:`check_compose`).
 
     With ``column=None`` the answer is the whole matrix R; with ``column=j`` it is column j of
     R: the j-th axis of the rotated frame {B} in the coordinates of {A} (the columns of A_B R
     are the axes of {B}). The expected value is not shown in the failure message (it is the
     answer to the question); the diagnosis is. Tolerance: ``atol`` (default
-    :data:`ANSWER_ATOL`), so compute the answer with numpy rather than typing rounded numbers.
+    :data:`ANSWER_ATOL`), so compute the answer with numpy rather than typing rounded numbers;
+    ``by_hand=True`` (a lecture's check-yourself question) uses the course's rule for numbers
+    worked out by hand instead (4 significant digits, :func:`.answers.hand_tolerance`).
+    A mistake is named only when it is the one cause the answer fits: when two known mistakes
+    give the same numbers (the sign of the angle and a row instead of a column, for
+    R_y(-90 deg)), the diagnosis names both.
     """
+    from .answers import hand_tolerance
+
     answer = student_answer(answer, name)
     ref = _compose_reference(first, second, frame)
     other = _compose_reference(first, second, "fixed" if frame == "moving" else "moving")
@@ -352,6 +360,9 @@ def check_compose_answer(answer, a: float, b: float, first: str = "z", second: s
                              + _frame_words(first, second, frame)[0] + ".",
                              other(a, b)[:, column]))
         alternatives.append((diagnose.DEGREES_IN, ref(np.radians(a), np.radians(b))[:, column]))
+        alternatives.append(("the sign of the angle: this is the axis for the opposite turn. "
+                             "R_y(t) has +sin t in row 0 and -sin t in row 2, the other way "
+                             "round from R_x(t) and R_z(t).", ref(-a, -b)[:, column]))
     else:
         alternatives.append(("fixed versus moving frame swapped: "
                              + _frame_words(first, second, frame)[0] + ".", other(a, b)))
@@ -364,14 +375,28 @@ def check_compose_answer(answer, a: float, b: float, first: str = "z", second: s
             answer = np.asarray(answer, dtype=float)
         except (TypeError, ValueError):
             pass
+    if by_hand:
+        atol = hand_tolerance(expected)
+    try:
+        value = np.asarray(answer, dtype=float)
+    except (TypeError, ValueError):
+        value = None
+    if value is not None:  # several mistakes fit the same numbers: name them all, not one
+        fits = [m for m, c in alternatives if np.shape(c) == value.shape
+                and np.max(np.abs(value - c), initial=0.0) <= atol]
+        if len(fits) > 1 and not np.allclose(value, expected, atol=atol):
+            alternatives = [("this answer fits more than one mistake; check each: "
+                             + " OR ".join(fits), value)]
     verdict = judge_array(answer, expected, case, alternatives, rotation=column is None,
                           atol=atol)
     if verdict is not None:
-        lines = [f"{name}: wrong.", "Your answer:", format_value(answer),
+        lines = [f"{name}: wrong.", "Your answer:", format_value(answer, precision=8),
                  f"Problem: {verdict.problem}"]
         if verdict.error is not None and verdict.error < 1e-2 and not verdict.diagnosis:
-            verdict.diagnosis = (f"close, but not within {atol:g}: compute the answer with "
-                                 "numpy (np.cos, np.sin, @) instead of typing rounded numbers.")
+            verdict.diagnosis = (
+                f"close, but not right to 4 significant digits (within {atol:g})." if by_hand
+                else f"close, but not within {atol:g}: compute the answer with "
+                     "numpy (np.cos, np.sin, @) instead of typing rounded numbers.")
         if verdict.diagnosis:
             lines.append(f"Diagnosis: {verdict.diagnosis}")
         raise CheckFailed("\n".join(lines)) from None
@@ -390,7 +415,7 @@ def check_coordinates_in_B(answer, hidden: bool = False) -> None:
 
     R = _ref.rot_z(np.pi / 2)
     p_A = np.array([1.0, 0.0, 0.0])
-    judge_number(answer, R.T @ p_A, "coordinates_in_B", atol=ANSWER_ATOL, wrong=(
+    judge_number(answer, R.T @ p_A, "coordinates_in_B", wrong=(
         ("you turned the point by A_B R (the active reading: where the point goes when it "
          "rotates with the frame). The point stays; only its coordinates change, and the "
          "coordinates in {B} are B_p = B_A R A_p = (A_B R)^T A_p.", R @ p_A),
