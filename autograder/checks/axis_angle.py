@@ -187,11 +187,18 @@ HALF_TURN_AXIS = np.array([2.0, -1.0, 2.0]) / 3.0
 def check_angle_from_trace(answer, hidden: bool = False) -> None:
     """The angle (radians) of a rotation whose matrix has trace 0: tr R = 1 + 2 cos(alpha),
     so alpha = arccos(-1/2) = 2 pi / 3."""
-    judge_number(answer, 2 * np.pi / 3, "my_angle", atol=1e-6, wrong=_short.wrong(
+    judge_number(answer, 2 * np.pi / 3, "my_angle", wrong=_short.wrong(
         ("that is the angle in degrees; the course works in radians (np.radians).", 120.0),
         ("you used arccos(tr R / 2); the trace is 1 + 2 cos(alpha), so cos(alpha) = "
          "(tr R - 1) / 2.", np.pi / 2),
         ("(tr R - 1) / 2 = -1/2, so alpha = arccos(-1/2); you took arccos(+1/2).", np.pi / 3),
+        ("that is cos(alpha) = (tr R - 1) / 2; the angle is its arccos.", -0.5),
+        ("-2 pi / 3 about a has the same trace (cos is even): it is the turn by 2 pi / 3 "
+         "about -a. The trace alone cannot tell the sign, so the angle read from it is the "
+         "one in [0, pi] that arccos returns.", -2 * np.pi / 3),
+        ("4 pi / 3 has the same trace: 4 pi / 3 = 2 pi - 2 pi / 3, the turn by 2 pi / 3 "
+         "about -a. The angle read from the trace is the one in [0, pi] that arccos "
+         "returns.", 4 * np.pi / 3),
     ))
 
 
@@ -199,28 +206,38 @@ def check_angle_from_trace(answer, hidden: bool = False) -> None:
 def check_half_turn_axis(answer, hidden: bool = False) -> None:
     """The unit axis (with a_x > 0) of the half turn R = 2 a a^T - I about (2, -1, 2) / 3."""
     a = HALF_TURN_AXIS
-    judge_number(answer, a, "my_axis", atol=1e-9, wrong=_short.wrong(
+    judge_number(answer, a, "my_axis", wrong=_short.wrong(
         ("this is -a: at 180 degrees a and -a are the same rotation, but the question asks "
          "for the sign with a_x > 0.", -a),
         ("a column of (R + I) / 2 = a a^T is a_i * a, not a unit vector: divide it by its "
          "norm.", a[0] * a),
         ("a column of R + I = 2 a a^T is 2 a_i a: divide it by its norm.", 2 * a[0] * a),
+        ("that is the middle column of (R + I) / 2, a_y a with a_y < 0: a multiple of a, but "
+         "divide it by its norm, and flip it so that a_x > 0.", a[1] * a),
+        ("that is the middle column of R + I, 2 a_y a with a_y < 0: divide it by its norm, "
+         "and flip it so that a_x > 0.", 2 * a[1] * a),
     ))
 
 
 @learner_facing
 def check_axis_digits_near_zero(answer, hidden: bool = False) -> None:
-    """How many digits the notes' axis loses at alpha = 1e-5: about 10 (error eps / delta^2)."""
+    """How many digits the notes' axis loses at alpha = 1e-5, and where: about 10, in its
+    length (error eps / delta^2); its direction stays right."""
     judge_choice(answer, "b", {
-        "a": "about 5 digits: the error grows like eps / delta",
-        "b": "about 10 digits: the error grows like eps / delta^2",
+        "a": "about 5, in its length: the error grows like eps / delta",
+        "b": "about 10, in its length: the error grows like eps / delta^2",
         "c": "none: the axis comes from the off-diagonal entries, which are accurate",
+        "d": "about 10, in its direction: the error grows like eps / delta^2",
     }, "my_choice", why=_short.why({
         "a": "eps / delta is the error of the ANGLE from arccos. The axis divides by "
              "2 sin(alpha), and sin of that angle has a RELATIVE error eps / delta^2 "
              "(the angle itself is only delta): 1e-16 / 1e-10 = 1e-6, 10 digits gone.",
-        "c": "the off-diagonal entries are accurate, but they are divided by 2 sin(alpha), "
-             "and alpha comes from arccos near 1: relative error eps / delta^2.",
+        "c": "the off-diagonal entries are accurate, and so is the axis's direction; but they "
+             "are divided by 2 sin(alpha), with alpha from arccos near 1: the LENGTH has a "
+             "relative error eps / delta^2.",
+        "d": "dividing a vector by a wrong number cannot turn it: the direction is that of "
+             "the accurate off-diagonal differences; the eps / delta^2 of sin(alpha) goes "
+             "into the LENGTH.",
     }))
 
 __all__ += ["check_angle_from_trace", "check_axis_digits_near_zero", "check_half_turn_axis"]

@@ -550,7 +550,11 @@ def check_log_pi_count(answer, hidden: bool = False) -> None:
 @learner_facing
 def check_log_rz90(answer, hidden: bool = False) -> None:
     """The exponential coordinates w = w_hat theta of R_z(90 degrees): (0, 0, pi/2)."""
-    judge_number(answer, [0.0, 0.0, np.pi / 2], "my_w", atol=1e-9, wrong=_short.wrong(
+    judge_number(answer, [0.0, 0.0, np.pi / 2], "my_w", wrong=_short.wrong(
+        ("the axis of R_z is z, the third component: w = w_hat theta = (0, 0, pi/2).",
+         [np.pi / 2, 0.0, 0.0]),
+        ("the axis of R_z is z, the third component: w = w_hat theta = (0, 0, pi/2).",
+         [0.0, np.pi / 2, 0.0]),
         ("that is the unit axis w_hat alone; the exponential coordinates are w_hat times the "
          "angle theta (in radians).", [0.0, 0.0, 1.0]),
         ("the angle is in degrees; exponential coordinates use radians.", [0.0, 0.0, 90.0]),
@@ -577,7 +581,10 @@ def check_log_singularity(answer, hidden: bool = False) -> None:
 @learner_facing
 def check_spatial_velocity(answer, hidden: bool = False) -> None:
     """omega_s = R omega_b for R = R_z(90 degrees), omega_b = (1, 0, 0): (0, 1, 0)."""
-    judge_number(answer, [0.0, 1.0, 0.0], "my_omega_s", atol=1e-9, wrong=_short.wrong(
+    judge_number(answer, [0.0, 1.0, 0.0], "my_omega_s", wrong=_short.wrong(
+        ("z is the axis of the orientation R = R_z(90 degrees), not of the turn: the body "
+         "turns about its own x axis, which in {s} is the first column of R.",
+         [0.0, 0.0, 1.0]),
         ("that is R^T omega_b: the body-to-space map is omega_s = R omega_b (the columns of "
          "R are the body axes written in {s}).", [0.0, -1.0, 0.0]),
         ("that is omega_b itself: the two agree only when R = I. Write the body x axis in "

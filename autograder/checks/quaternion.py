@@ -563,7 +563,16 @@ def check_scalar_first_reading(answer, hidden: bool = False) -> None:
 def check_quaternion_90_about_y(answer, hidden: bool = False) -> None:
     """q = (x, y, z, w) of a turn by 90 degrees about y, with w > 0: (0, s, 0, s), s = 1/sqrt 2."""
     s = np.sqrt(0.5)
-    judge_number(answer, [0.0, s, 0.0, s], "my_q", atol=1e-9, wrong=_short.wrong(
+    judge_number(answer, [0.0, s, 0.0, s], "my_q", wrong=_short.wrong(
+        ("you wrote it scalar FIRST, (w, x, y, z): the scalar-first trap of section 1. This "
+         "course stores (x, y, z, w), scalar last: read as (x, y, z, w) your numbers are a "
+         "half turn about (1, 0, 1).", [s, 0.0, s, 0.0]),
+        ("np.sin and np.cos take radians: np.sin(45) is the sine of 45 rad. Use "
+         "np.radians(45) or np.pi / 4 for the half angle.", [0.0, np.sin(45), 0.0, np.cos(45)]),
+        ("np.sin and np.cos take radians, and the angle in the formula is the HALF angle: "
+         "sin(alpha/2) with alpha/2 = 45 degrees = np.pi / 4.",
+         [0.0, np.sin(90), 0.0, np.cos(90)]),
+        ("the axis is y, the second component; the third is z.", [0.0, 0.0, s, s]),
         ("this is -q: the same rotation (double cover), but the question asks for w > 0.",
          [0.0, -s, 0.0, -s]),
         ("you used the full angle: q = (a sin(alpha/2), cos(alpha/2)) has the HALF angle "
@@ -583,12 +592,17 @@ def check_long_way_angle(answer, hidden: bool = False) -> None:
     the frames turn by 2 Omega = 253.74 deg, the long way; flipping q1 gives 360 - 253.74.
     """
     omega = np.degrees(np.arccos(-0.6))
-    judge_number(answer, 2 * omega, "my_turn", atol=1e-3, unit=" degrees", wrong=_short.wrong(
+    judge_number(answer, 2 * omega, "my_turn", unit=" degrees", wrong=_short.wrong(
         ("that is the turn the SHORT way (slerp to -q1); the question asks for the arc to q1 "
          "itself, q0 . q1 = -0.6 < 0.", 360 - 2 * omega),
         ("that is the angle Omega of the arc on the unit sphere S^3; the frames turn by "
          "TWICE it (a quaternion holds the half angle).", omega),
         ("that is in radians; the question asks for degrees.", 2 * np.arccos(-0.6)),
+        ("that is the arc Omega on S^3, in radians: the question asks for the turn of the "
+         "frames, TWICE the arc, in degrees.", np.arccos(-0.6)),
+        ("arccos(+0.6) is the arc to -q1, the short way; the formula applied to q1 as it is "
+         "uses q0 . q1 = -0.6, and the frames turn by TWICE the arc.",
+         np.degrees(np.arccos(0.6))),
     ))
 
 

@@ -314,7 +314,12 @@ def check_raw_axis_length(answer, hidden: bool = False) -> None:
 @learner_facing
 def check_rodrigues_by_hand(answer, hidden: bool = False) -> None:
     """v = (1, 2, 3) turned by 90 degrees about z: (-2, 1, 3)."""
-    judge_number(answer, [-2.0, 1.0, 3.0], "my_v_rot", atol=1e-9, wrong=_short.wrong(
+    v, k = np.array([1.0, 2.0, 3.0]), np.array([0.0, 0.0, 1.0])
+    in_radians_90 = (v * np.cos(90) + np.cross(k, v) * np.sin(90)
+                     + k * (k @ v) * (1 - np.cos(90)))
+    judge_number(answer, [-2.0, 1.0, 3.0], "my_v_rot", wrong=_short.wrong(
+        ("np.cos and np.sin take radians: np.cos(90) is the cosine of 90 rad. Here "
+         "cos(90 degrees) = 0 and sin(90 degrees) = 1 (or use np.pi / 2).", in_radians_90),
         ("you dropped the parallel part k (k . v)(1 - cos theta) = (0, 0, 3): the component "
          "of v along the axis does not move.", [-2.0, 1.0, 0.0]),
         ("this is the turn by -90 degrees: k x v = (0, 0, 1) x (1, 2, 3) = (-2, 1, 0), "
