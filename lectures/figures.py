@@ -70,6 +70,7 @@ __all__ = [
     "label_point",
     "mark_points",
     "legend_below",
+    "plot_turn_about_axis",
 ]
 
 
@@ -639,4 +640,26 @@ def plot_quaternion_arcs(q0, q1, t=None, ax=None, title=None, names=(r"\vec q_0"
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.02), fontsize=9, frameon=False)
     ax.set_title(title if title is not None else
                  f"the great circle of $S^3$ through ${n0}$, ${n1}$", fontsize=10)
+    return ax
+
+
+# ----------------------------------------------------------------------------------------------
+# lectures 05-08: a turn about an axis, Rodrigues' blackboard drawing
+# ----------------------------------------------------------------------------------------------
+def plot_turn_about_axis(R, axis, angle, title=None, frames=("A", "B"),
+                         axis_label=r"$\vec a$", azim=-120.0, elev=15.0, lim=1.25):
+    r"""The frame ``frames[1]`` = ``frames[0]`` turned by ``angle`` about ``axis``.
+
+    ``frames[0]`` is drawn dashed with its axes labelled (:math:`x_A, y_A, z_A`), the axis
+    (purple) with the arc of the turn, and the turned frame, whose axes are the columns of
+    ``R``. The default view (azimuth -120°, elevation 15°) keeps the seven directions of lecture
+    05's example apart on the screen: no axis of either frame lies on the rotation axis in
+    projection. Returns the 3D Axes.
+    """
+    ax = new_axes(title=title, figsize=(5.5, 5.5), lim=lim, azim=azim, elev=elev)
+    plot_frame(ax, None, label=frames[0], alpha=0.4, linestyle="--", origin_label=False)
+    if angle is not None and abs(angle) > 1e-9:
+        plot_axis(ax, axis, angle=angle, label=axis_label, color="tab:purple", linestyle="-",
+                  radius=0.45, at=0.7)
+    plot_frame(ax, R, label=frames[1])
     return ax
