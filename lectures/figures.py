@@ -71,6 +71,8 @@ __all__ = [
     "mark_points",
     "legend_below",
     "plot_turn_about_axis",
+    "plot_rodrigues_blackboard",
+    "plot_errors_near_singular",
 ]
 
 
@@ -663,3 +665,76 @@ def plot_turn_about_axis(R, axis, angle, title=None, frames=("A", "B"),
                   radius=0.45, at=0.7)
     plot_frame(ax, R, label=frames[1])
     return ax
+
+
+def plot_rodrigues_blackboard(v, k, theta, title=None):
+    r"""Lecture 07's blackboard drawing of Rodrigues' formula for one vector ``v``.
+
+    ``v`` (black), its part along the unit axis ``k`` (grey), its perpendicular part drawn from
+    the tip of the parallel part (blue), :math:`\vec k \times \vec v` (green, the perpendicular
+    part turned by 90°), and the rotated vector (orange) with the arc of the turn by ``theta``,
+    of radius :math:`\|\vec v_\perp\|` at the height of :math:`\vec v_\parallel`. The labels are
+    placed by hand, since :math:`\vec v` and :math:`\vec v_\perp` end at the same tip. Returns
+    the 3D Axes.
+    """
+    from rotations import rodrigues
+
+    k = np.asarray(k, dtype=float) / np.linalg.norm(k)
+    v = np.asarray(v, dtype=float)
+    par = k * (k @ v)
+    perp = v - par
+    k_cross_v = np.cross(k, v)
+    v_rot = rodrigues(v, k, theta)
+    ax = new_axes(lim=1.0, figsize=(5.5, 5.5), elev=25, azim=-20, title=title)
+    plot_axis(ax, k, angle=theta, length=1.2, at=(par @ k) / 1.2,
+              radius=np.linalg.norm(perp), start=v, label=r"$\vec k$")
+    plot_vector(ax, v)
+    plot_vector(ax, par, color="tab:gray")
+    plot_vector(ax, perp, origin=par, color="tab:blue")
+    plot_vector(ax, k_cross_v, origin=par, color="tab:green")
+    plot_vector(ax, v_rot, color="tab:orange")
+    label_point(ax, 0.5 * v - 0.12 * k, r"$\vec v$")
+    label_point(ax, 0.5 * par - 0.12 * np.cross(k, perp) / np.linalg.norm(perp),
+                r"$\vec v_\parallel$", color="tab:gray")
+    label_point(ax, par + 0.5 * perp + 0.1 * k, r"$\vec v_\perp$", color="tab:blue")
+    label_point(ax, par + 1.25 * k_cross_v, r"$\vec k\times\vec v$", color="tab:green")
+    label_point(ax, par + 1.2 * (v_rot - par), r"$\vec v_{rot}$", color="tab:orange")
+    return ax
+
+
+def plot_errors_near_singular(delta, tables, eps=2.2e-16):
+    r"""Lecture 05: the errors of axis-angle recipes near :math:`\alpha = 0` and :math:`\pi`.
+
+    ``tables`` maps a recipe's name (``"notes"``, ``"recipe"``) to ``{"near 0": (angle error,
+    axis error), "near pi": (...)}``, arrays over ``delta``; two log-log panels (near 0, the
+    relative angle error; near :math:`\pi`, the absolute one) with the guides
+    :math:`\varepsilon/\delta^2` and :math:`\varepsilon/\delta` dotted. Errors are clipped to
+    :math:`[10^{-17}, 10]` (an infinite error sits at the top). Returns the figure.
+    """
+    delta = np.asarray(delta, dtype=float)
+    titles = [r"near $\alpha = 0$ (angle error: relative)",
+              r"near $\alpha = \pi$ (angle error: absolute)"]
+    fig, panels = new_panels(ncols=2, sharey=True, titles=titles, panel_size=(4.6, 3.6))
+    look = {"notes": ({"color": "tab:red", "lw": 3.5, "alpha": 0.6}, {"color": "tab:orange"}),
+            "recipe": ({"color": "tab:blue", "ls": "--"}, {"color": "tab:cyan", "ls": "--"})}
+    guides = {r"$\varepsilon/\delta^2$": (eps / delta**2, {"color": "0.5", "ls": ":"}),
+              r"$\varepsilon/\delta$": (eps / delta, {"color": "0.75", "ls": ":"})}
+    xlabels = [r"$\delta = \alpha$", r"$\delta = \pi - \alpha$"]
+    for ax, where, xlabel in zip(panels, ["near 0", "near pi"], xlabels, strict=True):
+        curves, styles = {}, {}
+        for name, table in tables.items():
+            err_angle, err_axis = table[where]
+            axis_style, angle_style = look.get(name, ({}, {}))
+            curves[f"{name}: axis error"] = np.clip(err_axis, 1e-17, 10)
+            curves[f"{name}: angle error"] = np.clip(err_angle, 1e-17, 10)
+            styles[f"{name}: axis error"], styles[f"{name}: angle error"] = (axis_style,
+                                                                            angle_style)
+        plot_curves(delta, curves, ax=ax, xlabel=xlabel, logx=True, logy=True, styles=styles,
+                    legend=False)
+        plot_curves(delta, {k: v for k, (v, _) in guides.items()}, ax=ax, legend=False,
+                    styles={k: s for k, (_, s) in guides.items()})
+        ax.set_ylim(1e-17, 10)
+    panels[0].set_ylabel("error (clipped to [1e-17, 10])")
+    fig.subplots_adjust(bottom=0.32)
+    legend_below(fig, ncols=3)
+    return fig
