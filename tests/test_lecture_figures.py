@@ -104,3 +104,49 @@ def test_quaternion_arcs_are_the_short_and_the_long_way(sign):
     assert not figure_checks.overlapping_labels(ax.figure)
     with pytest.raises(ValueError, match="shape"):
         figures.plot_quaternion_arcs(q0[:3], q1)
+
+
+def test_turn_about_axis_draws_both_frames_labelled_and_the_axis():
+    axis = np.array([2.0, 1.0, 3.0]) / np.sqrt(14.0)
+    R = rt.matrix_from_axis_angle(axis, 2.0)
+    ax = figures.plot_turn_about_axis(R, axis, 2.0, title="turn")
+    for i, name in enumerate("xyz"):
+        (shaft,) = lines_with(ax, f"B:{name}")
+        assert np.allclose(np.array(shaft.get_data_3d())[:, 1], R[:, i])
+        (reference,) = lines_with(ax, f"A:{name}")
+        assert np.allclose(np.array(reference.get_data_3d())[:, 1], np.eye(3)[:, i])
+        assert reference.get_linestyle() == "--"
+    texts = {t.get_text() for t in ax.texts}
+    assert {"$x_A$", "$y_A$", "$z_A$", "$x_B$", r"$\vec a$"} <= texts, texts
+    assert "$\\{A\\}$" not in texts          # one origin label: {B}'s
+    ax.figure.canvas.draw()
+    assert not figure_checks.overlapping_labels(ax.figure)
+
+
+def test_turn_about_axis_without_a_turn_draws_no_axis():
+    ax = figures.plot_turn_about_axis(np.eye(3), [0, 0, 1], 0.0, frames=("s", "b"),
+                                      axis_label=r"$\hat\omega$")
+    assert r"$\hat\omega$" not in {t.get_text() for t in ax.texts}
+    assert lines_with(ax, "b:x") and lines_with(ax, "s:x")
+
+
+def test_rodrigues_blackboard_draws_the_rotated_vector():
+    v, k, theta = np.array([0.9, 0.1, 0.6]), np.array([0.0, 0.0, 1.0]), np.radians(115)
+    ax = figures.plot_rodrigues_blackboard(v, k, theta, title="blackboard")
+    label = next(t for t in ax.texts if t.get_text() == r"$\vec v_{rot}$")
+    par = k * (k @ v)
+    expected = par + 1.2 * (rt.rodrigues(v, k, theta) - par)
+    assert np.allclose(label.get_position_3d(), expected)
+    ax.figure.canvas.draw()
+    assert not figure_checks.overlapping_labels(ax.figure)
+
+
+def test_errors_near_singular_draws_both_recipes_and_the_guides():
+    delta = np.logspace(-12, -1, 12)
+    near = {"near 0": (delta, delta**2), "near pi": (delta, np.full(12, np.inf))}
+    fig = figures.plot_errors_near_singular(delta, {"notes": near, "recipe": near})
+    assert len(fig.axes) == 2
+    names = {ln.get_label() for ax in fig.axes for ln in ax.lines}
+    assert {"notes: axis error", "recipe: angle error", r"$\varepsilon/\delta^2$"} <= names
+    top = [ln for ln in fig.axes[1].lines if ln.get_label() == "notes: axis error"][0]
+    assert np.allclose(top.get_ydata(), 10)          # an infinite error is drawn at the top
