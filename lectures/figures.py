@@ -34,6 +34,7 @@ from rotations.plotting import (
     _compact,
     _figure,
     _sub,
+    clear_view,
     new_3d_axes,
     new_axes,
     new_figure,
@@ -58,6 +59,7 @@ __all__ = [
     "plot_axis",
     "plot_frames",
     "plot_trajectory",
+    "clear_view",
     "FRAME_COLORS",
     # compositions
     "plot_euler_sequence",
@@ -229,6 +231,7 @@ def plot_euler_sequence(angles, axes="zyz", frame="moving", degrees=False, lim=1
     fig, panels = new_figure(ncols=2, nrows=2, lim=lim, titles=titles, panel_size=panel_size)
     fig.set_size_inches(2 * panel_size, 2.08 * panel_size)  # room for the legend below
     _compact(fig, top=0.96, bottom=0.07)
+    clear_view(panels, np.concatenate([np.swapaxes(R, -1, -2) for R in steps]))
     plot_frame(panels[0], None, label=labels[0])
     for k in range(3):
         ax = panels[k + 1]
@@ -242,22 +245,52 @@ def plot_euler_sequence(angles, axes="zyz", frame="moving", degrees=False, lim=1
                        linewidth=1.0)
         plot_frame(ax, before, label=None, gid=labels[k], alpha=0.35, linestyle="--",
                    linewidth=1.2)
-        u = before[:, (j + 1) % 3]  # the arc starts at the next axis of the frame being turned
-        plot_axis(ax, k_axis, angle=t[k], color="0.2", start=u, radius=0.5, at=0.6)
+        # the arc of the angle, at the origin between an axis before and after the step: of
+        # the two axes that turn, the one whose arc is seen the least foreshortened
+        u = max((before[:, (j + 1) % 3], before[:, (j + 2) % 3]),
+                key=lambda v: _seen_length(ax, k_axis, v, t[k]))
+        plot_axis(ax, k_axis, angle=t[k], color="0.2", start=u, radius=0.6, at=0.0)
     _legend(fig, [("-", 2.0, 1.0, "frame after the step"),
                   ("--", 1.2, 0.5, "frame before the step"),
-                  (":", 1.5, 1.0, "axis of the step (arc: its angle)")], ncol=3)
+                  (":", 1.5, 1.0, "axis of the step (arc: its angle)", "0.2")], ncol=3)
     return fig
 
 
+def _seen_length(ax, axis, start, angle):
+    """Length on screen (in data units, perpendicular to the line of sight of ``ax``) of the
+    arc that turns ``start`` about ``axis`` by ``angle``."""
+    e, a = np.deg2rad(ax.elev), np.deg2rad(ax.azim)
+    sight = np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
+    k = axis / np.linalg.norm(axis)
+    u = start - (start @ k) * k
+    u = u / np.linalg.norm(u)
+    phi = np.linspace(0.0, angle, 24)
+    pts = np.cos(phi)[:, None] * u + np.sin(phi)[:, None] * np.cross(k, u)
+    steps = np.diff(pts, axis=0)
+    flat = steps - (steps @ sight)[:, None] * sight
+    return float(np.linalg.norm(flat, axis=1).sum())
+
+
 def _legend(fig, entries, ncol):
-    """A figure legend under the panels: (linestyle, linewidth, alpha, text[, colour])."""
+    """A figure legend under the panels: (linestyle, linewidth, alpha, text[, colour]).
+
+    The colour ``"frame"`` (and the default) draws the swatch of a frame as it is drawn: three
+    short segments in the colours of its x, y and z arrows.
+    """
+    from matplotlib.legend_handler import HandlerTuple
     from matplotlib.lines import Line2D
 
-    handles = [Line2D([], [], linestyle=e[0], linewidth=e[1], alpha=e[2],
-                      color=e[4] if len(e) > 4 else "0.2") for e in entries]
+    handles = []
+    for e in entries:
+        color = e[4] if len(e) > 4 else "frame"
+        style = {"linestyle": e[0], "linewidth": e[1], "alpha": e[2]}
+        if color == "frame":
+            handles.append(tuple(Line2D([], [], color=c, **style) for c in FRAME_COLORS))
+        else:
+            handles.append(Line2D([], [], color=color, **style))
     fig.legend(handles, [e[3] for e in entries], loc="lower center", ncol=ncol, fontsize=10,
-               frameon=False, handlelength=2.5)
+               frameon=False, handlelength=3.0,
+               handler_map={tuple: HandlerTuple(ndivide=None, pad=0.0)})
 
 
 def _singular_middle(seq: str) -> float:
@@ -322,6 +355,7 @@ def plot_gimbal_lock(axes="zyz", frame="moving", angles=(40.0, 30.0, 25.0), delt
     fig, panels = new_figure(ncols=3, lim=lim, titles=titles, panel_size=panel_size)
     fig.set_size_inches(3 * panel_size, 1.3 * panel_size)  # room for the legend below
     _compact(fig, top=0.86, bottom=0.2)
+    clear_view(panels, np.concatenate([np.eye(3), R_generic.T, R_lock.T, R_other.T]))
     for ax, R in zip(panels[:2], (R_generic, R_lock), strict=True):
         # the two gimbal axes carry the story: drawn (and labelled) first, without tip text
         # longer than the frame's arrows (0.8), so both stick out beyond them

@@ -22,8 +22,9 @@ Conventions of the module
   never call ``plt.show()``: they work headless on the Agg backend.
 * Readable at the width of a notebook column (about 9.7 inches at 100 dpi): one 3D panel is
   5 inches wide, two 4.4, three 3.2.
-  Text labels in a 3D panel are placed so that they do not print over each other
-  (:func:`_place_text`), for the default view.
+  Text labels in a 3D panel are placed when the panel is drawn, for the view drawn (also
+  after a learner turns it): beyond the tip of the arrow they name, off the other labels and
+  off every line and arrowhead (:func:`_place_text`).
 * matplotlib is imported inside the functions, so ``import rotations`` stays light.
 """
 
@@ -43,6 +44,7 @@ __all__ = [
     "plot_axis",
     "plot_frames",
     "plot_trajectory",
+    "clear_view",
     "FRAME_COLORS",
 ]
 
@@ -55,70 +57,162 @@ _AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
 
 def _screen_basis(ax, point):
     """Display-pixel Jacobian of a 3D point: how ``point + a*right + b*up`` moves on screen."""
-    from mpl_toolkits.mplot3d import proj3d
-
     e, a = np.deg2rad(ax.elev), np.deg2rad(ax.azim)
     right = np.array([-np.sin(a), np.cos(a), 0.0])
     up = np.array([-np.sin(e) * np.cos(a), -np.sin(e) * np.sin(a), np.cos(e)])
-    M = ax.get_proj()
-
-    def screen(p):
-        x, y, _ = proj3d.proj_transform(p[0], p[1], p[2], M)
-        return np.asarray(ax.transData.transform((x, y)), dtype=float)
-
-    p0 = screen(point)
+    p0 = _to_screen(ax, point[None])[0]
     span = float(np.diff(ax.get_xlim3d())[0]) * 0.05
-    J = np.column_stack([(screen(point + span * right) - p0) / span,
-                         (screen(point + span * up) - p0) / span])
+    ends = _to_screen(ax, np.array([point + span * right, point + span * up]))
+    J = np.column_stack([(ends[0] - p0) / span, (ends[1] - p0) / span])
     return p0, J, right, up
 
 
-def _place_text(ax, position, text, fontsize=10, **kwargs):
-    r"""``ax.text`` at the 3D ``position``, nudged on screen off the labels already placed.
+def _to_screen(ax, points):
+    """Display pixels (n, 2) of the 3D points (n, 3) in the current view of ``ax``."""
+    from mpl_toolkits.mplot3d import proj3d
 
-    Each 3D Axes keeps the screen boxes of the labels placed through here. The new label goes
-    at ``position`` if its box clears them, else at the first free spot of a ring of offsets
-    (above, below, right, left, diagonals, then twice as far), moved in 3D along the screen's
-    right and up directions of the current view, so it stays beside the point it labels.
+    pts = np.asarray(points, dtype=float).reshape(-1, 3)
+    x, y, _ = proj3d.proj_transform(pts[:, 0], pts[:, 1], pts[:, 2], ax.get_proj())
+    return np.asarray(ax.transData.transform(np.column_stack([x, y])), dtype=float)
+
+
+#: Labels fainter than this are not obstacles to other labels' placement (a dotted start frame).
+_FAINT = 0.2
+
+
+def _obstacles(ax):
+    """Screen polylines (each (n, 2) pixels, with half its line width) of the lines and line
+    collections (arrowheads) of ``ax`` in its current view: what a label must not sit on."""
+    from mpl_toolkits.mplot3d.art3d import Line3D, Line3DCollection
+
+    px_per_pt = ax.figure.dpi / 72.0
+    found = []
+    for artist in list(ax.lines) + list(ax.collections):
+        alpha = artist.get_alpha()
+        if not artist.get_visible() or (alpha is not None and alpha < _FAINT):
+            continue
+        if isinstance(artist, Line3D):
+            xyz = np.column_stack([np.asarray(c, dtype=float) for c in artist.get_data_3d()])
+            polys, width = [xyz], artist.get_linewidth()
+        elif isinstance(artist, Line3DCollection):
+            polys = [np.asarray(sg, dtype=float) for sg in getattr(artist, "_segments3d", [])]
+            widths = artist.get_linewidths()
+            width = float(np.max(widths)) if len(widths) else 1.0
+        else:
+            continue
+        for poly in polys:
+            if len(poly):
+                found.append((_to_screen(ax, poly), 0.5 * width * px_per_pt))
+    return found
+
+
+def _box_hits_polyline(box, poly, pad):
+    """True when the polyline ``poly`` (n, 2) passes within ``pad`` of the box (x0, y0, x1, y1)."""
+    x0, y0, x1, y1 = box[0] - pad, box[1] - pad, box[2] + pad, box[3] + pad
+    p, q = (poly[:-1], poly[1:]) if len(poly) > 1 else (poly, poly)
+    d = q - p
+    t0, t1 = np.zeros(len(p)), np.ones(len(p))
+    ok = np.ones(len(p), dtype=bool)
+    for pk, qk in ((-d[:, 0], p[:, 0] - x0), (d[:, 0], x1 - p[:, 0]),
+                   (-d[:, 1], p[:, 1] - y0), (d[:, 1], y1 - p[:, 1])):
+        zero = pk == 0
+        ok &= ~(zero & (qk < 0))
+        r = qk / np.where(zero, 1.0, pk)
+        t0 = np.where(~zero & (pk < 0), np.maximum(t0, r), t0)
+        t1 = np.where(~zero & (pk > 0), np.minimum(t1, r), t1)
+    return bool(np.any(ok & (t0 <= t1)))
+
+
+def _layout_labels(ax, renderer):
+    """Place the labels of ``ax`` registered by :func:`_place_text` for the current view.
+
+    Each label sits beside its anchor (an arrow's tip, a frame's origin): first along its
+    preferred screen direction (the arrow's own direction, so it reads as the arrow's name),
+    stepping outwards, then on a ring of offsets around the anchor; the first box that clears
+    the labels placed before it and every line and arrowhead of the panel wins (else the
+    nearest spot along the preferred direction). It runs before every draw, so labels follow
+    the view when a learner turns the figure.
     """
-    from matplotlib.text import Text
-
-    fig = ax.get_figure()
-    pos = np.asarray(position, dtype=float)
-    placed = ax.__dict__.setdefault("_rp_label_boxes", [])
-    try:
-        renderer = fig.canvas.get_renderer()
-        probe = Text(0, 0, text, fontsize=fontsize, figure=fig)
-        ext = probe.get_window_extent(renderer)
+    entries = ax.__dict__.get("_rp_labels", [])
+    if not entries:
+        return
+    obstacles = _obstacles(ax)
+    pad = 1.5 * ax.figure.dpi / 72.0
+    placed = []
+    for entry in entries:
+        text = entry["text"]
+        if not text.get_visible():
+            continue
+        text.set_position_3d(entry["anchor"])
+        ext = text.get_window_extent(renderer)
         w, h = float(ext.width), float(ext.height)
-        p0, J, right, up = _screen_basis(ax, pos)
-        Jinv = np.linalg.inv(J)
-    except Exception:  # no renderer or a degenerate view: place it where asked
-        return ax.text(*pos, text, fontsize=fontsize, **kwargs)
-    pad = 2.0 * fig.dpi / 72.0
-    rings = [(0, 0)] + [(sx * k, sy * k) for k in (1, 2) for sx, sy in
-                        ((0, 1), (0, -1), (1, 0), (-1, 0), (1, 1), (-1, 1), (1, -1), (-1, -1))]
-    ha = kwargs.get("ha", kwargs.get("horizontalalignment", "left"))
-    va = kwargs.get("va", kwargs.get("verticalalignment", "baseline"))
-    cx = {"center": 0.0, "left": w / 2, "right": -w / 2}.get(ha, 0.0)
-    cy = {"center": 0.0, "bottom": h / 2, "top": -h / 2}.get(va, h / 2)
-    chosen = None
-    for sx, sy in rings:
-        off = np.array([sx * (w + pad), sy * (h + pad)])
-        c = p0 + np.array([cx, cy]) + off
-        box = (c[0] - w / 2, c[1] - h / 2, c[0] + w / 2, c[1] + h / 2)
-        if all(box[2] <= b[0] or b[2] <= box[0] or box[3] <= b[1] or b[3] <= box[1]
-               for b in placed):
-            chosen = (off, box)
+        try:
+            p0, J, right, up = _screen_basis(ax, entry["anchor"])
+            Jinv = np.linalg.inv(J)
+        except (np.linalg.LinAlgError, ValueError):
+            continue
+        direction = entry["direction"]
+        d = None
+        if direction is not None:
+            tip = _to_screen(ax, (entry["anchor"] + direction)[None])[0] - p0
+            if np.linalg.norm(tip) > 1e-6:
+                d = tip / np.linalg.norm(tip)
+        if d is None:
+            d = np.array([0.0, 1.0])
+        reach = 0.5 * (abs(w * d[0]) + abs(h * d[1])) + pad
+        offsets = [d * (reach + step) for step in np.arange(0.0, 40.0, 3.0)]
+        for k in (1.0, 1.6, 2.4):
+            for sx, sy in ((0, 1), (0, -1), (1, 0), (-1, 0), (1, 1), (-1, 1), (1, -1), (-1, -1)):
+                offsets.append(np.array([sx * (0.5 * w + pad), sy * (0.5 * h + pad)]) * k
+                               + d * pad)
+        chosen = offsets[0]
+        for off in offsets:
+            c = p0 + off
+            box = (c[0] - w / 2, c[1] - h / 2, c[0] + w / 2, c[1] + h / 2)
+            if any(not (box[2] <= b[0] or b[2] <= box[0] or box[3] <= b[1] or b[3] <= box[1])
+                   for b in placed):
+                continue
+            if any(_box_hits_polyline(box, poly, half) for poly, half in obstacles):
+                continue
+            chosen = off
             break
-    if chosen is None:
-        off = np.zeros(2)
-        c = p0 + np.array([cx, cy])
-        chosen = (off, (c[0] - w / 2, c[1] - h / 2, c[0] + w / 2, c[1] + h / 2))
-    off, box = chosen
-    da, db = Jinv @ off
-    placed.append(box)
-    return ax.text(*(pos + da * right + db * up), text, fontsize=fontsize, **kwargs)
+        c = p0 + chosen
+        placed.append((c[0] - w / 2 - pad, c[1] - h / 2 - pad, c[0] + w / 2 + pad,
+                       c[1] + h / 2 + pad))
+        da, db = Jinv @ chosen
+        text.set_position_3d(entry["anchor"] + da * right + db * up)
+
+
+def _draw_with_layout(ax, draw, renderer):
+    if ax.get_visible():
+        try:
+            _layout_labels(ax, renderer)
+        except Exception:  # a degenerate view: keep the labels where they are
+            pass
+    return draw(renderer)
+
+
+def _place_text(ax, anchor, text, fontsize=10, direction=None, **kwargs):
+    r"""A label of the 3D point ``anchor``, placed on screen when the figure is drawn.
+
+    ``direction`` (3D, optional): the arrow that ends at ``anchor``; the label goes beyond the
+    tip along it. The label is centred on its spot (``ha``/``va`` "center"); its final place is
+    chosen by :func:`_layout_labels` before each draw of ``ax``, off the other labels and off
+    every line and arrowhead of the panel, for the view being drawn.
+    """
+    import functools
+
+    kwargs.update(ha="center", va="center")
+    pos = np.asarray(anchor, dtype=float)
+    t = ax.text(*pos, text, fontsize=fontsize, **kwargs)
+    ax.__dict__.setdefault("_rp_labels", []).append(
+        {"text": t, "anchor": pos, "direction": None if direction is None else
+         np.asarray(direction, dtype=float)})
+    if not getattr(ax.draw, "_rp_layout", False):
+        wrapped = functools.partial(_draw_with_layout, ax, ax.draw)
+        wrapped._rp_layout = True
+        ax.draw = wrapped
+    return t
 
 
 # ----------------------------------------------------------------------------------------------
@@ -278,6 +372,34 @@ def new_figure(ncols=1, nrows=1, lim=1.2, titles=None, panel_size=None, elev=25.
     return fig, axes
 
 
+#: Least angle (degrees) between a drawn axis and the line of sight: closer, an arrow shrinks
+#: to a dot and its label sits on the origin.
+CLEAR_VIEW_DEG = 20.0
+
+
+def clear_view(axes, directions, elev=25.0, azim=-55.0, min_deg=CLEAR_VIEW_DEG):
+    """Turn the 3D panels ``axes`` (one view for all, so they compare) to the view nearest to
+    ``(elev, azim)`` in which none of ``directions`` ((n, 3), e.g. the columns of the frames
+    drawn) points within ``min_deg`` of the line of sight. Returns the ``(elev, azim)`` set
+    (the given one when it is clear already, else the clearest of the views tried)."""
+    d = np.asarray(directions, dtype=float).reshape(-1, 3)
+    d = d[np.linalg.norm(d, axis=1) > 1e-12]
+    d = d / np.linalg.norm(d, axis=1)[:, None]
+
+    def least_angle(e_deg, a_deg):
+        e, a = np.deg2rad(e_deg), np.deg2rad(a_deg)
+        sight = np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
+        return float(np.degrees(np.arccos(np.clip(np.abs(d @ sight).max(initial=0.0), 0, 1))))
+
+    tries = [(elev + de, azim + da) for da in (0, -15, 15, -30, 30, -45, 45, -60, 60)
+             for de in (0, 10, -10)]
+    best = max(tries, key=lambda v: min(least_angle(*v), min_deg) - 1e-3 * (
+        abs(v[0] - elev) + abs(v[1] - azim)))
+    for ax in axes:
+        ax.view_init(elev=best[0], azim=best[1])
+    return best
+
+
 # ----------------------------------------------------------------------------------------------
 # frames, vectors, rotation axes
 # ----------------------------------------------------------------------------------------------
@@ -372,14 +494,13 @@ def plot_frame(
         vec = float(length) * R[:, i]
         _arrow(ax, o, vec, colors[i], alpha, linestyle, linewidth, f"{prefix}:{axis_name}")
         if label is not None and axis_labels:
-            tip = o + 1.12 * vec
-            _place_text(ax, tip, f"${axis_name}_{_sub(name)}$", color=colors[i],
-                        alpha=max(alpha, 0.6), fontsize=11, ha="center", va="center",
+            _place_text(ax, o + vec, f"${axis_name}_{_sub(name)}$", color=colors[i],
+                        alpha=max(alpha, 0.6), fontsize=11, direction=vec,
                         gid=f"{prefix}:{axis_name}:label")
     if label is not None and origin_label:
-        _place_text(ax, o - 0.14 * float(length) * R.sum(axis=1) / np.sqrt(3.0),
-                    f"$\\{{{name}\\}}$", fontsize=11, alpha=max(alpha, 0.6), ha="center",
-                    va="center", gid=f"{prefix}:label")
+        _place_text(ax, o, f"$\\{{{name}\\}}$", fontsize=11, alpha=max(alpha, 0.6),
+                    direction=-float(length) * R.sum(axis=1) / np.sqrt(3.0),
+                    gid=f"{prefix}:label")
     return ax
 
 
@@ -409,8 +530,7 @@ def plot_vector(ax, v, origin=(0.0, 0.0, 0.0), color="k", label=None, linestyle=
     gid = "vector" if label is None else f"vector:{label}"
     _arrow(ax, o, vec, color, alpha, linestyle, linewidth, gid, head=0.12)
     if label is not None:
-        _place_text(ax, o + 1.1 * vec, label, color=color, fontsize=11, ha="center",
-                    va="center")
+        _place_text(ax, o + vec, label, color=color, fontsize=11, direction=vec)
     return ax
 
 
@@ -468,8 +588,8 @@ def plot_axis(ax, axis, angle=None, origin=(0.0, 0.0, 0.0), length=1.3, color="k
     suffix = "" if label is None else f":{label}"
     _arrow(ax, o, float(length) * k, color, 1.0, linestyle, linewidth, f"axis{suffix}", head=0.1)
     if label is not None and tip_label:
-        _place_text(ax, o + 1.08 * float(length) * k, label, color=color, fontsize=11,
-                    ha="center", va="center")
+        _place_text(ax, o + float(length) * k, label, color=color, fontsize=11,
+                    direction=float(length) * k)
     if angle is None:
         return ax
     phi_end = float(as_float_array(angle, "angle", func))
@@ -485,9 +605,12 @@ def plot_axis(ax, axis, angle=None, origin=(0.0, 0.0, 0.0), length=1.3, color="k
     pts = c + radius * (np.cos(phi)[:, None] * u + np.sin(phi)[:, None] * w)
     ax.plot(pts[:, 0], pts[:, 1], pts[:, 2], color=color, linewidth=1.6, gid=f"arc{suffix}")
     if abs(phi_end) > 1e-9:
+        # a head no longer than a third of the arc, so a small angle keeps a visible arc
+        head = min(0.15, radius * abs(phi_end) / 3.0)
         tangent = np.sign(phi_end) * (-np.sin(phi_end) * u + np.cos(phi_end) * w)
-        ax.quiver(*(pts[-1] - 0.15 * tangent), *(0.15 * tangent), color=color,
-                  arrow_length_ratio=1.0, linewidth=1.6)
+        q = ax.quiver(*(pts[-1] - head * tangent), *(head * tangent), color=color,
+                      arrow_length_ratio=1.0, linewidth=1.6)
+        q.set_gid(f"arc{suffix}:head")
     return ax
 
 
@@ -537,6 +660,7 @@ def plot_frames(Rs, labels=None, titles=None, origins=None, lim=1.2, reference="
                            list(titles) + [""] * (cols * rows - n))
     for ax in axes[n:]:
         ax.set_visible(False)
+    clear_view(axes[:n], np.swapaxes(R, -1, -2))  # no axis of a frame drawn end-on
     for ax, Ri, oi, li in zip(axes[:n], R, O, labels, strict=True):
         plot_frame(ax, Ri, oi, label=li, **kwargs)
         if reference is not None:  # after the frame: its labels give way to the frame's
