@@ -15,6 +15,21 @@ boxes matplotlib measures for them after drawing, 3D texts at their projected po
 intersect by more than ``min_overlap`` points in both width and height (1 pt = 1/72 inch, so the
 result does not depend on the dpi).
 
+Three more findings, each measured in display space after drawing:
+
+* :func:`labels_over_artists`: a label's box crossed by another artist: a line (an arrow's
+  shaft, an arc, a curve), an arrowhead or another line collection, a patch (3D lines and
+  collections at their projected positions, widened by half their line width). An arrowhead
+  over ``x_B`` or the outer gimbal axis through ``z_A`` is as unreadable as two labels at one
+  place.
+* :func:`legend_mismatches`: a legend entry whose swatch is drawn in a colour (and line style)
+  that no artist of the figure has, e.g. a grey swatch for a frame drawn in red, green and blue.
+  A tuple of handles (one swatch of three colours) matches when each of its parts does.
+* :func:`axes_end_on`: a labelled axis of a frame (the shaft ``"<frame>:<axis>"`` whose label
+  ``"<frame>:<axis>:label"`` is drawn) or a labelled rotation axis (``"axis:<label>"``) that
+  points within :data:`END_ON_DEG` degrees of the line of sight: it shrinks to a dot and its
+  label sits on the origin, so a text that asks where that axis points cannot be answered.
+
 For notebooks, :func:`install_draw_hook` wraps :meth:`matplotlib.figure.Figure.draw` so that
 every figure drawn (by the inline backend, inside an ``interact`` callback, or by ``savefig``)
 is measured with the renderer that drew it; :data:`FINDINGS` collects the result per figure and
@@ -36,6 +51,10 @@ __all__ = [
     "assert_no_overlapping_labels",
     "describe",
     "labels_cut_off",
+    "labels_over_artists",
+    "legend_mismatches",
+    "axes_end_on",
+    "problems",
     "install_draw_hook",
     "remove_draw_hook",
     "FINDINGS",
@@ -44,6 +63,10 @@ __all__ = [
 
 #: Overlap (points, in both width and height) from which two labels are said to clash.
 MIN_OVERLAP_PT = 1.0
+#: An axis closer than this (degrees) to the line of sight is drawn end-on.
+END_ON_DEG = 15.0
+#: Artists fainter than this alpha (the dotted start frame behind a step) are not obstacles.
+MIN_ALPHA = 0.2
 
 
 @dataclass(frozen=True)
@@ -189,9 +212,249 @@ def assert_no_overlapping_labels(fig, min_overlap: float = MIN_OVERLAP_PT, what:
 
 
 # ----------------------------------------------------------------------------------------------
+# labels against the other artists, legends against what is drawn, axes seen end-on
+# ----------------------------------------------------------------------------------------------
+def _visible(artist) -> bool:
+    alpha = artist.get_alpha()
+    return artist.get_visible() and (alpha is None or alpha >= MIN_ALPHA)
+
+
+def _segments(artist):
+    """(name, list of (n, 2) display-pixel polylines, half line width in px) of a drawn artist,
+    or None for artists that are not obstacles (empty, invisible, faint)."""
+    import numpy as np
+    from matplotlib.collections import LineCollection, PolyCollection
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    if not _visible(artist):
+        return None
+    fig = artist.get_figure()
+    px_per_pt = fig.dpi / 72.0
+    name = artist.get_gid() or type(artist).__name__
+    if isinstance(artist, Line2D):
+        xy = np.asarray(artist.get_xydata(), dtype=float)
+        if xy.size == 0 or artist.get_linestyle() in ("None", "none", "", " "):
+            if artist.get_marker() in (None, "None", "none", "", " ") or xy.size == 0:
+                return None
+            pts = artist.get_transform().transform(xy)
+            r = 0.5 * artist.get_markersize() * px_per_pt
+            return name, [np.array([p, p]) for p in pts], r
+        return name, [artist.get_transform().transform(xy)], 0.5 * artist.get_linewidth() * \
+            px_per_pt
+    if isinstance(artist, LineCollection):
+        segs = [np.asarray(sg, dtype=float) for sg in artist.get_segments() if len(sg)]
+        if not segs:
+            return None
+        trans = artist.get_transform()
+        widths = artist.get_linewidths()
+        w = float(np.max(widths)) if len(widths) else 1.0
+        return name, [trans.transform(sg) for sg in segs], 0.5 * w * px_per_pt
+    if isinstance(artist, (PolyCollection, Patch)):
+        paths = artist.get_paths() if isinstance(artist, PolyCollection) else [artist.get_path()]
+        trans = artist.get_transform() if isinstance(artist, PolyCollection) else \
+            artist.get_transform()
+        polys = [trans.transform(np.asarray(pa.vertices, dtype=float)) for pa in paths
+                 if len(pa.vertices)]
+        return (name, polys, 0.0) if polys else None
+    return None
+
+
+def _crosses(poly, box, pad) -> bool:
+    """True when the polyline ``poly`` (n, 2) passes within ``pad`` px of the inside of ``box``
+    (x0, y0, x1, y1): Liang-Barsky clipping of each segment against the widened box."""
+    import numpy as np
+
+    x0, y0, x1, y1 = box[0] - pad, box[1] - pad, box[2] + pad, box[3] + pad
+    if x1 <= x0 or y1 <= y0:
+        return False
+    p, q = poly[:-1], poly[1:]
+    if len(p) == 0:
+        p, q = poly, poly
+    d = q - p
+    t0 = np.zeros(len(p))
+    t1 = np.ones(len(p))
+    ok = np.ones(len(p), dtype=bool)
+    # p(t) = p + t d is inside when, for each side, pk * t <= qk
+    for pk, qk in ((-d[:, 0], p[:, 0] - x0), (d[:, 0], x1 - p[:, 0]),
+                   (-d[:, 1], p[:, 1] - y0), (d[:, 1], y1 - p[:, 1])):
+        zero = pk == 0
+        ok &= ~(zero & (qk < 0))
+        r = qk / np.where(zero, 1.0, pk)
+        t0 = np.where(~zero & (pk < 0), np.maximum(t0, r), t0)
+        t1 = np.where(~zero & (pk > 0), np.minimum(t1, r), t1)
+    return bool(np.any(ok & (t0 <= t1)))
+
+
+def labels_over_artists(fig, renderer=None, min_overlap: float = MIN_OVERLAP_PT):
+    """``(label, artist name)`` pairs: a label whose box, shrunk by ``min_overlap`` points on
+    every side, is crossed by a line, an arrowhead or a patch of the same panel (figure-level
+    texts: of any panel). Legends are measured with their own frame, not their handles."""
+    import matplotlib.text as mt
+
+    if renderer is None:
+        fig.canvas.draw()
+        renderer = fig.canvas.get_renderer()
+    shrink = min_overlap * fig.dpi / 72.0
+    drawn, every = _drawn_tick_labels(fig)
+    obstacles = {}
+    for ax in fig.axes:
+        if not ax.get_visible():
+            continue
+        found = []
+        for artist in list(ax.lines) + list(ax.collections) + list(ax.patches):
+            seg = _segments(artist)
+            if seg is not None:
+                found.append(seg)
+        obstacles[id(ax)] = found
+    legend_texts = {id(t) for leg in _legends(fig) for t in leg.get_texts()}
+    out = []
+    for t in fig.findobj(mt.Text):
+        if not t.get_visible() or not t.get_text().strip() or t.get_alpha() == 0:
+            continue
+        if id(t) in every or id(t) in legend_texts:
+            continue
+        if t.axes is not None and not t.axes.get_visible():
+            continue
+        kind = _kind(t, fig)
+        if kind.endswith("axis label") or kind in ("title", "suptitle"):
+            continue  # outside the data area; measured against texts only
+        ext = _extent(t, renderer)
+        box = (ext.x0 + shrink, ext.y0 + shrink, ext.x1 - shrink, ext.y1 - shrink)
+        if box[2] <= box[0] or box[3] <= box[1]:
+            continue
+        pools = [obstacles.get(id(t.axes), [])] if t.axes is not None else obstacles.values()
+        panel = t.axes.get_title() if t.axes is not None else ""
+        label = Label(t.get_text(), kind, panel, ext.x0, ext.y0, ext.x1, ext.y1)
+        for pool in pools:
+            for name, polys, half in pool:
+                if any(_crosses(pl, box, half) for pl in polys):
+                    out.append((label, name))
+                    break
+    return out
+
+
+def _legends(fig):
+    legs = list(getattr(fig, "legends", []))
+    for ax in fig.axes:
+        leg = ax.get_legend()
+        if leg is not None:
+            legs.append(leg)
+    return legs
+
+
+def _style(artist):
+    """(rgb rounded, line-style family) of a line-like artist or legend handle."""
+    from matplotlib.colors import to_rgb
+
+    try:
+        color = artist.get_color()
+    except AttributeError:
+        color = artist.get_edgecolor()
+    import numpy as np
+
+    arr = np.atleast_2d(np.asarray(color, dtype=object))
+    try:
+        rgbs = [tuple(round(c, 2) for c in to_rgb(tuple(row) if len(row) in (3, 4) else row[0]))
+                for row in arr]
+    except (ValueError, TypeError):
+        rgbs = [tuple(round(c, 2) for c in to_rgb(color))]
+    ls = artist.get_linestyle()
+    if isinstance(ls, list):  # collections: [(offset, dashes)]
+        ls = "-" if not ls or ls[0][1] is None else "--"
+    family = {"solid": "-", "-": "-", "dashed": "--", "--": "--", "dotted": ":", ":": ":",
+              "dashdot": "-.", "-.": "-."}.get(ls, str(ls))
+    return rgbs, family
+
+
+def legend_mismatches(fig, renderer=None):
+    """``(entry text, swatch description)`` of legend entries whose swatch colour and line
+    style match no artist drawn in the figure (the legend's own handles excluded)."""
+    from matplotlib.collections import LineCollection
+    from matplotlib.lines import Line2D
+
+    if renderer is None:
+        fig.canvas.draw()
+    drawn = set()
+    for ax in fig.axes:
+        for artist in list(ax.lines) + list(ax.collections):
+            if not isinstance(artist, (Line2D, LineCollection)) or not artist.get_visible():
+                continue
+            rgbs, family = _style(artist)
+            if isinstance(artist, Line2D) and artist.get_linestyle() in ("None", "none", ""):
+                family = "marker"
+            for rgb in rgbs:
+                drawn.add((rgb, family))
+                drawn.add((rgb, "*"))
+    out = []
+    for leg in _legends(fig):
+        handles = getattr(leg, "legend_handles", None) or getattr(leg, "legendHandles", [])
+        for handle, text in zip(handles, leg.get_texts(), strict=False):
+            parts = handle if isinstance(handle, tuple) else (handle,)
+            for part in parts:
+                if not isinstance(part, Line2D):
+                    continue
+                rgbs, family = _style(part)
+                if part.get_linestyle() in ("None", "none", ""):
+                    family = "marker"
+                if not any((rgb, family) in drawn for rgb in rgbs):
+                    out.append((text.get_text(), f"colour {rgbs[0]}, line {family!r}"))
+                    break
+    return out
+
+
+def axes_end_on(fig, renderer=None, max_deg: float = END_ON_DEG):
+    """``(panel title, axis name, angle to the line of sight in degrees)`` of every labelled
+    axis drawn within ``max_deg`` of the line of sight (its arrow reduced to a dot)."""
+    import re
+
+    import numpy as np
+
+    if renderer is None:
+        fig.canvas.draw()
+    out = []
+    for ax in fig.axes:
+        if not hasattr(ax, "get_zlim3d") or not ax.get_visible():
+            continue
+        gids = {t.get_gid() for t in ax.texts if t.get_visible() and t.get_text().strip()}
+        e, a = np.deg2rad(ax.elev), np.deg2rad(ax.azim)
+        sight = np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
+        for line in ax.lines:
+            gid = line.get_gid() or ""
+            frame_axis = re.fullmatch(r"(.+):([xyz])", gid)
+            labelled = (frame_axis is not None and f"{gid}:label" in gids) or (
+                gid.startswith("axis:") and not gid.startswith("axis:outer"))
+            if not labelled or not line.get_visible():
+                continue
+            xs, ys, zs = (np.asarray(c, dtype=float) for c in line.get_data_3d())
+            v = np.array([xs[-1] - xs[0], ys[-1] - ys[0], zs[-1] - zs[0]])
+            n = np.linalg.norm(v)
+            if n == 0:
+                continue
+            angle = float(np.degrees(np.arccos(min(1.0, abs(v @ sight) / n))))
+            if angle < max_deg:
+                out.append((ax.get_title(), gid, round(angle, 1)))
+    return out
+
+
+def problems(fig, renderer=None, min_overlap: float = MIN_OVERLAP_PT) -> dict[str, list[str]]:
+    """Every finding of this module for one drawn figure, as readable lines by kind."""
+    return {
+        "clashes": describe(overlapping_labels(fig, renderer, min_overlap)),
+        "covers": [f"{lab} is crossed by {name!r}"
+                   for lab, name in labels_over_artists(fig, renderer, min_overlap)],
+        "legends": [f"legend entry {text!r}: swatch ({style}) matches nothing drawn"
+                    for text, style in legend_mismatches(fig, renderer)],
+        "end_on": [f"axis {gid!r} in panel {title!r} is {deg} degrees from the line of sight"
+                   for title, gid, deg in axes_end_on(fig, renderer)],
+    }
+
+
+# ----------------------------------------------------------------------------------------------
 # in a notebook kernel: measure every figure as it is drawn
 # ----------------------------------------------------------------------------------------------
-#: figure key -> {"cell": execution count, "title": ..., "clashes": [lines]}, filled by the hook.
+#: figure key -> {"cell": execution count, "title": ..., "clashes": [lines], "covers": [...],
+#: "legends": [...], "end_on": [...], "error": ...}, filled by the hook (see :func:`problems`).
 FINDINGS: dict[str, dict] = {}
 
 
@@ -213,10 +476,11 @@ def install_draw_hook(min_overlap: float = MIN_OVERLAP_PT) -> None:
     def draw(self, renderer):
         result = original(self, renderer)
         try:
-            clashes = overlapping_labels(self, renderer, min_overlap)
+            found = problems(self, renderer, min_overlap)
             error = None
         except Exception as exc:  # never break the notebook; report instead
-            clashes, error = [], f"{type(exc).__name__}: {exc}"
+            found = {"clashes": [], "covers": [], "legends": [], "end_on": []}
+            error = f"{type(exc).__name__}: {exc}"
         cell = None
         try:
             from IPython import get_ipython
@@ -226,8 +490,7 @@ def install_draw_hook(min_overlap: float = MIN_OVERLAP_PT) -> None:
         except Exception:  # pragma: no cover
             pass
         FINDINGS[f"{cell}:{id(self)}"] = {
-            "cell": cell, "title": _figure_title(self), "clashes": describe(clashes),
-            "error": error,
+            "cell": cell, "title": _figure_title(self), **found, "error": error,
         }
         return result
 

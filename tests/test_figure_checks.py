@@ -73,3 +73,69 @@ def test_the_draw_hook_records_every_drawn_figure(tmp_path):
         figure_checks.remove_draw_hook()
     found = [f for f in figure_checks.FINDINGS.values() if f["clashes"]]
     assert found and "'one'" in found[-1]["clashes"][0]
+
+
+# ----------------------------------------------------------------------------------------------
+# labels against lines and arrowheads, legends against what is drawn, axes seen end-on
+# ----------------------------------------------------------------------------------------------
+def test_a_label_crossed_by_a_line_is_found_and_one_beside_it_is_not():
+    from figure_checks import labels_over_artists
+
+    fig, ax = plt.subplots(figsize=(4, 3))
+    ax.plot([0, 1], [0.5, 0.5], gid="shaft")
+    ax.text(0.5, 0.5, "on the line", ha="center", va="center")
+    ax.text(0.5, 0.8, "above it", ha="center", va="center")
+    found = labels_over_artists(fig)
+    assert [(lab.text, name) for lab, name in found] == [("on the line", "shaft")]
+
+
+def test_an_arrowhead_over_a_3d_label_is_found():
+    from figure_checks import labels_over_artists
+
+    fig = plt.figure(figsize=(4, 4))
+    ax = fig.add_subplot(projection="3d")
+    q = ax.quiver(0, 0, 0, 1, 0, 0, arrow_length_ratio=0.3)
+    q.set_gid("B:x:head")
+    ax.text(1.0, 0.0, 0.0, "$x_B$", ha="center", va="center")
+    ax.text(-1.0, -1.0, 1.0, "$z_C$", ha="center", va="center")
+    assert [(lab.text, name) for lab, name in labels_over_artists(fig)] == [("$x_B$", "B:x:head")]
+
+
+def test_a_legend_swatch_must_match_a_drawn_colour():
+    from figure_checks import legend_mismatches
+    from matplotlib.lines import Line2D
+
+    fig, ax = plt.subplots(figsize=(4, 3))
+    ax.plot([0, 1], [0, 1], color="tab:red")
+    ax.plot([0, 1], [1, 0], color="tab:blue", linestyle="--")
+    fig.legend([Line2D([], [], color="tab:red"), Line2D([], [], color="0.3"),
+                Line2D([], [], color="tab:blue")], ["red line", "grey swatch", "blue but solid"])
+    found = [text for text, _ in legend_mismatches(fig)]
+    assert found == ["grey swatch", "blue but solid"]
+
+
+def test_a_labelled_axis_pointing_at_the_viewer_is_end_on():
+    from figure_checks import axes_end_on
+
+    fig = plt.figure(figsize=(4, 4))
+    ax = fig.add_subplot(projection="3d")
+    ax.view_init(elev=0.0, azim=0.0)  # looking along -x: the x axis points at the viewer
+    for name, v in (("x", (1, 0, 0)), ("y", (0, 1, 0)), ("z", (0, 0, 1))):
+        ax.plot([0, v[0]], [0, v[1]], [0, v[2]], gid=f"B:{name}")
+        ax.text(*v, f"${name}_B$", gid=f"B:{name}:label")
+    ax.plot([0, 1], [0, 0.01], [0, 0], gid="C:x")  # end-on too, but not labelled
+    assert [gid for _, gid, _ in axes_end_on(fig)] == ["B:x"]
+
+
+def test_the_lectures_compositions_pass_the_new_checks():
+    """The label layout of rotations.plotting keeps labels off arrows in the lectures' figures."""
+    from figure_checks import problems
+
+    from lectures import figures
+
+    for fig in (figures.plot_euler_sequence((40, 30, 25), "zyz", degrees=True),
+                figures.plot_gimbal_lock("zyx", "moving"),
+                figures.plot_gimbal_lock("xyz", "fixed")):
+        fig.canvas.draw()
+        found = problems(fig, fig.canvas.get_renderer())
+        assert not any(found.values()), found

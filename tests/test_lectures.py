@@ -21,10 +21,12 @@ tests:
   (nbclient, 120 s per cell) with no error; it writes **nothing to stderr**, at least one real
   figure (an ``image/png`` output of at least 200 x 150 pixels, a static PNG, not an ipympl
   canvas), printed lines of at most 88 characters; the text labels of every figure it draws
-  (interactive ones included) do not overlap (``tests/figure_checks.py``, measured by a draw
-  hook injected before the first cell); its unanswered questions say "Not answered yet"; and,
-  run in a kernel of their own after the lecture's first cell, each question's wrong answer
-  gets "Not yet right" and a message, its right answer "Well done".
+  (interactive ones included) do not overlap, no label is crossed by an arrow or a line, every
+  legend swatch matches what is drawn, and no labelled axis is drawn end-on
+  (``tests/figure_checks.py``, measured by a draw hook injected before the first cell); its
+  unanswered questions say "Not answered yet"; and, run in a kernel of their own after the
+  lecture's first cell, each question's wrong answer gets "Not yet right" and a message, its
+  right answer "Well done".
 
 The stderr policy. nbgrader scores a test cell that writes to stderr 0, and a learner reads
 stderr as "something went wrong", so lectures never let warnings leak: a cell that demonstrates
@@ -541,6 +543,47 @@ def test_figure_labels_do_not_overlap(executed, lecture):
     assert not clashes, (
         f"{lecture}: text labels print over each other (tests/figure_checks.py):\n  "
         + "\n  ".join(clashes))
+
+
+#: What the figure checks find besides text over text (tests/figure_checks.py, ``problems``).
+FIGURE_FINDINGS = {
+    "covers": "a label is crossed by an arrow, an arrowhead or a line",
+    "legends": "a legend swatch has a colour or line style that nothing drawn has",
+    "end_on": "a labelled axis is drawn end-on (a dot, its label on the origin)",
+}
+#: (lecture, finding) pairs of lectures 05-08 that the figure checks flag today: their figures
+#: are being redrawn on branch lect-b (lectures 05-08); expected failures until that lands, not
+#: strict, so the suite stays green whichever branch is merged first.
+FIGURES_REDRAWN_ON_LECT_B: set[tuple[str, str]] = {
+    ("06-quaternions", "legends"),  # plot_orientation_paths: grey swatches for coloured frames
+    ("07-rodrigues", "covers"),  # labels placed by hand (label_point) on the vectors' arrows
+}
+
+
+def _figure_cases():
+    for finding in FIGURE_FINDINGS:
+        for lecture in LECTURES:
+            marks = ()
+            if (lecture, finding) in FIGURES_REDRAWN_ON_LECT_B:
+                marks = pytest.mark.xfail(
+                    reason=f"{lecture}: its figures are redrawn on branch lect-b "
+                           "(lectures 05-08)", strict=False)
+            yield pytest.param(lecture, finding, marks=marks, id=f"{lecture}-{finding}")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("lecture,finding", list(_figure_cases()))
+def test_figures_are_readable(executed, lecture, finding):
+    """Labels clear of arrows and lines, legends that match, no labelled axis seen end-on."""
+    figures = executed[lecture]["figures"]
+    nb = executed[lecture]["nb"]
+    cell_of = {c.get("execution_count"): i for i, c in enumerate(nb.cells)
+               if c.cell_type == "code"}
+    assert figures, f"{lecture}: no figure was drawn"
+    found = [f"cell {cell_of.get(f['cell'], '?')} ({f['title'][:60]!r}): {line}"
+             for f in figures for line in f.get(finding, [])]
+    assert not found, (f"{lecture}: {FIGURE_FINDINGS[finding]} (tests/figure_checks.py):\n  "
+                       + "\n  ".join(found))
 
 
 @pytest.mark.slow
