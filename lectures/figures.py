@@ -108,7 +108,8 @@ def notebook_figures(mode=None) -> str:
       a PNG (ipympl stores one with the widget). Chosen by default in a live JupyterLab
       session when ipympl is installed.
     * ``"static"``: inline PNG images at twice the resolution (``retina``), crisp on high-dpi
-      screens; the default everywhere else (nbclient, CI, nbconvert).
+      screens, each drawn once at its own size (no tight-bbox crop, which draws it twice); the
+      default everywhere else (nbclient, CI, nbconvert).
 
     ``mode`` (or the environment variable ``ROTATIONS_FIGURES``) forces one of the two.
     """
@@ -141,7 +142,9 @@ def notebook_figures(mode=None) -> str:
         return "interactive"
     from matplotlib_inline.backend_inline import set_matplotlib_formats
 
-    set_matplotlib_formats("retina")
+    # the figures are laid out to fit their own canvas (they must, for ipympl): the inline
+    # backend's default bbox_inches="tight" would draw every figure twice to crop it
+    set_matplotlib_formats("retina", bbox_inches=None)
     return "static"
 
 
