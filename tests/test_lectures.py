@@ -77,11 +77,12 @@ EXPECTED_ERRATA = {
     "01-fixed-angles": 0,
     # section 2: the angle labels of R_x'y'z'(gamma, beta, alpha) = R_x(alpha) R_y(beta) R_z(gamma)
     "02-euler-angles": 1,
-    # section 3: "All representations yield the same rotation"
-    "03-conventions": 1,
-    # section 4: the labels "W B H_G"; "Row operations"; the translation (8, 1, 0) -> (8, 1, -1);
-    # "the order used here is not relevant"; R_z R_y R_z / "same order zyz" for Z-X-Z
-    "04-homogeneous-transforms": 5,
+    # section 3: none ("All representations yield the same rotation" is right but terse: a Note)
+    "03-conventions": 0,
+    # section 4: the labels "W B H_G"; the translation (8, 1, 0) -> (8, 1, -1); R_z R_y R_z /
+    # "same order zyz" for Z-X-Z ("Row operations" and "the order used here is not relevant"
+    # are right but terse: Note boxes)
+    "04-homogeneous-transforms": 3,
     # sections 5-8: the boxes written by the lectures' author (one each at the time of writing)
     "05-axis-angle": 1,
     "06-quaternions": 1,
