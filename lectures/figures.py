@@ -26,7 +26,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from rotations import plotting as _plotting
 from rotations._validation import as_array, as_float_array, as_rotation_matrix
+from rotations.plotting import *  # noqa: F403 - the primitives, re-exported (see __all__)
 from rotations.plotting import (
     _AXIS_INDEX,
     _AXIS_NAMES,
@@ -35,32 +37,16 @@ from rotations.plotting import (
     _figure,
     _sub,
     clear_view,
-    new_3d_axes,
     new_axes,
     new_figure,
     plot_axis,
     plot_frame,
-    plot_frames,
     plot_trajectory,
-    plot_transform,
-    plot_vector,
 )
 
 __all__ = [
     # set-up of a lecture's first cell
     "notebook_figures",
-    # the primitives of rotations.plotting, re-exported
-    "new_axes",
-    "new_3d_axes",
-    "new_figure",
-    "plot_frame",
-    "plot_transform",
-    "plot_vector",
-    "plot_axis",
-    "plot_frames",
-    "plot_trajectory",
-    "clear_view",
-    "FRAME_COLORS",
     # compositions
     "plot_euler_sequence",
     "plot_gimbal_lock",
@@ -72,7 +58,7 @@ __all__ = [
     "label_point",
     "mark_points",
     "legend_below",
-]
+] + list(_plotting.__all__)  # and the primitives of rotations.plotting, re-exported
 
 
 # ----------------------------------------------------------------------------------------------

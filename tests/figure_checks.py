@@ -262,7 +262,9 @@ def _segments(artist):
 
 def _crosses(poly, box, pad) -> bool:
     """True when the polyline ``poly`` (n, 2) passes within ``pad`` px of the inside of ``box``
-    (x0, y0, x1, y1): Liang-Barsky clipping of each segment against the widened box."""
+    (x0, y0, x1, y1): Liang-Barsky clipping of each segment against the widened box. (The label
+    layout of rotations.plotting clips the same way; the check keeps its own copy so that it
+    does not judge the figures with the code that drew them.)"""
     import numpy as np
 
     x0, y0, x1, y1 = box[0] - pad, box[1] - pad, box[2] + pad, box[3] + pad
