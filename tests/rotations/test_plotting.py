@@ -336,3 +336,16 @@ def test_no_label_is_cut_off_at_the_figure_edge(make):
     fig = make()
     fig.canvas.draw()
     assert not labels_cut_off(fig), [str(lab) for lab in labels_cut_off(fig)]
+
+
+def test_clear_view_turns_panels_off_an_axis_that_points_at_the_viewer():
+    e, a = np.deg2rad(25.0), np.deg2rad(-55.0)
+    sight = np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
+    ax = rp.new_axes()
+    elev, azim = rp.clear_view([ax], np.array([sight, [0.0, 0.0, 1.0]]))
+    assert (elev, azim) != (25.0, -55.0) and (ax.elev, ax.azim) == (elev, azim)
+    e, a = np.deg2rad(elev), np.deg2rad(azim)
+    new_sight = np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
+    assert np.degrees(np.arccos(abs(new_sight @ sight))) >= rp.CLEAR_VIEW_DEG
+    # a view that is clear already is kept
+    assert rp.clear_view([ax], np.eye(3)) == (25.0, -55.0)
