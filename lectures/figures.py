@@ -554,12 +554,6 @@ def legend_below(fig, axes=None, ncols=3, fontsize=9, handles=None, labels=None)
                       frameon=False, bbox_to_anchor=(0.5, 0.0))
 
 
-def _style_legend_handles(styles):
-    from matplotlib.lines import Line2D
-
-    return [Line2D([], [], color="0.3", **style) for style in styles]
-
-
 def _orientation_only(ax):
     """No tick labels (positions mean nothing when only orientations are drawn); the axis
     names stay, closer to the box."""
@@ -576,7 +570,8 @@ def plot_orientation_paths(paths, index=None, titles=None, lim=1.15, panel_size=
     ``(n, 3, 3)``. Each panel shows the first frame dashed and the last dotted (faint, no text),
     the curves traced by the tips of the three axes along the whole path, and the frame number
     ``index`` (default the middle one) solid, with its axes labelled ``x_t, y_t, z_t``. The
-    line styles are explained in one legend below the panels. Returns the Figure.
+    line styles are explained in one legend below the panels, its swatches in the frames'
+    colours. Returns the Figure.
     """
     names = list(paths)
     if not names:
@@ -601,10 +596,10 @@ def plot_orientation_paths(paths, index=None, titles=None, lim=1.15, panel_size=
         _orientation_only(ax)
     _compact(fig, top=0.9)
     fig.subplots_adjust(bottom=0.1)
-    handles = _style_legend_handles([{"ls": "--"}, {"ls": ":"}, {"ls": "-", "lw": 2.4},
-                                     {"ls": "-", "lw": 0.9}])
-    legend_below(fig, handles=handles, ncols=4,
-                 labels=["start", "end", f"frame at ${label}$", "paths of the axis tips"])
+    # the swatches in the frames' colours, as they are drawn (x, y, z: red, green, blue)
+    _legend(fig, [("--", 1.2, 0.35, "start"), (":", 1.4, 0.35, "end"),
+                  ("-", 2.4, 1.0, f"frame at ${label}$"),
+                  ("-", 0.9, 0.7, "paths of the axis tips")], ncol=4)
     return fig
 
 
@@ -697,9 +692,11 @@ def plot_rodrigues_blackboard(v, k, theta, title=None):
     ``v`` (black), its part along the unit axis ``k`` (grey), its perpendicular part drawn from
     the tip of the parallel part (blue), :math:`\vec k \times \vec v` (green, the perpendicular
     part turned by 90°), and the rotated vector (orange) with the arc of the turn by ``theta``,
-    of radius :math:`\|\vec v_\perp\|` at the height of :math:`\vec v_\parallel`. The labels are
-    placed by hand, since :math:`\vec v` and :math:`\vec v_\perp` end at the same tip. Returns
-    the 3D Axes.
+    of radius :math:`\|\vec v_\perp\|` at the height of :math:`\vec v_\parallel`. Each vector's
+    label is placed by :mod:`rotations.plotting`'s label layout when the figure is drawn: beyond
+    its tip, off every arrow, arc and label, also where two vectors end at the same tip
+    (:math:`\vec v` and :math:`\vec v_\perp`) and after a learner turns the view. Returns the 3D
+    Axes.
     """
     from rotations import rodrigues
 
@@ -707,22 +704,16 @@ def plot_rodrigues_blackboard(v, k, theta, title=None):
     v = np.asarray(v, dtype=float)
     par = k * (k @ v)
     perp = v - par
-    k_cross_v = np.cross(k, v)
     v_rot = rodrigues(v, k, theta)
     ax = new_axes(lim=1.0, figsize=(5.5, 5.5), elev=25, azim=-20, title=title)
     plot_axis(ax, k, angle=theta, length=1.2, at=(par @ k) / 1.2,
               radius=np.linalg.norm(perp), start=v, label=r"$\vec k$")
-    plot_vector(ax, v)
-    plot_vector(ax, par, color="tab:gray")
-    plot_vector(ax, perp, origin=par, color="tab:blue")
-    plot_vector(ax, k_cross_v, origin=par, color="tab:green")
-    plot_vector(ax, v_rot, color="tab:orange")
-    label_point(ax, 0.5 * v - 0.12 * k, r"$\vec v$")
-    label_point(ax, 0.5 * par - 0.12 * np.cross(k, perp) / np.linalg.norm(perp),
-                r"$\vec v_\parallel$", color="tab:gray")
-    label_point(ax, par + 0.5 * perp + 0.1 * k, r"$\vec v_\perp$", color="tab:blue")
-    label_point(ax, par + 1.25 * k_cross_v, r"$\vec k\times\vec v$", color="tab:green")
-    label_point(ax, par + 1.2 * (v_rot - par), r"$\vec v_{rot}$", color="tab:orange")
+    plot_vector(ax, v, label=r"$\vec v$")
+    plot_vector(ax, par, color="tab:gray", label=r"$\vec v_\parallel$")
+    plot_vector(ax, perp, origin=par, color="tab:blue", label=r"$\vec v_\perp$")
+    plot_vector(ax, np.cross(k, v), origin=par, color="tab:green",
+                label=r"$\vec k\times\vec v$")
+    plot_vector(ax, v_rot, color="tab:orange", label=r"$\vec v_{rot}$")
     return ax
 
 

@@ -12,7 +12,7 @@ import pytest
 matplotlib.use("Agg", force=True)
 import matplotlib.pyplot as plt  # noqa: E402
 
-import rotations as rt  # noqa: E402
+import rotations as rot  # noqa: E402
 from lectures import figures  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -58,11 +58,11 @@ def test_legend_below_collects_each_label_once():
 
 
 def _slerp_paths(n=21):
-    q0 = rt.quaternion_from_axis_angle([0, 0, 1], 0.3)
-    q1 = rt.quaternion_from_axis_angle([1, 1, 0], 2.5)
+    q0 = rot.quaternion_from_axis_angle([0, 0, 1], 0.3)
+    q1 = rot.quaternion_from_axis_angle([1, 1, 0], 2.5)
     t = np.linspace(0, 1, n)
-    return q0, q1, {"slerp": rt.matrix_from_quaternion(rt.slerp(q0, q1, t)),
-                    "reversed": rt.matrix_from_quaternion(rt.slerp(q1, q0, t))}
+    return q0, q1, {"slerp": rot.matrix_from_quaternion(rot.slerp(q0, q1, t)),
+                    "reversed": rot.matrix_from_quaternion(rot.slerp(q1, q0, t))}
 
 
 def test_orientation_paths_draw_the_frame_at_the_index_and_the_tip_paths():
@@ -75,7 +75,11 @@ def test_orientation_paths_draw_the_frame_at_the_index_and_the_tip_paths():
         (trace,) = lines_with(ax, "trace:z")
         assert np.allclose(np.array(trace.get_data_3d()).T, R[:, :, 2])
     fig.canvas.draw()
-    assert not figure_checks.overlapping_labels(fig)
+    found = figure_checks.problems(fig, fig.canvas.get_renderer())
+    assert not any(found.values()), found       # the legend's swatches in the frames' colours
+    (legend,) = fig.legends
+    assert [t.get_text() for t in legend.get_texts()] == [
+        "start", "end", "frame at $t$", "paths of the axis tips"]
 
 
 def test_orientation_paths_reject_bad_input():
@@ -108,7 +112,7 @@ def test_quaternion_arcs_are_the_short_and_the_long_way(sign):
 
 def test_turn_about_axis_draws_both_frames_labelled_and_the_axis():
     axis = np.array([2.0, 1.0, 3.0]) / np.sqrt(14.0)
-    R = rt.matrix_from_axis_angle(axis, 2.0)
+    R = rot.matrix_from_axis_angle(axis, 2.0)
     ax = figures.plot_turn_about_axis(R, axis, 2.0, title="turn")
     for i, name in enumerate("xyz"):
         (shaft,) = lines_with(ax, f"B:{name}")
@@ -130,15 +134,21 @@ def test_turn_about_axis_without_a_turn_draws_no_axis():
     assert lines_with(ax, "b:x") and lines_with(ax, "s:x")
 
 
-def test_rodrigues_blackboard_draws_the_rotated_vector():
-    v, k, theta = np.array([0.9, 0.1, 0.6]), np.array([0.0, 0.0, 1.0]), np.radians(115)
+@pytest.mark.parametrize("theta_deg", [115, 0, -90, 180])
+def test_rodrigues_blackboard_draws_the_rotated_vector_with_labels_clear(theta_deg):
+    v, k, theta = np.array([0.9, 0.1, 0.6]), np.array([0.0, 0.0, 1.0]), np.radians(theta_deg)
     ax = figures.plot_rodrigues_blackboard(v, k, theta, title="blackboard")
-    label = next(t for t in ax.texts if t.get_text() == r"$\vec v_{rot}$")
     par = k * (k @ v)
-    expected = par + 1.2 * (rt.rodrigues(v, k, theta) - par)
-    assert np.allclose(label.get_position_3d(), expected)
+    ends = {r"$\vec v$": v, r"$\vec v_\parallel$": par, r"$\vec v_\perp$": v,
+            r"$\vec k\times\vec v$": par + np.cross(k, v),
+            r"$\vec v_{rot}$": rot.rodrigues(v, k, theta)}
+    for name, end in ends.items():
+        (shaft,) = lines_with(ax, f"vector:{name}")
+        assert np.allclose(np.array(shaft.get_data_3d())[:, 1], end), name
+    assert set(ends) | {r"$\vec k$"} <= {t.get_text() for t in ax.texts}
     ax.figure.canvas.draw()
-    assert not figure_checks.overlapping_labels(ax.figure)
+    found = figure_checks.problems(ax.figure, ax.figure.canvas.get_renderer())
+    assert not any(found.values()), found
 
 
 def test_errors_near_singular_draws_both_recipes_and_the_guides():

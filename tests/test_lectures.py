@@ -552,28 +552,11 @@ FIGURE_FINDINGS = {
     "legends": "a legend swatch has a colour or line style that nothing drawn has",
     "end_on": "a labelled axis is drawn end-on (a dot, its label on the origin)",
 }
-#: (lecture, finding) pairs of lectures 05-08 that the figure checks flag today: their figures
-#: are being redrawn on branch lect-b (lectures 05-08); expected failures until that lands, not
-#: strict, so the suite stays green whichever branch is merged first.
-FIGURES_REDRAWN_ON_LECT_B: set[tuple[str, str]] = {
-    ("06-quaternions", "legends"),  # plot_orientation_paths: grey swatches for coloured frames
-    ("07-rodrigues", "covers"),  # labels placed by hand (label_point) on the vectors' arrows
-}
-
-
-def _figure_cases():
-    for finding in FIGURE_FINDINGS:
-        for lecture in LECTURES:
-            marks = ()
-            if (lecture, finding) in FIGURES_REDRAWN_ON_LECT_B:
-                marks = pytest.mark.xfail(
-                    reason=f"{lecture}: its figures are redrawn on branch lect-b "
-                           "(lectures 05-08)", strict=False)
-            yield pytest.param(lecture, finding, marks=marks, id=f"{lecture}-{finding}")
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("lecture,finding", list(_figure_cases()))
+@pytest.mark.parametrize("finding", list(FIGURE_FINDINGS))
+@pytest.mark.parametrize("lecture", LECTURES)
 def test_figures_are_readable(executed, lecture, finding):
     """Labels clear of arrows and lines, legends that match, no labelled axis seen end-on."""
     figures = executed[lecture]["figures"]
