@@ -4,8 +4,9 @@ Every notebook in ``course/`` is picked up automatically (parametrised by file n
 tests:
 
 * **static** (fast): stored without outputs and execution counts; the lecture derives with
-  ``rotations.symbolic``, draws with ``rotations.plotting`` (no plotting code pasted into the
-  notebook) and calls ``rp.notebook_figures()``; it has an "Errata" box for each mistake of the
+  ``rotations.symbolic``, draws with ``lectures.figures`` (the course-side figures, built on
+  ``rotations.plotting``; no plotting code pasted into the notebook) and calls
+  ``figures.notebook_figures()``; it has an "Errata" box for each mistake of the
   notes that it corrects (at least as many as listed in ``EXPECTED_ERRATA``, each followed by
   the sympy cell that shows it), and no formula in a box continues onto the next ``> `` line
   (that renders a stray ``>``); code lines fit the notebook column (88 characters); no tool is
@@ -20,10 +21,12 @@ tests:
   (nbclient, 120 s per cell) with no error; it writes **nothing to stderr**, at least one real
   figure (an ``image/png`` output of at least 200 x 150 pixels, a static PNG, not an ipympl
   canvas), printed lines of at most 88 characters; the text labels of every figure it draws
-  (interactive ones included) do not overlap (``tests/figure_checks.py``, measured by a draw
-  hook injected before the first cell); its unanswered questions say "Not answered yet"; and,
-  run in a kernel of their own after the lecture's first cell, each question's wrong answer
-  gets "Not yet right" and a message, its right answer "Well done".
+  (interactive ones included) do not overlap, no label is crossed by an arrow or a line, every
+  legend swatch matches what is drawn, and no labelled axis is drawn end-on
+  (``tests/figure_checks.py``, measured by a draw hook injected before the first cell); its
+  unanswered questions say "Not answered yet"; and, run in a kernel of their own after the
+  lecture's first cell, each question's wrong answer gets "Not yet right" and a message, its
+  right answer "Well done".
 
 The stderr policy. nbgrader scores a test cell that writes to stderr 0, and a learner reads
 stderr as "something went wrong", so lectures never let warnings leak: a cell that demonstrates
@@ -74,11 +77,12 @@ EXPECTED_ERRATA = {
     "01-fixed-angles": 0,
     # section 2: the angle labels of R_x'y'z'(gamma, beta, alpha) = R_x(alpha) R_y(beta) R_z(gamma)
     "02-euler-angles": 1,
-    # section 3: "All representations yield the same rotation"
-    "03-conventions": 1,
-    # section 4: the labels "W B H_G"; "Row operations"; the translation (8, 1, 0) -> (8, 1, -1);
-    # "the order used here is not relevant"; R_z R_y R_z / "same order zyz" for Z-X-Z
-    "04-homogeneous-transforms": 5,
+    # section 3: none ("All representations yield the same rotation" is right but terse: a Note)
+    "03-conventions": 0,
+    # section 4: the labels "W B H_G"; the translation (8, 1, 0) -> (8, 1, -1); R_z R_y R_z /
+    # "same order zyz" for Z-X-Z ("Row operations" and "the order used here is not relevant"
+    # are right but terse: Note boxes)
+    "04-homogeneous-transforms": 3,
     # sections 5-8: the boxes written by the lectures' author (one each at the time of writing)
     "05-axis-angle": 1,
     "06-quaternions": 1,
@@ -140,15 +144,15 @@ def test_stored_without_outputs(lecture):
 
 
 def aliases(code: str) -> tuple[set[str], set[str]]:
-    """Names under which a notebook imports the package ``rotations`` and ``rotations.plotting``."""
+    """Names under which a notebook imports the package ``rotations`` and the lectures' figures
+    ``lectures.figures``."""
     ref, plot = set(), set()
     for m in re.finditer(r"^\s*import rotations(?: as (\w+))?\s*$", code, re.MULTILINE):
         ref.add(m.group(1) or "rotations")
-    for m in re.finditer(r"^\s*from rotations import plotting(?: as (\w+))?", code, re.MULTILINE):
-        plot.add(m.group(1) or "plotting")
-    for m in re.finditer(r"^\s*import rotations\.plotting as (\w+)", code, re.MULTILINE):
+    for m in re.finditer(r"^\s*from lectures import figures(?: as (\w+))?", code, re.MULTILINE):
+        plot.add(m.group(1) or "figures")
+    for m in re.finditer(r"^\s*import lectures\.figures as (\w+)", code, re.MULTILINE):
         plot.add(m.group(1))
-    plot |= {f"{r}.plotting" for r in ref}
     return ref, plot
 
 
@@ -168,9 +172,9 @@ def test_derives_with_sympy_and_draws_with_the_shared_helper(lecture):
                      re.MULTILINE), f"{lecture}: derive with rotations.symbolic"
     ref, plot = aliases(code)
     assert ref, f"{lecture}: import the reference package (import rotations as ...)"
-    assert _uses(plot, r"plot_\w+\(", code), f"{lecture}: no figure from rotations.plotting"
+    assert _uses(plot, r"plot_\w+\(", code), f"{lecture}: no figure from lectures.figures"
     # no plotting code pasted into the notebook: figures come from the shared helper
-    # (rotations.plotting has new_panels/plot_curves for 2D line plots too)
+    # (lectures.figures has new_panels/plot_curves for 2D line plots too)
     pasted = [
         src.splitlines()[0][:60] for src in code_sources(nb)
         if re.search(r"^\s*(import matplotlib|from matplotlib|from mpl_toolkits)|\bplt\.|"
@@ -179,7 +183,7 @@ def test_derives_with_sympy_and_draws_with_the_shared_helper(lecture):
     ]
     assert not pasted, (
         f"{lecture}: plotting code pasted into cells starting {pasted}; "
-        "draw with rotations.plotting (plot_frame, plot_curves, ...)"
+        "draw with lectures.figures (plot_frame, plot_curves, ...)"
     )
 
 
@@ -345,7 +349,7 @@ def test_figures_are_crisp_and_turnable(lecture):
     code = "\n".join(code_sources(read_cached(lecture)))
     ref, plot = aliases(code)
     assert _uses(plot, r"notebook_figures\(", code), (
-        f"{lecture}: call rp.notebook_figures() in the first cell (after %matplotlib inline): "
+        f"{lecture}: call figures.notebook_figures() in the first cell (after %matplotlib inline): "
         "retina PNGs headless, figures a learner can turn in JupyterLab"
     )
 
@@ -516,7 +520,7 @@ def test_notebook_figures_is_static_under_nbconvert_execute():
     from nbconvert.preprocessors import ExecutePreprocessor
 
     nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(
-        "%matplotlib inline\nfrom rotations import plotting as rp\nprint(rp.notebook_figures())")])
+        "%matplotlib inline\nfrom lectures import figures\nprint(figures.notebook_figures())")])
     nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3",
                                  "language": "python"}
     ExecutePreprocessor(timeout=CELL_TIMEOUT).preprocess(
@@ -540,6 +544,30 @@ def test_figure_labels_do_not_overlap(executed, lecture):
     assert not clashes, (
         f"{lecture}: text labels print over each other (tests/figure_checks.py):\n  "
         + "\n  ".join(clashes))
+
+
+#: What the figure checks find besides text over text (tests/figure_checks.py, ``problems``).
+FIGURE_FINDINGS = {
+    "covers": "a label is crossed by an arrow, an arrowhead or a line",
+    "legends": "a legend swatch has a colour or line style that nothing drawn has",
+    "end_on": "a labelled axis is drawn end-on (a dot, its label on the origin)",
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("finding", list(FIGURE_FINDINGS))
+@pytest.mark.parametrize("lecture", LECTURES)
+def test_figures_are_readable(executed, lecture, finding):
+    """Labels clear of arrows and lines, legends that match, no labelled axis seen end-on."""
+    figures = executed[lecture]["figures"]
+    nb = executed[lecture]["nb"]
+    cell_of = {c.get("execution_count"): i for i, c in enumerate(nb.cells)
+               if c.cell_type == "code"}
+    assert figures, f"{lecture}: no figure was drawn"
+    found = [f"cell {cell_of.get(f['cell'], '?')} ({f['title'][:60]!r}): {line}"
+             for f in figures for line in f.get(finding, [])]
+    assert not found, (f"{lecture}: {FIGURE_FINDINGS[finding]} (tests/figure_checks.py):\n  "
+                       + "\n  ".join(found))
 
 
 @pytest.mark.slow
