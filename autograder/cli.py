@@ -70,10 +70,14 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("grade", parents=[course], help="grade a class's submissions (instructors)",
                        description="Grade SUBMISSIONS (one folder per student with that "
                                    "assignment's notebooks) with nbgrader, in parallel. "
-                                   "SUBMISSIONS is only read. Writes OUT/grades.csv, "
-                                   "OUT/feedback/<student>/<notebook>.html, OUT/summary.md, "
-                                   "OUT/test_pass_rates.csv, OUT/score_histogram.png, "
-                                   "OUT/grading.log and nbgrader's working course OUT/work/.")
+                                   "SUBMISSIONS is only read. OUT holds a whole course: "
+                                   "OUT/grades.csv and OUT/test_pass_rates.csv (every "
+                                   "assignment graded into OUT; a run replaces its own "
+                                   "assignment's rows), OUT/feedback/<student>/<assignment>/"
+                                   "<notebook>.html, OUT/summary.md and OUT/reports/"
+                                   "<assignment>/ (summary.md, score_histogram.png, "
+                                   "grading.log), the gradebook and nbgrader's autograded/ "
+                                   "and submitted/.")
     p.add_argument("assignment", metavar="ASSIGNMENT")
     p.add_argument("submissions", type=Path, metavar="SUBMISSIONS")
     p.add_argument("--out", type=Path, required=True, metavar="OUT")
@@ -178,19 +182,40 @@ def cmd_grade(args) -> int:
     from .grading.intake import IntakeError
     from .grading.roster import RosterError
 
+    out = Path(args.out).resolve()
     try:
         rows, info = grade_submissions(args.course, args.assignment, args.submissions, args.out,
                                        opts)
+        seconds = time.perf_counter() - start
+        line = write_reports(rows, info, out, seconds)
     except (IntakeError, RosterError) as exc:
         raise UsageError(str(exc)) from None
     except GradebookError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
-    seconds = time.perf_counter() - start
-    line = write_reports(rows, info, Path(args.out).resolve(), seconds)
+    except OSError as exc:
+        print(f"error: {_os_error(exc, out)}", file=sys.stderr)
+        return 1
     print(f"{line}; {seconds:.1f} s. Wrote {Path(args.out) / 'grades.csv'}, "
-          f"{Path(args.out) / 'summary.md'} and the feedback in {Path(args.out) / 'feedback'}/")
+          f"{Path(args.out) / 'reports' / info.name / 'summary.md'} and the feedback in "
+          f"{Path(args.out) / 'feedback'}/<student>/{info.name}/")
     return 0
+
+
+def _os_error(exc: OSError, out: Path) -> str:
+    """One line for a file that could not be written: which file, why, what to do."""
+    import errno
+
+    where = exc.filename or out
+    what = exc.strerror or str(exc)
+    if exc.errno in (errno.ENOSPC, errno.EDQUOT):
+        todo = "free space on that disk (or give another --out)"
+    elif exc.errno in (errno.EROFS, errno.EACCES, errno.EPERM):
+        todo = "make it writable, or give another --out"
+    else:
+        todo = "fix that, or give another --out"
+    return (f"cannot write {where}: {what}; {todo}, then run grade again (what the "
+            "gradebook has recorded stays)")
 
 
 def cmd_export(args) -> int:

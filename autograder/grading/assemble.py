@@ -10,7 +10,11 @@ grader does not run the submitted notebook as it is but assembles one from
   once, in its place;
 * the **submission** for every answer cell: all of the student's cells that carry that cell's
   ``grade_id`` (a duplicated answer cell runs both copies, in the student's order, as it did
-  for the student), each followed by the student's own extra cells that came after it.
+  for the student), each followed by the student's own extra cells that came after it.  A
+  further copy that the student put after a later cell of the source (the answer's test) runs
+  where the student put it, as Jupyter's Run All would run it: after that test.
+* a locked code cell the student changed (an import added) runs as the instructor's cell,
+  then the student's version of it, as the student's own code.
 
 Extra cells the student added before the first known cell run first. An answer cell the
 student deleted is simply absent (its tests then fail on a missing name). The result lists,
@@ -52,18 +56,35 @@ class Assembled:
     deleted: list[str]         # answer cells absent from the submission
 
 
+def _text(source: str) -> str:
+    return "\n".join(" ".join(line.split()) for line in str(source).splitlines()
+                     if line.strip())
+
+
 def assemble(student_nb, source_nb, harness: dict[str, str]) -> Assembled:
     """Assemble the notebook to run; ``harness[grade_id]`` is each test cell's harness code."""
     src_ids = {nbgrader_meta(c).get("grade_id"): cell_role(c) for c in source_nb.cells
                if nbgrader_meta(c).get("grade_id")}
+    position = {nbgrader_meta(c).get("grade_id"): i for i, c in enumerate(source_nb.cells)
+                if nbgrader_meta(c).get("grade_id")}
+    locked_code = {nbgrader_meta(c)["grade_id"]: _text(c.source) for c in source_nb.cells
+                   if nbgrader_meta(c).get("grade_id") and cell_role(c) == "locked"
+                   and c.get("cell_type") == "code"}
     answers: dict[str, list] = {}
     extras: dict[str | None, list] = {None: []}
     anchor = None
     counts: dict[str, int] = {}
+    furthest = -1  # the latest place in the source of a known cell met so far
     for cell in student_nb.cells:
         gid = nbgrader_meta(cell).get("grade_id")
         if gid in src_ids:
             counts[gid] = counts.get(gid, 0) + 1
+            if src_ids[gid] == "answer" and counts[gid] > 1 and furthest > position[gid]:
+                # a further copy put after a cell that follows the answer (its test): Run All
+                # runs it there, after that test, so it runs there
+                extras.setdefault(anchor, []).append(cell)
+                continue
+            furthest = max(furthest, position[gid])
             if src_ids[gid] == "answer":
                 # each copy of an answer cell is its own anchor for the extras after it
                 key = f"{gid}#{counts[gid]}"
@@ -72,6 +93,12 @@ def assemble(student_nb, source_nb, harness: dict[str, str]) -> Assembled:
             else:
                 anchor = gid
             extras.setdefault(anchor, [])
+            if gid in locked_code and _text(cell.get("source", "")) != locked_code[gid]:
+                # a line the student added to a locked cell (an import) runs right after the
+                # instructor's cell, as the student's own code
+                mine = copy.deepcopy(cell)
+                mine.get("metadata", {}).pop("nbgrader", None)
+                extras[anchor].append(mine)
             continue
         if cell.get("cell_type") == "code" or cell.get("cell_type") == "markdown":
             extras.setdefault(anchor, []).append(cell)

@@ -69,7 +69,7 @@ from nbgrader import api as nbapi
 from nbgrader import utils as nbutils
 from sqlalchemy import event
 from sqlalchemy.engine import make_url
-from sqlalchemy.exc import IntegrityError, OperationalError
+from sqlalchemy.exc import DatabaseError, IntegrityError, OperationalError
 from sqlalchemy.orm import Session
 
 from .results import NotebookResult
@@ -252,11 +252,26 @@ class ClassGradebook:
                         "Wait for the other run to finish (or give a longer busy timeout); "
                         "for several graders at once use PostgreSQL (--db postgresql://...)."
                     ) from exc
+                if "disk is full" in text or "disk I/O error" in text:
+                    raise GradebookError(
+                        f"{what}: the gradebook {describe_url(self.db_url)} cannot be written "
+                        f"({text}); free space on its disk, then run again (what it has "
+                        "recorded stays)") from exc
+                if "readonly database" in text or "unable to open database" in text:
+                    raise GradebookError(
+                        f"{what}: the gradebook {describe_url(self.db_url)} cannot be written "
+                        f"({text}); make it and its folder writable, or give another --out "
+                        "or --db") from exc
                 if not self.postgres or attempt == RETRIES - 1:
                     raise
             except IntegrityError:
                 if not self.postgres or attempt == RETRIES - 1:
                     raise
+            except DatabaseError as exc:
+                raise GradebookError(
+                    f"{what}: the gradebook {describe_url(self.db_url)} is damaged or not a "
+                    f"gradebook ({exc.orig}); it was left as it is: move it away and restore "
+                    "it from a backup, or give another --out or --db") from exc
             time.sleep(0.05 * (attempt + 1))
         raise AssertionError("unreachable")  # pragma: no cover
 

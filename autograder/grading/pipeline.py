@@ -30,14 +30,17 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import errno
 import multiprocessing
 import os
 import re
 import shutil
 import signal
+import stat
 import sys
 import tempfile
 import time
+import unicodedata
 from collections import deque
 from dataclasses import dataclass, field
 from multiprocessing.connection import wait
@@ -56,8 +59,10 @@ __all__ = ["Assignment", "GradeOptions", "Row", "STATUSES", "grade_notebook",
 WORK_MARKER = ".autograder-work"
 #: Seconds a worker may exceed the notebooks' own time bounds before it is killed.
 HARD_GRACE = 60
-#: Largest file accepted as a notebook (bytes); bigger is ``invalid``.
-MAX_NOTEBOOK_BYTES = 50 * 1024 * 1024
+#: Largest file read as a notebook (bytes), saved outputs included; bigger is ``invalid``.
+MAX_NOTEBOOK_BYTES = 512 * 1024 * 1024
+#: Most code and text the cells of a notebook may hold (bytes); more is ``invalid``.
+MAX_SOURCE_BYTES = 4 * 1024 * 1024
 #: Folders of SUBMISSIONS that are not students (made by tools, not by people).
 NOT_STUDENTS = {".ipynb_checkpoints", ".git", "__MACOSX", "__pycache__"}
 #: Where the kernel-side harness is mounted inside the sandbox.
@@ -78,6 +83,9 @@ class SourceNotebook:
     manual: list[tuple[str, float]] = field(default_factory=list)
     #: functions the assignment does not allow (``check_integrity(..., forbidden=[...])``)
     forbidden: list[str] = field(default_factory=list)
+    #: the released notebook (what learners start from): its cells' nbgrader metadata is
+    #: what a submission's cells are read with (:func:`prepare_submission`)
+    released: object = None
 
     @property
     def max_score(self) -> float:
@@ -133,7 +141,7 @@ def load_source_notebook(path: Path, released: Path | None, visible_only: bool =
             known[gid].add(cell.source.strip())
         elif cell_role(cell) == "answer" and gid:
             stubs[gid] = cell.source
-    return SourceNotebook(path.stem, nb, tests, known, stubs, manual, forbidden)
+    return SourceNotebook(path.stem, nb, tests, known, stubs, manual, forbidden, rel)
 
 
 def load_assignment(course: Path, assignment: str, visible_only: bool = False) -> Assignment:
@@ -169,30 +177,196 @@ class GradeOptions:
     resume: bool = True
 
 
+def _read_regular_file(path: Path, limit: int) -> bytes:
+    """The bytes of ``path`` if it is a regular file of at most ``limit`` bytes; never
+    follows a symbolic link (``ValueError`` saying what it is instead)."""
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK)
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise ValueError("a symbolic link, not a file: not followed") from None
+        raise ValueError(f"cannot be opened ({exc.strerror})") from None
+    with os.fdopen(fd, "rb") as fh:
+        info = os.fstat(fh.fileno())
+        if not stat.S_ISREG(info.st_mode):
+            raise ValueError("not a regular file")
+        if info.st_size == 0:
+            raise ValueError("the file is empty")
+        if info.st_size > limit:
+            raise ValueError(f"the file is {info.st_size / 1e6:.0f} MB, more than a notebook "
+                             f"can be (at most {limit / 1e6:.0f} MB, saved outputs included)")
+        return fh.read(limit + 1)
+
+
+def _strip_outputs(data: dict) -> None:
+    """Drop saved outputs (the grader runs the notebook itself) of nbformat 3 and 4 cells."""
+    cells = data.get("cells") if isinstance(data.get("cells"), list) else []
+    for sheet in data.get("worksheets") or []:
+        if isinstance(sheet, dict) and isinstance(sheet.get("cells"), list):
+            cells = cells + sheet["cells"]
+    for cell in cells:
+        if isinstance(cell, dict):
+            if "outputs" in cell:
+                cell["outputs"] = []
+            for key in ("execution_count", "prompt_number"):
+                if key in cell:
+                    cell[key] = None
+            cell.pop("attachments", None)
+
+
+def _clean_metadata(nb) -> int:
+    """Make each cell's metadata what the grader can read: a mapping, with an ``nbgrader``
+    mapping whose ``grade_id`` is text, or none.  Returns how many cells needed it."""
+    fixed = 0
+    for cell in nb.cells:
+        meta = cell.get("metadata")
+        if not isinstance(meta, dict):
+            cell["metadata"], fixed = {}, fixed + 1
+            continue
+        if "nbgrader" not in meta:
+            continue
+        nbg = meta["nbgrader"]
+        if not isinstance(nbg, dict) or not isinstance(nbg.get("grade_id", ""), str):
+            del meta["nbgrader"]
+            fixed += 1
+    if not isinstance(nb.get("metadata"), dict):
+        nb["metadata"], fixed = {}, fixed + 1
+    return fixed
+
+
 def read_notebook_file(path: Path):
-    """The notebook at ``path`` (nbformat 4); ``ValueError`` saying why when it is unreadable."""
+    """The notebook at ``path`` (nbformat 4, saved outputs dropped); ``ValueError`` saying why
+    when it is unreadable.  Only a regular file is read (a symbolic link is refused), and no
+    error quotes the file's content.  What counts against the bounds is what runs: the file
+    may hold up to :data:`MAX_NOTEBOOK_BYTES` of saved outputs, its cells' source at most
+    :data:`MAX_SOURCE_BYTES`."""
+    import json
+
     import nbformat
 
-    size = path.stat().st_size
-    if size == 0:
-        raise ValueError("the file is empty")
-    if size > MAX_NOTEBOOK_BYTES:
-        raise ValueError(f"the file is {size / 1e6:.0f} MB, more than a notebook can be")
+    raw = _read_regular_file(Path(path), MAX_NOTEBOOK_BYTES)
     try:
-        text = path.read_bytes().decode("utf-8")
+        text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise ValueError(f"not UTF-8 text ({exc.reason} at byte {exc.start})") from exc
+        raise ValueError(f"not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    del raw
     try:
-        nb = nbformat.reads(text, as_version=4)
-    except Exception as exc:
-        raise ValueError(f"not a Jupyter notebook ({type(exc).__name__}: "
-                         f"{str(exc).splitlines()[0] if str(exc) else ''})") from exc
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"not a Jupyter notebook (not JSON: {exc.msg} at line {exc.lineno}, "
+                         f"column {exc.colno})") from None
+    except RecursionError:
+        raise ValueError("not a Jupyter notebook (JSON nested too deeply)") from None
+    del text
+    if not isinstance(data, dict) or not isinstance(data.get("nbformat"), int):
+        raise ValueError("not a Jupyter notebook (no nbformat version)")
+    _strip_outputs(data)
+    try:
+        nb = nbformat.reads(json.dumps(data), as_version=4)
+    except Exception as exc:  # noqa: BLE001 - nbformat's messages may quote the content
+        raise ValueError(f"not a Jupyter notebook nbformat can read ({type(exc).__name__})"
+                         ) from None
     if not isinstance(nb.get("cells"), list):
         raise ValueError("not a Jupyter notebook (no list of cells)")
+    size = 0
     for cell in nb.cells:
         if not isinstance(cell, dict) or not isinstance(cell.get("source", ""), str):
             raise ValueError("not a Jupyter notebook (a cell without source text)")
+        size += len(cell.get("source", ""))
+    if size > MAX_SOURCE_BYTES:
+        raise ValueError(f"its cells hold {size / 1e6:.1f} MB of code and text, more than a "
+                         f"notebook can (at most {MAX_SOURCE_BYTES / 1e6:.0f} MB)")
+    _clean_metadata(nb)
     return nb
+
+
+def _cell_key(cell) -> tuple[str, str]:
+    """A cell's type and source with its whitespace normalised (to recognise copies)."""
+    lines = (" ".join(line.split()) for line in str(cell.get("source", "")).splitlines())
+    return cell.get("cell_type", ""), "\n".join(x for x in lines if x)
+
+
+def _similarity(a: str, b: str) -> float:
+    import difflib
+
+    return difflib.SequenceMatcher(None, a, b, autojunk=False).ratio()
+
+
+def prepare_submission(nb, source: SourceNotebook) -> list[str]:
+    """Read the submission's cells as the release defines them; returns flags saying what
+    was restored.  The submission is changed in place.
+
+    - A cell carrying a grade id of the release gets the release's nbgrader metadata (points,
+      roles and checksums are the instructor's, whatever the student's copy says); a cell
+      with nbgrader metadata the release does not know is the student's own cell.
+    - Cells without nbgrader metadata (a solved notebook pasted into a fresh notebook) are
+      matched to the release's cells whose grade ids are missing: by content (a copied test
+      or instruction cell is recognised as the release's), and each answer by its place
+      between recognised cells, so a written answer still reaches its slot.
+    """
+    import copy
+    import difflib
+
+    rel = source.released if source.released is not None else source.nb
+    if rel is None:
+        return []
+    released = {nbgrader_meta(c).get("grade_id"): c for c in rel.cells
+                if nbgrader_meta(c).get("grade_id")}
+    flags, restored = [], []
+    for cell in nb.cells:
+        meta = cell.get("metadata", {})
+        gid = nbgrader_meta(cell).get("grade_id")
+        if gid in released:
+            want = copy.deepcopy(dict(nbgrader_meta(released[gid])))
+            if dict(meta.get("nbgrader", {})) != want and gid not in restored:
+                restored.append(gid)
+            meta["nbgrader"] = want
+        elif "nbgrader" in meta:
+            del meta["nbgrader"]
+    if restored:
+        flags.append("metadata-restored:" + ",".join(restored))
+
+    present = {nbgrader_meta(c).get("grade_id") for c in nb.cells} - {None}
+    absent = {gid for gid in released if gid not in present}
+    if not absent:
+        return flags
+    rel_keys = [_cell_key(c) for c in rel.cells]
+    mine = [c for c in nb.cells]
+    stu_keys = [("#", nbgrader_meta(c)["grade_id"]) if nbgrader_meta(c).get("grade_id")
+                else _cell_key(c) for c in mine]
+    matched: list[str] = []
+
+    def take(rel_cell, cell) -> None:
+        gid = nbgrader_meta(rel_cell)["grade_id"]
+        cell.setdefault("metadata", {})["nbgrader"] = copy.deepcopy(dict(nbgrader_meta(rel_cell)))
+        absent.discard(gid)
+        matched.append(gid)
+
+    ops = difflib.SequenceMatcher(None, rel_keys, stu_keys, autojunk=False).get_opcodes()
+    for op, i1, i2, j1, j2 in ops:
+        if op == "equal":
+            for rel_cell, cell in zip(rel.cells[i1:i2], mine[j1:j2], strict=True):
+                if nbgrader_meta(rel_cell).get("grade_id") in absent:
+                    take(rel_cell, cell)
+        elif op == "replace":
+            free = [c for c in mine[j1:j2] if not nbgrader_meta(c).get("grade_id")]
+            for rel_cell in rel.cells[i1:i2]:
+                gid = nbgrader_meta(rel_cell).get("grade_id")
+                if gid not in absent:
+                    continue
+                same = [c for c in free if c.get("cell_type") == rel_cell.get("cell_type")]
+                if not same:
+                    continue
+                stub = _cell_key(rel_cell)[1]
+                best = max(same, key=lambda c: _similarity(stub, _cell_key(c)[1]))
+                if cell_role(rel_cell) != "answer" and _similarity(
+                        stub, _cell_key(best)[1]) < 0.6:
+                    continue  # an instruction or test cell only when it looks like one
+                take(rel_cell, best)
+                free = free[free.index(best) + 1:]  # the student's order is kept
+    if matched:
+        flags.append("matched-by-content:" + ",".join(matched))
+    return flags
 
 
 def kernel_library(where: Path) -> Path:
@@ -406,67 +580,129 @@ class Submission:
     decided: dict[str, Row] = field(default_factory=dict)
 
 
-def _candidates(folder: Path) -> list[Path]:
+def _candidates(folder: Path, links: list[str] | None = None) -> list[Path]:
+    """The notebooks of a student's folder: regular files only, found without following a
+    symbolic link (a link could reach the solutions, another student or any file of the
+    grader's); the links met are added to ``links`` (relative paths)."""
     found = []
-    for p in folder.rglob("*.ipynb"):
-        rel = p.relative_to(folder)
-        if any(part in NOT_STUDENTS for part in rel.parts) or not p.is_file():
-            continue
-        found.append(p)
+    for root, dirs, names in os.walk(folder, followlinks=False):
+        here = Path(root)
+        for name in list(dirs):
+            if (here / name).is_symlink():
+                dirs.remove(name)
+                if links is not None:
+                    links.append((here / name).relative_to(folder).as_posix())
+            elif name in NOT_STUDENTS:
+                dirs.remove(name)
+        for name in names:
+            p = here / name
+            if p.is_symlink():
+                if links is not None:
+                    links.append(p.relative_to(folder).as_posix())
+                continue
+            if name.endswith(".ipynb") and name not in NOT_STUDENTS:
+                found.append(p)
     return sorted(found, key=lambda p: (len(p.relative_to(folder).parts), str(p)))
 
 
-def work_done(path: Path, stubs: dict[str, str]) -> int:
-    """How many answer cells of the notebook at ``path`` differ from the released stub."""
+#: What browsers, Jupyter, the LMSs and people add to a notebook's name when they copy it.
+_COPY_MARKS = re.compile(
+    r"(^copy[ _-]*of[ _-]+)|([ _-]*\(\d+\)$)|([ _-]*copy\d*$)|([ _-]*checkpoint$)"
+    r"|([ _-]+\d{1,2}$)", re.I)
+
+
+def notebook_key(stem: str, copy_marks: bool = False) -> str:
+    """A notebook's name as a person means it: case, spaces, underscores and dashes ignored;
+    with ``copy_marks`` also the marks of a copy (``Copy of ``, `` (1)``, ``-Copy1``,
+    Canvas's ``-1``)."""
+    text = unicodedata.normalize("NFKC", stem).strip()
+    while copy_marks:
+        shorter = _COPY_MARKS.sub("", text).strip()
+        if shorter == text or not shorter:
+            break
+        text = shorter
+    return re.sub(r"[\W_]+", "", text.lower())
+
+
+def _work(nb, stubs: dict[str, str]) -> tuple[int, int]:
+    """How much work a notebook holds: answer cells changed from the released stub, then the
+    characters written in them and in the student's own cells."""
+    changed, written = set(), 0
+    for cell in nb.cells:
+        gid = nbgrader_meta(cell).get("grade_id")
+        text = str(cell.get("source", "")).strip()
+        if gid in stubs:
+            if text != stubs[gid].strip():
+                changed.add(gid)
+                written += len(text)
+        elif not gid:
+            written += len(text)
+    return len(changed), written
+
+
+def work_done(path: Path, stubs: dict[str, str], source=None) -> tuple[int, int]:
+    """How much work the notebook at ``path`` holds (see :func:`_work`); (-1, 0) when it is
+    unreadable.  With ``source`` the cells are first read as the release defines them."""
     try:
         nb = read_notebook_file(path)
     except (ValueError, OSError):
-        return -1
-    changed = set()
-    for cell in nb.cells:
-        gid = nbgrader_meta(cell).get("grade_id")
-        if gid in stubs and cell.get("source", "").strip() != stubs[gid].strip():
-            changed.add(gid)
-    return len(changed)
+        return -1, 0
+    if source is not None:
+        prepare_submission(nb, source)
+    return _work(nb, stubs)
 
 
 def match_notebooks(folder: Path, info):
     """Map each expected notebook to a file of ``folder``, and flags saying how.
 
-    Among the files named like the notebook (``00-x.ipynb``, ``00-x-Copy1.ipynb``, ``Copy of
-    00-x.ipynb``) the one holding the most work is graded (the exact name, then the newest, on
-    a tie), and the others are named in the flags; when exactly one notebook is missing and
-    exactly one file is left, that file is graded.
+    Names are compared as a person means them (:func:`notebook_key`: ``00 rotation
+    matrices.ipynb``, ``00-rotation-matrices (1).ipynb``, ``Copy of 00_Rotation_Matrices.ipynb``
+    are all ``00-rotation-matrices``).  Among the files of one notebook the one holding the
+    most work is graded (:func:`_work`; the exact name, then the newest, on a tie).  When
+    exactly one notebook is missing and exactly one file is left, that file is graded.  Every
+    other file is named in a flag (``also-handed-in:``, ``unmatched:``), and so is every
+    symbolic link (``link-not-followed:``): nothing handed in goes unmentioned.
     """
     if not isinstance(info, Assignment):  # a list of notebook names: no stubs to compare with
         info = Assignment("?", Path(folder), list(info),
                           {nb: SourceNotebook(nb, None, [], {}, {}) for nb in info})
-    cands = _candidates(folder)
+    links: list[str] = []
+    cands = _candidates(folder, links)
     chosen: dict[str, Path] = {}
     flags: dict[str, list[str]] = {nb: [] for nb in info.notebooks}
-    left = list(cands)
+    keys = {nb: notebook_key(nb) for nb in info.notebooks}
+    # each file to the notebook whose name its own contains, the longest name first
+    owner: dict[Path, str] = {}
+    for p in cands:
+        key, bare = notebook_key(p.stem), notebook_key(p.stem, copy_marks=True)
+        hits = [nb for nb in info.notebooks if keys[nb] and keys[nb] in key]
+        if hits:
+            owner[p] = max(hits, key=lambda nb: (key == keys[nb], bare == keys[nb],
+                                                 len(keys[nb])))
+    left = [p for p in cands if p not in owner]
+    rel = lambda p: p.relative_to(folder).as_posix()  # noqa: E731
     for nb in info.notebooks:
-        close = [p for p in left if nb.lower() in p.stem.lower()]
+        close = [p for p in cands if owner.get(p) == nb]
         if not close:
             continue
-        stubs = info.sources[nb].stub_answers
-        pick = max(close, key=lambda p: (work_done(p, stubs), p.name == f"{nb}.ipynb",
-                                         p.stat().st_mtime, str(p)))
+        src = info.sources[nb]
+        pick = max(close, key=lambda p: (work_done(p, src.stub_answers,
+                                                   src if src.nb is not None else None),
+                                         p.name == f"{nb}.ipynb", p.stat().st_mtime, str(p)))
         chosen[nb] = pick
-        for other in close:
-            left.remove(other)
-            if other != pick:
-                flags[nb].append(f"also-handed-in:{other.relative_to(folder).as_posix()}")
+        flags[nb] += [f"also-handed-in:{rel(other)}" for other in close if other != pick]
     missing = [nb for nb in info.notebooks if nb not in chosen]
     if len(missing) == 1 and len(left) == 1:
         chosen[missing[0]] = left.pop()
     for nb, path in chosen.items():
         if path.name != f"{nb}.ipynb":
-            flags[nb].insert(0, f"renamed:{path.relative_to(folder).as_posix()}")
-    for nb in info.notebooks:
-        if nb not in chosen and left:
-            flags[nb].append("unmatched:" + ",".join(p.relative_to(folder).as_posix()
-                                                       for p in left))
+            flags[nb].insert(0, f"renamed:{rel(path)}")
+    if left:
+        unmatched = "unmatched:" + ",".join(rel(p) for p in left)
+        for nb in [nb for nb in info.notebooks if nb not in chosen] or info.notebooks[:1]:
+            flags[nb].append(unmatched)
+    for nb in info.notebooks[:1]:
+        flags[nb] += [f"link-not-followed:{link}" for link in links]
     return chosen, flags
 
 
@@ -494,30 +730,58 @@ def work_id_for(student_id: str, index: int, taken: set[str]) -> str:
     return f"s{index:04d}-{safe}"
 
 
+def student_name(folder_name: str) -> tuple[str, list[str]]:
+    """The student id of a folder name, and flags: a name that is not UTF-8 (its bytes kept
+    as ``\\xNN``) or holds control characters gets a printable alias."""
+    flags = []
+    try:
+        folder_name.encode("utf-8")
+        name = folder_name
+    except UnicodeEncodeError:
+        name = os.fsencode(folder_name).decode("utf-8", "backslashreplace")
+        flags.append("folder-name-not-utf8")
+    clean = re.sub(r"[\x00-\x1f\x7f]", lambda m: f"\\x{ord(m.group()):02x}", name)
+    if clean != name and not flags:
+        flags.append("folder-name-control-characters")
+    return clean, flags
+
+
 def intake(submissions: Path, info: Assignment) -> list[Submission]:
-    """Every student folder of ``submissions`` (sorted by name), each with what to grade."""
+    """Every student folder of ``submissions`` (sorted by name), each with what to grade.
+
+    A student folder that is a symbolic link is not read (its row says so); inside a folder
+    only regular files are read (:func:`match_notebooks`)."""
     out: list[Submission] = []
     taken: set[str] = set()
     folders = sorted(p for p in submissions.iterdir()
-                     if p.is_dir() and p.name not in NOT_STUDENTS)
+                     if p.name not in NOT_STUDENTS and (p.is_dir() or p.is_symlink()))
     for index, folder in enumerate(folders):
-        student = folder.name
+        student, name_flags = student_name(folder.name)
         sub = Submission(student, work_id_for(student, index, taken))
         taken.add(sub.work_id)
         out.append(sub)
+        if folder.is_symlink():
+            for nb in info.notebooks:
+                sub.decided[nb] = Row(student, info.name, nb, 0.0, info.max_score[nb],
+                                      "invalid", name_flags + ["link-not-followed:."],
+                                      detail="the student's folder is a symbolic link (not "
+                                             "followed: it could point anywhere)")
+            continue
         try:
             chosen, flags = match_notebooks(folder, info)
         except OSError as exc:
             for nb in info.notebooks:
                 sub.decided[nb] = Row(student, info.name, nb, 0.0, info.max_score[nb], "error",
-                                      ["unreadable-folder"], detail=str(exc))
+                                      name_flags + ["unreadable-folder"],
+                                      detail=f"the folder cannot be read ({exc.strerror})")
             continue
         for nb in info.notebooks:
+            flags[nb] = name_flags + flags[nb]
             sub.flags[nb] = flags[nb]
             path = chosen.get(nb)
             if path is None:
                 sub.decided[nb] = Row(student, info.name, nb, 0.0, info.max_score[nb], "missing",
-                                      flags[nb], detail=f"no {nb}.ipynb in {folder.name}/")
+                                      flags[nb], detail=f"no {nb}.ipynb in the folder")
                 continue
             try:
                 parsed = read_notebook_file(path)
@@ -525,7 +789,9 @@ def intake(submissions: Path, info: Assignment) -> list[Submission]:
                 sub.decided[nb] = Row(student, info.name, nb, 0.0, info.max_score[nb], "invalid",
                                       flags[nb], detail=str(exc))
                 continue
-            sub.flags[nb] = flags[nb] + changed_test_cells(parsed, info.sources[nb].known_tests)
+            prepared = prepare_submission(parsed, info.sources[nb])
+            sub.flags[nb] = (flags[nb] + prepared
+                             + changed_test_cells(parsed, info.sources[nb].known_tests))
             sub.to_grade[nb] = path
     return out
 
@@ -539,6 +805,7 @@ def _grade_task(info, task, opts, solutions, lib: Path) -> dict:
         scratch = Path(task["scratch_root"]) / f"{task['index']}-{len(reply)}"
         try:
             student_nb = read_notebook_file(Path(path))
+            prepare_submission(student_nb, info.sources[nb])
             result = grade_notebook(info, nb, task["student_id"], student_nb, scratch, opts,
                                     solutions[nb], lib)
             try:
@@ -574,6 +841,7 @@ def _worker_main(conn, info, opts, solutions, work: str, lib: str, log_path: str
                  parent_end=None, parent_pid: int | None = None) -> None:
     _die_with_parent(parent_end, parent_pid)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent stops us
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the parent's handler
     log = os.open(log_path, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o600)
     os.dup2(log, 1)
     os.dup2(log, 2)
@@ -722,7 +990,7 @@ def _check_sandbox(opts: GradeOptions) -> None:
 def _write_feedback(out: Path, student: str, nb: str, html: str | None, info, row: Row) -> None:
     from html import escape
 
-    dest = out / "feedback" / student
+    dest = out / "feedback" / student / info.name  # nbgrader's layout (generate_feedback's)
     dest.mkdir(parents=True, exist_ok=True)
     if html:
         (dest / f"{nb}.html").write_text(html, encoding="utf-8")
@@ -802,45 +1070,112 @@ def grade_submissions(course: Path, assignment: str, submissions: Path, out: Pat
     if work.exists() and not (work / WORK_MARKER).exists():
         raise UsageError(f"{work} exists and was not made by the autograder; choose another "
                          "--out or remove it")
-    if (out / "feedback").exists() and not (work / WORK_MARKER).exists():
+    if ((out / "feedback").exists() and not (work / WORK_MARKER).exists()
+            and not (out / "gradebook.db").exists()):
         raise UsageError(f"{out / 'feedback'} exists and was not made by the autograder; "
                          "choose another --out or remove it")
     _check_sandbox(opts)
     if opts.seed is None:
         opts = dataclasses.replace(opts, seed=os.environ.get("ROTATIONS_HIDDEN_SEED") or None)
     out.mkdir(parents=True, exist_ok=True)
-    book = ClassGradebook(out, opts.db_url or os.environ.get("ROTATIONS_DB_URL") or None)
-    try:
-        book.record_assignment(assignment, info.folder)
-        run = book.begin_run(assignment, key=f"{submissions}|{out}", resume=opts.resume)
-        if work.exists():
-            shutil.rmtree(work)
-        work.mkdir(parents=True)
-        (work / WORK_MARKER).write_text("made by python -m autograder grade; replaced by the "
-                                        "next run\n")
-        if (out / "feedback").exists() and not run.recorded:
-            shutil.rmtree(out / "feedback")
-        intake_flags: dict[str, list[str]] = {}
-        folder = submissions
-        if _needs_intake(submissions, opts.roster):
-            from .intake import find_submissions
-            from .roster import read_roster
+    with out_lock(out), _terminate_as_interrupt():
+        book = ClassGradebook(out, opts.db_url or os.environ.get("ROTATIONS_DB_URL") or None)
+        try:
+            book.record_assignment(assignment, info.folder)
+            run = book.begin_run(assignment, key=f"{submissions}|{out}", resume=opts.resume)
+            if work.exists():
+                shutil.rmtree(work)
+            work.mkdir(parents=True)
+            (work / WORK_MARKER).write_text("made by python -m autograder grade; replaced by "
+                                            "the next run\n")
+            if not run.recorded:  # a re-grade replaces this assignment's pages, no other's
+                for page in _feedback_of(out, assignment):
+                    shutil.rmtree(page)
+            intake_flags: dict[str, list[str]] = {}
+            folder = submissions
+            if _needs_intake(submissions, opts.roster):
+                from .intake import find_submissions
+                from .roster import read_roster
 
-            roster = read_roster(opts.roster) if opts.roster else None
-            if roster:
-                book.record_students(s.as_gradebook() for s in roster)
-            _, warnings = find_submissions(submissions, info.notebooks, roster,
-                                           assignment=assignment, into=work / "intake",
-                                           flags=intake_flags)
-            for line in warnings:
-                print(f"intake: {line}", file=sys.stderr)
-            (work / "intake-warnings.txt").write_text("".join(w + "\n" for w in warnings))
-            folder = work / "intake"
-        rows = _grade_class(info, folder, out, work, opts, book, run, intake_flags)
-        book.finish_run(run)
-    finally:
-        book.close()
+                roster = read_roster(opts.roster) if opts.roster else None
+                if roster:
+                    book.record_students(s.as_gradebook() for s in roster)
+                _, warnings = find_submissions(submissions, info.notebooks, roster,
+                                               assignment=assignment, into=work / "intake",
+                                               flags=intake_flags)
+                for line in warnings:
+                    print(f"intake: {line}", file=sys.stderr)
+                (work / "intake-warnings.txt").write_text("".join(w + "\n" for w in warnings))
+                folder = work / "intake"
+            rows = _grade_class(info, folder, out, work, opts, book, run, intake_flags)
+            book.finish_run(run)
+        finally:
+            book.close()
     return rows, info
+
+
+def _feedback_of(out: Path, assignment: str) -> list[Path]:
+    """The feedback folders of one assignment: ``OUT/feedback/<student>/<assignment>/``."""
+    root = out / "feedback"
+    if not root.is_dir():
+        return []
+    return [p / assignment for p in sorted(root.iterdir())
+            if not p.is_symlink() and (p / assignment).is_dir()
+            and not (p / assignment).is_symlink()]
+
+
+#: The lock file of an OUT folder that a ``grade`` run is writing (it holds the run's pid).
+LOCK_FILE = ".autograder.lock"
+
+
+@contextlib.contextmanager
+def out_lock(out: Path):
+    """Hold OUT for one ``grade`` run: a second run on the same OUT stops at once with a
+    message naming the running one (its pid, from the lock file) instead of replacing the
+    working folder under it.  The lock is the kernel's (``flock``), so a run that was killed
+    holds nothing."""
+    import fcntl
+
+    path = out / LOCK_FILE
+    fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 200, 0).decode("utf-8", "replace").split()
+            pid = holder[0] if holder else "?"
+            raise UsageError(f"{out} is being graded by another run (pid {pid}, lock file "
+                             f"{path}); wait for it to finish, or grade into another --out"
+                             ) from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()} {time.strftime('%Y-%m-%dT%H:%M:%S')}\n".encode(), 0)
+        yield path
+    finally:
+        os.close(fd)  # releases the lock; the file stays (removing it would race a waiter)
+
+
+@contextlib.contextmanager
+def _terminate_as_interrupt():
+    """SIGTERM (a scheduler, ``kill``) ends the run as Ctrl-C does: the workers and their
+    sandboxes are stopped and the students' scratch is removed by the ``finally`` clauses on
+    the way out; what was recorded stays recorded."""
+    if _in_main_thread():
+        def handler(signum, frame):
+            raise KeyboardInterrupt(f"signal {signum}")
+
+        previous = signal.signal(signal.SIGTERM, handler)
+        try:
+            yield
+        finally:
+            signal.signal(signal.SIGTERM, previous)
+    else:
+        yield
+
+
+def _in_main_thread() -> bool:
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
 
 
 def _grade_class(info, folder: Path, out: Path, work: Path, opts, book, run,

@@ -6,6 +6,7 @@ The end-to-end runs over a class of submissions are in ``test_grading_e2e.py``.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import os
 import time
 from pathlib import Path
@@ -25,7 +26,14 @@ from autograder.grading.pipeline import (
     read_notebook_file,
     work_id_for,
 )
-from autograder.report import GRADES_COLUMNS, pass_rates, write_grades, write_reports
+from autograder.report import (
+    GRADES_COLUMNS,
+    pass_rates,
+    spreadsheet_safe,
+    write_grades,
+    write_log,
+    write_reports,
+)
 
 PILOT = "00-rotation-matrices"
 RELEASED = REPO_ROOT / "exercises" / PILOT / f"{PILOT}.ipynb"
@@ -174,10 +182,71 @@ def test_reports_are_written(tmp_path):
     rows, info = sample_rows()
     line = write_reports(rows, info, tmp_path, 1.0)
     assert "4 students" in line and "1 missing" in line
-    assert (tmp_path / "score_histogram.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    summary = (tmp_path / "summary.md").read_text()
+    reports = tmp_path / "reports" / "a0"
+    assert (reports / "score_histogram.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    summary = (reports / "summary.md").read_text()
     assert "| nb | t2 | 2 | 3 | 1 | 1 | 1 | 33 % |" in summary
-    assert "s4\tnb\tmissing\tno nb.ipynb" in (tmp_path / "grading.log").read_text()
+    # the mean is over the 3 who handed in (3 + 1 + 0.5), the one who did not is counted apart
+    assert "of the 3 students who handed in: mean 1.50" in summary
+    assert "1 students handed in nothing" in summary
+    assert (reports / "grading.log").read_text().splitlines() == [
+        "s3\tnb\ttimeout\t", "s4\tnb\tmissing\tno nb.ipynb"]
+    assert "[a0](reports/a0/summary.md)" in (tmp_path / "summary.md").read_text()
+
+
+def test_grading_log_is_one_line_per_row_whatever_the_detail(tmp_path):
+    rows = [Row("a\nb", "a0", "nb", 0.0, 3.0, "error", [], {}, "Traceback:\n  line 1\n"),
+            Row("c", "a0", "nb", 0.0, 3.0, "invalid", [], {}, "not JSON")]
+    write_log(rows, tmp_path / "grading.log")
+    text = (tmp_path / "grading.log").read_text()
+    assert text.endswith("\n") and text.count("\n") == 2
+    assert text.splitlines()[1] == "c\tnb\tinvalid\tnot JSON"
+
+
+def test_a_second_assignment_keeps_the_first_ones_rows_until_it_is_graded_again(tmp_path):
+    rows, info = sample_rows()
+    write_reports(rows, info, tmp_path, 1.0)
+    other = dataclasses.replace(info, name="a1")
+    write_reports([dataclasses.replace(r, assignment="a1", score=r.score / 2) for r in rows[:2]],
+                  other, tmp_path, 1.0)
+    with open(tmp_path / "grades.csv", newline="") as fh:
+        table = [(r["student_id"], r["assignment"]) for r in csv.DictReader(fh)]
+    assert table == [(f"s{i}", "a0") for i in range(1, 5)] + [("s1", "a1"), ("s2", "a1")]
+    with open(tmp_path / "test_pass_rates.csv", newline="") as fh:
+        rates = [(r["assignment"], r["grade_id"]) for r in csv.DictReader(fh)]
+    assert rates == [("a0", "t1"), ("a0", "t2"), ("a1", "t1"), ("a1", "t2")]
+    assert (tmp_path / "reports" / "a0" / "summary.md").is_file()
+    index = (tmp_path / "summary.md").read_text()
+    assert "reports/a0/summary.md" in index and "reports/a1/summary.md" in index
+    write_reports(rows[:1], info, tmp_path, 1.0)  # a0 again: its rows replaced, a1's kept
+    with open(tmp_path / "grades.csv", newline="") as fh:
+        table = [(r["student_id"], r["assignment"]) for r in csv.DictReader(fh)]
+    assert table == [("s1", "a0"), ("s1", "a1"), ("s2", "a1")]
+
+
+@pytest.mark.parametrize("name", ["=HYPERLINK(\"http://x\")", "+1+1", "-2+3", "@SUM(A1)",
+                                  "\t=1", "-cmd|' /C calc'!A0"])
+def test_student_controlled_cells_are_never_formulas(tmp_path, name):
+    rows = [Row(name, "a0", "nb", -1.5, 3.0, "graded", [f"renamed:{name}.ipynb", name])]
+    write_grades(rows, tmp_path / "grades.csv", "a0")
+    with open(tmp_path / "grades.csv", newline="") as fh:
+        table = list(csv.reader(fh))
+    student, _, _, score_cell, _, _, flag_cell = table[1]
+    assert student == "'" + name and score_cell == "-1.5"  # a number stays a number
+    assert flag_cell.startswith("renamed:")
+    assert spreadsheet_safe(flag_cell.split(" | ")[1]) == spreadsheet_safe(name)
+
+
+def test_names_in_the_summary_are_text_not_html_or_links(tmp_path):
+    rows, info = sample_rows()
+    evil = "<img src=x onerror=alert(1)>[x](javascript:alert(2))|"
+    rows[1].flags = [f"lms:{evil}.ipynb"]
+    rows[1].student_id = "<b>bob</b>"
+    write_reports(rows, info, tmp_path, 1.0)
+    summary = (tmp_path / "reports" / "a0" / "summary.md").read_text()
+    assert "<img" not in summary and "<b>" not in summary and "](javascript" not in summary
+    table_line = next(x for x in summary.splitlines() if "bob" in x)
+    assert table_line.count(" | ") == 3  # the name's "|" does not add a column
 
 
 # -- usage errors: exit 2, nothing graded ----------------------------------------------------
