@@ -223,7 +223,7 @@ def cmd_export(args) -> int:
 
     from .grading.export import export
     from .grading.gradebook import describe_url
-    from .grading.roster import RosterError, read_roster
+    from .grading.roster import RosterError, canvas_assignment_ids, read_roster
 
     url = args.db or (None if args.gradebook else os.environ.get("ROTATIONS_DB_URL"))
     if url is None:
@@ -241,10 +241,11 @@ def cmd_export(args) -> int:
                          "the folder that holds gradebook.db (or --db URL)")
     try:
         roster = read_roster(args.roster) if args.roster else None
+        canvas_ids = canvas_assignment_ids(args.roster) if args.roster else {}
     except RosterError as exc:
         raise UsageError(str(exc)) from None
     dest = args.to or str((args.gradebook or Path.cwd()) / f"export-{args.format}.csv")
-    count = export(url, args.format, dest, roster)
+    count = export(url, args.format, dest, roster, canvas_ids)
     if dest != "-":
         print(f"exported {count} students from {describe_url(url)} as {args.format} to {dest}")
     return 0

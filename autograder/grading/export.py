@@ -14,10 +14,16 @@ Formats (:data:`FORMATS`):
   ``Final Points`` (a column Canvas computes itself and ignores on import); the second row is
   Canvas's ``Points Possible``.  Canvas finds each student by ``ID`` (the Canvas user id,
   the roster's ``lms_user_id``), ``SIS User ID`` or ``SIS Login ID`` (the roster's, else the
-  student id); an empty score changes nothing in Canvas.
+  student id); an empty score changes nothing in Canvas.  Canvas finds an assignment by a
+  column headed ``Name (canvas id)`` (a header without the id creates a new assignment): when
+  the roster is a Canvas gradebook export, each assignment whose name matches one of its
+  columns (case, spaces and punctuation aside) is exported under that column's header.
 - ``moodle``: ``First name, Last name, ID number, Email address``, one column per assignment,
   then ``Total``; in Moodle's "Import grades: CSV file" map ``ID number`` (the student id) or
   ``Email address`` to the user, and each assignment column to its grade item.
+
+No cell is ever a spreadsheet formula: text that starts with ``=``, ``+``, ``-`` or ``@`` (a
+name a student chose) gets a leading ``'`` (:func:`autograder.report.spreadsheet_safe`).
 """
 
 from __future__ import annotations
@@ -33,7 +39,7 @@ from nbgrader import api as nbapi
 from sqlalchemy.orm import Session
 
 from .gradebook import make_engine
-from .roster import Student
+from .roster import Student, assignment_key
 
 FORMATS = ("csv", "canvas", "moodle")
 
@@ -91,8 +97,16 @@ def _num(value: float | None) -> str:
     return "" if value is None else f"{value:g}"
 
 
-def rows(table: Table, fmt: str) -> list[list[str]]:
-    """The exported rows, header first."""
+def rows(table: Table, fmt: str, canvas_ids: dict[str, str] | None = None) -> list[list[str]]:
+    """The exported rows, header first, every cell safe for a spreadsheet.  ``canvas_ids``:
+    ``{assignment_key(name): "Name (id)"}`` of a Canvas gradebook export (the column headers
+    Canvas's import matches)."""
+    from ..report import spreadsheet_safe
+
+    return [[spreadsheet_safe(cell) for cell in row] for row in _rows(table, fmt, canvas_ids)]
+
+
+def _rows(table: Table, fmt: str, canvas_ids: dict[str, str] | None) -> list[list[str]]:
     if fmt not in FORMATS:
         raise ValueError(f"unknown export format {fmt!r}: expected one of {', '.join(FORMATS)}")
     a = table.assignments
@@ -104,7 +118,8 @@ def rows(table: Table, fmt: str) -> list[list[str]]:
             out.append([s.student_id, s.first_name, s.last_name, s.email,
                         *(score(s.student_id, n) for n in a), _num(table.total(s.student_id))])
     elif fmt == "canvas":
-        out.append(["Student", "ID", "SIS User ID", "SIS Login ID", "Section", *a,
+        titles = [(canvas_ids or {}).get(assignment_key(n), n) for n in a]
+        out.append(["Student", "ID", "SIS User ID", "SIS Login ID", "Section", *titles,
                     "Final Points"])
         out.append(["    Points Possible", "", "", "", "",
                     *(_num(table.max_scores[n]) for n in a),
@@ -121,11 +136,12 @@ def rows(table: Table, fmt: str) -> list[list[str]]:
     return out
 
 
-def export(db_url: str, fmt: str, dest: Path | str, roster: list[Student] | None = None) -> int:
+def export(db_url: str, fmt: str, dest: Path | str, roster: list[Student] | None = None,
+           canvas_ids: dict[str, str] | None = None) -> int:
     """Write the export to ``dest`` (``-`` for stdout); returns the number of students."""
     table = read_table(db_url, roster)
     buffer = io.StringIO()
-    csv.writer(buffer, lineterminator="\n").writerows(rows(table, fmt))
+    csv.writer(buffer, lineterminator="\n").writerows(rows(table, fmt, canvas_ids))
     if str(dest) == "-":
         sys.stdout.write(buffer.getvalue())
     else:

@@ -147,7 +147,10 @@ def _pieces(root: Path, notebooks: list[str], assignment: str | None,
             name = " ".join(m["name"].split())
             if entry.is_dir():
                 for inner in sorted(entry.iterdir()):
-                    if not JUNK.match(inner.name):
+                    if inner.is_symlink():
+                        warnings.append(f"{entry.name}/{inner.name}: a symbolic link, not "
+                                        "followed (not graded)")
+                    elif not JUNK.match(inner.name):
                         pieces.append(_Piece(inner, inner.name, None, "moodle", name,
                                              lms_id=m["pid"]))
             elif m["file"]:
@@ -155,7 +158,7 @@ def _pieces(root: Path, notebooks: list[str], assignment: str | None,
             continue
         if entry.is_dir():
             inner = entry / assignment if assignment else None
-            if inner is not None and inner.is_dir():
+            if inner is not None and inner.is_dir() and not inner.is_symlink():
                 pieces.append(_Piece(inner, "", entry.name, "nbgrader", entry.name))
             else:
                 pieces.append(_Piece(entry, "", entry.name, "folder", entry.name))
@@ -223,15 +226,19 @@ def _attribute(pieces: list[_Piece], students: list[Student] | None,
     for sid, names in sorted(unknown.items()):
         warnings.append(f"{sid}: not on the roster, graded all the same "
                         f"({', '.join(names)})")
-    if students is None:  # Moodle without a roster: two people of one name stay apart
-        ids: dict[str, set[str]] = {}
+    if students is None:  # without a roster: two people of one name stay apart by LMS id
+        ids: dict[tuple[str, str], set[str]] = {}
         for piece in pieces:
-            if piece.how == "moodle":
-                ids.setdefault(piece.student, set()).add(piece.lms_id)
+            if piece.how in ("moodle", "canvas"):
+                ids.setdefault((piece.how, piece.student), set()).add(piece.lms_id)
+        told: set[tuple[str, str]] = set()
         for piece in pieces:
-            if piece.how == "moodle" and len(ids[piece.student]) > 1:
-                warnings.append(f"{piece.label!r} names two Moodle participants: told apart "
-                                f"as {piece.student}-{piece.lms_id}")
+            if piece.how in ("moodle", "canvas") and len(ids[(piece.how, piece.student)]) > 1:
+                lms = "Moodle participants" if piece.how == "moodle" else "Canvas users"
+                if (piece.student, piece.lms_id) not in told:
+                    told.add((piece.student, piece.lms_id))
+                    warnings.append(f"{piece.label!r} names two {lms}: told apart as "
+                                    f"{piece.student}-{piece.lms_id}")
                 piece.student = f"{piece.student}-{piece.lms_id}"
 
 
@@ -256,6 +263,7 @@ def _copy(pieces: list[_Piece], out: Path, students: list[Student] | None,
     for s in students or []:
         folder(s.student_id)
     chosen: dict[tuple[str, str], _Piece] = {}
+    replaced: dict[str, list[str]] = {}  # student -> files an LMS resubmission replaced
     for piece in pieces:
         if piece.student is None:
             continue
@@ -267,9 +275,11 @@ def _copy(pieces: list[_Piece], out: Path, students: list[Student] | None,
         old = chosen.get(key)
         if old is not None:
             newer = max(old, piece, key=lambda p: (p.attempt, p.late, p.source.name))
+            older = piece if newer is old else old
             warnings.append(f"{piece.student}: two files for {piece.dest_name} "
                             f"({old.source.name}, {piece.source.name}): graded the newer, "
                             f"{newer.source.name}")
+            replaced.setdefault(piece.student, []).append(older.source.name)
             if newer is old:
                 continue
         chosen[key] = piece
@@ -278,8 +288,11 @@ def _copy(pieces: list[_Piece], out: Path, students: list[Student] | None,
             if target.exists():
                 shutil.rmtree(target)
             _copytree(piece.source, target, warnings)
+        elif piece.source.is_symlink() or not piece.source.is_file():
+            warnings.append(f"{piece.source.name}: not a regular file (a link?), not read")
+            continue
         else:
-            shutil.copyfile(piece.source, target)
+            shutil.copyfile(piece.source, target, follow_symlinks=False)
         if piece.late:
             warnings.append(f"{piece.student}: {piece.source.name} was handed in LATE")
     if flags is not None:
@@ -288,6 +301,8 @@ def _copy(pieces: list[_Piece], out: Path, students: list[Student] | None,
             if piece.late and "late" not in got:
                 got.append("late")
             got.append(f"lms:{piece.source.name}")
+        for sid, names in sorted(replaced.items()):
+            flags.setdefault(sid, []).extend(f"resubmitted:{name}" for name in names)
     if students is not None:
         empty = [s.student_id for s in students if not any(folders[s.student_id].iterdir())]
         if empty:

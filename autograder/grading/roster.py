@@ -10,6 +10,9 @@
 
 A Canvas gradebook export (``Student, ID, SIS User ID, SIS Login ID, Section, ...``) and a Moodle
 grade export (``First name, Last name, ID number, ..., Email address``) are read as rosters too.
+A Canvas export names its assignments ``Assignment Name (canvas id)``:
+:func:`canvas_assignment_ids` reads those, so that an export for Canvas names the same columns
+and Canvas's import updates those assignments instead of creating new ones.
 """
 
 from __future__ import annotations
@@ -137,3 +140,32 @@ def read_roster(path: Path) -> list[Student]:
         students.append(Student(sid, first, last, get("email"), get("lms_user_id"),
                                 get("sis_user_id"), get("sis_login_id"), get("section")))
     return students
+
+
+_CANVAS_COLUMN = re.compile(r"^(?P<name>.*\S)\s*\((?P<id>\d+)\)\s*$")
+
+
+def assignment_key(name: str) -> str:
+    """An assignment's name compared loosely (case, spaces and punctuation ignored)."""
+    return re.sub(r"[\W_]+", "", name.lower())
+
+
+def canvas_assignment_ids(path: Path) -> dict[str, str]:
+    """The assignments of a Canvas gradebook export: ``{assignment_key(name): "Name (id)"}``
+    for each column headed ``Name (id)``; empty for any other roster."""
+    try:
+        text = Path(path).read_text(encoding="utf-8-sig")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise RosterError(f"cannot read the roster {path}: {exc}") from None
+    rows = list(csv.reader(text.splitlines()[:1]))
+    if not rows:
+        return {}
+    header = [_key(h) for h in rows[0]]
+    if not ("sis_login_id" in header and "student" in header and "id" in header):
+        return {}
+    found = {}
+    for title in rows[0]:
+        m = _CANVAS_COLUMN.match(title.strip())
+        if m:
+            found.setdefault(assignment_key(m["name"]), title.strip())
+    return found

@@ -90,6 +90,49 @@ def test_csv_canvas_and_moodle_layouts(course):
     assert len(plain) == len(moodle) == len(canvas) - 1 == 5
 
 
+def test_a_canvas_roster_with_assignment_ids_names_the_columns_canvas_matches(course, tmp_path):
+    db, _, _ = course
+    export_csv = tmp_path / "canvas-gradebook.csv"
+    export_csv.write_text(
+        "Student,ID,SIS User ID,SIS Login ID,Section,00 Rotation Matrices (4711),"
+        "Quiz 1 (4712),Current Points,Final Points\n"
+        "    Points Possible,,,,,11,5,(read only),(read only)\n"
+        '"Lovelace, Ada",101,S-1,ada,A,,,,\n')
+    from autograder.grading.roster import canvas_assignment_ids
+
+    ids = canvas_assignment_ids(export_csv)
+    canvas = rows(read_table(db, read_roster(export_csv)), "canvas", ids)
+    # the assignment Canvas knows is updated (its id), the one it does not know is created
+    assert canvas[0][5:] == ["00 Rotation Matrices (4711)", SECOND, "Final Points"]
+    plain = tmp_path / "roster.csv"
+    plain.write_text("student_id,first_name\nada,Ada\n")
+    assert canvas_assignment_ids(plain) == {}
+    proc = subprocess.run([sys.executable, "-m", "autograder", "export", "--db", db,
+                           "--format", "canvas", "--roster", str(export_csv), "--to", "-"],
+                          capture_output=True, text=True, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.splitlines()[0].endswith(
+        f"Section,00 Rotation Matrices (4711),{SECOND},Final Points")
+
+
+@pytest.mark.parametrize("fmt", ["csv", "canvas", "moodle"])
+def test_no_exported_cell_is_a_spreadsheet_formula(fmt):
+    from autograder.grading.export import Table
+    from autograder.grading.roster import Student
+
+    evil = ["=HYPERLINK(\"http://evil\",\"x\")", "+SUM(1)", "-2+3", "@cmd", "\t=1"]
+    students = [Student(f"s{i}", first_name=e, last_name=e, email=e, lms_user_id=e,
+                        sis_user_id=e, sis_login_id=e, section=e) for i, e in enumerate(evil)]
+    students.append(Student("=1+1", first_name="Ann"))
+    scores = {(s.student_id, "a"): -1.5 for s in students}
+    table = Table(students, ["a"], {"a": 3.0}, scores)
+    out = rows(table, fmt)
+    cells = [c for row in out for c in row]
+    assert not [c for c in cells if c[:1] in ("=", "+", "@", "\t")]
+    assert all(c == "-1.5" or not c.startswith("-") for c in cells)  # numbers stay numbers
+    assert "-1.5" in cells and "'-2+3" in cells
+
+
 def test_the_export_command(course, tmp_path):
     db, base, _ = course
     dest = tmp_path / "canvas.csv"

@@ -93,7 +93,8 @@ def test_canvas_bulk_download_with_a_roster(tmp_path, roster):
     flags: dict[str, list[str]] = {}
     got, warnings = find_submissions(zpath, NOTEBOOKS, roster, flags=flags)
     assert zpath.read_bytes() == before
-    assert flags == {"jdoe": [f"lms:doejane_12345_900002_{NB}-1.ipynb"],
+    assert flags == {"jdoe": [f"lms:doejane_12345_900002_{NB}-1.ipynb",
+                              f"resubmitted:doejane_12345_900001_{NB}.ipynb"],
                      "rroe": ["late", f"lms:roerichard_LATE_23456_900003_{NB}.ipynb"]}
     assert sorted(got) == ["jdoe", "nobody", "rroe"]  # every roster student, nobody missing
     assert files(got["jdoe"]) == [f"{NB}.ipynb"]
@@ -111,6 +112,55 @@ def test_canvas_bulk_download_with_a_roster(tmp_path, roster):
 def test_canvas_bulk_download_without_a_roster_uses_the_login_names(tmp_path):
     got, warnings = find_submissions(canvas_zip(tmp_path), NOTEBOOKS)
     assert sorted(got) == ["doejane", "roerichard", "strangerzed"]
+
+
+def test_two_canvas_students_of_one_name_stay_apart_by_their_user_ids(tmp_path):
+    path = tmp_path / "canvas.zip"
+    with zipfile.ZipFile(path, "w") as z:
+        z.writestr(f"leejo_101_900001_{NB}.ipynb", notebook("jo of 101"))
+        z.writestr(f"leejo_102_900002_{NB}.ipynb", notebook("jo of 102"))
+        z.writestr(f"leejo_LATE_102_900003_{NB}-1.ipynb", notebook("jo of 102, again"))
+        z.writestr(f"kimal_103_900004_{NB}.ipynb", notebook("al"))
+    got, warnings = find_submissions(path, NOTEBOOKS)
+    assert sorted(got) == ["kimal", "leejo-101", "leejo-102"]
+    assert (got["leejo-101"] / f"{NB}.ipynb").read_text() == notebook("jo of 101")
+    assert (got["leejo-102"] / f"{NB}.ipynb").read_text() == notebook("jo of 102, again")
+    assert any("two Canvas users" in w for w in warnings)
+
+
+def _links_to(secret: Path, other: Path) -> dict[str, Path]:
+    return {f"{NB}.ipynb": secret, "other.ipynb": other, "etc": Path("/etc")}
+
+
+def test_links_in_student_folders_are_never_followed(tmp_path):
+    secret = tmp_path / "solutions.ipynb"
+    secret.write_text(notebook("the instructor's solution"))
+    subs = tmp_path / "subs"
+    (subs / "bo").mkdir(parents=True)
+    (subs / "bo" / f"{NB}.ipynb").write_text(notebook("bo"))
+    (subs / "ada").mkdir()
+    for name, target in _links_to(secret, subs / "bo" / f"{NB}.ipynb").items():
+        (subs / "ada" / name).symlink_to(target)
+    (subs / "cy").symlink_to(subs / "bo")  # a whole student folder that is a link
+    got, warnings = find_submissions(subs, NOTEBOOKS, [])
+    assert files(got["ada"]) == []
+    assert "cy" not in got or files(got["cy"]) == []
+    text = "\n".join(warnings)
+    assert "symbolic link" in text and "the instructor's solution" not in text
+
+
+def test_links_in_an_lms_zip_are_never_unpacked_or_followed(tmp_path, roster):
+    path = tmp_path / "moodle.zip"
+    with zipfile.ZipFile(path, "w") as z:
+        link = zipfile.ZipInfo(f"Jane Doe_501_assignsubmission_file_/{NB}.ipynb")
+        link.external_attr = (0o120777 << 16)
+        z.writestr(link, "/etc/passwd")
+        link = zipfile.ZipInfo(f"doejane_12345_900001_{NB}.ipynb")
+        link.external_attr = (0o120777 << 16)
+        z.writestr(link, "../../solutions/00-rotation-matrices/00-rotation-matrices.ipynb")
+    got, warnings = find_submissions(path, NOTEBOOKS, roster)
+    assert all(files(folder) == [] for folder in got.values())
+    assert any("link" in w for w in warnings)
 
 
 def test_moodle_bulk_download_folders_and_flat_files(tmp_path, roster):
