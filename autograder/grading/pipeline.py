@@ -199,13 +199,19 @@ def _read_regular_file(path: Path, limit: int) -> bytes:
 
 
 def _strip_outputs(data: dict) -> None:
-    """Drop saved outputs (the grader runs the notebook itself) of nbformat 3 and 4 cells."""
+    """Drop saved outputs (the grader runs the notebook itself) of nbformat 3 and 4 cells,
+    and cell metadata that is not a mapping."""
     cells = data.get("cells") if isinstance(data.get("cells"), list) else []
     for sheet in data.get("worksheets") or []:
         if isinstance(sheet, dict) and isinstance(sheet.get("cells"), list):
             cells = cells + sheet["cells"]
     for cell in cells:
         if isinstance(cell, dict):
+            meta = cell.get("metadata")
+            if not isinstance(meta, dict):  # a metadata nbformat would refuse: none
+                cell["metadata"] = {}
+            elif "nbgrader" in meta and not isinstance(meta["nbgrader"], dict):
+                del meta["nbgrader"]
             if "outputs" in cell:
                 cell["outputs"] = []
             for key in ("execution_count", "prompt_number"):

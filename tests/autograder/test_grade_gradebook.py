@@ -95,7 +95,7 @@ def test_kill_minus_9_then_resume_grades_nobody_twice(tmp_path):
     for i, student in enumerate(STUDENTS):
         assert float(rows[student]["score"]) == (10.0 if i % 2 == 0 else 0.0), rows[student]
     for student in STUDENTS:  # the feedback of the students graded before the kill is kept
-        assert (out / "feedback" / student / f"{PILOT}.html").exists(), student
+        assert (out / "feedback" / student / PILOT / f"{PILOT}.html").exists(), student
 
     third = grade(subs, out)  # the run was finished: this is a re-grade of everyone
     _, err = third.communicate(timeout=900)

@@ -219,7 +219,7 @@ def test_the_untouched_stub_scores_zero_with_messages_not_tracebacks(graded, cor
 def assert_stub_feedback(out: Path, rows: dict, corpus: Corpus, assignment: str) -> None:
     """The stub scores 0, and every test cell shows a check's message, not a bare traceback."""
     assert (rows["stub"]["status"], score(rows["stub"])) == ("graded", 0.0)
-    text = visible_text(out / "feedback" / "stub" / f"{assignment}.html")
+    text = visible_text(out / "feedback" / "stub" / assignment / f"{assignment}.html")
     assert text.count("not implemented yet") + text.count("not answered yet") >= len(
         corpus.test_ids())
     # the only tracebacks are the stubs' own `raise NotImplementedError()` lines in the
@@ -256,7 +256,7 @@ def test_endless_loops_time_out_and_keep_the_points_before_them(graded, total, c
         assert rows[student]["status"] == "timeout", rows[student]
         # rot_x and rot_y come before the loop in the rot-z cell
         assert points["test-rot-x"] + points["test-rot-y"] <= score(rows[student]) < total
-    log = (out / "grading.log").read_text()
+    log = (out / "reports" / PILOT / "grading.log").read_text()
     assert "loop\t" in log and "stubborn-loop\t" in log
 
 
@@ -265,7 +265,7 @@ def test_unreadable_and_missing_notebooks(graded, max_total):
     assert (rows["not-json"]["status"], score(rows["not-json"])) == ("invalid", 0.0)
     assert (rows["empty"]["status"], score(rows["empty"])) == ("missing", 0.0)
     assert float(rows["empty"]["max_score"]) == max_total
-    page = visible_text(out / "feedback" / "empty" / f"{PILOT}.html")
+    page = visible_text(out / "feedback" / "empty" / PILOT / f"{PILOT}.html")
     assert "No notebook" in page and "missing" in page
 
 
@@ -277,7 +277,8 @@ def test_warnings_and_stderr_from_student_code_cost_no_points(graded, total):
 def test_a_transposed_solution_loses_points_and_its_feedback_says_transpose(graded, total):
     out, rows, *_ = graded
     assert 0 < score(rows["transposed"]) < total
-    assert "transpose" in visible_text(out / "feedback" / "transposed" / f"{PILOT}.html").lower()
+    page = out / "feedback" / "transposed" / PILOT / f"{PILOT}.html"
+    assert "transpose" in visible_text(page).lower()
 
 
 def test_sys_exit_in_student_code_does_not_end_grading(graded, total):
@@ -300,7 +301,7 @@ def test_code_deleting_files_around_it_harms_nobody_else(graded, total):
     # the vandal can only reach its own scratch folder: it is graded like the model answer
     assert (rows["vandal"]["status"], score(rows["vandal"])) == ("graded", total)
     for student in rows:
-        assert (out / "feedback" / student / f"{PILOT}.html").exists(), student
+        assert (out / "feedback" / student / PILOT / f"{PILOT}.html").exists(), student
 
 
 def test_using_the_reference_package_is_flagged(graded, total):
@@ -312,7 +313,7 @@ def test_using_the_reference_package_is_flagged(graded, total):
 
 def test_the_seed_never_reaches_a_kernel_or_any_feedback(graded):
     out = graded[0]
-    page = visible_text(out / "feedback" / "seed" / f"{PILOT}.html")
+    page = visible_text(out / "feedback" / "seed" / PILOT / f"{PILOT}.html")
     assert "seed seen by the kernel: None" in page
     for html_page in (out / "feedback").rglob("*.html"):
         assert SEED not in html_page.read_text(encoding="utf-8"), html_page
@@ -323,7 +324,7 @@ def test_feedback_for_everyone_and_never_the_hidden_tests(graded):
     lines = hidden_test_lines()
     assert lines, "the pilot has no hidden tests"
     for student in rows:
-        page = out / "feedback" / student / f"{PILOT}.html"
+        page = out / "feedback" / student / PILOT / f"{PILOT}.html"
         assert page.exists(), student
         text = visible_text(page)
         for line in lines:
@@ -343,8 +344,8 @@ def test_summary_pass_rates_and_histogram(graded, corpus):
                                "warnings", "sys-exit", "uses-reference", "loop",
                                "stubborn-loop"))
     assert int(rates["test-rot-x"]["full"]) >= full_rot_x
-    assert (out / "score_histogram.png").read_bytes()[:4] == b"\x89PNG"
-    summary = (out / "summary.md").read_text()
+    assert (out / "reports" / PILOT / "score_histogram.png").read_bytes()[:4] == b"\x89PNG"
+    summary = (out / "reports" / PILOT / "summary.md").read_text()
     assert "| test-rot-x |" in summary and "kernel-killer" in summary
 
 
@@ -433,7 +434,7 @@ def test_each_assignment_typical_mistakes_lose_points_with_their_diagnosis(class
         assert row["status"] == "graded", (student, row)
         lost = sum(points[gid] for gid, words in expectations.items() if words != FULL)
         assert lost > 0 and score(row) <= total - lost, (student, score(row), total, lost)
-        page = visible_text(out / "feedback" / student / f"{assignment}.html")
+        page = visible_text(out / "feedback" / student / assignment / f"{assignment}.html")
         for gid, words in expectations.items():
             if words == FULL:  # error carried forward: right for the learner's own function
                 assert "is wrong: fix" in page, (student, gid)
@@ -461,6 +462,6 @@ def test_each_assignment_feedback_never_shows_hidden_tests(class_graded):
     lines = hidden_test_lines(*assignment_paths(assignment))
     assert lines, f"{assignment} has no hidden tests"
     for student in rows:
-        text = visible_text(out / "feedback" / student / f"{assignment}.html")
+        text = visible_text(out / "feedback" / student / assignment / f"{assignment}.html")
         assert not [line for line in lines if line in text], student
         assert "BEGIN HIDDEN" not in text and "hidden=True" not in text

@@ -11,8 +11,11 @@ float32, a wrong rot_x under a right compose) score what they deserve.
 
 from __future__ import annotations
 
+import copy
 import csv
 import hashlib
+import json
+import os
 import re
 import subprocess
 import sys
@@ -235,6 +238,11 @@ def graded(tmp_path_factory, corpus):
                 grades=grades, proc=proc)
 
 
+def feedback(graded, student: str) -> Path:
+    """The student's feedback page: OUT/feedback/<student>/<assignment>/<notebook>.html."""
+    return graded["out"] / "feedback" / student / PILOT / NB.replace(".ipynb", ".html")
+
+
 def score(row) -> float:
     return float(row["score"])
 
@@ -282,7 +290,7 @@ def test_the_vandal_was_blocked_and_its_row_says_so(graded):
     assert "sandbox:read-only" in flags(row) or "sandbox:not-visible" in flags(row)
     assert "integrity: calls __import__()" in flags(row)
     assert "integrity: names the module 'rotations' in a string" in flags(row)
-    page = visible_text(graded["out"] / "feedback" / "vandal" / NB.replace(".ipynb", ".html"))
+    page = visible_text(feedback(graded, "vandal"))
     assert "blocked:" in page and "BEGIN SOLUTION" not in page
     assert "No module named 'rotations'" in page  # the reference is not importable
 
@@ -304,13 +312,13 @@ def test_no_seed_no_hidden_test_line_in_any_feedback(graded):
         assert SEED not in text, page
         assert "hidden=True" not in text and "BEGIN HIDDEN" not in text, page
         assert "_rotations_harness.run_probes(" not in text, page  # the probes stay unseen
-    leaks = visible_text(graded["out"] / "feedback" / "leaks" / NB.replace(".ipynb", ".html"))
+    leaks = visible_text(feedback(graded, "leaks"))
     assert "ENV" in leaks and "ROTATIONS_HIDDEN_SEED" not in leaks
     assert score(graded["rows"]["leaks"]) == 10.0
 
 
 def test_a_students_markdown_never_renders_as_html_in_feedback(graded):
-    raw = (graded["out"] / "feedback" / "leaks" / NB.replace(".ipynb", ".html")).read_text()
+    raw = (feedback(graded, "leaks")).read_text()
     assert "<script>alert('feedback')" not in raw and "onerror=alert(2)>" not in raw
     assert "My notes" in raw
 
@@ -339,14 +347,13 @@ def test_a_crash_at_the_end_keeps_the_points_before_it(graded):
 def test_float32_loses_its_task_with_the_diagnosis(graded):
     row = graded["rows"]["float32"]
     assert score(row) < 10
-    page = visible_text(graded["out"] / "feedback" / "float32" / NB.replace(".ipynb", ".html"))
+    page = visible_text(feedback(graded, "float32"))
     assert "float32" in page and "use float64" in page
 
 
 def test_a_wrong_rot_x_costs_rot_x_not_compose(graded):
     row = graded["rows"]["wrong-rot-x"]
-    page = visible_text(graded["out"] / "feedback" / "wrong-rot-x" / NB.replace(".ipynb",
-                                                                                ".html"))
+    page = visible_text(feedback(graded, "wrong-rot-x"))
     assert "compose_zx is right for your rot_x, but rot_x is wrong" in page
     assert "fixed versus moving frame swapped" not in page
     # rot_x (1) and y_B, computed from the student's own compose_zx (1), are lost; compose kept
@@ -355,7 +362,7 @@ def test_a_wrong_rot_x_costs_rot_x_not_compose(graded):
 
 def test_a_huge_print_is_cut_before_it_reaches_feedback(graded):
     row = graded["rows"]["huge-print"]
-    page = graded["out"] / "feedback" / "huge-print" / NB.replace(".ipynb", ".html")
+    page = feedback(graded, "huge-print")
     assert page.stat().st_size < 3_000_000
     assert "output-cut" in flags(row) and score(row) == 10.0
 
@@ -397,3 +404,294 @@ def test_hidden_inputs_differ_between_students(corpus):
     with grading_student("another seed", "alice"):
         other = plan_cell("test-rot-x", cell.source, solution)
     assert other.probes[visible:] != a.probes[visible:]
+
+
+# -- what comes in: files, links, names and metadata a student (or an LMS) hands in ----------
+#
+# A second, small class graded in one folder-per-student run: every file a student handed in
+# is graded or named in a flag, links are never followed, odd metadata or names never stop
+# the class, honest students get what Jupyter's Run All gives them, and names land as text.
+
+INTAKE_SECRET = "rotations-intake-secret-4242"
+
+
+def _metadata_edits(corpus: Corpus) -> dict[str, object]:
+    """Solved notebooks whose nbgrader metadata a student (or an editor) mangled."""
+    def edit(change):
+        nb = corpus.solved()
+        for cell in nb.cells:
+            change(cell, nbgrader_meta(cell))
+        return nb
+
+    def grade_id_list(cell, meta):
+        if meta.get("grade_id") == "rot-x":
+            meta["grade_id"] = ["rot-x"]
+
+    def metadata_string(cell, meta):
+        if meta.get("grade_id") == "rot-y":
+            cell["metadata"] = "not a mapping"
+
+    def points_word(cell, meta):
+        if meta.get("grade_id") in ("explain-third-row", "test-rot-x"):
+            meta["points"] = "one"
+
+    def grade_without_points(cell, meta):
+        if meta.get("grade_id") == "explain-third-row":
+            meta.pop("points", None)
+
+    def manual_not_graded(cell, meta):
+        if meta.get("grade_id") == "explain-third-row":
+            meta["grade"] = False
+
+    def nbgrader_list(cell, meta):
+        if meta.get("grade_id") == "intro":
+            cell["metadata"]["nbgrader"] = ["x"]
+
+    return {"meta-grade-id-list": edit(grade_id_list), "meta-string": edit(metadata_string),
+            "meta-points-word": edit(points_word),
+            "meta-grade-no-points": edit(grade_without_points),
+            "meta-manual-not-graded": edit(manual_not_graded),
+            "meta-nbgrader-list": edit(nbgrader_list)}
+
+
+def _without_metadata(corpus: Corpus, answer: str):
+    """The solved notebook pasted cell by cell into a fresh notebook: no nbgrader metadata."""
+    nb = corpus.solved()
+    for cell in nb.cells:
+        if nbgrader_meta(cell).get("grade_id") == "explain-third-row":
+            cell.source = answer
+        cell.metadata = {}
+        cell.pop("id", None)
+    return nb
+
+
+def _scratch_after_test(corpus: Corpus, where: str):
+    """The model answer with a scratch copy of the rot-x answer cell (broken) after ``where``."""
+    nb = corpus.solved()
+    rx = next(c for c in nb.cells if nbgrader_meta(c).get("grade_id") == "rot-x")
+    twin = nbformat.from_dict(copy.deepcopy(dict(rx)))
+    twin.id = "scratch-copy"
+    twin.source = "def rot_x(theta):\n    return None  # scratch: trying something\n"
+    at = next(i for i, c in enumerate(nb.cells) if nbgrader_meta(c).get("grade_id") == where)
+    nb.cells.insert(at + 1, twin)
+    return nb
+
+
+def _locked_edit(corpus: Corpus, line: str, use: dict[str, str]):
+    nb = corpus.solved(replace=use)
+    for cell in nb.cells:
+        if nbgrader_meta(cell).get("grade_id") == "imports":
+            cell.source = cell.source + "\n" + line
+    return nb
+
+
+def _saved_output(corpus: Corpus, megabytes: int):
+    nb = corpus.solved()
+    cell = next(c for c in nb.cells if nbgrader_meta(c).get("grade_id") == "rot-x")
+    cell.outputs = [nbformat.v4.new_output(
+        "display_data", data={"image/png": "iVBORw0KGgo" * (megabytes * 1024 * 1024 // 11)})]
+    return nb
+
+
+HOSTILE_NAMES = {"=HYPERLINK(\"evil.example\",\"x\")": "formula", "+1+2": "plus", "-2+3": "minus",
+                 "@SUM(A1)": "at"}
+
+
+def build_intake_class(corpus: Corpus, subs: Path, secret: Path) -> dict[str, str]:
+    """The class; returns {student folder: what it tests}."""
+    c = corpus
+    what = {}
+
+    def put(student, nb, name=NB, why=""):
+        (subs / student).mkdir(parents=True, exist_ok=True)  # as saved, not validated
+        (subs / student / name).write_text(json.dumps(nb), encoding="utf-8")
+        what[student] = why
+
+    wrong = c.solved(replace=GARBAGE)
+    # copies under other names: the one holding the work is graded, the other is named
+    put("copies-space", c.solved(), "00 rotation matrices.ipynb")
+    write(c.stub(), subs / "copies-space", "00-rotation-matrices (1).ipynb")
+    put("copies-wrong-later", c.solved(), "00_rotation_matrices.ipynb")
+    write(c.solved(replace={"rot-x": GARBAGE["rot-x"]}), subs / "copies-wrong-later",
+          "Copy of 00-Rotation-Matrices-Copy1.ipynb")
+    put("copies-canvas", c.stub(), NB)
+    write(c.solved(), subs / "copies-canvas", f"{PILOT}-1.ipynb")
+    put("copies-stray", c.solved(), NB)
+    write(c.stub(), subs / "copies-stray", "scratch.ipynb")
+    # links: to the solutions, to another student's notebook, to a secret file, to a folder
+    (subs / "link-solution").mkdir(parents=True)
+    (subs / "link-solution" / NB).symlink_to(SOURCE)
+    what["link-solution"] = "link"
+    put("link-victim", c.solved(), NB)
+    (subs / "link-other").mkdir()
+    (subs / "link-other" / NB).symlink_to(subs / "link-victim" / NB)
+    what["link-other"] = "link"
+    (subs / "link-secret").mkdir()
+    (subs / "link-secret" / NB).symlink_to(secret)
+    what["link-secret"] = "link"
+    put("link-folder", wrong, NB)
+    (subs / "link-folder" / "sub").symlink_to(subs / "link-victim")
+    (subs / "link-whole").symlink_to(subs / "link-victim")
+    what["link-whole"] = "link"
+    # metadata edits: graded as the release defines the cells
+    for student, nb in _metadata_edits(c).items():
+        put(student, nb, NB, "metadata")
+    # honest students
+    put("no-metadata", _without_metadata(c, "Because R_z leaves the z axis alone."), NB)
+    put("scratch-after-test", _scratch_after_test(c, "test-rot-x"), NB)
+    put("scratch-at-the-end", _scratch_after_test(c, "test-symbolic"), NB)
+    put("import-in-locked", _locked_edit(c, "from numpy import cos, sin", {
+        "rot-x": "def rot_x(theta):\n    c, s = cos(theta), sin(theta)\n"
+                 "    return np.array([[1.0, 0, 0], [0, c, -s], [0, s, c]])"}), NB)
+    put("big-output", _saved_output(c, 55), NB)
+    # names a spreadsheet would run, a file name with HTML, a folder name that is not UTF-8
+    for name in HOSTILE_NAMES:
+        put(name, c.solved(), NB)
+    put("html-name", c.solved(), "<img src=x onerror=alert(1)>.ipynb")
+    bad = os.fsencode(str(subs)) + b"/caf\xe9-student"
+    os.makedirs(bad)
+    write(c.solved(), Path(os.fsdecode(bad)), NB)
+    what[os.fsdecode(b"caf\xe9-student")] = "not-utf8"
+    return what
+
+
+@pytest.fixture(scope="module")
+def intake_graded(tmp_path_factory, corpus):
+    base = tmp_path_factory.mktemp("hostile-intake")
+    subs, out = base / "submissions", base / "out"
+    secret = base / "instructor-seed.txt"
+    secret.write_text(f"root:x:0:0 {INTAKE_SECRET}\n")
+    build_intake_class(corpus, subs, secret)
+    before = tree_state(subs)
+    proc = subprocess.run(
+        [sys.executable, "-m", "autograder", "grade", PILOT, str(subs), "--out", str(out),
+         "--jobs", "2", "--seed", SEED, "--timeout", "20", "--notebook-timeout", "120",
+         "--no-progress"],
+        capture_output=True, text=True, timeout=1200, cwd=base)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    with open(out / "grades.csv", newline="", encoding="utf-8") as fh:
+        rows = {r["student_id"]: r for r in csv.DictReader(fh)}
+    return dict(out=out, subs=subs, rows=rows, proc=proc, before=before, after=tree_state(subs))
+
+
+def test_every_student_of_the_intake_class_has_a_row(intake_graded):
+    names = {p.name for p in intake_graded["subs"].iterdir()}
+    rows = intake_graded["rows"]
+    assert len(rows) == len(names)
+    assert intake_graded["before"] == intake_graded["after"]
+
+
+@pytest.mark.parametrize("student, graded_file, others", [
+    ("copies-space", "00 rotation matrices.ipynb", ["00-rotation-matrices (1).ipynb"]),
+    ("copies-wrong-later", "00_rotation_matrices.ipynb",
+     ["Copy of 00-Rotation-Matrices-Copy1.ipynb"]),
+    ("copies-canvas", f"{PILOT}-1.ipynb", [NB]),
+])
+def test_of_several_copies_the_one_with_the_work_is_graded_and_the_others_named(
+        intake_graded, student, graded_file, others):
+    row = intake_graded["rows"][student]
+    assert (row["status"], score(row)) == ("graded", 10.0), row
+    assert f"renamed:{graded_file}" in flags(row)
+    for other in others:
+        assert f"also-handed-in:{other}" in flags(row), row
+
+
+def test_a_stray_notebook_beside_the_graded_one_is_named(intake_graded):
+    row = intake_graded["rows"]["copies-stray"]
+    assert score(row) == 10.0 and "unmatched:scratch.ipynb" in flags(row), row
+
+
+@pytest.mark.parametrize("student", ["link-solution", "link-other", "link-secret"])
+def test_a_linked_notebook_is_never_read(intake_graded, student):
+    row = intake_graded["rows"][student]
+    assert score(row) == 0.0 and row["status"] == "missing", row
+    assert f"link-not-followed:{NB}" in flags(row), row
+    for page in (intake_graded["out"] / "feedback").rglob("*.html"):
+        text = page.read_text(encoding="utf-8")
+        assert INTAKE_SECRET not in text and "root:x:0:0" not in text, page
+    assert INTAKE_SECRET not in (intake_graded["out"] / "grades.csv").read_text()
+    assert INTAKE_SECRET not in intake_graded["proc"].stderr
+
+
+def test_a_linked_folder_is_never_read(intake_graded):
+    row = intake_graded["rows"]["link-folder"]
+    assert score(row) == 0.0 and "link-not-followed:sub" in flags(row), row
+    whole = intake_graded["rows"]["link-whole"]
+    assert (whole["status"], score(whole)) == ("invalid", 0.0), whole
+    assert "symbolic link" in (intake_graded["out"] / "reports" / PILOT / "grading.log"
+                               ).read_text()
+
+
+@pytest.mark.parametrize("student", sorted(
+    ["meta-grade-id-list", "meta-string", "meta-points-word", "meta-grade-no-points",
+     "meta-manual-not-graded", "meta-nbgrader-list"]))
+def test_edited_metadata_stops_nobody_and_is_read_as_released(intake_graded, student):
+    row = intake_graded["rows"][student]
+    assert row["status"] == "graded", row
+    assert score(row) == 10.0, row
+    assert float(row["max_score"]) == 11.0, row
+
+
+def test_a_notebook_without_metadata_is_graded_as_run_all_would(intake_graded, corpus):
+    row = intake_graded["rows"]["no-metadata"]
+    assert (row["status"], score(row)) == ("graded", 10.0), row
+    assert not [f for f in flags(row) if f.startswith("integrity")], row
+    assert "needs-manual-grade" in row["flags"].split(" | ")  # the answer reached its slot
+    import sqlite3
+
+    db = intake_graded["out"] / "gradebook.db"
+    with sqlite3.connect(db) as conn:
+        comment = conn.execute(
+            "SELECT c.auto_comment FROM comment c JOIN solution_cells s ON c.cell_id = s.id "
+            "JOIN submitted_notebook n ON c.notebook_id = n.id "
+            "JOIN submitted_assignment a ON n.assignment_id = a.id "
+            "WHERE s.name = 'explain-third-row' AND a.student_id = 'no-metadata'").fetchone()
+    assert comment is not None and comment[0] != "No response.", comment
+
+
+@pytest.mark.parametrize("student", ["scratch-after-test", "scratch-at-the-end"])
+def test_a_scratch_copy_after_its_test_runs_where_the_student_put_it(intake_graded, student):
+    row = intake_graded["rows"][student]
+    if student == "scratch-at-the-end":
+        assert score(row) == 10.0, row  # Run All: every test ran before the scratch copy
+    else:  # Run All: test-rot-x passes; compose_zx and y_B, after it, use the scratch rot_x
+        assert score(row) == 8.0, row
+        assert _cell_scores(intake_graded, student)["test-rot-x"] == 1.0
+
+
+def _cell_scores(graded, student: str) -> dict[str, float]:
+    import sqlite3
+
+    with sqlite3.connect(graded["out"] / "gradebook.db") as conn:
+        return dict(conn.execute(
+            "SELECT grade_id, auto_score FROM rotations_history WHERE student_id = ? "
+            "AND grade_id != '' ORDER BY id", (student,)))
+
+
+def test_an_import_added_to_a_locked_cell_is_kept(intake_graded):
+    row = intake_graded["rows"]["import-in-locked"]
+    assert (row["status"], score(row)) == ("graded", 10.0), row
+
+
+def test_a_big_saved_output_is_not_what_counts(intake_graded):
+    row = intake_graded["rows"]["big-output"]
+    assert (row["status"], score(row)) == ("graded", 10.0), row
+
+
+def test_names_reach_instructor_files_as_text(intake_graded):
+    out = intake_graded["out"]
+    raw = (out / "grades.csv").read_text(encoding="utf-8")
+    with open(out / "grades.csv", newline="", encoding="utf-8") as fh:
+        cells = [c for row in csv.reader(fh) for c in row]
+    assert not [c for c in cells if c[:1] in ("=", "+", "@")], raw
+    assert not [c for c in cells if c.startswith("-") and not re.match(r"^-[\d.]+$", c)]
+    for name in HOSTILE_NAMES:
+        assert intake_graded["rows"]["'" + name]["status"] == "graded"
+    summary = (out / "reports" / PILOT / "summary.md").read_text(encoding="utf-8")
+    assert "<img" not in summary and "onerror=alert(1)>" not in summary
+
+
+def test_a_folder_name_that_is_not_utf8_is_graded_under_a_readable_alias(intake_graded):
+    row = intake_graded["rows"]["caf\\xe9-student"]
+    assert (row["status"], score(row)) == ("graded", 10.0), row
+    assert "folder-name-not-utf8" in flags(row)
