@@ -996,10 +996,11 @@ def _check_sandbox(opts: GradeOptions) -> None:
 def _write_feedback(out: Path, student: str, nb: str, html: str | None, info, row: Row) -> None:
     from html import escape
 
+    from ..report import replace_file
+
     dest = out / "feedback" / student / info.name  # nbgrader's layout (generate_feedback's)
-    dest.mkdir(parents=True, exist_ok=True)
     if html:
-        (dest / f"{nb}.html").write_text(html, encoding="utf-8")
+        replace_file(dest / f"{nb}.html", html)  # a full disk leaves the previous page
         return
     text = {
         "missing": f"No notebook {nb}.ipynb was found in your submission.",
@@ -1008,12 +1009,13 @@ def _write_feedback(out: Path, student: str, nb: str, html: str | None, info, ro
                    "Look for a loop that never ends.",
         "error": f"{nb}.ipynb could not be graded: {row.detail}.",
     }.get(row.status, row.detail)
-    (dest / f"{nb}.html").write_text(
+    replace_file(
+        dest / f"{nb}.html",
         "<!DOCTYPE html>\n<html><head><meta charset='utf-8'><title>"
         f"{escape(info.name)}: {escape(nb)}</title></head><body>\n"
         f"<h1>{escape(info.name)} / {escape(nb)}</h1>\n<p>Score: {row.score:g} / "
         f"{row.max_score:g} (status: {escape(row.status)})</p>\n<p>{escape(text)}</p>\n"
-        "</body></html>\n", encoding="utf-8")
+        "</body></html>\n")
 
 
 def _safe_name(student: str) -> str:
@@ -1094,9 +1096,6 @@ def grade_submissions(course: Path, assignment: str, submissions: Path, out: Pat
             work.mkdir(parents=True)
             (work / WORK_MARKER).write_text("made by python -m autograder grade; replaced by "
                                             "the next run\n")
-            if not run.recorded:  # a re-grade replaces this assignment's pages, no other's
-                for page in _feedback_of(out, assignment):
-                    shutil.rmtree(page)
             intake_flags: dict[str, list[str]] = {}
             folder = submissions
             if _needs_intake(submissions, opts.roster):
@@ -1115,6 +1114,12 @@ def grade_submissions(course: Path, assignment: str, submissions: Path, out: Pat
                 folder = work / "intake"
             rows = _grade_class(info, folder, out, work, opts, book, run, intake_flags)
             book.finish_run(run)
+            # this assignment's pages of students this run does not have are from an earlier
+            # grading: gone with it (each page of this run replaced its old one in place)
+            graded = {_safe_name(r.student_id) for r in rows}
+            for page in _feedback_of(out, assignment):
+                if page.parent.name not in graded:
+                    shutil.rmtree(page)
         finally:
             book.close()
     return rows, info

@@ -149,3 +149,71 @@ def test_grade_takes_a_canvas_download_and_a_roster(tmp_path):
     by_login = {r[3]: r for r in table[2:]}
     assert {"jdoe", "rroe", "nobody"} <= set(by_login)
     assert by_login["nobody"][5] == ""  # nothing handed in: an empty cell, never a dropped row
+
+
+# -- OUT holds a whole course ------------------------------------------------------------------
+SECOND = "01-fixed-angles"
+
+
+def corpus_of(assignment: str) -> Corpus:
+    nb = f"{assignment}.ipynb"
+    return Corpus(REPO_ROOT / "solutions" / assignment / nb,
+                  REPO_ROOT / "exercises" / assignment / nb)
+
+
+def grades_of(out: Path) -> dict[tuple[str, str], dict]:
+    with open(out / "grades.csv", newline="") as fh:
+        return {(r["student_id"], r["assignment"]): r for r in csv.DictReader(fh)}
+
+
+def run_grade(assignment: str, subs: Path, out: Path) -> None:
+    proc = subprocess.run(
+        [sys.executable, "-m", "autograder", "grade", assignment, str(subs), "--out", str(out),
+         "--jobs", "2", "--no-progress", "--timeout", "20"],
+        capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+
+
+def test_two_assignments_in_one_out_then_the_first_regraded(tmp_path):
+    first, second = corpus_of(PILOT), corpus_of(SECOND)
+    out = tmp_path / "out"
+    subs_a, subs_b, subs_a2 = tmp_path / "a", tmp_path / "b", tmp_path / "a2"
+    write(first.solved(), subs_a / "ann", NB)
+    write(first.stub(), subs_a / "ben", NB)
+    write(second.solved(), subs_b / "ann", f"{SECOND}.ipynb")
+    write(second.stub(), subs_b / "cid", f"{SECOND}.ipynb")
+    run_grade(PILOT, subs_a, out)
+    run_grade(SECOND, subs_b, out)
+    page = lambda s, a: out / "feedback" / s / a / f"{a}.html"  # noqa: E731
+    for student, assignment in [("ann", PILOT), ("ben", PILOT), ("ann", SECOND),
+                                ("cid", SECOND)]:
+        assert page(student, assignment).is_file(), (student, assignment)
+    rows = grades_of(out)
+    assert set(rows) == {("ann", PILOT), ("ben", PILOT), ("ann", SECOND), ("cid", SECOND)}
+    assert float(rows[("ann", PILOT)]["score"]) == 10.0
+    for assignment in (PILOT, SECOND):
+        assert (out / "reports" / assignment / "summary.md").is_file()
+        assert f"reports/{assignment}/summary.md" in (out / "summary.md").read_text()
+    with open(out / "test_pass_rates.csv", newline="") as fh:
+        assert {r["assignment"] for r in csv.DictReader(fh)} == {PILOT, SECOND}
+
+    # the first assignment again, ben now solved, ann's late copy not in this batch
+    write(first.solved(), subs_a2 / "ben", NB)
+    run_grade(PILOT, subs_a2, out)
+    rows = grades_of(out)
+    assert set(rows) == {("ben", PILOT), ("ann", SECOND), ("cid", SECOND)}
+    assert float(rows[("ben", PILOT)]["score"]) == 10.0
+    assert page("ben", PILOT).is_file() and not page("ann", PILOT).exists()
+    assert page("ann", SECOND).is_file() and page("cid", SECOND).is_file()
+    with open(out / "test_pass_rates.csv", newline="") as fh:
+        ran = {r["assignment"]: r["ran"] for r in csv.DictReader(fh)}
+    assert ran == {PILOT: "1", SECOND: "2"}
+    with sqlite3.connect(out / "gradebook.db") as conn:
+        history = conn.execute(
+            "SELECT student_id, assignment, auto_score FROM rotations_history "
+            "WHERE grade_id = '' ORDER BY id").fetchall()
+    assert [h for h in history if h[:2] == ("ben", PILOT)] == [("ben", PILOT, 0.0),
+                                                                ("ben", PILOT, 10.0)]
+    full_second = sum(second.points().values())
+    assert ("ann", PILOT, 10.0) in history and ("ann", SECOND, full_second) in history
+    assert float(rows[("ann", SECOND)]["score"]) == full_second
