@@ -217,3 +217,126 @@ def test_two_assignments_in_one_out_then_the_first_regraded(tmp_path):
     full_second = sum(second.points().values())
     assert ("ann", PILOT, 10.0) in history and ("ann", SECOND, full_second) in history
     assert float(rows[("ann", SECOND)]["score"]) == full_second
+
+
+# -- faults: a signal, a busy, read-only or full OUT, a damaged gradebook -----------------------
+def _cmd(subs: Path, out: Path, *extra: str) -> list[str]:
+    return [sys.executable, "-m", "autograder", "grade", PILOT, str(subs), "--out", str(out),
+            "--jobs", "1", "--no-progress", "--timeout", "20", *extra]
+
+
+def _error_lines(stderr: str) -> list[str]:
+    assert "Traceback" not in stderr, stderr[-3000:]
+    return [line for line in stderr.splitlines() if line.startswith("error:")]
+
+
+def test_sigterm_stops_grading_and_leaves_no_scratch(tmp_path):
+    corpus = corpus_of(PILOT)
+    subs, out, tmp = tmp_path / "subs", tmp_path / "out", tmp_path / "tmp"
+    tmp.mkdir()
+    for student in ("s0", "s1", "s2"):
+        write(corpus.solved(), subs / student, NB)
+    proc = subprocess.Popen(_cmd(subs, out), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, env=dict(os.environ, TMPDIR=str(tmp)))
+    deadline = time.monotonic() + 300
+    while not any(p.suffix == ".ipynb" for p in tmp.rglob("*")):  # a student's kernel runs
+        assert proc.poll() is None, proc.communicate()[1][-2000:]
+        assert time.monotonic() < deadline, "no student's scratch appeared"
+        time.sleep(0.1)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode != 0
+    assert "Traceback" not in err, err[-3000:]
+    assert sorted(p.name for p in tmp.iterdir()) == []  # the students' scratch is gone
+
+
+def test_a_second_run_on_a_busy_out_stops_and_touches_nothing(tmp_path):
+    from autograder.grading.pipeline import out_lock
+
+    subs, out = tmp_path / "subs", tmp_path / "out"
+    write(corpus_of(PILOT).solved(), subs / "s0", NB)
+    (out / "work").mkdir(parents=True)
+    (out / "work" / ".autograder-work").write_text("made by run A\n")
+    (out / "work" / "kernel-lib").mkdir()  # what run A's kernels import
+    with out_lock(out):  # run A, grading
+        proc = subprocess.run(_cmd(subs, out), capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 2
+    errors = _error_lines(proc.stderr)
+    assert len(errors) == 1 and f"pid {os.getpid()}" in errors[0], proc.stderr
+    assert (out / "work" / "kernel-lib").is_dir()
+    assert not (out / "gradebook.db").exists() and not (out / "grades.csv").exists()
+
+
+def test_a_damaged_gradebook_is_named_and_left_alone(tmp_path):
+    subs, out = tmp_path / "subs", tmp_path / "out"
+    write(corpus_of(PILOT).solved(), subs / "s0", NB)
+    out.mkdir()
+    damaged = b"SQLite format 3\x00" + os.urandom(4096)
+    (out / "gradebook.db").write_bytes(damaged)
+    proc = subprocess.run(_cmd(subs, out), capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 1, proc.stderr[-3000:]
+    errors = _error_lines(proc.stderr)
+    assert len(errors) == 1 and "gradebook.db" in errors[0] and "backup" in errors[0], errors
+    assert (out / "gradebook.db").read_bytes() == damaged
+
+
+def _bwrap(*args: str) -> list[str]:
+    import shutil
+
+    if shutil.which("bwrap") is None:
+        if os.environ.get("CI"):
+            pytest.fail("bubblewrap is needed (apt-get install bubblewrap)")
+        pytest.skip("needs bubblewrap for a read-only or full OUT: apt-get install bubblewrap")
+    return ["bwrap", "--dev-bind", "/", "/", *args, "--"]
+
+
+def _state(out: Path) -> dict[str, bytes]:
+    return {p.relative_to(out).as_posix(): p.read_bytes() for p in sorted(out.rglob("*"))
+            if p.is_file() and "work" not in p.relative_to(out).parts}
+
+
+def test_a_read_only_out_ends_in_one_error_line_and_loses_nothing(tmp_path):
+    subs, out = tmp_path / "subs", tmp_path / "out"
+    write(corpus_of(PILOT).solved(), subs / "s0", NB)
+    wrap = _bwrap("--ro-bind", str(out), str(out))
+    first = subprocess.run(_cmd(subs, out), capture_output=True, text=True, timeout=600)
+    assert first.returncode == 0, first.stderr[-3000:]
+    before = _state(out)
+    proc = subprocess.run(wrap + _cmd(subs, out, "--no-sandbox"), capture_output=True,
+                          text=True, timeout=600)
+    assert proc.returncode == 1, proc.stderr[-3000:]
+    errors = _error_lines(proc.stderr)
+    assert len(errors) == 1 and str(out) in errors[0] and "writable" in errors[0], errors
+    assert _state(out) == before
+
+
+FULL_SCRIPT = """
+set -u
+"$@" > /dev/null 2> "$KEEP/first.err"; echo "$?" > "$KEEP/first.rc"
+cp "$OUT/grades.csv" "$OUT/gradebook.db" "$KEEP/"
+dd if=/dev/zero of="$OUT/filler" bs=65536 2> /dev/null
+"$@" > /dev/null 2> "$KEEP/second.err"; echo "$?" > "$KEEP/second.rc"
+cp "$OUT/grades.csv" "$KEEP/grades-after.csv"; cp "$OUT/gradebook.db" "$KEEP/gradebook-after.db"
+"""
+
+
+def test_a_full_out_ends_in_one_error_line_and_loses_nothing(tmp_path):
+    subs, small, keep = tmp_path / "subs", tmp_path / "small", tmp_path / "keep"
+    write(corpus_of(PILOT).solved(), subs / "s0", NB)
+    small.mkdir()
+    keep.mkdir()
+    out = small / "out"
+    wrap = _bwrap("--size", str(48 * 1024 * 1024), "--tmpfs", str(small))
+    proc = subprocess.run(
+        wrap + ["sh", "-c", FULL_SCRIPT, "sh", *_cmd(subs, out, "--no-sandbox", "--no-resume")],
+        capture_output=True, text=True, timeout=900,
+        env=dict(os.environ, OUT=str(out), KEEP=str(keep)))
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert (keep / "first.rc").read_text().strip() == "0", (keep / "first.err").read_text()
+    assert (keep / "second.rc").read_text().strip() == "1"
+    errors = _error_lines((keep / "second.err").read_text())
+    assert len(errors) == 1 and str(out) in errors[0] and "free space" in errors[0], errors
+    assert (keep / "grades-after.csv").read_bytes() == (keep / "grades.csv").read_bytes()
+    with sqlite3.connect(keep / "gradebook-after.db") as conn:
+        assert conn.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
+        assert conn.execute("SELECT COUNT(*) FROM rotations_result").fetchone()[0] == 1
