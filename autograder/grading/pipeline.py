@@ -1300,6 +1300,7 @@ def check_notebook(path: Path, course: Path, timeout: int = 30, sandbox: bool | 
     if match is None:
         raise UsageError(f"{path.name} is not a notebook of assignment {assignment} (expected "
                          f"one of {', '.join(n + '.ipynb' for n in info.notebooks)})")
+    prepare_submission(student_nb, info.sources[match])  # cells as the release defines them
     note = ""
     if sandbox is None:
         sandbox = sandbox_available() is None

@@ -121,6 +121,61 @@ def test_unreadable_files_are_told_apart(tmp_path, content, why):
         read_notebook_file(path)
 
 
+def test_copies_are_recognised_whatever_the_name_and_the_work_decides(tmp_path):
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from grading_corpus import Corpus, write
+
+    from autograder.grading.pipeline import load_assignment
+
+    corpus = Corpus(REPO_ROOT / "solutions" / PILOT / f"{PILOT}.ipynb", RELEASED)
+    info = load_assignment(REPO_ROOT, PILOT)
+    solved = write(corpus.solved(), tmp_path, "00 rotation matrices.ipynb")
+    os.utime(solved, (1, 1))  # the oldest: the work decides, not the time
+    write(corpus.solved(replace={"rot-x": "def rot_x(t):\n    return 0"}), tmp_path,
+          "00-rotation-matrices (1).ipynb")
+    write(corpus.stub(), tmp_path, "Copy of 00_Rotation_Matrices-Copy1.ipynb")
+    write(corpus.stub(), tmp_path, "notes.ipynb")
+    chosen, flags = match_notebooks(tmp_path, info)
+    assert chosen == {PILOT: solved}
+    assert flags[PILOT] == ["renamed:00 rotation matrices.ipynb",
+                            "also-handed-in:00-rotation-matrices (1).ipynb",
+                            "also-handed-in:Copy of 00_Rotation_Matrices-Copy1.ipynb",
+                            "unmatched:notes.ipynb"]
+
+
+def test_a_link_is_never_read_and_no_error_quotes_a_file(tmp_path):
+    secret = tmp_path / "passwd"
+    secret.write_text("root:x:0:0:root:/root:/bin/bash\n")
+    (tmp_path / "hw").mkdir()
+    (tmp_path / "hw" / "hw.ipynb").symlink_to(RELEASED)
+    with pytest.raises(ValueError, match="symbolic link"):
+        read_notebook_file(tmp_path / "hw" / "hw.ipynb")
+    chosen, flags = match_notebooks(tmp_path / "hw", ["hw"])
+    assert chosen == {} and flags["hw"] == ["link-not-followed:hw.ipynb"]
+    with pytest.raises(ValueError) as info:
+        read_notebook_file(secret)
+    assert "root" not in str(info.value) and "not JSON" in str(info.value)
+    (tmp_path / "evil.ipynb").write_text('{"nbformat": 4, "cells": [{"source": "root:x:0"}]}')
+    with pytest.raises(ValueError) as info:
+        read_notebook_file(tmp_path / "evil.ipynb")
+    assert "root" not in str(info.value)
+
+
+def test_saved_outputs_do_not_count_against_the_size_bound(tmp_path):
+    nb = nbformat.read(RELEASED, as_version=4)
+    nb.cells[1].outputs = [nbformat.v4.new_output("stream", text="x" * 60_000_000)]
+    nbformat.write(nb, tmp_path / "big.ipynb")
+    got = read_notebook_file(tmp_path / "big.ipynb")
+    assert got.cells[1].outputs == [] and len(got.cells) == len(nb.cells)
+    nb.cells[1].outputs = []
+    nb.cells[1].source = "x = 1\n" * 1_000_000
+    nbformat.write(nb, tmp_path / "code.ipynb")
+    with pytest.raises(ValueError, match="MB of code and text"):
+        read_notebook_file(tmp_path / "code.ipynb")
+
+
 def test_a_released_notebook_reads(tmp_path):
     nb = read_notebook_file(RELEASED)
     assert nb.nbformat == 4 and nb.cells
