@@ -65,26 +65,34 @@ def assemble(student_nb, source_nb, harness: dict[str, str]) -> Assembled:
     """Assemble the notebook to run; ``harness[grade_id]`` is each test cell's harness code."""
     src_ids = {nbgrader_meta(c).get("grade_id"): cell_role(c) for c in source_nb.cells
                if nbgrader_meta(c).get("grade_id")}
-    position = {nbgrader_meta(c).get("grade_id"): i for i, c in enumerate(source_nb.cells)
-                if nbgrader_meta(c).get("grade_id")}
     locked_code = {nbgrader_meta(c)["grade_id"]: _text(c.source) for c in source_nb.cells
                    if nbgrader_meta(c).get("grade_id") and cell_role(c) == "locked"
                    and c.get("cell_type") == "code"}
+    tests_of: dict[str, set[str]] = {}  # answer -> the test cells after it, to the next answer
+    current = None
+    for c in source_nb.cells:
+        role, gid = cell_role(c), nbgrader_meta(c).get("grade_id")
+        if role == "answer" and gid:
+            current = gid
+            tests_of[gid] = set()
+        elif role == "test" and gid and current is not None:
+            tests_of[current].add(gid)
     answers: dict[str, list] = {}
     extras: dict[str | None, list] = {None: []}
     anchor = None
     counts: dict[str, int] = {}
-    furthest = -1  # the latest place in the source of a known cell met so far
+    seen: set[str] = set()
     for cell in student_nb.cells:
         gid = nbgrader_meta(cell).get("grade_id")
         if gid in src_ids:
             counts[gid] = counts.get(gid, 0) + 1
-            if src_ids[gid] == "answer" and counts[gid] > 1 and furthest > position[gid]:
-                # a further copy put after a cell that follows the answer (its test): Run All
-                # runs it there, after that test, so it runs there
+            if (src_ids[gid] == "answer" and counts[gid] > 1
+                    and tests_of.get(gid, set()) & seen):
+                # a further copy put after the answer's test: Run All runs it after that
+                # test, so it runs where the student put it
                 extras.setdefault(anchor, []).append(cell)
                 continue
-            furthest = max(furthest, position[gid])
+            seen.add(gid)
             if src_ids[gid] == "answer":
                 # each copy of an answer cell is its own anchor for the extras after it
                 key = f"{gid}#{counts[gid]}"

@@ -138,9 +138,33 @@ def test_assembly_takes_the_skeleton_from_the_source_and_the_answers_from_the_st
     ])
     asm = assemble(student, source, {"test-f": "HARNESS f", "test-g": "HARNESS g"})
     code = [c.source for c in asm.nb.cells if c.cell_type == "code"]
-    assert code == ["import numpy as np", "def f(): return 1", "def f(): return 11",
-                    "helper = 3", "HARNESS f", "def g(): return 2", "HARNESS g"]
+    # the locked cell runs as the instructor wrote it, then the student's version of it
+    assert code == ["import numpy as np", "import os  # tampered", "def f(): return 1",
+                    "def f(): return 11", "helper = 3", "HARNESS f", "def g(): return 2",
+                    "HARNESS g"]
     assert asm.duplicates == ["ans-f", "test-f"] and asm.deleted == []
+
+
+def test_a_further_copy_of_an_answer_after_its_test_runs_where_run_all_runs_it():
+    source = nbformat.v4.new_notebook(cells=[
+        cell("code", "def f(): pass  # solution", "ans-f", solution=True),
+        cell("code", "check(f)", "test-f", grade=True, locked=True, points=1),
+        cell("code", "def g(): pass  # solution", "ans-g", solution=True),
+        cell("code", "check(g)", "test-g", grade=True, locked=True, points=1),
+    ])
+    student = nbformat.v4.new_notebook(cells=[
+        cell("code", "def g(): return 2", "ans-g", solution=True),            # moved up
+        cell("code", "def f(): return 1", "ans-f", solution=True),
+        cell("code", "def f(): return 12  # before its test", "ans-f", solution=True),
+        cell("code", "check(f)", "test-f", grade=True, locked=True, points=1),
+        cell("code", "def f(): return None  # scratch", "ans-f", solution=True),
+        cell("code", "check(g)", "test-g", grade=True, locked=True, points=1),
+    ])
+    asm = assemble(student, source, {"test-f": "HARNESS f", "test-g": "HARNESS g"})
+    code = [c.source for c in asm.nb.cells if c.cell_type == "code"]
+    assert code == ["def f(): return 1", "def f(): return 12  # before its test", "HARNESS f",
+                    "def f(): return None  # scratch", "def g(): return 2", "HARNESS g"]
+    assert asm.origin[3] == "student"
 
 
 def test_static_integrity_flags_by_any_name():
