@@ -39,7 +39,7 @@ from nbgrader import api as nbapi
 from sqlalchemy.orm import Session
 
 from .gradebook import make_engine
-from .roster import Student, assignment_key
+from .roster import Student, loose_key
 
 FORMATS = ("csv", "canvas", "moodle")
 
@@ -99,7 +99,7 @@ def _num(value: float | None) -> str:
 
 def rows(table: Table, fmt: str, canvas_ids: dict[str, str] | None = None) -> list[list[str]]:
     """The exported rows, header first, every cell safe for a spreadsheet.  ``canvas_ids``:
-    ``{assignment_key(name): "Name (id)"}`` of a Canvas gradebook export (the column headers
+    ``{loose_key(name): "Name (id)"}`` of a Canvas gradebook export (the column headers
     Canvas's import matches)."""
     from ..report import spreadsheet_safe
 
@@ -118,7 +118,7 @@ def _rows(table: Table, fmt: str, canvas_ids: dict[str, str] | None) -> list[lis
             out.append([s.student_id, s.first_name, s.last_name, s.email,
                         *(score(s.student_id, n) for n in a), _num(table.total(s.student_id))])
     elif fmt == "canvas":
-        titles = [(canvas_ids or {}).get(assignment_key(n), n) for n in a]
+        titles = [(canvas_ids or {}).get(loose_key(n), n) for n in a]
         out.append(["Student", "ID", "SIS User ID", "SIS Login ID", "Section", *titles,
                     "Final Points"])
         out.append(["    Points Possible", "", "", "", "",

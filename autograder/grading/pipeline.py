@@ -40,7 +40,6 @@ import stat
 import sys
 import tempfile
 import time
-import unicodedata
 from collections import deque
 from dataclasses import dataclass, field
 from multiprocessing.connection import wait
@@ -50,7 +49,7 @@ from ..course import RELEASE_DIR, SOURCE_DIR, UsageError, require_assignment, so
 from .assemble import assemble, cell_role, nbgrader_meta
 from .judge import judge_cell, plan_cell, solution_namespace, split_hidden
 from .results import STATUSES
-from .roster import SAFE_ID
+from .roster import SAFE_ID, loose_key
 
 __all__ = ["Assignment", "GradeOptions", "Row", "STATUSES", "grade_notebook",
            "grade_submissions", "load_assignment"]
@@ -621,13 +620,13 @@ def notebook_key(stem: str, copy_marks: bool = False) -> str:
     """A notebook's name as a person means it: case, spaces, underscores and dashes ignored;
     with ``copy_marks`` also the marks of a copy (``Copy of ``, `` (1)``, ``-Copy1``,
     Canvas's ``-1``)."""
-    text = unicodedata.normalize("NFKC", stem).strip()
+    text = stem.strip()
     while copy_marks:
         shorter = _COPY_MARKS.sub("", text).strip()
         if shorter == text or not shorter:
             break
         text = shorter
-    return re.sub(r"[\W_]+", "", text.lower())
+    return loose_key(text)
 
 
 def _work(nb, stubs: dict[str, str]) -> tuple[int, int]:

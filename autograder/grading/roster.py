@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import csv
 import re
+import unicodedata
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -145,13 +146,14 @@ def read_roster(path: Path) -> list[Student]:
 _CANVAS_COLUMN = re.compile(r"^(?P<name>.*\S)\s*\((?P<id>\d+)\)\s*$")
 
 
-def assignment_key(name: str) -> str:
-    """An assignment's name compared loosely (case, spaces and punctuation ignored)."""
-    return re.sub(r"[\W_]+", "", name.lower())
+def loose_key(name: str) -> str:
+    """A name as a person means it, to compare two names of one thing (an assignment's in
+    Canvas and in the course, a notebook's copies): case, spaces and punctuation ignored."""
+    return re.sub(r"[\W_]+", "", unicodedata.normalize("NFKC", name).lower())
 
 
 def canvas_assignment_ids(path: Path) -> dict[str, str]:
-    """The assignments of a Canvas gradebook export: ``{assignment_key(name): "Name (id)"}``
+    """The assignments of a Canvas gradebook export: ``{loose_key(name): "Name (id)"}``
     for each column headed ``Name (id)``; empty for any other roster."""
     try:
         text = Path(path).read_text(encoding="utf-8-sig")
@@ -167,5 +169,5 @@ def canvas_assignment_ids(path: Path) -> dict[str, str]:
     for title in rows[0]:
         m = _CANVAS_COLUMN.match(title.strip())
         if m:
-            found.setdefault(assignment_key(m["name"]), title.strip())
+            found.setdefault(loose_key(m["name"]), title.strip())
     return found

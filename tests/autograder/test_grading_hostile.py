@@ -218,21 +218,27 @@ def corpus() -> Corpus:
     return Corpus(SOURCE, RELEASED)
 
 
+def grade_class(subs: Path, out: Path, cell_timeout: int, notebook_timeout: int):
+    """``grade`` (sandboxed, 2 jobs, the private seed) over SUBMISSIONS, from OUT's parent;
+    returns the process and the rows of grades.csv by student."""
+    proc = subprocess.run(
+        [sys.executable, "-m", "autograder", "grade", PILOT, str(subs), "--out", str(out),
+         "--jobs", "2", "--seed", SEED, "--timeout", str(cell_timeout),
+         "--notebook-timeout", str(notebook_timeout), "--no-progress"],
+        capture_output=True, text=True, timeout=1200, cwd=out.parent)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    with open(out / "grades.csv", newline="", encoding="utf-8") as fh:
+        return proc, {r["student_id"]: r for r in csv.DictReader(fh)}
+
+
 @pytest.fixture(scope="module")
 def graded(tmp_path_factory, corpus):
     base = tmp_path_factory.mktemp("hostile")
     subs, out = base / "submissions", base / "out"
     build_class(corpus, subs, out)
     before = tree_state(subs)
-    proc = subprocess.run(
-        [sys.executable, "-m", "autograder", "grade", PILOT, str(subs), "--out", str(out),
-         "--jobs", "2", "--seed", SEED, "--timeout", "10", "--notebook-timeout", "60",
-         "--no-progress"],
-        capture_output=True, text=True, timeout=900, cwd=base)
-    assert proc.returncode == 0, proc.stderr[-3000:]
+    proc, rows = grade_class(subs, out, cell_timeout=10, notebook_timeout=60)
     grades = (out / "grades.csv").read_text(encoding="utf-8")
-    with open(out / "grades.csv", newline="", encoding="utf-8") as fh:
-        rows = {r["student_id"]: r for r in csv.DictReader(fh)}
     time.sleep(1.0)  # give a surviving detached process the chance to show itself
     return dict(out=out, subs=subs, rows=rows, before=before, after=tree_state(subs),
                 grades=grades, proc=proc)
@@ -563,14 +569,7 @@ def intake_graded(tmp_path_factory, corpus):
     secret.write_text(f"root:x:0:0 {INTAKE_SECRET}\n")
     build_intake_class(corpus, subs, secret)
     before = tree_state(subs)
-    proc = subprocess.run(
-        [sys.executable, "-m", "autograder", "grade", PILOT, str(subs), "--out", str(out),
-         "--jobs", "2", "--seed", SEED, "--timeout", "20", "--notebook-timeout", "120",
-         "--no-progress"],
-        capture_output=True, text=True, timeout=1200, cwd=base)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    with open(out / "grades.csv", newline="", encoding="utf-8") as fh:
-        rows = {r["student_id"]: r for r in csv.DictReader(fh)}
+    proc, rows = grade_class(subs, out, cell_timeout=20, notebook_timeout=120)
     return dict(out=out, subs=subs, rows=rows, proc=proc, before=before, after=tree_state(subs))
 
 

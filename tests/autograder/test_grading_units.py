@@ -118,14 +118,18 @@ def cell(kind, source, gid=None, **meta):
     return c
 
 
+def two_answers_and_tests() -> list:
+    return [cell("code", "def f(): pass  # solution", "ans-f", solution=True),
+            cell("code", "check(f)", "test-f", grade=True, locked=True, points=1),
+            cell("code", "def g(): pass  # solution", "ans-g", solution=True),
+            cell("code", "check(g)", "test-g", grade=True, locked=True, points=1)]
+
+
 def test_assembly_takes_the_skeleton_from_the_source_and_the_answers_from_the_student():
     source = nbformat.v4.new_notebook(cells=[
         cell("markdown", "intro", "intro", locked=True),
         cell("code", "import numpy as np", "imports", locked=True),
-        cell("code", "def f(): pass  # solution", "ans-f", solution=True),
-        cell("code", "check(f)", "test-f", grade=True, locked=True, points=1),
-        cell("code", "def g(): pass  # solution", "ans-g", solution=True),
-        cell("code", "check(g)", "test-g", grade=True, locked=True, points=1),
+        *two_answers_and_tests(),
     ])
     student = nbformat.v4.new_notebook(cells=[
         cell("code", "def g(): return 2", "ans-g", solution=True),            # moved up
@@ -146,12 +150,7 @@ def test_assembly_takes_the_skeleton_from_the_source_and_the_answers_from_the_st
 
 
 def test_a_further_copy_of_an_answer_after_its_test_runs_where_run_all_runs_it():
-    source = nbformat.v4.new_notebook(cells=[
-        cell("code", "def f(): pass  # solution", "ans-f", solution=True),
-        cell("code", "check(f)", "test-f", grade=True, locked=True, points=1),
-        cell("code", "def g(): pass  # solution", "ans-g", solution=True),
-        cell("code", "check(g)", "test-g", grade=True, locked=True, points=1),
-    ])
+    source = nbformat.v4.new_notebook(cells=two_answers_and_tests())
     student = nbformat.v4.new_notebook(cells=[
         cell("code", "def g(): return 2", "ans-g", solution=True),            # moved up
         cell("code", "def f(): return 1", "ans-f", solution=True),
