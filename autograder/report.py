@@ -108,8 +108,8 @@ def _merged(path: Path, header, assignment: str, records: list[list[str]]) -> li
             for rec in table[1:]:
                 if len(rec) == len(old) and rec[col] != assignment:
                     values = dict(zip(old, rec, strict=True))
-                    # cells were made safe when written; read back as they are
-                    kept.append([values.get(h, "") for h in header])
+                    # made safe again: a no-op on a cell written safe (it starts with ')
+                    kept.append([spreadsheet_safe(values.get(h, "")) for h in header])
     ordered = kept + [[spreadsheet_safe(x) for x in rec] for rec in records]
     col = list(header).index("assignment")
     return sorted(ordered, key=lambda rec: rec[col])

@@ -269,7 +269,10 @@ def _copy(pieces: list[_Piece], out: Path, students: list[Student] | None,
             continue
         dest = folder(piece.student)
         if piece.how in ("folder", "nbgrader"):
-            _copytree(piece.source, dest, warnings)
+            links = _copytree(piece.source, dest, warnings)
+            if flags is not None and links:
+                flags.setdefault(piece.student, []).extend(
+                    f"link-not-followed:{link}" for link in links)
             continue
         key = (piece.student, piece.dest_name)
         old = chosen.get(key)
@@ -311,11 +314,16 @@ def _copy(pieces: list[_Piece], out: Path, students: list[Student] | None,
     return folders
 
 
-def _copytree(src: Path, dest: Path, warnings: list[str]) -> None:
-    """Copy a student's folder, leaving links out (a link could reach another student)."""
+def _copytree(src: Path, dest: Path, warnings: list[str]) -> list[str]:
+    """Copy a student's folder, leaving links out (a link could reach another student or any
+    file of the grader's); returns the links left out, relative to ``src``."""
+    links: list[str] = []
+
     def ignore(folder, names):
         skipped = [n for n in names if (Path(folder) / n).is_symlink()]
         for n in skipped:
             warnings.append(f"{Path(folder) / n}: a symbolic link, not copied")
+            links.append((Path(folder) / n).relative_to(src).as_posix())
         return skipped
     shutil.copytree(src, dest, ignore=ignore, dirs_exist_ok=True)
+    return links

@@ -142,8 +142,11 @@ def test_links_in_student_folders_are_never_followed(tmp_path):
     for name, target in _links_to(secret, subs / "bo" / f"{NB}.ipynb").items():
         (subs / "ada" / name).symlink_to(target)
     (subs / "cy").symlink_to(subs / "bo")  # a whole student folder that is a link
-    got, warnings = find_submissions(subs, NOTEBOOKS, [])
+    flags: dict[str, list[str]] = {}
+    got, warnings = find_submissions(subs, NOTEBOOKS, [], flags=flags)
     assert files(got["ada"]) == []
+    assert sorted(flags["ada"]) == [f"link-not-followed:{name}" for name in
+                                    sorted(_links_to(secret, secret))]
     assert "cy" not in got or files(got["cy"]) == []
     text = "\n".join(warnings)
     assert "symbolic link" in text and "the instructor's solution" not in text
