@@ -59,7 +59,7 @@ WORK_MARKER = ".autograder-work"
 #: Seconds a worker may exceed the notebooks' own time bounds before it is killed.
 HARD_GRACE = 60
 #: Largest file read as a notebook (bytes), saved outputs included; bigger is ``invalid``.
-MAX_NOTEBOOK_BYTES = 512 * 1024 * 1024
+MAX_NOTEBOOK_BYTES = 256 * 1024 * 1024
 #: Most code and text the cells of a notebook may hold (bytes); more is ``invalid``.
 MAX_SOURCE_BYTES = 4 * 1024 * 1024
 #: Folders of SUBMISSIONS that are not students (made by tools, not by people).
