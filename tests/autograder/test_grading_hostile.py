@@ -639,12 +639,15 @@ def test_a_notebook_without_metadata_is_graded_as_run_all_would(intake_graded, c
     import sqlite3
 
     db = intake_graded["out"] / "gradebook.db"
-    with sqlite3.connect(db) as conn:
-        comment = conn.execute(
-            "SELECT c.auto_comment FROM comment c JOIN solution_cells s ON c.cell_id = s.id "
-            "JOIN submitted_notebook n ON c.notebook_id = n.id "
+    join = ("JOIN base_cell b ON x.cell_id = b.id "
+            "JOIN submitted_notebook n ON x.notebook_id = n.id "
             "JOIN submitted_assignment a ON n.assignment_id = a.id "
-            "WHERE s.name = 'explain-third-row' AND a.student_id = 'no-metadata'").fetchone()
+            "WHERE b.name = 'explain-third-row' AND a.student_id = 'no-metadata'")
+    with sqlite3.connect(db) as conn:
+        grade = conn.execute(f"SELECT x.auto_score, x.needs_manual_grade FROM grade x {join}"
+                             ).fetchone()
+        comment = conn.execute(f"SELECT x.auto_comment FROM comment x {join}").fetchone()
+    assert grade == (None, 1)  # waits for the instructor in formgrader, not "no response"
     assert comment is not None and comment[0] != "No response.", comment
 
 
