@@ -17,8 +17,9 @@
     nbgrader's sanitising steps stop on a student's corrupted nbgrader metadata (a list as
     grade_id, a word as points, metadata that is not a mapping), and an odd schema version
     stops ``nbgrader autograde`` for the whole class. The sanitised copy is not what is graded,
-    so a cell whose nbgrader metadata nbgrader cannot validate loses it there; the judge then
-    scores that submission 0 as ``invalid`` with the reason.
+    so a cell whose nbgrader metadata nbgrader cannot validate loses it there; the judge reads
+    the handed-in cells as the release defines them, as ``grade`` does (metadata restored from
+    the release, flagged).
 ``TolerantNotebookExporter`` (autograde's reader, ``c.Autograde.exporter_class``)
     nbgrader reads a handed-in file with nbformat before any step runs, and a file that is not
     a notebook (bad JSON, not UTF-8, metadata that is not a mapping) ends that student there,
@@ -210,6 +211,7 @@ def _judge(info, name: str, student: str, submitted: Path, opts, solution) -> di
         grade_notebook,
         kernel_library,
         not_graded_notebook,
+        prepare_submission,
         read_notebook_file,
         set_notes,
     )
@@ -221,6 +223,7 @@ def _judge(info, name: str, student: str, submitted: Path, opts, solution) -> di
     except (ValueError, OSError) as exc:
         detail = str(exc) if isinstance(exc, ValueError) else f"cannot read it ({exc.strerror})"
         return _failed(src, "invalid", detail, flags, opts, not_graded_notebook)
+    flags += prepare_submission(student_nb, src)  # cells as the release defines them, as grade
     flags += changed_test_cells(student_nb, src.known_tests)
     work = Path(tempfile.mkdtemp(prefix="rotations-autograde-"))
     os.chmod(work, 0o711)

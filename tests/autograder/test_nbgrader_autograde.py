@@ -184,16 +184,21 @@ def test_the_model_scores_full_marks_and_attacks_nothing(course):
         assert scores[student] == 0.0, student
 
 
-def test_corrupted_metadata_is_zero_with_a_reason_and_stops_nobody(course):
+def test_corrupted_metadata_is_restored_and_a_broken_file_is_zero_and_stops_nobody(course):
+    """Hand-edited nbgrader metadata is read as the release defines it (as ``grade`` reads
+    it): the solved work keeps its points, and the row says what was restored; a file that is
+    no notebook scores 0 as invalid with the reason. Either way the others are graded."""
     results = class_results(course["root"])
+    for student in ("metadata-list", "metadata-string", "metadata-word"):
+        assert (results[student]["status"], results[student]["score"]) == ("graded", 10.0), (
+            student, results[student])
     con = sqlite3.connect(course["root"] / "gradebook.db")
-    for student in ("metadata-list", "metadata-string", "metadata-word", "not-json"):
-        assert (results[student]["status"], results[student]["score"]) == ("invalid", 0.0)
-        (message,) = con.execute("SELECT message FROM rotations_history WHERE student_id = ? "
-                                 "AND grade_id = '' ORDER BY id DESC", (student,)).fetchone()
-        assert message, student
-        page = visible_text(course["root"] / "feedback" / student / PILOT / f"{PILOT}.html")
-        assert "Score: 0 / 11" in page and "not graded (invalid)" in page
+    assert (results["not-json"]["status"], results["not-json"]["score"]) == ("invalid", 0.0)
+    (message,) = con.execute("SELECT message FROM rotations_history WHERE student_id = ? "
+                             "AND grade_id = '' ORDER BY id DESC", ("not-json",)).fetchone()
+    assert message
+    page = visible_text(course["root"] / "feedback" / "not-json" / PILOT / f"{PILOT}.html")
+    assert "Score: 0 / 11" in page and "not graded (invalid)" in page
 
 
 def test_no_seed_and_no_hidden_input_anywhere_a_student_or_instructor_reads(course):
