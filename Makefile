@@ -9,7 +9,7 @@ LAB_ARGS ?=
 ROOT_ARGS := $(if $(filter 0,$(shell id -u)),--allow-root)
 PYTEST_ARGS ?=
 
-.PHONY: lab test test-browser lint bench lock release clean
+.PHONY: lab test test-browser lint bench lock release clean hub
 
 # (setup.py compiles rotations/_kernels.c, optional: see rotations/_compiled.py)
 $(STAMP): pyproject.toml setup.py constraints.txt rotations/_kernels.c
@@ -20,6 +20,18 @@ $(STAMP): pyproject.toml setup.py constraints.txt rotations/_kernels.c
 
 lab: $(STAMP)
 	$(BIN)/jupyter lab $(ROOT_ARGS) $(LAB_ARGS)
+
+# The classroom on JupyterHub (as root): Linux accounts, the course installed once for every
+# account, nbgrader's exchange, the hub on 127.0.0.1:8000 (classroom/hub.py says what and where).
+# configurable-http-proxy comes from npm into classroom/node_modules, pinned by its package-lock.
+HUB_ARGS ?=
+PROXY := classroom/node_modules/.bin/configurable-http-proxy
+$(PROXY): classroom/package.json classroom/package-lock.json
+	npm ci --no-audit --no-fund --prefix classroom
+	@touch $(PROXY)
+
+hub: $(STAMP) $(PROXY)
+	$(BIN)/python -m classroom.hub start $(HUB_ARGS)
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
@@ -49,4 +61,5 @@ lock:
 	  $(BIN)/python -m pip freeze --all --exclude-editable | grep -v '^rotation-course' | sort -f; } > constraints.txt
 
 clean:
-	rm -rf $(VENV) .pytest_cache .hypothesis .ruff_cache artifacts build rotations/_kernels.*.so
+	rm -rf $(VENV) .pytest_cache .hypothesis .ruff_cache artifacts build rotations/_kernels.*.so \
+	    classroom/node_modules

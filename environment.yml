@@ -18,6 +18,7 @@ dependencies:
   - nbclient=0.11.0
   - tqdm=4.70.1
   - psycopg2-binary=2.9.13
+  - jupyterhub=6.1.1
   # the tests
   - pytest=9.2.0
   - hypothesis=6.173.2
