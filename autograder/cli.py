@@ -129,7 +129,33 @@ def build_parser() -> argparse.ArgumentParser:
                    help="roster.csv: every student on it gets a row; names, LMS ids, section")
     p.add_argument("--to", metavar="FILE", default=None,
                    help="where to write ('-' for stdout; default GRADEBOOK/export-FORMAT.csv)")
+    p = sub.add_parser("class-report", help="per task: who passed, the others' mistakes counted",
+                       description="Read a graded class (COURSE/gradebook.db and "
+                                   "COURSE/autograded/, as grade --out or formgrader leave it) "
+                                   "and write class_report_ASSIGNMENT.md, .csv and .png: for "
+                                   "each task the share of students who passed and, for the "
+                                   "others, the mistakes the checks diagnosed.")
+    p.add_argument("course", type=Path, metavar="COURSE",
+                   help="folder holding gradebook.db and autograded/ (grade's OUT, a course)")
+    p.add_argument("assignment", metavar="ASSIGNMENT")
+    p.add_argument("--db", metavar="URL", default=None,
+                   help="gradebook as an SQLAlchemy URL (default COURSE/gradebook.db)")
+    p.add_argument("--out", type=Path, default=None, help="where to write (default COURSE)")
     return parser
+
+
+def cmd_class_report(args) -> int:
+    from .grading.class_report import class_report
+
+    if args.db is None and not (args.course / "gradebook.db").is_file():
+        raise UsageError(f"no gradebook at {args.course / 'gradebook.db'}: grade the class "
+                         "first, or give --db URL")
+    try:
+        paths = class_report(args.course, args.assignment, args.out, args.db)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    print(f"wrote {paths['md']}, {paths['csv'].name} and {paths['png'].name}")
+    return 0
 
 
 def cmd_release(args) -> int:
@@ -188,8 +214,13 @@ def cmd_grade(args) -> int:
         return 1
     seconds = time.perf_counter() - start
     line = write_reports(rows, info, Path(args.out).resolve(), seconds)
+    from .grading.class_report import class_report
+
+    report = class_report(Path(args.out).resolve(), args.assignment,
+                          db_url=args.db or os.environ.get("ROTATIONS_DB_URL") or None)
     print(f"{line}; {seconds:.1f} s. Wrote {Path(args.out) / 'grades.csv'}, "
-          f"{Path(args.out) / 'summary.md'} and the feedback in {Path(args.out) / 'feedback'}/")
+          f"{Path(args.out) / 'summary.md'}, {report['md'].name} and the feedback in "
+          f"{Path(args.out) / 'feedback'}/")
     return 0
 
 
@@ -226,7 +257,7 @@ def cmd_export(args) -> int:
 
 
 COMMANDS = {"release": cmd_release, "check": cmd_check, "grade": cmd_grade,
-            "export": cmd_export}
+            "export": cmd_export, "class-report": cmd_class_report}
 
 
 def main(argv: list[str] | None = None) -> int:

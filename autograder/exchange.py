@@ -17,7 +17,7 @@ protocol and file layout, so the Assignment List and formgrader work unchanged:
 
 - :class:`PrivateSubmit` (the student's side) submits only as the logged-in user, and leaves
   the submission readable by its owner and the instructor's group only: ``inbound/`` is set-gid
-  to that group, so a submission's folders carry it (2770 folders, 0640 files).
+  to that group, so a submission's files carry it (0770 folders, 0640 files).
 - :class:`OwnerCheckedCollect` (the instructor's side) collects a submission only from a folder
   owned by the student it names; others are reported and left alone. Its time is the later of
   what the student wrote and when the folder's files last changed (``st_ctime``, which no
@@ -30,6 +30,7 @@ import datetime
 import glob
 import os
 import pwd
+import secrets
 from collections import defaultdict
 
 from nbgrader.exchange.default import ExchangeCollect, ExchangeSubmit
@@ -38,7 +39,7 @@ from nbgrader.utils import get_username
 #: A claimed time this far (seconds) before the files' last change is replaced by that change.
 CLOCK_TOLERANCE = 120.0
 #: Modes of a submission's folders and files (owner and the inbound folder's group).
-SUBMISSION_DIR_MODE = 0o2770
+SUBMISSION_DIR_MODE = 0o770
 SUBMISSION_FILE_MODE = 0o640
 
 
@@ -53,13 +54,32 @@ class PrivateSubmit(ExchangeSubmit):
         super().init_dest()
 
     def copy_files(self):
-        super().copy_files()
-        dest = os.path.join(self.inbound_path, self.assignment_filename)
+        """nbgrader's submit, with the submission built whole in the student's cache first and
+        then copied into ``inbound/`` at once: a folder made in the set-gid ``inbound/`` gives
+        the instructor's group only to the files made in it before its own set-gid bit is
+        cleared (which any chmod by a student, who is not in that group, does)."""
+        self.init_release()
+        name = self.assignment_filename
+        cache = os.path.join(self.cache_path, name.rsplit("+", 1)[0] if self.add_random_string
+                             else name)
+        dest = os.path.join(self.inbound_path, name)
+        self.log.info("Source: %s", self.src_path)
+        self.log.info("Destination: %s", dest)
+        self.check_filename_diff()
+        os.makedirs(self.cache_path, exist_ok=True)
+        self.do_copy(self.src_path, cache)
+        for fname, text in (("timestamp.txt", self.timestamp),
+                            ("submission_secret.txt", secrets.token_hex(64))):
+            with open(os.path.join(cache, fname), "w") as fh:
+                fh.write(text)
+        self.do_copy(cache, dest)
         for folder, _, files in os.walk(dest):
-            for name in files:
-                os.chmod(os.path.join(folder, name), SUBMISSION_FILE_MODE)
+            for fname in files:
+                os.chmod(os.path.join(folder, fname), SUBMISSION_FILE_MODE)
         for folder, _, _ in list(os.walk(dest))[::-1]:
             os.chmod(folder, SUBMISSION_DIR_MODE)
+        self.log.info("Submitted as: %s %s %s", self.coursedir.course_id,
+                      self.coursedir.assignment_id, self.timestamp)
 
 
 def owner_of(path: str) -> str:
@@ -71,13 +91,18 @@ def owner_of(path: str) -> str:
         return str(uid)
 
 
+def _tree(path: str) -> list[str]:
+    """``path`` and everything under it."""
+    found = [path]
+    for folder, dirs, files in os.walk(path):
+        found += [os.path.join(folder, n) for n in dirs + files]
+    return found
+
+
 def last_change(path: str) -> datetime.datetime:
     """The latest ``st_ctime`` of ``path`` and everything under it, as naive UTC (nbgrader's
     form of a time, :func:`nbgrader.utils.parse_utc`)."""
-    latest = os.lstat(path).st_ctime
-    for folder, dirs, files in os.walk(path):
-        for name in dirs + files:
-            latest = max(latest, os.lstat(os.path.join(folder, name)).st_ctime)
+    latest = max(os.lstat(p).st_ctime for p in _tree(path))
     return datetime.datetime.fromtimestamp(latest, datetime.timezone.utc).replace(tzinfo=None)
 
 
@@ -97,6 +122,12 @@ class OwnerCheckedCollect(ExchangeCollect):
                 self.rejected.append((rec["filename"], owner))
                 self.log.error("Not collected: %s names student %r but was made by %r",
                                rec["filename"], rec["username"], owner)
+                continue
+            unreadable = [p for p in _tree(path) if not os.access(p, os.R_OK)]
+            if unreadable:
+                self.rejected.append((rec["filename"], owner))
+                self.log.error("Not collected: %s holds files the instructor cannot read: %s",
+                               rec["filename"], ", ".join(unreadable[:3]))
                 continue
             rec["claimed"] = rec["timestamp"]
             changed = last_change(path)

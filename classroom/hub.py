@@ -81,25 +81,17 @@ def run(cmd: list[str], **kw) -> subprocess.CompletedProcess:
     return proc
 
 
-def world_executable(path: str) -> bool:
-    """True when every account can run ``path`` (the file and every folder above it)."""
+def base_python() -> str:
+    """The interpreter the shared venv is made from: the one running this (its base, not a venv),
+    so the venv gets the very Python the pinned set was made for."""
+    exe = Path(sys.base_prefix) / "bin" / f"python{sys.version_info[0]}.{sys.version_info[1]}"
+    return str(exe if exe.exists() else Path(sys.executable).resolve())
+
+
+def closed_folders(path: str) -> list[Path]:
+    """The folders above ``path`` that other accounts cannot enter (no o+x)."""
     real = Path(os.path.realpath(path))
-    if not os.stat(real).st_mode & 0o001:
-        return False
-    return all(os.stat(p).st_mode & 0o001 for p in real.parents)
-
-
-def shared_python() -> str | None:
-    """A Python 3.10+ with venv that every account can run (the system's; a pyenv under /root
-    is not), or None."""
-    for name in ("python3", "python3.13", "python3.12", "python3.11", "python3.10"):
-        found = shutil.which(name, path="/usr/local/bin:/usr/bin:/bin")
-        if found and world_executable(found):
-            ok = subprocess.run([found, "-c", "import sys, venv, ensurepip; "
-                                 "sys.exit(sys.version_info < (3, 10))"], capture_output=True)
-            if ok.returncode == 0:
-                return found
-    return None
+    return [p for p in reversed(real.parents) if not os.stat(p).st_mode & 0o001]
 
 
 def what_is_missing() -> str | None:
@@ -112,9 +104,6 @@ def what_is_missing() -> str | None:
                        ("node", "apt-get install nodejs npm")):
         if shutil.which(tool) is None:
             return f"{tool} is not installed ({hint})"
-    if shared_python() is None:
-        return ("no Python 3.10+ with venv that every account can run in /usr/bin or "
-                "/usr/local/bin (apt-get install python3 python3-venv)")
     if not PROXY.exists() and shutil.which("npm") is None:
         return "npm is not installed, so configurable-http-proxy cannot be (apt-get install npm)"
     return None
@@ -149,7 +138,7 @@ def chown_tree(path: Path, user: str, group: str | None = None) -> None:
 
 
 def inputs_hash(repo: Path) -> str:
-    h = hashlib.sha256(str(shared_python()).encode())
+    h = hashlib.sha256(base_python().encode())
     for rel in VENV_INPUTS:
         h.update((repo / rel).read_bytes())
     return h.hexdigest()[:16]
@@ -172,6 +161,8 @@ class Classroom:
     venv: Path | None = None
     #: Accounts this classroom created (teardown removes these and no other).
     created: list[str] = field(default_factory=list)
+    #: Folders above the interpreter opened for other accounts (o+x), with their old modes.
+    opened: dict[str, int] = field(default_factory=dict)
     repo: Path = REPO
 
     def __post_init__(self):
@@ -270,7 +261,7 @@ class Classroom:
         if not (stamp.exists() and stamp.read_text() == want):
             log(f"building the course's venv for every account in {self.venv} (a few minutes)")
             if not (self.venv / "bin" / "python").exists():
-                run([shared_python(), "-m", "venv", str(self.venv)])
+                run([base_python(), "-m", "venv", str(self.venv)])
             pip = [str(self.venv / "bin" / "python"), "-m", "pip", "install", "--quiet",
                    "--disable-pip-version-check", "-c", str(self.repo / "constraints.txt")]
             run(pip + ["pip"])
@@ -278,6 +269,15 @@ class Classroom:
             stamp.write_text(want)
         for tree in (self.venv, src):
             run(["chmod", "-R", "a+rX", str(tree)])
+        # Every account runs this interpreter: a folder above it that they cannot enter (a
+        # pyenv under /root) is opened for passing through only (o+x: no listing), and closed
+        # again by teardown.
+        for folder in closed_folders(base_python()):
+            mode = os.stat(folder).st_mode & 0o7777
+            self.opened.setdefault(str(folder), mode)
+            os.chmod(folder, mode | 0o001)
+            log(f"{folder}: opened for passing through (o+x) so every account can run "
+                f"{base_python()}")
         for parent in (self.venv.parent,):
             os.chmod(parent, os.stat(parent).st_mode | 0o055)
 
@@ -378,6 +378,9 @@ class Classroom:
             end_processes_of(user)
             subprocess.run(["userdel", "--remove", user], capture_output=True)
             subprocess.run(["groupdel", user], capture_output=True)
+        for folder, mode in self.opened.items():
+            os.chmod(folder, mode)
+        self.opened = {}
         keep = {self.venv, self.course_src} if keep_venv else set()
         if self.state.exists():
             for child in self.state.iterdir():
