@@ -19,9 +19,10 @@ protocol and file layout, so the Assignment List and formgrader work unchanged:
   the submission readable by its owner and the instructor's group only: ``inbound/`` is set-gid
   to that group, so a submission's files carry it (0770 folders, 0640 files).
 - :class:`OwnerCheckedCollect` (the instructor's side) collects a submission only from a folder
-  owned by the student it names; others are reported and left alone. Its time is the later of
-  what the student wrote and when the folder's files last changed (``st_ctime``, which no
-  unprivileged process can set back), so a submission made after the deadline is late.
+  owned by the student it names; others are reported and left alone, and so is one that lacks
+  nbgrader's timestamp and secret or holds files the instructor cannot read. Its time is the
+  later of what the student wrote and when the folder's files last changed (``st_ctime``, which
+  no unprivileged process can set back), so a submission made after the deadline is late.
 """
 
 from __future__ import annotations
@@ -41,6 +42,8 @@ CLOCK_TOLERANCE = 120.0
 #: Modes of a submission's folders and files (owner and the inbound folder's group).
 SUBMISSION_DIR_MODE = 0o770
 SUBMISSION_FILE_MODE = 0o640
+#: What ``nbgrader submit`` puts beside the notebooks; feedback cannot be released without them.
+SUBMISSION_FILES = ("timestamp.txt", "submission_secret.txt")
 
 
 class PrivateSubmit(ExchangeSubmit):
@@ -124,10 +127,12 @@ class OwnerCheckedCollect(ExchangeCollect):
                                rec["filename"], rec["username"], owner)
                 continue
             unreadable = [p for p in _tree(path) if not os.access(p, os.R_OK)]
-            if unreadable:
+            lacking = [f for f in SUBMISSION_FILES if not os.path.isfile(os.path.join(path, f))]
+            if unreadable or lacking:
                 self.rejected.append((rec["filename"], owner))
-                self.log.error("Not collected: %s holds files the instructor cannot read: %s",
-                               rec["filename"], ", ".join(unreadable[:3]))
+                self.log.error("Not collected: %s %s", rec["filename"],
+                               f"lacks {', '.join(lacking)}" if lacking else
+                               f"holds files the instructor cannot read: {unreadable[:3]}")
                 continue
             rec["claimed"] = rec["timestamp"]
             changed = last_change(path)

@@ -41,6 +41,7 @@ import pwd
 import secrets
 import shutil
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -114,6 +115,25 @@ def install_proxy() -> Path:
     if not PROXY.exists():
         run(["npm", "ci", "--no-audit", "--no-fund", "--prefix", str(PROXY.parents[2])])
     return PROXY
+
+
+def free_ports(n: int = 3) -> int:
+    """A port p with p .. p+n-1 free on 127.0.0.1 (the proxy, the hub, the proxy's API)."""
+    for _ in range(200):
+        base = 20000 + secrets.randbelow(30000)
+        try:
+            socks = []
+            for p in range(base, base + n):
+                s = socket.socket()
+                s.bind(("127.0.0.1", p))
+                socks.append(s)
+            return base
+        except OSError:
+            continue
+        finally:
+            for s in socks:
+                s.close()
+    raise RuntimeError("no free ports")
 
 
 def user_exists(name: str) -> bool:
@@ -343,13 +363,14 @@ class Classroom:
 
     def as_user(self, user: str, cmd: list[str], **kw) -> subprocess.CompletedProcess:
         """Run ``cmd`` as the Linux user ``user`` in their home, with the environment their
-        server gets (``runuser``; nothing of root's environment passes)."""
+        server gets (``runuser``; nothing else of root's environment passes). The environment
+        goes to the process itself, never on a command line (which every account can read)."""
         home = home_of(user)
         env = {"HOME": str(home), "USER": user, "LOGNAME": user, "SHELL": "/bin/bash",
                "LANG": "C.UTF-8", **self.environment(user)}
-        argv = ["runuser", "-u", user, "--", "env", "-i",
-                *(f"{k}={v}" for k, v in env.items()), *cmd]
-        return subprocess.run(argv, cwd=home, capture_output=True, text=True, **kw)
+        runuser = shutil.which("runuser") or "/usr/sbin/runuser"
+        return subprocess.run([runuser, "-u", user, "--", *cmd], cwd=home, env=env,
+                              capture_output=True, text=True, **kw)
 
     # --- running --------------------------------------------------------------------------
     def hub_command(self) -> list[str]:

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import os
 import secrets
-import socket
 import tempfile
 import time
 import urllib.error
@@ -25,7 +24,7 @@ from pathlib import Path
 
 import pytest
 
-from classroom.hub import Classroom, ClassroomError, what_is_missing
+from classroom.hub import Classroom, ClassroomError, free_ports, what_is_missing
 
 REPO = Path(__file__).resolve().parents[2]
 ARTIFACTS = REPO / "artifacts" / "browser"
@@ -44,25 +43,6 @@ def unavailable(why: str) -> None:
     if in_ci():
         pytest.fail(f"{message} (CI is set, so this is a failure, not a skip)", pytrace=False)
     pytest.skip(message)
-
-
-def free_ports(n: int = 3) -> int:
-    """A port p with p .. p+n-1 free on 127.0.0.1 (the proxy, the hub, the proxy's API)."""
-    for _ in range(200):
-        base = 20000 + secrets.randbelow(30000)
-        try:
-            socks = []
-            for p in range(base, base + n):
-                s = socket.socket()
-                s.bind(("127.0.0.1", p))
-                socks.append(s)
-            return base
-        except OSError:
-            continue
-        finally:
-            for s in socks:
-                s.close()
-    raise RuntimeError("no free ports")
 
 
 def wait_for_hub(room: Classroom, hub, log: Path, timeout: float = 90.0) -> None:

@@ -129,6 +129,7 @@ _HAND_IN = """
 import os, shutil, sys
 inbound, name, src = sys.argv[1:]
 open(os.path.join(src, "timestamp.txt"), "w").write(name.split("+")[2])
+open(os.path.join(src, "submission_secret.txt"), "w").write(os.urandom(32).hex())
 shutil.copytree(src, os.path.join(inbound, name))
 """
 
