@@ -287,6 +287,12 @@ class Classroom:
             run(pip + ["pip"])
             run(pip + ["-e", f"{src}[course]"])
             stamp.write_text(want)
+        # JupyterLab's defaults for every account: no news or update checks on the internet
+        settings = self.venv / "share" / "jupyter" / "lab" / "settings"
+        settings.mkdir(parents=True, exist_ok=True)
+        (settings / "overrides.json").write_text(json.dumps(
+            {"@jupyterlab/apputils-extension:notification": {"fetchNews": "false",
+                                                             "checkForUpdates": False}}))
         for tree in (self.venv, src):
             run(["chmod", "-R", "a+rX", str(tree)])
         # Every account runs this interpreter: a folder above it that they cannot enter (a

@@ -157,6 +157,10 @@ def test_three_submissions_are_graded_once_on_the_last_and_late_is_flagged(room,
     assert book[ada][1] > 0, "ada's last submission came after the deadline"
     assert book[bo][1] == 0 and book[bo][0] < auto_full, book
     assert book[cy][1] > 0, "cy's submission claims 2000-01-01 but was made after the deadline"
+    # graded by the course's judge, with the kernel in its sandbox
+    graded = sh(room, room.instructor, "cat",
+                room.course_root / "autograded" / ada / A / f"{A}.ipynb").stdout
+    assert "graded by the course's judge, the kernel in the bubblewrap sandbox" in graded
 
 
 def test_a_student_cannot_reach_another_students_work_or_the_instructors(room, handed_in):

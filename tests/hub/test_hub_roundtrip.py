@@ -41,6 +41,8 @@ A = "00-rotation-matrices"
 NB = f"{A}/{A}.ipynb"
 ANSWER = "explain-third-row"
 VIEWPORT = {"width": 1400, "height": 900}
+#: What only the course's judge writes into a graded notebook (its note for the instructor).
+JUDGED = "graded by the course's judge, the kernel in the bubblewrap sandbox"
 
 
 @pytest.fixture(scope="module")
@@ -121,26 +123,26 @@ def assignment_list(person):
     return panel
 
 
-def solve_and_submit(person, cells: dict[int, str], shot: str) -> None:
+def solve_and_submit(person, cells: dict[int, str], shot: str = "") -> None:
     panel = assignment_list(person)
-    panel.locator("#released_assignments_list").get_by_text(A).wait_for()
-    person.shot(f"{shot}-1-assignment-list")
+    panel.locator("#released_assignments_list").get_by_text(A).first.wait_for()
+    person.shot(f"{shot}1-assignment-list")
     panel.locator("#released_assignments_list").get_by_role("button", name="Fetch").click()
-    panel.locator("#fetched_assignments_list").get_by_text(A).wait_for()
-    person.shot(f"{shot}-2-fetched")
+    panel.locator("#fetched_assignments_list").get_by_text(A).first.wait_for()
+    person.shot(f"{shot}2-fetched")
     person.lab.open_notebook(NB)
     for i, text in cells.items():
         person.lab.set_cell_source(i, text)
     person.lab.save()
     person.lab.show_cell(3)
-    person.shot(f"{shot}-3-solved")
+    person.shot(f"{shot}3-solved")
     panel = assignment_list(person)
     panel.locator("#fetched_assignments_list").get_by_role("button", name="Submit").click()
-    panel.locator("#submitted_assignments_list").get_by_text(A).wait_for(timeout=120_000)
-    person.shot(f"{shot}-4-submitted")
+    panel.locator("#submitted_assignments_list").get_by_text(A).first.wait_for(timeout=120_000)
+    person.shot(f"{shot}4-submitted")
 
 
-def fetch_feedback(person, shot: str) -> str:
+def fetch_feedback(person, shot: str = "") -> str:
     """Fetch Feedback in the Assignment List; the text of the feedback page the student opens."""
     panel = assignment_list(person)
     panel.get_by_role("button", name="Fetch Feedback").first.click()
@@ -149,12 +151,12 @@ def fetch_feedback(person, shot: str) -> str:
     while not list((home / A / "feedback").rglob(f"{A}.html")):
         assert time.monotonic() < deadline, "no feedback arrived in the student's folder"
         time.sleep(0.5)
-    person.shot(f"{shot}-5-feedback-fetched")
+    person.shot(f"{shot}5-feedback-fetched")
     [html] = (home / A / "feedback").rglob(f"{A}.html")
     rel = html.relative_to(home)
     person.go(f"files/{rel}")
     person.page.locator("body").wait_for()
-    person.shot(f"{shot}-6-feedback")
+    person.shot(f"{shot}6-feedback")
     return person.page.locator("body").inner_text()
 
 
@@ -187,9 +189,9 @@ def test_release_fetch_submit_collect_grade_feedback_export(room, browser):
     teacher.shot("2-released")
 
     student_a = Person(browser, room, ada, "ada")
-    solve_and_submit(student_a, answers(corpus.solved()), "")
+    solve_and_submit(student_a, answers(corpus.solved()))
     student_b = Person(browser, room, bo, "bo")
-    solve_and_submit(student_b, bo_cells, "")
+    solve_and_submit(student_b, bo_cells)
 
     formgrader_button(teacher, "collect", "Success")
     teacher.go(f"formgrader/manage_submissions/{A}")
@@ -202,8 +204,10 @@ def test_release_fetch_submit_collect_grade_feedback_export(room, browser):
         re.compile(r"\d+(\.\d+)? / 11")).wait_for()
     teacher.shot("3-autograded")
 
-    # graded by the judge: bo's cell ran where the seed is not, and wrote nowhere outside
+    # graded by the course's judge (its note for the instructor says so), bo's cell ran where
+    # the seed is not and wrote nowhere outside its sandbox
     graded = json.loads((room.course_root / "autograded" / bo / A / f"{A}.ipynb").read_text())
+    assert JUDGED in json.dumps(graded), "formgrader's Autograde did not run the course's judge"
     assert seed not in json.dumps(graded), "the seed reached bo's kernel at autograde"
     assert not leak.exists(), f"bo's kernel wrote {leak} at autograde (outside any sandbox)"
 
@@ -231,14 +235,15 @@ def test_release_fetch_submit_collect_grade_feedback_export(room, browser):
     formgrader_button(teacher, "release-feedback", "Success")
     teacher.shot("5-feedback-released")
 
-    text_a = fetch_feedback(student_a, "")
-    text_b = fetch_feedback(student_b, "")
+    text_a = fetch_feedback(student_a)
+    text_b = fetch_feedback(student_b)
     assert "TRANSPOSE" in text_b and "TRANSPOSE" not in text_a
     assert "Right: R_z keeps every z component." in text_a
     assert "The third row of R_z" in text_b and "Right: R_z keeps" not in text_b
     assert bo not in text_a and ada not in text_b
     assert re.search(r"Score:\s*11(\.0)?\s*/\s*11", text_a), text_a[:500]
     assert seed not in text_a + text_b
+    assert "For the instructor" not in text_a + text_b  # the judge's note stays in formgrader
 
     # the class report and the export, as the instructor
     course = room.course_root
