@@ -20,8 +20,13 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 
 def pytest_collection_modifyitems(config, items):
-    """Run the real-browser tests last, after everything that needs no browser."""
-    items.sort(key=lambda item: item.get_closest_marker("browser") is not None)
+    """Run the real-browser tests last, after everything that needs no browser; the classroom
+    hub's tests (tests/hub, one hub for all of them) together just before."""
+    def order(item):
+        if item.nodeid.startswith("tests/hub/"):
+            return 1
+        return 2 if item.get_closest_marker("browser") is not None else 0
+    items.sort(key=order)
 
 
 #: The compiled kernels as installed (rotations/_compiled.py), before any test switches them.
