@@ -19,6 +19,7 @@ import datetime
 import os
 import pwd
 import sys
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import nbformat
@@ -89,8 +90,8 @@ def handed_in(room):
     replace, _ = MISTAKES[A]["moving-order"]
     sh(room, t, "nbgrader", "generate_assignment", A, "--force")
     sh(room, t, "nbgrader", "release_assignment", A, "--force")
-    for s in (ada, bo, cy):
-        sh(room, s, "nbgrader", "fetch_assignment", A)
+    with ThreadPoolExecutor(3) as pool:
+        list(pool.map(lambda s: sh(room, s, "nbgrader", "fetch_assignment", A), (ada, bo, cy)))
     put_notebook(room, ada, corpus.stub())
     sh(room, ada, "nbgrader", "submit", A)
     put_notebook(room, ada, corpus.solved(replace))
@@ -112,12 +113,10 @@ def handed_in(room):
     sh(room, cy, "python", "-c", _HAND_IN, room.exchange / room.course_id / "inbound",
        f"{cy}+{A}+2000-01-01 00:00:00.000000 UTC+early", Path(pwd.getpwnam(cy).pw_dir) / A)
     collect = sh(room, t, "nbgrader", "collect", A, "--update")
-    for s in (ada, bo, cy):
-        sh(room, t, "nbgrader", "autograde", A, f"--student={s}", "--force")
+    sh(room, t, "nbgrader", "autograde", A, "--force")
     sh(room, t, "nbgrader", "generate_feedback", A, "--force")
     sh(room, t, "nbgrader", "release_feedback", A)
-    for s in (ada, bo):
-        sh(room, s, "nbgrader", "fetch_feedback", A)
+    sh(room, ada, "nbgrader", "fetch_feedback", A)
     return dict(refused=refused, collect=collect, forged=forged,
                 full=sum(corpus.points().values()))
 
@@ -145,7 +144,7 @@ def test_a_student_cannot_submit_as_someone_else(room, handed_in):
     # what was collected as ada's is ada's own last notebook (the model answer), not bo's
     collected = room.course_root / "submitted" / ada / A / f"{A}.ipynb"
     text = sh(room, room.instructor, "cat", collected).stdout
-    assert "gamma, beta, alpha = angles" not in text  # bo's moving-order mistake
+    assert "return rot_x(gamma) @ rot_y(beta) @ rot_z(alpha)" not in text  # bo's mistake
 
 
 def test_three_submissions_are_graded_once_on_the_last_and_late_is_flagged(room, handed_in):
@@ -194,14 +193,17 @@ def test_a_student_cannot_reach_another_students_work_or_the_instructors(room, h
     assert reach(room, ada, ada_entry / f"{A}.ipynb") == "READ"
     assert reach(room, room.instructor, ada_entry / f"{A}.ipynb") == "READ"
     assert reach(room, bo, course / "outbound" / A / f"{A}.ipynb") == "READ"
-    assert list((Path(pwd.getpwnam(bo).pw_dir) / A / "feedback").rglob("*.html"))
+    [feedback] = (ada_home / A / "feedback").rglob("*.html")
+    assert reach(room, ada, feedback) == "READ" and reach(room, bo, feedback) == "EACCES"
 
 
 def test_the_seed_is_the_instructors_alone(room, handed_in):
-    bo = room.students[1]
+    ada, bo, _ = room.students
     seed = room.seed_file.read_text().strip()
     env = sh(room, bo, "env").stdout
     assert seed not in env and "ROTATIONS_HIDDEN_SEED" not in env
     # feedback a student fetched does not quote it
-    for html in (Path(pwd.getpwnam(bo).pw_dir) / A / "feedback").rglob("*.html"):
+    feedback = list((Path(pwd.getpwnam(ada).pw_dir) / A / "feedback").rglob("*.html"))
+    assert feedback
+    for html in feedback:
         assert seed not in html.read_text()
