@@ -127,7 +127,7 @@ def solve_and_submit(person, cells: dict[int, str], shot: str = "") -> None:
     panel = assignment_list(person)
     panel.locator("#released_assignments_list").get_by_text(A).first.wait_for()
     person.shot(f"{shot}1-assignment-list")
-    panel.locator("#released_assignments_list").get_by_role("button", name="Fetch").click()
+    panel.locator("#released_assignments_list").get_by_role("button", name="Fetch").first.click()
     panel.locator("#fetched_assignments_list").get_by_text(A).first.wait_for()
     person.shot(f"{shot}2-fetched")
     person.lab.open_notebook(NB)
@@ -137,7 +137,7 @@ def solve_and_submit(person, cells: dict[int, str], shot: str = "") -> None:
     person.lab.show_cell(3)
     person.shot(f"{shot}3-solved")
     panel = assignment_list(person)
-    panel.locator("#fetched_assignments_list").get_by_role("button", name="Submit").click()
+    panel.locator("#fetched_assignments_list").get_by_role("button", name="Submit").first.click()
     panel.locator("#submitted_assignments_list").get_by_text(A).first.wait_for(timeout=120_000)
     person.shot(f"{shot}4-submitted")
 
