@@ -144,7 +144,7 @@ def collect(course: Path, assignment: str, db_url: str | None = None,
                     if grade.score >= task.points:
                         task.passed += 1
                     elif task.manual:
-                        task.mistakes["graded by hand" if grade.manual_score is not None
+                        task.mistakes["below full marks (by hand)" if grade.manual_score is not None
                                       else "waiting for a hand grade"] += 1
                     elif grade.name not in said:
                         task.mistakes[NOT_RUN] += 1
@@ -198,7 +198,7 @@ def _figure(tasks: list[Task], path: Path, assignment: str) -> None:
     mistakes = [m for m, _ in sum((t.mistakes for t in tasks), Counter()).most_common()]
     # passed green, not attempted and waiting grey; each diagnosed mistake its own colour
     fixed = {"not attempted": "#bbbbbb", "waiting for a hand grade": "#dddddd",
-             "graded by hand": "#99aabb", NOT_RUN: "#777777"}
+             "below full marks (by hand)": "#99aabb", NOT_RUN: "#777777"}
     palette = [c for i, c in enumerate(plt.get_cmap("tab10").colors) if i not in (2, 7)]
     fig, ax = plt.subplots(figsize=(8, 0.45 * len(tasks) + 1.6), dpi=100)
     share = [t.passed / t.students if t.students else 0.0 for t in tasks]
