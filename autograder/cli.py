@@ -216,10 +216,15 @@ def cmd_grade(args) -> int:
     line = write_reports(rows, info, Path(args.out).resolve(), seconds)
     from .grading.class_report import class_report
 
-    report = class_report(Path(args.out).resolve(), args.assignment,
-                          db_url=args.db or os.environ.get("ROTATIONS_DB_URL") or None)
+    try:  # the grades are in; a report that cannot be written must not hide them
+        report = class_report(Path(args.out).resolve(), args.assignment,
+                              db_url=args.db or os.environ.get("ROTATIONS_DB_URL") or None)
+        also = f"{report['md'].name}, "
+    except (ValueError, OSError) as exc:
+        print(f"warning: no class report: {exc}", file=sys.stderr)
+        also = ""
     print(f"{line}; {seconds:.1f} s. Wrote {Path(args.out) / 'grades.csv'}, "
-          f"{Path(args.out) / 'summary.md'}, {report['md'].name} and the feedback in "
+          f"{Path(args.out) / 'summary.md'}, {also}and the feedback in "
           f"{Path(args.out) / 'feedback'}/")
     return 0
 
