@@ -9,7 +9,7 @@ LAB_ARGS ?=
 ROOT_ARGS := $(if $(filter 0,$(shell id -u)),--allow-root)
 PYTEST_ARGS ?=
 
-.PHONY: lab test test-fast test-browser lint bench lock release clean site serve-site
+.PHONY: lab test test-fast test-browser lint bench lock release clean site serve-site hub
 
 # The pinned set (numpy 2.4, IPython 9) needs Python 3.11 or newer: stop at once on an older one.
 PYTHON_OK := import sys; sys.exit(0 if sys.version_info[:2] >= (3, 11) else 'make: the course \
@@ -25,6 +25,18 @@ $(STAMP): pyproject.toml constraints.txt
 
 lab: $(STAMP)
 	$(BIN)/jupyter lab $(ROOT_ARGS) $(LAB_ARGS)
+
+# The classroom on JupyterHub (as root): Linux accounts, the course installed once for every
+# account, nbgrader's exchange, the hub on 127.0.0.1:8000 (classroom/hub.py says what and where).
+# configurable-http-proxy comes from npm into classroom/node_modules, pinned by its package-lock.
+HUB_ARGS ?=
+PROXY := classroom/node_modules/.bin/configurable-http-proxy
+$(PROXY): classroom/package.json classroom/package-lock.json
+	npm ci --no-audit --no-fund --prefix classroom
+	@touch $(PROXY)
+
+hub: $(STAMP) $(PROXY)
+	$(BIN)/python -m classroom.hub start $(HUB_ARGS)
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
@@ -69,4 +81,5 @@ lock:
 	  $(BIN)/python -m pip freeze --all --exclude-editable | grep -v '^rotation-course' | sort -f; } > constraints.txt
 
 clean:
-	rm -rf $(VENV) .pytest_cache .hypothesis .ruff_cache artifacts build site
+	rm -rf $(VENV) .pytest_cache .hypothesis .ruff_cache artifacts build site \
+	    classroom/node_modules

@@ -32,6 +32,7 @@ dependencies:
   - sphinx=9.0.4
   - myst-nb=1.4.0
   - sphinx-book-theme=1.4.0
+  - jupyterhub=6.1.1
   # the tests
   - pytest=9.2.0
   - hypothesis=6.173.2
