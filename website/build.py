@@ -10,8 +10,8 @@
    replaced by a note saying how to run it live (its first image stays), every figure gets alt
    text built from what it shows (titles, legend, axes), and the notes' Errata, Note and
    Check-yourself boxes become admonitions.
-4. **MathJax** comes from the site: MathJax 3 from the npm registry (``make site`` installs the
-   pinned version into ``build/mathjax``), the one script and its fonts, in ``_static/mathjax``.
+4. **MathJax** comes from the site: the course's copy of MathJax 3 (from the npm registry, see
+   ``autograder/grading/mathjax.py``, the one the feedback pages load), in ``_static/mathjax``.
 5. ``sphinx-build -W`` (every warning is an error) writes ``site/``.
 """
 
@@ -308,38 +308,17 @@ def stage_exercises() -> list[str]:
     return names
 
 
-#: MathJax 3, installed from the npm registry into build/mathjax by :func:`install_mathjax`.
-MATHJAX_VERSION = "3.2.2"
-MATHJAX = REPO / "build" / "mathjax" / "node_modules" / "mathjax" / "es5"
-NEEDS_NPM = "the website's MathJax is installed with npm (Debian: sudo apt-get install npm)"
-#: What a page needs of it: the TeX-to-HTML component with every TeX extension, and its fonts.
-MATHJAX_FILES = ("tex-chtml-full.js", "output/chtml/fonts/woff-v2")
-
-
-def install_mathjax() -> None:
-    """MathJax from the npm registry, once (the pinned version; it has no dependencies)."""
-    if (MATHJAX / MATHJAX_FILES[0]).exists():
-        return
-    npm = shutil.which("npm")
-    if npm is None:
-        raise SystemExit(f"site: {NEEDS_NPM}")
-    prefix = MATHJAX.parents[2]
-    prefix.mkdir(parents=True, exist_ok=True)
-    subprocess.run([npm, "install", "--prefix", str(prefix), "--no-audit", "--no-fund",
-                    "--no-save", f"mathjax@{MATHJAX_VERSION}"], check=True)
-
-
 def copy_mathjax(dest: Path) -> None:
-    """The parts of MathJax a page loads, into ``dest`` (kept when already there)."""
-    install_mathjax()
-    for name in MATHJAX_FILES:
-        source = MATHJAX / name
-        if source.is_dir():
-            for f in source.rglob("*"):
-                if f.is_file():
-                    write_if_changed(dest / f.relative_to(MATHJAX), f.read_bytes())
-        else:
-            write_if_changed(dest / name, source.read_bytes())
+    """The course's MathJax (autograder.grading.mathjax, installed from npm on first use),
+    the parts a page loads, into ``dest``."""
+    from autograder.grading import mathjax
+
+    try:
+        mathjax.install()
+    except RuntimeError as exc:
+        raise SystemExit(f"site: {exc}") from None
+    mathjax.copy_into(dest)
+    STAGED.update(dest / rel for rel in mathjax.files())
 
 
 def stage_static() -> None:

@@ -7,9 +7,10 @@ internet. Where there is no local copy (no npm on the machine) a page loads the 
 from its CDN, and a page whose local copy is out of reach (a feedback page a student fetched
 alone) falls back to the CDN too.
 
-nbconvert's templates (the feedback pages of ``grade`` and of ``nbgrader generate_feedback``)
-write a MathJax 2 configuration; ``templates/mathjax.html.j2`` replaces their ``mathjax``
-macro with MathJax 3's (``$...$`` inline, ``$$...$$`` and environments displayed).
+nbconvert's lab template writes a MathJax 2 set-up; the feedback pages of ``grade`` use
+``templates/feedback.html.j2``, the lab page with MathJax 3's (``$...$`` inline, ``$$...$$``
+and environments displayed). nbgrader's own pages (formgrader, ``generate_feedback``) keep
+their templates, which load MathJax 2 from a CDN.
 """
 
 from __future__ import annotations
@@ -28,8 +29,8 @@ ES5 = PREFIX / "node_modules" / "mathjax" / "es5"
 FILES = ("tex-chtml-full.js", "output/chtml/fonts/woff-v2")
 SCRIPT = FILES[0]
 CDN = f"https://cdn.jsdelivr.net/npm/mathjax@{VERSION}/es5/{SCRIPT}"
-#: The template folder whose mathjax.html.j2 replaces nbconvert's macro.
-TEMPLATES = Path(__file__).with_name("templates")
+#: The feedback page's template (nbconvert's lab page with MathJax 3).
+FEEDBACK_TEMPLATE = Path(__file__).with_name("templates") / "feedback.html.j2"
 #: The folder of a feedback tree (OUT/feedback) that holds its copy.
 FOLDER = ".mathjax"
 NEEDS_NPM = "MathJax is installed with npm (Debian: sudo apt-get install npm)"

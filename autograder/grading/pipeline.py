@@ -181,6 +181,8 @@ class GradeOptions:
     resume: bool = True
     #: folders a kernel without a sandbox must not see besides the course checkout
     hide: tuple = ()
+    #: where the feedback pages load MathJax from (None: its CDN); set by grade_submissions
+    mathjax_url: str | None = None
 
 
 def _read_regular_file(path: Path, limit: int) -> bytes:
@@ -644,16 +646,22 @@ def without_instructor_notes(nb):
     return nb
 
 
-def render_html(nb) -> str:
+def render_html(nb, mathjax_url: str | None = None) -> str:
     """Feedback HTML of a graded notebook. Nothing of the student's renders as HTML: their
     markdown is escaped (:func:`feedback_notebook`) and only text and PNG/JPEG outputs are kept
-    (:mod:`autograder.grading.execute`); the instructor's markdown renders as written."""
+    (:mod:`autograder.grading.execute`); the instructor's markdown renders as written.
+    Formulas are typeset by MathJax 3 from ``mathjax_url`` (the course's local copy beside the
+    pages, :func:`autograder.grading.mathjax.feedback_url`), else from its CDN."""
     import copy
 
     from nbconvert import HTMLExporter
 
-    exporter = HTMLExporter(template_name="lab")
-    body, _ = exporter.from_notebook_node(without_instructor_notes(copy.deepcopy(nb)))
+    from . import mathjax
+
+    exporter = HTMLExporter(template_name="lab", template_file=str(mathjax.FEEDBACK_TEMPLATE),
+                            mathjax_url=mathjax_url or mathjax.CDN)
+    body, _ = exporter.from_notebook_node(without_instructor_notes(copy.deepcopy(nb)),
+                                          resources={"mathjax_cdn": mathjax.CDN})
     return body
 
 
@@ -1085,7 +1093,7 @@ def _grade_task(info, task, opts, solutions, lib: Path) -> dict:
             result = grade_notebook(info, nb, task["student_id"], student_nb, scratch, opts,
                                     solutions[nb], lib)
             try:
-                result["html"] = render_html(result["executed"])
+                result["html"] = render_html(result["executed"], opts.mathjax_url)
             except Exception as exc:  # noqa: BLE001 - feedback is secondary to the score
                 result["html"] = None
                 result["flags"].append(f"no-feedback:{type(exc).__name__}")
@@ -1357,6 +1365,10 @@ def grade_submissions(course: Path, assignment: str, submissions: Path, out: Pat
         opts = dataclasses.replace(opts, seed=os.environ.get("ROTATIONS_HIDDEN_SEED") or None)
     out.mkdir(parents=True, exist_ok=True)
     with out_lock(out), _terminate_as_interrupt():
+        from . import mathjax
+
+        # the course's MathJax beside the feedback pages (formulas typeset offline)
+        opts = dataclasses.replace(opts, mathjax_url=mathjax.feedback_url(out))
         book = ClassGradebook(out, opts.db_url or os.environ.get("ROTATIONS_DB_URL") or None)
         try:
             book.record_assignment(assignment, info.folder)

@@ -267,3 +267,28 @@ def test_a_hidden_failure_the_same_as_the_visible_one_is_said_once():
     assert verdict.score == 0
     assert verdict.message.count("so the sum is not what it keeps") == 1
     assert "A hidden test failed" not in verdict.message
+
+
+def test_feedback_pages_load_the_courses_mathjax_3_from_beside_them(tmp_path, monkeypatch):
+    """grade's feedback pages typeset with MathJax 3 from the copy it puts beside them in
+    OUT/feedback/.mathjax (no internet needed); without a local copy, from the CDN."""
+    from autograder.grading import mathjax
+    from autograder.grading.pipeline import render_html
+
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_markdown_cell("Inline $R^T R = I$ and $$\\det R = 1$$")]
+    page = render_html(nb, "../../.mathjax/tex-chtml-full.js")
+    assert 'src="../../.mathjax/tex-chtml-full.js"' in page and "window.MathJax" in page
+    assert "x-mathjax-config" not in page and "mathjax/2." not in page  # no MathJax 2 set-up
+    assert f'data-fallback="{mathjax.CDN}"' in page
+    fake = tmp_path / "es5"
+    (fake / "output" / "chtml" / "fonts" / "woff-v2").mkdir(parents=True)
+    (fake / "tex-chtml-full.js").write_text("// MathJax")
+    (fake / "output" / "chtml" / "fonts" / "woff-v2" / "MathJax_Main.woff").write_bytes(b"w")
+    monkeypatch.setattr(mathjax, "ES5", fake)
+    assert mathjax.feedback_url(tmp_path / "out") == "../../.mathjax/tex-chtml-full.js"
+    copied = tmp_path / "out" / "feedback" / ".mathjax"
+    assert (copied / "tex-chtml-full.js").read_text() == "// MathJax"
+    assert (copied / "output" / "chtml" / "fonts" / "woff-v2" / "MathJax_Main.woff").is_file()
+    monkeypatch.setattr(mathjax, "ES5", tmp_path / "not-installed")
+    assert mathjax.feedback_url(tmp_path / "out2") == mathjax.CDN

@@ -56,13 +56,15 @@ def built_site(chromium_executable):
     import importlib.util
     import shutil
 
+    from autograder.grading import mathjax
+
     from .conftest import _unavailable
 
     spec = importlib.util.spec_from_file_location("site_build", REPO / "website" / "build.py")
     build = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(build)
-    if not (build.MATHJAX / build.MATHJAX_FILES[0]).exists() and shutil.which("npm") is None:
-        _unavailable(build.NEEDS_NPM)
+    if not mathjax.installed() and shutil.which("npm") is None:
+        _unavailable(mathjax.NEEDS_NPM)
     out = REPO / "site"
     assert build.build(out) == 0, "the site build failed (see the Sphinx messages above)"
     start = time.perf_counter()
