@@ -280,6 +280,7 @@ def test_feedback_pages_load_the_courses_mathjax_3_from_beside_them(tmp_path, mo
     page = render_html(nb, "../../.mathjax/tex-chtml-full.js")
     assert 'src="../../.mathjax/tex-chtml-full.js"' in page and "window.MathJax" in page
     assert "x-mathjax-config" not in page and "mathjax/2." not in page  # no MathJax 2 set-up
+    assert "require.min.js" not in page  # nothing else from the internet either
     assert f'data-fallback="{mathjax.CDN}"' in page
     fake = tmp_path / "es5"
     (fake / "output" / "chtml" / "fonts" / "woff-v2").mkdir(parents=True)
