@@ -43,7 +43,7 @@ _MISTAKES = (
     ("degrees / radians", r"(?-i:\bDEGREES\b)|asks for degrees|radians where degrees"),
     ("counted from 1", r"counted from 1"),
     ("precision loss near a singularity", r"precision loss"),
-    ("fails at singular inputs", r"\bNaN\b|singular (input|case|angle)|gimbal lock"),
+    ("fails at singular inputs", r"\bNaN\b|singular (inputs?|cases?|angles?|ones)|gimbal lock"),
     ("not vectorised", r"not vectori[sz]ed"),
     ("not a rotation", r"not a rotation|reflection|determinant -1"),
     ("not unit length", r"not a unit|norm is"),

@@ -19,6 +19,15 @@ import synthetic_results as synth  # noqa: E402
 from grading_corpus import write  # noqa: E402
 
 
+class _Failure:
+    """A failure at a singular input that gave NaN (what the singular diagnoses look at)."""
+
+    class case:  # stands for a Case
+        kind = "singular"
+
+    nan = True
+
+
 @pytest.mark.parametrize("message, mistake", [
     (diagnose.TRANSPOSED, "transposed (inverse rotation)"),
     (diagnose.DEGREES_IN, "degrees / radians"),
@@ -26,7 +35,9 @@ from grading_corpus import write  # noqa: E402
     (diagnose.QUATERNION_ORDER, "w-first quaternion"),
     (diagnose.QUATERNION_ORDER_IN, "w-first quaternion"),
     (diagnose.PRECISION_LOSS, "precision loss near a singularity"),
-    (diagnose.SINGULAR_NAN, "fails at singular inputs"),
+    (diagnose.singular_nan_pattern([_Failure()], diagnose.SINGULAR_EXP),
+     "fails at singular inputs"),
+    (diagnose.singular_pattern([_Failure()], diagnose.SINGULAR_LOG), "fails at singular inputs"),
     (diagnose.REFLECTION, "not a rotation"),
     (diagnose.not_implemented_message("rot_x"), "not attempted"),
     ("matrix_from_fixed_xyz: fixed versus moving frame swapped: your function builds ...",
