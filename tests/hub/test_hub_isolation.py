@@ -19,6 +19,7 @@ import datetime
 import os
 import pwd
 import sys
+import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
@@ -98,9 +99,11 @@ def handed_in(room):
     sh(room, ada, "nbgrader", "submit", A)
     put_notebook(room, bo, corpus.solved(replace))
     sh(room, bo, "nbgrader", "submit", A)
-    # the deadline passes
-    now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M:%S UTC")
-    sh(room, t, "nbgrader", "db", "assignment", "add", A, f"--duedate={now}")
+    # the deadline (a whole second, after bo's submission) passes
+    due = datetime.datetime.now(datetime.timezone.utc) + datetime.timedelta(seconds=1)
+    sh(room, t, "nbgrader", "db", "assignment", "add", A,
+       f"--duedate={due:%Y-%m-%d %H:%M:%S} UTC")
+    time.sleep(max(0.0, (due - datetime.datetime.now(datetime.timezone.utc)).total_seconds()))
     put_notebook(room, ada, corpus.solved())
     sh(room, ada, "nbgrader", "submit", A)
     # bo, as ada: through nbgrader (refused), then by hand in inbound/ (ignored at collect)
