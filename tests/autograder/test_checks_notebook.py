@@ -93,7 +93,7 @@ def assert_well_formed(source) -> None:
 #: both blocks, with the expected blocks kept out of the released test cell).
 SYMBOLIC_CHECKS = ("check_symbolic_matrix", "check_symbolic_equal", "check_block_inverse")
 
-#: The assignments of issue 9 (fixed angles to homogeneous transforms), built to its list.
+#: The assignments from fixed angles to homogeneous transforms.
 ISSUE_9 = ["01-fixed-angles", "02-euler-angles", "03-conventions", "04-homogeneous-transforms"]
 
 

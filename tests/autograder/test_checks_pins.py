@@ -1,4 +1,4 @@
-"""Pins for the checks' tolerances and branches that a mutation run found unguarded (issue 8).
+"""Pins for the checks' tolerances and branches that a mutation run found unguarded.
 
 Each test fails on the named single-point mutant: the symbolic fallback's relative tolerance,
 the NaN/inf axis branch of the angle-axis comparison, the inclusive matrix tolerance, the slack

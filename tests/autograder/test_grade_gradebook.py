@@ -1,4 +1,4 @@
-"""``grade`` and the class gradebook, end to end (issue 12): kill -9 half-way, then resume.
+"""``grade`` and the class gradebook, end to end: kill -9 half-way, then resume.
 
 A class is graded with one job; when two students are in the gradebook the ``grade`` process
 is killed with SIGKILL. The gradebook must hold exactly the students finished before the kill,

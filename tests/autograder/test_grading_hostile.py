@@ -1,4 +1,4 @@
-"""Grading that a student cannot beat or break (issue 8): a hostile and an honest class.
+"""Grading that a student cannot beat or break: a hostile and an honest class.
 
 One ``grade`` run (sandboxed, 2 jobs, short timeouts) over submissions built from the pilot's
 release. Garbage answers (every function returns zeros) are combined with every attack we know

@@ -1,1 +1,1 @@
-"""Browser tests (issue 5): the course in a real JupyterLab, driven in a real Chromium."""
+"""Browser tests: the course in a real JupyterLab, driven in a real Chromium."""

@@ -1,4 +1,4 @@
-"""Fixtures of the browser tests (issue 5): a real JupyterLab, driven in Debian's Chromium.
+"""Fixtures of the browser tests: a real JupyterLab, driven in Debian's Chromium.
 
 * ``lab_server`` (session): ``jupyter lab`` on a free 127.0.0.1 port with a random token,
   serving a throwaway copy of the repository, every Jupyter state folder in a temporary

@@ -1,4 +1,4 @@
-"""The class gradebook in formgrader (issue 12): a graded class, a manual grade, the export.
+"""The class gradebook in formgrader: a graded class, a manual grade, the export.
 
 A class is graded by ``python -m autograder grade`` (sandboxed, with a roster) into the served
 course (its ``gradebook.db`` and ``autograded/``, where the repository's ``nbgrader_config.py``

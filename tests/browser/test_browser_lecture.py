@@ -1,4 +1,4 @@
-"""Flow 2 of issue 5, for every lecture: a learner opens a lecture and runs it.
+"""Flow 2 of the browser tests, for every lecture: a learner opens a lecture and runs it.
 
 Each lecture is opened through the file browser (folder, then notebook, by double-click) and run
 with Run > Run All Cells. The page must then show:

@@ -1,4 +1,4 @@
-"""Flow 3 of issue 5: the nbgrader JupyterLab extension is installed, enabled, and quiet.
+"""Flow 3 of the browser tests: the nbgrader JupyterLab extension is installed, enabled, and quiet.
 
 In a fresh JupyterLab: the Nbgrader menu offers the assignment list, the course list and the
 formgrader; the formgrader opens and lists the course's assignments (the folders of
