@@ -94,10 +94,11 @@ def assert_well_formed(source) -> None:
 SYMBOLIC_CHECKS = ("check_symbolic_matrix", "check_symbolic_equal", "check_block_inverse")
 
 #: The assignments from fixed angles to homogeneous transforms.
-ISSUE_9 = ["01-fixed-angles", "02-euler-angles", "03-conventions", "04-homogeneous-transforms"]
+ANGLES_TO_TRANSFORMS = ["01-fixed-angles", "02-euler-angles", "03-conventions",
+                        "04-homogeneous-transforms"]
 
 
-@pytest.mark.parametrize("assignment", ISSUE_9)
+@pytest.mark.parametrize("assignment", ANGLES_TO_TRANSFORMS)
 def test_each_assignment_has_the_parts_the_course_promises(assignment):
     """3-6 tasks of 10 points, a sympy task graded by the symbolic checks, the earlier
     functions given in a locked cell, checks called in the pilot's form, integrity checked."""
