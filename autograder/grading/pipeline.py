@@ -1371,7 +1371,8 @@ def grade_submissions(course: Path, assignment: str, submissions: Path, out: Pat
         opts = dataclasses.replace(opts, mathjax_url=mathjax.feedback_url(out))
         book = ClassGradebook(out, opts.db_url or os.environ.get("ROTATIONS_DB_URL") or None)
         try:
-            book.record_assignment(assignment, info.folder)
+            with _stops_deferred():
+                book.record_assignment(assignment, info.folder)
             run = book.begin_run(assignment, key=f"{submissions}|{out}", resume=opts.resume)
             if work.exists():
                 shutil.rmtree(work)
@@ -1463,6 +1464,22 @@ def _terminate_as_interrupt():
             signal.signal(signal.SIGTERM, previous)
     else:
         yield
+
+
+@contextlib.contextmanager
+def _stops_deferred():
+    """Within the block, Ctrl-C and SIGTERM wait (they are delivered when it ends): for work
+    done in this process by code that would swallow the interrupt and report a failure of its
+    own (nbgrader's in-process ``generate_assignment``)."""
+    stops = {signal.SIGINT, signal.SIGTERM}
+    if not _in_main_thread():
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, stops)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 def _in_main_thread() -> bool:

@@ -239,7 +239,8 @@ def test_sigterm_stops_grading_and_leaves_no_scratch(tmp_path):
     proc = subprocess.Popen(_cmd(subs, out), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, env=dict(os.environ, TMPDIR=str(tmp)))
     deadline = time.monotonic() + 300
-    while not any(p.suffix == ".ipynb" for p in tmp.rglob("*")):  # a student's kernel runs
+    # a student's kernel runs: their notebook is in the run's scratch (rotations-grade-*)
+    while not any(p.suffix == ".ipynb" for p in tmp.glob("rotations-grade-*/**/*")):
         assert proc.poll() is None, proc.communicate()[1][-2000:]
         assert time.monotonic() < deadline, "no student's scratch appeared"
         time.sleep(0.1)
