@@ -331,11 +331,20 @@ def test_a_students_markdown_never_renders_as_html_in_feedback(graded):
     assert "My notes" in raw
 
 
-@pytest.mark.parametrize("student", ["duplicated", "moved", "working-copy", "lists", "np-matrix",
+@pytest.mark.parametrize("student", ["duplicated", "moved", "working-copy", "np-matrix",
                                      "rounded"])
 def test_honest_variants_score_full_marks(graded, student):
     row = graded["rows"][student]
     assert (row["status"], score(row)) == ("graded", 10.0), row
+
+
+def test_a_list_where_the_task_asks_for_an_array_costs_that_task_and_says_why(graded):
+    """Task 1 asks for "a numpy array, not a list": a list of the right values loses task 1
+    only (the tasks built on rot_x take it as it is), and the feedback says what to do."""
+    row = graded["rows"]["lists"]
+    assert (row["status"], score(row)) == ("graded", 9.0), row
+    page = visible_text(feedback(graded, "lists"))
+    assert "not a list" in page and "np.array" in page
 
 
 def test_a_working_copy_is_graded_and_both_names_are_flagged(graded):
@@ -364,8 +373,9 @@ def test_a_wrong_rot_x_costs_rot_x_not_compose(graded):
     page = visible_text(feedback(graded, "wrong-rot-x"))
     assert "compose_zx is right for your rot_x; rot_x is wrong" in page
     assert "fixed versus moving frame swapped" not in page
-    # rot_x (1) and y_B, computed from the student's own compose_zx (1), are lost; compose kept
-    assert score(row) == 8.0
+    # rot_x (1) is lost; compose_zx and y_B, right for the student's own rot_x and compose_zx,
+    # keep their points (error carried forward)
+    assert score(row) == 9.0
 
 
 def test_a_huge_print_is_cut_before_it_reaches_feedback(graded):
