@@ -56,10 +56,10 @@ STATE_ENV = "ROTATIONS_HUB_STATE"
 COURSE_FOLDER = "rotation-course"
 SEED_FILE = ".hidden-seed"
 #: What of the repository the shared venv's course package is installed from (no solutions).
-COURSE_SRC = ("rotations", "autograder", "nbgrader_config.py", "pyproject.toml", "setup.py",
-              "README.md")
+COURSE_SRC = ("rotations", "autograder", "lectures", "nbgrader_config.py", "pyproject.toml",
+              "README.md", "LICENSE")
 #: Files whose change means the shared venv is rebuilt.
-VENV_INPUTS = ("pyproject.toml", "setup.py", "constraints.txt", "rotations/_kernels.c")
+VENV_INPUTS = ("pyproject.toml", "constraints.txt")
 IGNORE = shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info", "*.so", "build")
 
 #: Lab plugins and server extensions of nbgrader that only the instructor gets.

@@ -266,6 +266,10 @@ def stage_lectures(force: bool = False) -> list[str]:
     return names
 
 
+#: Pages for instructors kept beside the code they describe (the README links them).
+INSTRUCTOR_PAGES = ("classroom/DEPLOY.md",)
+
+
 def exercise_header(name: str) -> str:
     return "\n".join([
         ":::{admonition} Work on this exercise",
@@ -341,8 +345,9 @@ def write_index_toc(lectures: list[str], exercises: list[str]) -> None:
            *[f"course/{n}" for n in lectures], *pages, "```", "",
            "```{toctree}", ":caption: Exercises", ":maxdepth: 1", "",
            *[f"exercises/{n}" for n in exercises], "```", "",
-           "```{toctree}", ":caption: For instructors", ":maxdepth: 1", "", "instructors", "```",
-           ""]
+           "```{toctree}", ":caption: For instructors", ":maxdepth: 1", "", "instructors",
+           *[page.removesuffix(".md") for page in INSTRUCTOR_PAGES if (REPO / page).exists()],
+           "```", ""]
     index = (WEBSITE / "index.md").read_text(encoding="utf-8")
     write_if_changed(STAGE / "index.md", (index + "\n".join(toc)).encode())
 
@@ -361,6 +366,9 @@ def build(out: Path, force: bool = False) -> int:
     stage_static()
     lectures = stage_lectures(force)
     exercises = stage_exercises()
+    for page in INSTRUCTOR_PAGES:
+        if (REPO / page).exists():
+            write_if_changed(STAGE / page, (REPO / page).read_bytes())
     write_index_toc(lectures, exercises)
     for old in [p for p in STAGE.rglob("*") if p.is_file() and p not in STAGED]:
         old.unlink()  # a page or file whose source is gone

@@ -29,7 +29,8 @@ def _inside(path, roots):
 def _install(hidden):
     here = os.path.dirname(os.path.realpath(__file__))
     allowed = [os.path.realpath(p) for p in (sys.prefix, sys.base_prefix, here, os.getcwd())]
-    allowed += [os.path.realpath(os.environ.get("TMPDIR", "/tmp"))]
+    if os.environ.get("TMPDIR"):  # the kernel's private temporary folder (never all of /tmp)
+        allowed.append(os.path.realpath(os.environ["TMPDIR"]))
 
     def hidden_path(path):
         real = os.path.realpath(path)

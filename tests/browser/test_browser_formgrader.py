@@ -109,7 +109,10 @@ def test_formgrader_shows_the_class_and_saves_a_manual_grade_that_the_export_hol
     from autograder.grading.export import export
 
     path = lab.server.root / "export-canvas.csv"
-    assert export(book.db_url, "canvas", path) == 3
+    # one row per student of the gradebook (the served course is shared by the browser tests,
+    # so other tests' students may be there too): ada, bo and cy among them
+    exported = export(book.db_url, "canvas", path)
     rows = {r["SIS Login ID"]: r for r in csv.DictReader(io.StringIO(path.read_text()))}
+    assert exported >= 3 and {"ada", "bo", "cy"} <= set(rows), (exported, sorted(rows))
     assert rows["ada"][PILOT] == "11"  # 10 autograded + the manual point typed in formgrader
     assert rows["bo"][PILOT] == "0" and rows["cy"][PILOT] == ""

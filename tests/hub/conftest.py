@@ -6,7 +6,7 @@ instructor and three students whose login names end in a random tag, in a state 
 and every process of those accounts are ended, the accounts removed (``userdel --remove``) and
 the state folder deleted. The course's shared venv is kept between runs in
 ``$ROTATIONS_HUB_VENV`` (default /var/cache/rotation-course-hub/venv): building it takes
-minutes; it is rebuilt when constraints.txt, pyproject.toml or setup.py change.
+minutes; it is rebuilt when constraints.txt or pyproject.toml change.
 
 Where the machine cannot run a hub (not root, no useradd/runuser, no node, no Python every
 account can run) the tests skip with what to install; with CI set they fail.
