@@ -462,7 +462,7 @@ def test_a_forbidden_function_is_flagged_and_fails_on_its_own_merits(class_grade
     assert "integrity: uses numpy.linalg.inv (not allowed in this assignment)" in flags(row)
     points = corpus.points()
     assert score(row) == sum(points.values()) - points["test-invert"]
-    page = visible_text(out / "feedback" / "uses-inv" / f"{assignment}.html")
+    page = visible_text(out / "feedback" / "uses-inv" / assignment / f"{assignment}.html")
     assert "a general matrix inverse (np.linalg.inv" in page
     assert not any("numpy.linalg.inv" in f for f in flags(rows["model"]))
 

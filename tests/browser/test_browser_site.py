@@ -159,9 +159,10 @@ def test_every_page_reads_right(built_site, site_url, browser_context, artifacts
 
 def test_search_finds_gimbal_lock(site_url, browser_context, artifacts_dir):
     page, problems = open_page(browser_context, urljoin(site_url, "search.html?q=gimbal+lock"))
+    # Sphinx lists the hits one by one, then writes its summary ("Search finished, ...")
     page.wait_for_function(
-        "document.querySelectorAll('#search-results li, ul.search li').length > 0",
-        timeout=60_000)
+        "[...document.querySelectorAll('.search-summary')]"
+        ".some(e => e.textContent.includes('Search finished'))", timeout=60_000)
     hits = page.eval_on_selector_all("#search-results li a, ul.search li a",
                                      "els => els.map(a => a.getAttribute('href'))")
     page.screenshot(path=str(artifacts_dir / "site" / "search-gimbal-lock.png"))
