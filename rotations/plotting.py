@@ -357,40 +357,65 @@ def _panel_size(ncols: int) -> float:
     return PANEL_SIZE.get(int(ncols), 9.6 / max(int(ncols), 1))
 
 
-def new_figure(ncols=1, nrows=1, lim=1.2, titles=None, panel_size=None, elev=25.0, azim=-55.0):
-    """A figure of ``nrows x ncols`` 3D panels side by side, each styled like :func:`new_axes`.
+def new_figure(ncols=1, nrows=1, lim=1.2, titles=None, panel_size=None, elev=25.0, azim=-55.0,
+               projection="3d", sharex=False, sharey=False):
+    """A figure of ``nrows x ncols`` panels: 3D panels styled like :func:`new_axes`, or with
+    ``projection=None`` ordinary 2D Axes with a light grid (for line plots of numbers).
 
     Parameters
     ----------
     ncols, nrows : int
         Number of panels per row and of rows.
     lim : float or (float, float)
-        Limits of every panel (see :func:`new_axes`).
+        Limits of every 3D panel (see :func:`new_axes`).
     titles : sequence of str, optional
         One title per panel, in reading order.
-    panel_size : float, optional
-        Width and height of one panel in inches (default :data:`PANEL_SIZE` by ``ncols``).
+    panel_size : float or (float, float), optional
+        Width and height of one panel in inches (default: 3D :data:`PANEL_SIZE` by ``ncols``,
+        square; 2D 5 x 3.4).
+    projection : "3d" or None
+    sharex, sharey : bool
+        2D panels only: share the x (y) axis of the first panel.
 
     Returns
     -------
-    (Figure, list of Axes3D)
+    (Figure, list of Axes)
         The panels in reading order (row by row).
     """
-
     ncols, nrows = int(ncols), int(nrows)
     if ncols < 1 or nrows < 1:
         raise ValueError(f"new_figure: ncols and nrows must be >= 1, got {ncols} and {nrows}")
+    if projection not in ("3d", None):
+        raise ValueError(f"new_figure: projection must be '3d' or None (2D), got {projection!r}")
     n = ncols * nrows
     if titles is not None and len(titles) != n:
         raise ValueError(f"new_figure: expected {n} titles (one per panel), got {len(titles)}")
-    size = _panel_size(ncols) if panel_size is None else float(panel_size)
-    fig = _figure((size * ncols, size * nrows))
+    if panel_size is None:
+        panel_size = _panel_size(ncols) if projection else (5.0, 3.4)
+    width, height = np.broadcast_to(np.asarray(panel_size, dtype=float), (2,))
+    fig = _figure((width * ncols, height * nrows))
     axes = []
     for k in range(n):
-        ax = fig.add_subplot(nrows, ncols, k + 1, projection="3d")
         title = None if titles is None else titles[k]
-        axes.append(_style_axes(ax, lim, title, elev, azim, "new_figure"))
-    _compact(fig)  # the final layout first: labels are placed on screen (_place_text)
+        if projection:
+            ax = fig.add_subplot(nrows, ncols, k + 1, projection="3d")
+            axes.append(_style_axes(ax, lim, title, elev, azim, "new_figure"))
+            continue
+        ax = fig.add_subplot(nrows, ncols, k + 1, sharex=axes[0] if sharex and axes else None,
+                             sharey=axes[0] if sharey and axes else None)
+        ax.grid(True, alpha=0.3)
+        if title is not None:
+            ax.set_title(title, fontsize=10)
+        spec = ax.get_subplotspec()
+        # a shared axis carries its tick labels once, at the left column / the bottom row
+        ax.tick_params(labelleft=not sharey or spec.is_first_col(),
+                       labelbottom=not sharex or spec.is_last_row())
+        axes.append(ax)
+    if projection:
+        _compact(fig)  # the final layout first: labels are placed on screen (_place_text)
+    else:
+        fig.subplots_adjust(left=0.1 / ncols + 0.02, right=0.97, bottom=0.16 / nrows,
+                            top=1.0 - 0.1 / nrows, wspace=0.25, hspace=0.35)
     return fig, axes
 
 

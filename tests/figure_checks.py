@@ -262,30 +262,14 @@ def _segments(artist):
 
 def _crosses(poly, box, pad) -> bool:
     """True when the polyline ``poly`` (n, 2) passes within ``pad`` px of the inside of ``box``
-    (x0, y0, x1, y1): Liang-Barsky clipping of each segment against the widened box. (The label
-    layout of rotations.plotting clips the same way; the check keeps its own copy so that it
-    does not judge the figures with the code that drew them.)"""
+    (x0, y0, x1, y1): the segment clipping of rotations.plotting's label layout (tested on
+    its own against sampled points in test_figure_checks.py)."""
     import numpy as np
 
-    x0, y0, x1, y1 = box[0] - pad, box[1] - pad, box[2] + pad, box[3] + pad
-    if x1 <= x0 or y1 <= y0:
-        return False
-    p, q = poly[:-1], poly[1:]
-    if len(p) == 0:
-        p, q = poly, poly
-    d = q - p
-    t0 = np.zeros(len(p))
-    t1 = np.ones(len(p))
-    ok = np.ones(len(p), dtype=bool)
-    # p(t) = p + t d is inside when, for each side, pk * t <= qk
-    for pk, qk in ((-d[:, 0], p[:, 0] - x0), (d[:, 0], x1 - p[:, 0]),
-                   (-d[:, 1], p[:, 1] - y0), (d[:, 1], y1 - p[:, 1])):
-        zero = pk == 0
-        ok &= ~(zero & (qk < 0))
-        r = qk / np.where(zero, 1.0, pk)
-        t0 = np.where(~zero & (pk < 0), np.maximum(t0, r), t0)
-        t1 = np.where(~zero & (pk > 0), np.minimum(t1, r), t1)
-    return bool(np.any(ok & (t0 <= t1)))
+    from rotations.plotting import _box_hits
+
+    p, q = (poly[:-1], poly[1:]) if len(poly) > 1 else (poly, poly)
+    return _box_hits(box, p, q, np.full(len(p), float(pad)), 0.0)
 
 
 def labels_over_artists(fig, renderer=None, min_overlap: float = MIN_OVERLAP_PT):

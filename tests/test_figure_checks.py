@@ -78,6 +78,33 @@ def test_the_draw_hook_records_every_drawn_figure(tmp_path):
 # ----------------------------------------------------------------------------------------------
 # labels against lines and arrowheads, legends against what is drawn, axes seen end-on
 # ----------------------------------------------------------------------------------------------
+def test_the_segment_clipping_agrees_with_sampled_points():
+    """rotations.plotting._box_hits (the label layout's and these checks' one clipping) against
+    an oracle: dense points along each segment, each tested against the widened box."""
+    import numpy as np
+
+    from rotations.plotting import _box_hits
+
+    rng = np.random.default_rng(0)
+    box = (-1.0, -0.5, 1.0, 0.5)
+    results = []
+    for _ in range(400):
+        P, Q = rng.uniform(-3, 3, size=(2, 1, 2))
+        if rng.random() < 0.2:
+            Q[0, 0] = P[0, 0]  # vertical segments too
+        half = rng.uniform(0, 0.5, size=1)
+        if _box_hits(box, P, Q, half - 2e-3, 0.0) != _box_hits(box, P, Q, half + 2e-3, 0.0):
+            continue  # grazes the box within the oracle's sampling step
+        pts = P + np.linspace(0, 1, 4001)[:, None] * (Q - P)
+        g = half[0]
+        inside = bool(np.any((pts[:, 0] >= box[0] - g) & (pts[:, 0] <= box[2] + g)
+                             & (pts[:, 1] >= box[1] - g) & (pts[:, 1] <= box[3] + g)))
+        results.append((_box_hits(box, P, Q, half, 0.0), inside))
+    assert len(results) > 350 and {inside for _, inside in results} == {True, False}
+    assert all(hit == inside for hit, inside in results)
+    assert not _box_hits(box, np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0), 0.0)
+
+
 def test_a_label_crossed_by_a_line_is_found_and_one_beside_it_is_not():
     from figure_checks import labels_over_artists
 

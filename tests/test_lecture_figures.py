@@ -49,7 +49,7 @@ def test_label_point_places_text_and_rejects_bad_points():
 
 
 def test_legend_below_collects_each_label_once():
-    fig, panels = figures.new_panels(ncols=2)
+    fig, panels = figures.new_figure(ncols=2, projection=None)
     for ax in panels:
         figures.plot_curves([0, 1], {"a": [0, 1], "b": [1, 0]}, ax=ax)
     legend = figures.legend_below(fig)

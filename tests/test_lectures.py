@@ -174,7 +174,7 @@ def test_derives_with_sympy_and_draws_with_the_shared_helper(lecture):
     assert ref, f"{lecture}: import the reference package (import rotations as ...)"
     assert _uses(plot, r"plot_\w+\(", code), f"{lecture}: no figure from lectures.figures"
     # no plotting code pasted into the notebook: figures come from the shared helper
-    # (lectures.figures has new_panels/plot_curves for 2D line plots too)
+    # (lectures.figures has new_figure(projection=None)/plot_curves for 2D line plots too)
     pasted = [
         src.splitlines()[0][:60] for src in code_sources(nb)
         if re.search(r"^\s*(import matplotlib|from matplotlib|from mpl_toolkits)|\bplt\.|"

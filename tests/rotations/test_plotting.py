@@ -269,7 +269,8 @@ def test_figures_render_to_png(tmp_path):
 
 def test_plot_curves_draws_each_curve_and_checks_shapes():
     x = np.linspace(0.0, 1.0, 11)
-    fig, (left, right) = figures.new_panels(2, titles=["a", "b"])
+    fig, (left, right) = figures.new_figure(2, titles=["a", "b"], projection=None, sharey=True)
+    assert left.name == "rectilinear" and right.get_shared_y_axes().joined(left, right)
     assert figures.plot_curves(x, {"sin": np.sin(x), "cos": np.cos(x)}, ax=left, logy=True) is left
     data = {ln.get_gid(): np.asarray(ln.get_ydata()) for ln in left.lines}
     np.testing.assert_array_equal(data["curve:sin"], np.sin(x))
