@@ -10,6 +10,11 @@ rotations, rotations.symbolic, lectures.figures), so each lecture's cell time is
 a ratio against that floor. The first cell of each lecture is split into where its time goes
 (``-X importtime`` of the same imports in a plain interpreter, the heaviest modules).
 
+The machine is shared, so wall time depends on the load: the kernel's CPU time of every cell is
+recorded too (``time.process_time`` in IPython's ``pre_run_cell``/``post_run_cell`` events, set
+up by a cell put before the lecture and read by one after it, neither counted), and the load
+average is printed with every lecture.
+
 Goal: each lecture's cell time under 5 s on the course's 2-core machine.
 
     .venv/bin/python benchmarks/bench_lectures.py [00-rotation-matrices ...] [--slowest 4]
@@ -49,23 +54,43 @@ def cell_seconds(cell) -> float | None:
     return None if not (start and end) else _stamp(end) - _stamp(start)
 
 
-def execute(nb) -> tuple[float, list[tuple[int, float, str]]]:
-    """Run ``nb`` in a fresh kernel; (wall seconds incl. kernel start, [(cell, s, first line)])."""
+#: Put before a lecture: the kernel's CPU seconds of every cell that follows, in _bench_cpu.
+CPU_SETUP = """\
+import time as _bench_time
+_bench_cpu, _bench_t0 = [], [0.0]
+_bench_on = get_ipython().events.register
+_bench_on("pre_run_cell", lambda *a: _bench_t0.__setitem__(0, _bench_time.process_time()))
+_bench_on("post_run_cell", lambda *a: _bench_cpu.append(_bench_time.process_time() - _bench_t0[0]))
+"""
+CPU_REPORT = "import json as _bench_json; print(_bench_json.dumps(_bench_cpu))"
+
+
+def execute(nb) -> tuple[float, list[tuple[int, float, float, str]]]:
+    """Run ``nb`` in a fresh kernel; (wall seconds incl. kernel start,
+    [(cell, wall s, CPU s, first line)] for its code cells)."""
+    import json
+
     from nbclient import NotebookClient
 
-    client = NotebookClient(nb, timeout=300, kernel_name="python3", record_timing=True,
+    code = [i for i, cell in enumerate(nb.cells) if cell.cell_type == "code"]
+    run = nbformat.from_dict(nb)
+    run.cells = ([nbformat.v4.new_code_cell(CPU_SETUP)] + list(nb.cells)
+                 + [nbformat.v4.new_code_cell(CPU_REPORT)])
+    client = NotebookClient(run, timeout=300, kernel_name="python3", record_timing=True,
                             resources={"metadata": {"path": str(COURSE)}})
     start = time.perf_counter()
     client.execute()
     wall = time.perf_counter() - start
+    nb.cells = run.cells[1:-1]
+    report = "".join(o.get("text", "") for o in run.cells[-1].outputs)
+    cpu = json.loads(report)[1:]  # the first is the setup cell's own post_run_cell
     cells = []
-    for i, cell in enumerate(nb.cells):
-        if cell.cell_type != "code":
-            continue
+    for i, c in zip(code, cpu, strict=False):
+        cell = nb.cells[i]
         s = cell_seconds(cell)
         if s is not None:
             first = next((ln for ln in cell.source.splitlines() if ln.strip()), "")
-            cells.append((i, s, first[:50]))
+            cells.append((i, s, c, first[:50]))
     return wall, cells
 
 
@@ -97,26 +122,31 @@ def main() -> None:
                                    "language": "python"}
     _, peer_cells = execute(peer)
     floor = peer_cells[0][1]
-    print(f"peer: the imports of a lecture's first cell, in a fresh kernel: {floor:.2f} s")
+    print(f"peer: the imports of a lecture's first cell, in a fresh kernel: {floor:.2f} s "
+          f"(CPU {peer_cells[0][2]:.2f} s), load average {os.getloadavg()[0]:.1f}")
     print("  heaviest imports (plain interpreter, cumulative):")
     for seconds, module in heaviest_imports():
         print(f"    {seconds:6.2f} s  {module.strip()}")
     print()
-    print(f"{'lecture':32s} {'cells s':>8s} {'x peer':>7s} {'wall s':>7s}  slowest cells")
-    total = 0.0
+    print(f"{'lecture':32s} {'cells s':>8s} {'CPU s':>6s} {'x peer':>7s} {'wall s':>7s} "
+          f"{'load':>5s}  slowest cells (wall, CPU)")
+    total = total_cpu = 0.0
     for name in names:
         nb = nbformat.read(COURSE / f"{name}.ipynb", as_version=4)
         wall, cells = execute(nb)
         if args.save is not None:
             args.save.mkdir(parents=True, exist_ok=True)
             nbformat.write(nb, args.save / f"{name}.ipynb")
-        seconds = sum(s for _, s, _ in cells)
+        seconds = sum(c[1] for c in cells)
+        cpu = sum(c[2] for c in cells)
         total += seconds
+        total_cpu += cpu
         slow = sorted(cells, key=lambda c: -c[1])[: args.slowest]
-        print(f"{name:32s} {seconds:8.2f} {seconds / floor:7.1f} {wall:7.2f}")
-        for i, s, first in slow:
-            print(f"{'':34s} cell {i:3d} {s:6.2f} s  {first}")
-    print(f"{'all':32s} {total:8.2f}")
+        print(f"{name:32s} {seconds:8.2f} {cpu:6.2f} {seconds / floor:7.1f} {wall:7.2f} "
+              f"{os.getloadavg()[0]:5.1f}")
+        for i, s, c, first in slow:
+            print(f"{'':34s} cell {i:3d} {s:6.2f} s {c:6.2f} s  {first}")
+    print(f"{'all':32s} {total:8.2f} {total_cpu:6.2f}")
 
 
 if __name__ == "__main__":
