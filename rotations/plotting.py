@@ -471,6 +471,21 @@ def _arrow(ax, start, vec, color, alpha, linestyle, linewidth, gid, head=0.15):
     return line
 
 
+def _label_at(ax, point, color):
+    """The axis label of ``ax`` (placed by :func:`_place_text`) whose arrow ends at ``point``
+    and is drawn in ``color``, or None: two frames sharing an axis get one label naming both
+    (``z_B = z_A``), not two stacked at one tip."""
+    from matplotlib.colors import same_color
+
+    for entry in ax.__dict__.get("_rp_labels", []):
+        text = entry["text"]
+        if (entry["direction"] is not None and np.allclose(entry["anchor"], point, atol=1e-9)
+                and (text.get_gid() or "").endswith(":label") and text.get_text().endswith("$")
+                and same_color(text.get_color(), color)):
+            return text
+    return None
+
+
 def plot_frame(
     ax,
     R=None,
@@ -540,7 +555,12 @@ def plot_frame(
     for i, axis_name in enumerate(_AXIS_NAMES):
         vec = float(length) * R[:, i]
         _arrow(ax, o, vec, colors[i], alpha, linestyle, linewidth, f"{prefix}:{axis_name}")
-        if label is not None and axis_labels:
+        if label is None or not axis_labels:
+            continue
+        same = _label_at(ax, o + vec, colors[i])
+        if same is not None:  # an axis of another frame ends here, in the same colour
+            same.set_text(f"{same.get_text()[:-1]} = {axis_name}_{_sub(name)}$")
+        else:
             _place_text(ax, o + vec, f"${axis_name}_{_sub(name)}$", color=colors[i],
                         alpha=max(alpha, 0.6), fontsize=11, direction=vec,
                         gid=f"{prefix}:{axis_name}:label")

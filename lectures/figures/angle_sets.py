@@ -41,8 +41,8 @@ def _primes(k: int) -> str:
 
 
 def plot_euler_sequence(angles, axes="zyz", frame="moving", degrees=False, lim=1.2,
-                        panel_size=4.2, names=("\\alpha", "\\beta", "\\gamma"),
-                        frames=("A", "1", "2", "B")):
+                        panel_size=None, names=("\\alpha", "\\beta", "\\gamma"),
+                        frames=("A", "1", "2", "B"), start=True):
     r"""The three rotations of an angle set, one panel per step, from {A} to {B}.
 
     ``angles[i]`` turns about ``axes[i]``, in that order (the package's convention, see
@@ -75,11 +75,17 @@ def plot_euler_sequence(angles, axes="zyz", frame="moving", degrees=False, lim=1
         Labels of the start, the two intermediate frames and the end (default
         ``("A", "1", "2", "B")``; e.g. ``("B", "1", "2", "G")`` for the turns from {B} to {G}).
 
+    start : bool
+        Draw the start :math:`\{A\}` in a panel of its own (default). ``start=False`` draws the
+        three steps in one row, :math:`\{A\}` named in the first step's "before" frame: for
+        a reader who knows the layout, or two sequences to compare one above the other.
+
     Returns
     -------
     Figure
         Four panels, 2 x 2 (so they keep their size in a notebook column): the start
-        :math:`\{A\}` and the three steps; a legend under them says what the line styles mean.
+        :math:`\{A\}` and the three steps; or with ``start=False`` the three steps in a row.
+        A legend under them says what the line styles mean.
     """
     from rotations.euler import matrix_from_euler
 
@@ -93,16 +99,26 @@ def plot_euler_sequence(angles, axes="zyz", frame="moving", degrees=False, lim=1
     if len(labels) != 4:
         raise ValueError(f"{func}: frames must be four labels (start, two steps, end), "
                          f"got {len(labels)}")
-    titles = [f"start: $\\{{{labels[0]}\\}}$"]
+    titles = [f"start: $\\{{{labels[0]}\\}}$"] if start else []
     for k in range(3):
         axis_text = (f"{seq[k]}{_primes(k)}" if frm == "moving"
                      else f"{seq[k]}_{_sub(labels[0])}")
         titles.append(f"{k + 1}: ${names[k]}={np.rad2deg(t[k]):.0f}^\\circ$ about ${axis_text}$")
-    fig, panels = new_figure(ncols=2, nrows=2, lim=lim, titles=titles, panel_size=panel_size)
-    fig.set_size_inches(2 * panel_size, 2.08 * panel_size)  # room for the legend below
-    _compact(fig, top=0.96, bottom=0.07)
-    clear_view(panels, np.concatenate([np.swapaxes(R, -1, -2) for R in steps]))
-    plot_frame(panels[0], None, label=labels[0])
+    if start:
+        size = 4.2 if panel_size is None else float(panel_size)
+        fig, panels = new_figure(ncols=2, nrows=2, lim=lim, titles=titles, panel_size=size)
+        fig.set_size_inches(2 * size, 2.08 * size)  # room for the legend below
+        _compact(fig, top=0.96, bottom=0.07)
+    else:
+        size = 3.2 if panel_size is None else float(panel_size)
+        fig, panels = new_figure(ncols=3, lim=lim, titles=titles, panel_size=size)
+        fig.set_size_inches(3 * size, 1.22 * size)
+        _compact(fig, top=0.9, bottom=0.15)
+        panels = [None] + panels
+    clear_view([p for p in panels if p is not None],
+               np.concatenate([np.swapaxes(R, -1, -2) for R in steps]))
+    if start:
+        plot_frame(panels[0], None, label=labels[0])
     for k in range(3):
         ax = panels[k + 1]
         before, after = steps[k], steps[k + 1]
@@ -113,8 +129,9 @@ def plot_euler_sequence(angles, axes="zyz", frame="moving", degrees=False, lim=1
         if k > 0:
             plot_frame(ax, None, label=None, gid=labels[0], alpha=0.15, linestyle=":",
                        linewidth=1.0)
-        plot_frame(ax, before, label=None, gid=labels[k], alpha=0.35, linestyle="--",
-                   linewidth=1.2)
+        named = k == 0 and not start  # {A} has no panel of its own: named where it is drawn
+        plot_frame(ax, before, label=labels[k] if named else None, gid=labels[k], alpha=0.35,
+                   linestyle="--", linewidth=1.2, origin_label=False)
         # the arc of the angle, at the origin between an axis before and after the step: of
         # the two axes that turn, the one whose arc is seen the least foreshortened
         u = max((before[:, (j + 1) % 3], before[:, (j + 2) % 3]),

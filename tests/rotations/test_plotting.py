@@ -165,6 +165,39 @@ def test_plot_euler_sequence_draws_each_intermediate_frame(axes, frame):
     assert "\\alpha=35" in panels[1].get_title()
 
 
+def test_plot_euler_sequence_without_the_start_panel_names_A_in_step_1():
+    angles = np.array([20.0, 35.0, 60.0])
+    fig = figures.plot_euler_sequence(angles, "xyz", "fixed", degrees=True, start=False)
+    panels = fig.axes
+    assert len(panels) == 3 and panels[0].get_title().startswith("1:")
+    steps = expected_steps(np.deg2rad(angles), "xyz", "fixed")
+    for k, gid in enumerate(["1", "2", "B"]):
+        np.testing.assert_allclose(frame_matrix(panels[k], gid)[1], steps[k + 1], atol=1e-14)
+    np.testing.assert_array_equal(frame_matrix(panels[0], "A")[1], np.eye(3))
+    texts = {t.get_text() for t in panels[0].texts}
+    # x_1 = x_A (the step turns about it): one label names both; y_A, z_A their own
+    assert {"$x_1 = x_A$", "$y_A$", "$z_A$"} <= texts and "$x_A$" not in texts
+    from figure_checks import problems
+
+    fig.canvas.draw()
+    found = problems(fig, fig.canvas.get_renderer())
+    assert not any(found.values()), found
+
+
+def test_two_frames_sharing_an_axis_get_one_label_for_it():
+    ax = rp.new_axes()
+    rp.plot_frame(ax, rot_z(0.5), label="B")
+    rp.plot_frame(ax, None, label="A", alpha=0.3, linestyle="--")
+    texts = sorted(t.get_text() for t in ax.texts)
+    assert texts == sorted(["$x_B$", "$y_B$", "$z_B = z_A$", "$x_A$", "$y_A$",
+                            "$\\{B\\}$", "$\\{A\\}$"])
+    # a different colour at the same tip is another arrow, named on its own
+    ax = rp.new_axes()
+    rp.plot_frame(ax, None, label="A")
+    rp.plot_frame(ax, None, label="C", colors=("k", "k", "k"))
+    assert sum(t.get_text().startswith("$z_") for t in ax.texts) == 2
+
+
 def test_plot_euler_sequence_rejects_bad_conventions_and_shapes():
     with pytest.raises(ValueError, match="unknown axis sequence"):
         figures.plot_euler_sequence([0, 0, 0], "xxy", "moving")
