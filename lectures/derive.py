@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-__all__ = ["cos_sin", "reduce_pythagoras", "reduce_trig", "turn_matrix", "UNIT"]
+__all__ = ["cos_sin", "merge_sums", "reduce_pythagoras", "reduce_trig", "turn_matrix", "UNIT"]
 
 #: The unit axes of {A} as sympy columns.
 UNIT = {"x": sp.Matrix([1, 0, 0]), "y": sp.Matrix([0, 1, 0]), "z": sp.Matrix([0, 0, 1])}
@@ -35,16 +35,21 @@ def reduce_pythagoras(poly, c, s):
     and the remainder is unique: each :math:`s_i^{2m+r}` becomes :math:`s_i^r (1 - c_i^2)^m`
     (what ``sp.reduced`` computes, done directly).
     """
-    expanded = sp.expand(poly)
-    if expanded == 0:
-        return expanded
-    out = []
-    for monom, coeff in sp.Poly(expanded, *s).terms():
-        term = coeff
-        for si, ci, e in zip(s, c, monom, strict=True):
-            term *= si ** (e % 2) * (1 - ci**2) ** (e // 2)
-        out.append(term)
-    return sp.expand(sp.Add(*out))
+    gens = (*s, *c)
+    P = sp.Poly(poly, *gens)  # over every c_i and s_i: integer coefficients, quick arithmetic
+    if P.is_zero:
+        return sp.S.Zero
+    n = len(s)
+    one_minus_c2 = [sp.Poly(1 - ci**2, *gens) for ci in c]
+    out = sp.Poly(0, *gens, domain=P.domain)
+    for monom, coeff in P.terms():
+        kept = tuple(e % 2 for e in monom[:n]) + tuple(monom[n:])
+        term = sp.Poly.from_dict({kept: coeff}, *gens, domain=P.domain)
+        for k, e in enumerate(monom[:n]):
+            if e >= 2:
+                term = term * one_minus_c2[k] ** (e // 2)
+        out = out + term
+    return out.as_expr()
 
 
 def reduce_trig(expr, angles):
@@ -71,3 +76,12 @@ def turn_matrix(k, c, s):
         along = k * k.dot(v)
         columns.append(along + c * (v - along) + s * k.cross(v))
     return sp.Matrix.hstack(*columns)
+
+
+def merge_sums(expr):
+    r"""``expr`` with every :math:`\cos a\cos b \mp \sin a\sin b` and :math:`\sin a\cos b \pm
+    \cos a\sin b` written as one cosine or sine of :math:`a \pm b` (sympy's rule ``TR10i`` of
+    the ``fu`` simplifier, alone: the whole ``sp.fu`` tries dozens of rules)."""
+    from sympy.simplify.fu import TR10i
+
+    return TR10i(expr)
