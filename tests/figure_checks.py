@@ -262,11 +262,11 @@ def _segments(artist):
 
 def _crosses(poly, box, pad) -> bool:
     """True when the polyline ``poly`` (n, 2) passes within ``pad`` px of the inside of ``box``
-    (x0, y0, x1, y1): the segment clipping of rotations.plotting's label layout (tested on
+    (x0, y0, x1, y1): the segment clipping of the label layout (rotations._label_layout, tested on
     its own against sampled points in test_figure_checks.py)."""
     import numpy as np
 
-    from rotations.plotting import _box_hits
+    from rotations._label_layout import _box_hits
 
     p, q = (poly[:-1], poly[1:]) if len(poly) > 1 else (poly, poly)
     return _box_hits(box, p, q, np.full(len(p), float(pad)), 0.0)

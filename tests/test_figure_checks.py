@@ -79,11 +79,11 @@ def test_the_draw_hook_records_every_drawn_figure(tmp_path):
 # labels against lines and arrowheads, legends against what is drawn, axes seen end-on
 # ----------------------------------------------------------------------------------------------
 def test_the_segment_clipping_agrees_with_sampled_points():
-    """rotations.plotting._box_hits (the label layout's and these checks' one clipping) against
+    """rotations._label_layout._box_hits (the label layout's and these checks' one clipping) against
     an oracle: dense points along each segment, each tested against the widened box."""
     import numpy as np
 
-    from rotations.plotting import _box_hits
+    from rotations._label_layout import _box_hits
 
     rng = np.random.default_rng(0)
     box = (-1.0, -0.5, 1.0, 0.5)
