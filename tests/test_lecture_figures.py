@@ -1,4 +1,4 @@
-"""The lectures' figure helpers of lectures 05-08 (lectures/figures.py): what they draw is
+"""The lectures' figure helpers of lectures 05-08 (lectures/figures/): what they draw is
 what the rotations say, bad input gets a clear error, and their labels do not print over each
 other (tests/figure_checks.py)."""
 
@@ -37,15 +37,6 @@ def test_mark_points_draws_dots_without_a_line():
     assert np.allclose(dots.get_xydata(), [[1, 1], [2, 4]])
     with pytest.raises(ValueError, match="same length"):
         figures.mark_points(ax, [1, 2], [1])
-
-
-def test_label_point_places_text_and_rejects_bad_points():
-    ax = figures.new_axes()
-    figures.label_point(ax, [0.1, 0.2, 0.3], "$v$", gid="v")
-    (text,) = [t for t in ax.texts if t.get_gid() == "v"]
-    assert text.get_text() == "$v$"
-    with pytest.raises(ValueError, match="2 or 3 coordinates"):
-        figures.label_point(ax, [0, 0, 0, 1], "bad")
 
 
 def test_legend_below_collects_each_label_once():

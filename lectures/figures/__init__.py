@@ -25,7 +25,7 @@ By topic:
 * :mod:`.curves`: numbers rather than frames (an error against an angle, quaternion components
   over time): :func:`plot_curves` into the 2D panels of ``new_figure(..., projection=None)``,
   and :func:`plot_errors_near_singular` (lecture 05).
-* :mod:`.labels`: :func:`label_point`, :func:`mark_points`, :func:`legend_below`.
+* :mod:`.labels`: :func:`mark_points`, :func:`legend_below`, the legends of frames.
 
 Functions that build a whole figure return the :class:`matplotlib.figure.Figure`; artists
 carry gids as in :mod:`rotations.plotting`.
@@ -38,7 +38,7 @@ from .angle_sets import plot_euler_sequence, plot_gimbal_lock
 from .axis_angle import plot_rodrigues_blackboard, plot_turn_about_axis
 from .curves import plot_curves, plot_errors_near_singular
 from .interpolation import plot_orientation_paths, plot_quaternion_arcs, plot_slerp
-from .labels import label_point, legend_below, mark_points
+from .labels import legend_below, mark_points
 from .notebook import FIGURES_ENV, notebook_figures
 
 __all__ = [
@@ -52,7 +52,6 @@ __all__ = [
     "plot_orientation_paths",
     "plot_quaternion_arcs",
     "plot_curves",
-    "label_point",
     "mark_points",
     "legend_below",
     "plot_turn_about_axis",

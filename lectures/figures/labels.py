@@ -1,4 +1,5 @@
-"""Labels, points and legends placed by hand, for the lectures' compositions."""
+"""Points and legends of the lectures' compositions (text labels of 3D panels are placed by
+rotations.plotting's label layout, never by hand)."""
 
 from __future__ import annotations
 
@@ -27,18 +28,6 @@ def frame_legend(fig, entries, ncol):
     fig.legend(handles, [e[3] for e in entries], loc="lower center", ncol=ncol, fontsize=10,
                frameon=False, handlelength=3.0,
                handler_map={tuple: HandlerTuple(ndivide=None, pad=0.0)})
-
-
-def label_point(ax, point, text, color="k", fontsize=10, gid=None, **kwargs):
-    """Write ``text`` (mathtext allowed) centred at ``point``: (x, y, z) on a 3D Axes, (x, y) on
-    a 2D one. For labels placed by hand where the automatic ones would print over each other
-    (e.g. mid-shaft of an arrow). Extra keywords go to ``Axes.text``. Returns ``ax``."""
-    p = np.asarray(point, dtype=float).ravel()
-    if p.shape not in ((2,), (3,)):
-        raise ValueError(f"label_point: point must have 2 or 3 coordinates, got shape {p.shape}")
-    kwargs = {"ha": "center", "va": "center", **kwargs}
-    ax.text(*p, text, color=color, fontsize=fontsize, gid=gid, **kwargs)
-    return ax
 
 
 def mark_points(ax, x, y, label=None, color="k", marker="o", size=6.0, **kwargs):
