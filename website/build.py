@@ -47,7 +47,7 @@ CHECK_NOTE = ("Run these cells in JupyterLab (`make lab`): the cell after each a
 
 #: Run in the kernel before the lecture (the cell is removed afterwards): every matplotlib
 #: figure shown as PNG carries, in its output metadata, a description of what it shows. The
-#: lecture chooses its figure format itself (rotations.plotting.notebook_figures), so the PNG
+#: lecture chooses its figure format itself (lectures.figures.notebook_figures), so the PNG
 #: printer is wrapped after each cell, before the inline backend shows that cell's figures.
 ALT_TEXT_HOOK = r'''
 def _site_alt_text():
