@@ -16,6 +16,7 @@ from ..grading.integrity import check_integrity
 from . import (
     axis_angle,
     euler,
+    euler_rates,
     exponential,
     homogeneous,
     quaternion,
@@ -26,6 +27,7 @@ from . import (
 from ._core import CheckFailed
 from .axis_angle import *  # noqa: F403
 from .euler import *  # noqa: F403
+from .euler_rates import *  # noqa: F403
 from .exponential import *  # noqa: F403
 from .homogeneous import *  # noqa: F403
 from .practice import practice
@@ -35,7 +37,7 @@ from .rotation_matrix import *  # noqa: F403
 from .symbolic import *  # noqa: F403
 
 __all__ = ["CheckFailed", "check_integrity", "practice"]
-for _module in (rotation_matrix, euler, homogeneous, quaternion, axis_angle, rodrigues,
+for _module in (rotation_matrix, euler, euler_rates, homogeneous, quaternion, axis_angle, rodrigues,
                 exponential, symbolic):
     __all__ += _module.__all__
 del _module

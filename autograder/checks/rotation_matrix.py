@@ -41,6 +41,7 @@ __all__ = [
     "check_rot_x",
     "check_rot_y",
     "check_rot_z",
+    "check_rz_from_axes",
 ]
 
 #: Tolerance of numeric answers to questions (entries of a matrix or vector).
@@ -111,6 +112,39 @@ def check_rot_z(student_fn, hidden: bool = False, batch: bool = False) -> None:
 
 
 # ------------------------------------------------------------------------- is_rotation_matrix
+@learner_facing
+def check_rz_from_axes(Rz_derived, hidden: bool = False) -> None:
+    """Check the sympy matrix ``Rz_derived`` built from where R_z(theta) takes the axes: its
+    columns are the images of x, y and z, so it must be R_z(theta). The expected matrix lives
+    here, not in the test cell. Diagnoses: the images written as rows (R_z(-theta)), the
+    image of y as (sin, cos, 0) (columns not perpendicular), and (sin, -cos, 0) (a
+    reflection, det = -1)."""
+    import sympy as sp
+
+    from rotations import symbolic as _sym
+
+    from .symbolic import check_symbolic_matrix
+
+    t = sp.Symbol("theta")
+    c, s = sp.cos(t), sp.sin(t)
+    z = sp.Matrix([0, 0, 1])
+    check_symbolic_matrix(
+        Rz_derived, _sym.rot_z(t), name="Rz_derived", hidden=hidden,
+        transposed=("your matrix is R_z(-theta), the transpose: the images of x, y and z are "
+                    "the COLUMNS of R_z(theta) (sp.Matrix.hstack(x_image, y_image, z_image)), "
+                    "and x turns towards y, to (cos theta, sin theta, 0)."),
+        wrong_answers=[
+            ("y's image (sin theta, cos theta, 0) is not perpendicular to x's image: R^T R is "
+             "not I (check it with sp.simplify(Rz_derived.T * Rz_derived)). y points a quarter "
+             "turn further on than x, so its image is at the angle theta + 90 degrees in the "
+             "x-y plane: write it with cos and sin of that angle and expand.",
+             sp.Matrix.hstack(sp.Matrix([c, s, 0]), sp.Matrix([s, c, 0]), z)),
+            ("your matrix has det = -1 (sp.simplify(Rz_derived.det())): a reflection, not a "
+             "rotation. y's image is at the angle theta + 90 degrees in the x-y plane, not "
+             "theta - 90 degrees.",
+             sp.Matrix.hstack(sp.Matrix([c, s, 0]), sp.Matrix([s, -c, 0]), z))])
+
+
 def _is_rotation_cases(hidden: bool, batch: bool):
     C = _cases.Case
     gen = _cases.rng("is_rotation_matrix/noise", hidden)

@@ -32,6 +32,11 @@ N_POINTS = 12
 SYMBOLIC_ATOL = 1e-10
 
 
+#: The diagnosis of a transposed rotation matrix.
+TRANSPOSED = ("your matrix is the TRANSPOSE of the expected one (the inverse rotation): check "
+              "the sign of the sin terms in each factor.")
+
+
 def _fail(msg: str):
     raise CheckFailed(msg)
 
@@ -130,15 +135,24 @@ def _point_text(pt) -> str:
 
 @learner_facing
 def check_symbolic_equal(student_expr, expected, symbols=None, name: str = "expression",
-                         wrong_answers=(), hidden: bool = False, unit=()) -> None:
+                         wrong_answers=(), hidden: bool = False, unit=(),
+                         uses: dict | None = None, built=None, task: str | None = None) -> None:
     """Check that a sympy expression equals ``expected`` (simplify, then random points).
 
     ``symbols``: extra symbols (or names) the answer may use besides those of ``expected``.
     ``wrong_answers``: ``(message, expression)`` pairs of known mistakes, named on a match.
     ``hidden=True`` draws the numeric points from the private seed (``ROTATIONS_HIDDEN_SEED``).
     ``unit``: names of symbols that form a unit vector (equal on the unit sphere is equal).
+
+    Error carried forward, as in :func:`check_symbolic_matrix`: ``uses={"E": (E,
+    expected_E)}`` is the learner's earlier matrix with its right value and ``built(E)`` what
+    this expression is made of it (``E.det()``, say).
     """
     student_expr = student_answer(student_expr, name)
+    own_name, own, own_expected = None, None, None
+    if uses:
+        own_name, (own, own_expected) = next(iter(uses.items()))
+        own = student_answer(own, own_name)
     by_name = _expected_symbols(expected, symbols)
     expected = sp.sympify(expected)
     student = _rename(_as_sympy(student_expr, name, matrix=False), by_name, name)
@@ -146,6 +160,13 @@ def check_symbolic_equal(student_expr, expected, symbols=None, name: str = "expr
     bad = _compare(student, expected, syms, name, hidden, unit)
     if bad is None:
         print(f"{name}: correct")
+        return
+    if own_name is not None and _carried(
+            sp.ImmutableMatrix([[student]]), own, own_expected,
+            None if built is None else (lambda m: sp.ImmutableMatrix([[built(m)]])),
+            by_name, syms, unit):
+        print(f"{name}: correct for your {own_name}")
+        print(carried_message(name, own_name, task))
         return
     pt, s, e = bad
     lines = [f"{name}: not equal to the expected expression.", f"Your answer: {student}",
@@ -160,8 +181,8 @@ def check_symbolic_equal(student_expr, expected, symbols=None, name: str = "expr
 @learner_facing
 def check_symbolic_matrix(student_matrix, expected, symbols=None, name: str = "matrix",
                           wrong_answers=(), hidden: bool = False, unit=(),
-                          uses: dict | None = None, built=None, task: str | None = None
-                          ) -> None:
+                          uses: dict | None = None, built=None, task: str | None = None,
+                          transposed: str | None = TRANSPOSED) -> None:
     """Check that a sympy Matrix equals ``expected`` entry by entry.
 
     On failure the message names the first entry that differs, shows both entries and a point
@@ -169,6 +190,8 @@ def check_symbolic_matrix(student_matrix, expected, symbols=None, name: str = "m
     rotation), and so is each ``(message, matrix)`` of ``wrong_answers`` (e.g. the product in
     the other order). ``hidden=True`` draws the numeric points from the private seed.
     ``unit``: names of symbols that form a unit vector (equal on the unit sphere is equal).
+    ``transposed``: the diagnosis of the transpose (by default that of a rotation matrix; say
+    what it means for another square matrix, or None not to try it).
 
     Error carried forward: ``uses={"v_rot": (v_rot, expected_v_rot)}`` is the learner's earlier
     answer (read after this one) with its right value, and ``built(v_rot)`` what this answer
@@ -204,9 +227,8 @@ def check_symbolic_matrix(student_matrix, expected, symbols=None, name: str = "m
                      f"Your entry [{i}, {j}]: {student[i, j]}",
                      f"At {_point_text(pt)} it is {_num(s)}; the expected entry there is "
                      f"{_num(e)}."]
-            candidates = [("your matrix is the TRANSPOSE of the expected one (the inverse "
-                           "rotation): check the sign of the sin terms in each factor.",
-                           expected.T)] if expected.shape[0] == expected.shape[1] else []
+            candidates = [(transposed, expected.T)] if (
+                transposed and expected.shape[0] == expected.shape[1]) else []
             candidates += list(wrong_answers)
             for message, wrong in candidates:
                 wrong = sp.ImmutableMatrix(wrong)

@@ -172,6 +172,49 @@ drone_zyx_moving = np.degrees(fixed_xyz_from_matrix(R_drone))
          "test-drone-zyx": FULL}),
 }
 
+_E_ZXZ_NEGATED = """
+R_zxz = Rz(alpha) * Rx(beta) * Rz(gamma)
+
+
+def vee(W):
+    return sp.Matrix([W[1, 2], W[2, 0], W[0, 1]])
+
+
+E_zxz = sp.Matrix.hstack(*[vee(sp.simplify(R_zxz.diff(q) * R_zxz.T))
+                           for q in (alpha, beta, gamma)])
+det_E = sp.simplify(E_zxz.det())
+"""
+
+_SANDWICH = """
+x, y, z, w = sp.symbols("x y z w", real=True)
+v_x, v_y, v_z = sp.symbols("v_x v_y v_z", real=True)
+q_sym = sp.Matrix([x, y, z, w])
+v = sp.Matrix([v_x, v_y, v_z])
+
+
+def hamilton(p, q):
+    u, v_ = p[:3, 0], q[:3, 0]
+    vector = p[3] * v_ + q[3] * u + u.cross(v_)
+    return sp.Matrix([vector[0], vector[1], vector[2], p[3] * q[3] - u.dot(v_)])
+
+
+q_conj = sp.Matrix([-x, -y, -z, w])
+"""
+
+#: R_q read off by columns, and task 2 (c) implementing that R_q.
+_R_Q_BY_COLUMNS = {"derive-matrix": _SANDWICH + """
+v_rotated = sp.expand(hamilton(hamilton(q_sym, v.col_join(sp.Matrix([0]))), q_conj))[:3, 0]
+R_q = v_rotated.jacobian(v).T
+""", "to-matrix": """
+def matrix_from_quaternion(q):
+    x, y, z, w = np.asarray(q, dtype=float)
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y + z * w), 2 * (x * z - y * w)],
+        [2 * (x * y - z * w), 1 - 2 * (x * x + z * z), 2 * (y * z + x * w)],
+        [2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y)],
+    ])
+"""}
+
 # ------------------------------------------------------------------------ 02-euler-angles
 _HELPERS = """
 def Rx(t):
@@ -214,6 +257,20 @@ a, b, c = sp.symbols("a b c", real=True)
 singular_middle = [-90, 90]
 """, "lock": 'lock_answer = "b"'}, {"test-singular": "your angles are in degrees",
                                       "test-lock": "so the difference is not what it keeps"}),
+    "body-rates": ({"rates": """
+R_zxz = Rz(alpha) * Rx(beta) * Rz(gamma)
+
+
+def vee(W):
+    return sp.Matrix([W[2, 1], W[0, 2], W[1, 0]])
+
+
+E_zxz = sp.Matrix.hstack(*[vee(sp.simplify(R_zxz.T * R_zxz.diff(q)))
+                           for q in (alpha, beta, gamma)])
+det_E = -sp.sin(beta)
+"""}, {"test-rates": "body-frame matrix"}),
+    "vee-negated": ({"rates": _E_ZXZ_NEGATED}, {"test-rates": "opposite sign",
+                                                 "test-rates-det": FULL}),
 }
 
 # ------------------------------------------------------------------------ 03-conventions
@@ -322,6 +379,12 @@ def rotation_angle_between(R1, R2):
 
 # ------------------------------------------------------------------------ 06-quaternions
 A06 = {
+    "sandwich-inverse": ({"derive-matrix": _SANDWICH + """
+v_rotated = sp.expand(hamilton(hamilton(q_conj, v.col_join(sp.Matrix([0]))), q_sym))[:3, 0]
+R_q = v_rotated.jacobian(v)
+"""}, {"test-derive-matrix": "the inverse rotation"}),
+    "R-q-by-columns": (_R_Q_BY_COLUMNS, {"test-derive-matrix": "not column i",
+                                         "test-to-matrix": FULL}),
     "scalar-first": ({"from-axis-angle": '''
 def quaternion_from_axis_angle(axis, angle):
     k = np.asarray(axis, dtype=float)

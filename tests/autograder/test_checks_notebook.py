@@ -100,7 +100,7 @@ ANGLES_TO_TRANSFORMS = ["01-fixed-angles", "02-euler-angles", "03-conventions",
 
 @pytest.mark.parametrize("assignment", ANGLES_TO_TRANSFORMS)
 def test_each_assignment_has_the_parts_the_course_promises(assignment):
-    """3-6 tasks of 10 points, a sympy task graded by the symbolic checks, the earlier
+    """3-6 tasks of about 10 points, a sympy task graded by the symbolic checks, the earlier
     functions given in a locked cell, checks called in the pilot's form, integrity checked."""
     source = _read(assignment)
     tests = [c for c in source.cells if nbgrader_meta(c).get("grade")]
@@ -121,7 +121,8 @@ def test_each_assignment_has_the_parts_the_course_promises(assignment):
         assert "hidden=True" in hidden
     assert "check_integrity(" in tests[-1].source.split("### BEGIN HIDDEN TESTS")[1]
     text = "\n".join(c.source for c in source.cells if c.cell_type == "markdown")
-    assert "radians" in text and "| **total** | **10** |" in text
+    total = sum(nbgrader_meta(c)["points"] for c in tests)
+    assert "radians" in text and f"| **total** | **{total:g}** |" in text  # the table adds up
     assert f"exercises/{assignment}/{assignment}.ipynb" in text  # the self-check command
 
 
@@ -152,7 +153,7 @@ def execute(nb):
 def test_the_solution_passes_every_test_cell_without_stderr(source):
     results = execute(source)
     graded = {k: v for k, v in results.items() if v["grade"]}
-    assert len(graded) == 7
+    assert len(graded) == 8
     for gid, r in results.items():
         assert r["error"] is None, (gid, r["error"])
         assert r["stderr"] == "", (gid, r["stderr"])

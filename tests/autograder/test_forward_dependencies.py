@@ -13,12 +13,14 @@ from __future__ import annotations
 import pytest
 from assignment_mistakes import (
     _CHAIN_REVERSED,
+    _E_ZXZ_NEGATED,
     _EXTRACT_REVERSED,
     _FRAMES_SWAPPED_03,
     _HOMOGENEOUS_TRANSPOSED,
     _INVERT_KEEPS_D,
     _INVERT_WITH_HOMOGENEOUS,
     _MATRIX_TRANSPOSED_03,
+    _R_Q_BY_COLUMNS,
     _R_XYZ_MOVING,
     _RODRIGUES_PLUS_COS,
     _ROT_X_TRANSPOSED,
@@ -43,6 +45,10 @@ DEPENDENCIES = {
         ("the extraction's angles reversed", {"extract": _EXTRACT_REVERSED}, "test-extract",
          {"test-drone-rpy": "fix task 3 first", "test-drone-zyx": "fix task 3 first"}),
     ],
+    "02-euler-angles": [
+        ("E with the opposite sign", {"rates": _E_ZXZ_NEGATED}, "test-rates",
+         {"test-rates-det": "fix task 6 (a) first"}),
+    ],
     "03-conventions": [
         ("matrix_from_euler transposed", {"matrix": _MATRIX_TRANSPOSED_03}, "test-matrix",
          {"test-identify": "fix task 1 first"}),
@@ -57,6 +63,10 @@ DEPENDENCIES = {
          {"test-example": "fix task 3 first"}),
         ("the chain in reversed order", {"chain": _CHAIN_REVERSED}, "test-chain",
          {"test-example": "fix task 5 first", "test-example-angles": "fix task 6 (a) first"}),
+    ],
+    "06-quaternions": [
+        ("R_q read off by columns", _R_Q_BY_COLUMNS, "test-derive-matrix",
+         {"test-to-matrix": "fix task 2 (b) first"}),
     ],
     "07-rodrigues": [
         ("(1 + cos) in Rodrigues' formula", {"rodrigues": _RODRIGUES_PLUS_COS},
@@ -98,10 +108,12 @@ def test_a_mistake_upstream_costs_only_its_own_task(assignment, what, replace, u
 
 
 def test_every_assignment_with_a_dependency_is_listed():
-    """The nine places: 00 y_B, 01 beta_entry and the drone, 03 identify_convention, 04 the
-    inverse, B_H_G and its angles, 07 rotate_frame and R_rod, 08 downstream of skew."""
-    assert set(DEPENDENCIES) == {"00-rotation-matrices", "01-fixed-angles", "03-conventions",
-                                 "04-homogeneous-transforms", "07-rodrigues",
+    """00 y_B, 01 beta_entry and the drone, 02 det E, 03 identify_convention, 04 the inverse,
+    B_H_G and its angles, 06 matrix_from_quaternion from R_q, 07 rotate_frame and R_rod, 08
+    downstream of skew."""
+    assert set(DEPENDENCIES) == {"00-rotation-matrices", "01-fixed-angles", "02-euler-angles",
+                                 "03-conventions", "04-homogeneous-transforms",
+                                 "06-quaternions", "07-rodrigues",
                                  "08-exponential-coordinates"}
     downstream = {(a, gid) for a, entries in DEPENDENCIES.items()
                   for *_, tasks in entries for gid in tasks}
