@@ -618,12 +618,30 @@ def check_worked_example_angles(answer, name: str = "zxz_angles", hidden: bool =
 
 
 @learner_facing
-def check_notes_mistake(answer, name: str = "notes_mistake", hidden: bool = False) -> None:
+def check_notes_mistake(answer, name: str = "notes_mistake", hidden: bool = False,
+                        uses: dict | None = None, task: str | None = None) -> None:
     """Check ``answer`` = (row, column, correct value) of the one wrong entry of the notes'
     ^B H_G, with Python indices from 0. Diagnoses: indices from 1, the notes' (wrong) value
     instead of the correct one. Neither the entry nor the value is ever printed. (The answer
-    is read through the boundary by :func:`judge_number`, once.)"""
+    is read through the boundary by :func:`judge_number`, once.)
+
+    ``uses={"B_H_G": B_H_G}``: the learner's matrix the entry is found by comparing with the
+    notes' print (``task``). When it is wrong, an entry where it differs from the print, with
+    its value there, is right for it (error carried forward)."""
     expected_H = _ref.invert_transform(W_H_B) @ W_H_G
+    accept = ()
+    if uses:
+        own_name, own = next(iter(uses.items()))
+        own = student_answer(own, own_name)
+        try:
+            own = np.asarray(own, dtype=float)
+        except (TypeError, ValueError):
+            own = None
+        if (own is not None and own.shape == (4, 4) and np.isfinite(own).all()
+                and matrix_error(own, expected_H) > MATRIX_ATOL):
+            message = carried_message(name, own_name, task)
+            accept = tuple((message, (int(r), int(c), float(own[r, c])))
+                           for r, c in np.argwhere(np.abs(own - NOTES_B_H_G) > 1e-9))
     (row, col), = np.argwhere(np.abs(expected_H - NOTES_B_H_G) > 1e-12)
     right = (int(row), int(col), float(expected_H[row, col]))
     printed = float(NOTES_B_H_G[row, col])
@@ -634,7 +652,7 @@ def check_notes_mistake(answer, name: str = "notes_mistake", hidden: bool = Fals
              ("you counted from 1 (Python indices start at 0), and the value is the one the "
               "notes print; give the correct value.", (row + 1, col + 1, printed)))
     try:
-        judge_number(answer, right, name, atol=1e-9, wrong=wrong)
+        judge_number(answer, right, name, atol=1e-9, wrong=wrong, accept=accept)
     except CheckFailed as failure:
         text = str(failure)
         if "Diagnosis:" not in text and text.startswith(f"{name}: wrong."):

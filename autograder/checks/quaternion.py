@@ -170,7 +170,7 @@ def _own_matrix(R_q):
     own = R_q.xreplace({s: by_name[s.name] for s in R_q.free_symbols})
 
     def at(*q):  # evaluated by sympy (no code generated from the learner's expression)
-        return np.array(own.evalf(subs=dict(zip(symbols, q))), dtype=float)
+        return np.array(own.evalf(subs=dict(zip(symbols, q, strict=True))), dtype=float)
 
     return at
 

@@ -62,7 +62,8 @@ DEPENDENCIES = {
         ("the inverse keeps d", {"invert": _INVERT_KEEPS_D}, "test-invert",
          {"test-example": "fix task 3 first"}),
         ("the chain in reversed order", {"chain": _CHAIN_REVERSED}, "test-chain",
-         {"test-example": "fix task 5 first", "test-example-angles": "fix task 6 (a) first"}),
+         {"test-example": "fix task 5 first", "test-example-angles": "fix task 6 (a) first",
+          "test-notes-mistake": "fix task 6 (a) first"}),
     ],
     "06-quaternions": [
         ("R_q read off by columns", _R_Q_BY_COLUMNS, "test-derive-matrix",
@@ -81,11 +82,6 @@ DEPENDENCIES = {
     ],
 }
 
-#: Cells that may lose their points with a wrong B_H_G: the notes' mistake is found by
-#: comparing the learner's B_H_G with the notes' print, and a wrong B_H_G differs from it in
-#: more than one entry.
-ALSO_LOST = {"04-homogeneous-transforms": {"test-notes-mistake"}}
-
 PARAMS = [pytest.param(a, what, replace, upstream, downstream, id=f"{a}: {what}")
           for a, entries in DEPENDENCIES.items()
           for what, replace, upstream, downstream in entries]
@@ -102,8 +98,7 @@ def test_a_mistake_upstream_costs_only_its_own_task(assignment, what, replace, u
         passed, text = results[gid]
         assert passed, (gid, text)
         assert "is wrong: " + fix in text and "error carried forward" in text, (gid, text)
-    others = ({gid for gid, (ok, _) in results.items() if not ok} - set(upstream)
-              - ALSO_LOST.get(assignment, set()))
+    others = {gid for gid, (ok, _) in results.items() if not ok} - set(upstream)
     assert not others, {gid: results[gid][1][:300] for gid in others}
 
 
