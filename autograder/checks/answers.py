@@ -43,6 +43,25 @@ def _not_answered(name: str):
                       "in the cell above (and run that cell).") from None
 
 
+def _has_text(answer) -> bool:
+    """True when the answer is, or holds, a string (or bytes) where numbers are asked."""
+    try:
+        items = np.ravel(np.asarray(answer, dtype=object))
+    except (TypeError, ValueError):
+        return isinstance(answer, (str, bytes))
+    return any(isinstance(x, (str, bytes, np.str_, np.bytes_)) for x in items)
+
+
+def _single_precision(answer) -> bool:
+    """True when the answer is a float32 number or holds float32 values."""
+    try:
+        if np.asarray(answer).dtype == np.float32:
+            return True
+        return any(isinstance(x, np.float32) for x in np.ravel(np.asarray(answer, dtype=object)))
+    except (TypeError, ValueError):
+        return False
+
+
 def judge_choice(answer, correct: str, options: dict[str, str], name: str,
                  why: dict[str, str] | None = None) -> None:
     """Judge a choice: ``answer`` must be the key ``correct`` of ``options`` (case and spaces
@@ -88,15 +107,17 @@ def judge_number(answer, expected, name: str, atol: float | None = None,
     by_hand = atol is None
     if by_hand:
         atol = hand_tolerance(expected)
+    wanted = "a number" + (f" array of shape {expected.shape}" if expected.ndim else "")
+    if _has_text(answer):
+        raise CheckFailed(f"{name}: your answer is {type(answer).__name__} {answer!r:.60}, "
+                          f"which holds text; expected {wanted} (int or float values, e.g. 2 "
+                          "or 2.0, not the string '2'): write the numbers without quotes, or "
+                          "compute them.") from None
     try:
-        if np.asarray(answer).dtype.kind in "USO" and any(
-                isinstance(x, str) for x in np.ravel(np.asarray(answer, dtype=object))):
-            raise TypeError("a string is not a number")
         value = np.asarray(answer, dtype=float)
     except (TypeError, ValueError):
         raise CheckFailed(f"{name}: your answer is {type(answer).__name__} {answer!r:.60}; "
-                          "expected a number" + (f" array of shape {expected.shape}"
-                                                 if expected.ndim else "") + ".") from None
+                          f"expected {wanted}.") from None
     if value.shape != expected.shape:
         raise CheckFailed(f"{name}: your answer has shape {value.shape}; expected "
                           + (f"shape {expected.shape}." if expected.ndim else "one number.")
@@ -113,6 +134,13 @@ def judge_number(answer, expected, name: str, atol: float | None = None,
             print(message)
             return
     lines = [f"{name}: wrong.", "Your answer:", format_value(answer, precision=ECHO_DIGITS)]
+    if _single_precision(answer) and err < 1e-5 * max(1.0, float(np.max(np.abs(expected),
+                                                                         initial=0.0))):
+        lines.append(f"Diagnosis: your answer is float32 (single precision, about 7 "
+                     f"significant digits), so it is off by {err:.2g}; this answer must be "
+                     f"within {atol:g}{unit}. Compute it in float64, numpy's default (no "
+                     "dtype=np.float32 or .astype(np.float32)).")
+        raise CheckFailed("\n".join(lines)) from None
     causes = [message for message, candidate in wrong
               if np.asarray(candidate, dtype=float).shape == value.shape
               and np.max(np.abs(value - np.asarray(candidate, dtype=float)), initial=0.0)

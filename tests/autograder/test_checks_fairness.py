@@ -242,6 +242,42 @@ def test_a_number_given_as_a_string_is_wrong():
     assert "expected a number" in failure(check_raw_axis_length, str(np.sqrt(20.0)))
 
 
+def test_a_number_as_text_gets_no_credit_and_says_what_type_is_asked():
+    from autograder.checks.answers import judge_number
+
+    for text in ("2", b"2", ["1.0", 2.0, 3.0], np.array(["2"])):
+        msg = failure(judge_number, text, 2.0 if np.ndim(text) == 0 or isinstance(text, bytes)
+                      else [1.0, 2.0, 3.0], "count", atol=0.0)
+        assert "holds text" in msg and "expected a number" in msg and "without quotes" in msg
+
+
+def test_a_float32_number_is_named_as_such_where_float64_digits_are_asked(capsys):
+    from autograder.checks.answers import judge_number
+
+    msg = failure(judge_number, np.float32(np.pi), np.pi, "angle", atol=1e-9)
+    assert "float32" in msg and "float64" in msg
+    msg = failure(judge_number, np.arange(1, 4, dtype=np.float32) / 3, np.arange(1, 4) / 3,
+                  "v", atol=1e-12)
+    assert "float32" in msg
+    judge_number(np.float32(np.pi), np.pi, "by_hand")  # 4 digits by hand: float32 is enough
+    assert "by_hand: correct" in capsys.readouterr().out
+    assert "float32" not in failure(judge_number, np.float32(3.0), np.pi, "far", atol=1e-9)
+
+
+def test_04_notes_mistake_is_judged_with_the_learners_own_B_H_G(capsys):
+    from autograder.checks import check_notes_mistake
+    from autograder.checks.homogeneous import NOTES_B_H_G, W_H_B, W_H_G
+
+    mine = W_H_G @ rotations.invert_transform(W_H_B)  # chained in the reversed order
+    row, col = np.argwhere(np.abs(mine - NOTES_B_H_G) > 1e-9)[0]
+    check_notes_mistake((int(row), int(col), float(mine[row, col])), uses={"B_H_G": mine},
+                        task="task 6 (a)")
+    assert "B_H_G is wrong: fix task 6 (a) first" in capsys.readouterr().out
+    right = rotations.invert_transform(W_H_B) @ W_H_G
+    assert "wrong" in failure(check_notes_mistake, (int(row), int(col), float(mine[row, col])),
+                              uses={"B_H_G": right}, task="task 6 (a)")
+
+
 def test_an_angle_just_outside_its_range_is_printed_with_enough_digits():
     from autograder.compare import euler_range_problems
 

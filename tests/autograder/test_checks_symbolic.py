@@ -97,3 +97,72 @@ def test_hidden_points_differ_from_visible_ones(monkeypatch):
     hidden2 = symbolic_checks._points(syms, "t", hidden=True)
     assert visible != hidden and hidden != hidden2
     assert visible == symbolic_checks._points(syms, "t")
+
+
+# ------------------------------------------- the derivations of 00, 02 and 06, and their mistakes
+def test_00_rz_from_the_images_of_the_axes(capsys):
+    from autograder.checks import check_rz_from_axes
+
+    t = sp.Symbol("theta", real=True)
+    c, s = sp.cos(t), sp.sin(t)
+    x_img, z_img = sp.Matrix([c, s, 0]), sp.Matrix([0, 0, 1])
+    check_rz_from_axes(sp.Matrix.hstack(x_img, sp.Matrix([sp.cos(t + sp.pi / 2),
+                                                           sp.sin(t + sp.pi / 2), 0]), z_img))
+    assert "Rz_derived: correct" in capsys.readouterr().out
+    assert "not answered yet" in failure(check_rz_from_axes, None)
+    swapped = sp.Matrix.hstack(x_img, sp.Matrix([s, c, 0]), z_img)
+    assert "not perpendicular" in failure(check_rz_from_axes, swapped)
+    assert "det = -1" in failure(check_rz_from_axes,
+                                 sp.Matrix.hstack(x_img, sp.Matrix([s, -c, 0]), z_img))
+    assert "COLUMNS" in failure(check_rz_from_axes, rs.rot_z(t).T)
+
+
+def _zxz_rates(body=False, order=(0, 1, 2)):
+    a, b, g = sp.symbols("alpha beta gamma", real=True)
+    R = rs.matrix_from_euler((a, b, g), "zxz", "moving")
+    qs = (a, b, g)
+    cols = []
+    for j in order:
+        W = R.T * R.diff(qs[j]) if body else R.diff(qs[j]) * R.T
+        cols.append(sp.Matrix([W[2, 1], W[0, 2], W[1, 0]]))
+    return sp.Matrix.hstack(*cols)
+
+
+def test_02_euler_rate_matrix_and_its_determinant_with_error_carried_forward(capsys):
+    from autograder.checks import check_euler_rate_determinant, check_euler_rate_matrix
+
+    E = _zxz_rates()
+    check_euler_rate_matrix(E)
+    check_euler_rate_determinant(sp.simplify(E.det()), uses={"E_zxz": E}, task="task 6 (a)")
+    out = capsys.readouterr().out
+    assert "E_zxz: correct" in out and "det_E: correct" in out and "fix" not in out
+    assert "body-frame" in failure(check_euler_rate_matrix, _zxz_rates(body=True))
+    swapped = _zxz_rates(order=(1, 0, 2))
+    assert "another order" in failure(check_euler_rate_matrix, swapped)
+    assert "opposite sign" in failure(check_euler_rate_matrix, -E)
+    check_euler_rate_determinant(sp.simplify(swapped.det()), uses={"E_zxz": swapped},
+                                 task="task 6 (a)")
+    assert "E_zxz is wrong: fix task 6 (a) first" in capsys.readouterr().out
+    b = sp.Symbol("beta")
+    assert "the sign" in failure(check_euler_rate_determinant, sp.sin(b), uses={"E_zxz": E},
+                                 task="task 6 (a)")
+
+
+def test_06_matrix_of_a_quaternion_from_the_sandwich(capsys):
+    from autograder.checks import check_quaternion_matrix_derivation
+    from autograder.checks.quaternion import _sym_hamilton
+
+    q = sp.symbols("x y z w", real=True)
+    v = sp.Matrix(sp.symbols("v_x v_y v_z", real=True))
+    conj = (-q[0], -q[1], -q[2], q[3])
+    pure = (v[0], v[1], v[2], 0)
+    v_rot = sp.expand(_sym_hamilton(_sym_hamilton(q, pure), conj))[:3, 0]
+    check_quaternion_matrix_derivation(v_rot, v_rot.jacobian(v))
+    out = capsys.readouterr().out
+    assert "v_rotated: correct" in out and "R_q: correct" in out
+    inverse = sp.expand(_sym_hamilton(_sym_hamilton(conj, pure), q))[:3, 0]
+    assert "inverse rotation" in failure(check_quaternion_matrix_derivation, inverse,
+                                         inverse.jacobian(v))
+    assert "not column i" in failure(check_quaternion_matrix_derivation, v_rot,
+                                     v_rot.jacobian(v).T)
+    assert "not answered yet" in failure(check_quaternion_matrix_derivation, None, None)
