@@ -129,6 +129,23 @@ def cell_errors(nb) -> list[str]:
     return out
 
 
+#: The grader's flag of a function an assignment does not allow (its closed-form tasks).
+_NOT_ALLOWED = re.compile(r"^integrity: uses (\S+) \(not allowed in this assignment\)$")
+
+
+def closed_form_notes(flags) -> list[str]:
+    """What the grader flags for the instructor about functions the assignment does not allow
+    (a general inverse where a task asks for the closed form), said to the learner too: it
+    costs no points by itself, and the task's test checks what the closed form is for."""
+    names = [m.group(1) for f in flags if (m := _NOT_ALLOWED.match(f))]
+    if not names:
+        return []
+    return [f"your code uses {', '.join(names)}, which this assignment does not allow where a "
+            "task asks for the closed form (see the notebook's 'Closed forms' paragraph): it is "
+            "reported to your instructor and costs no points by itself; the task's test checks "
+            "what the closed form is for"]
+
+
 def format_report(path: Path, results: list[CellResult], seconds: float, note: str = "",
                   errors: list[str] | None = None) -> str:
     """The text a learner reads: one line per test cell, messages indented, the score last."""
@@ -173,6 +190,7 @@ def self_check(path: Path, timeout: int = 30, course: Path | None = None,
                           task=task_of.get(gid, ""), first_line=_first_line(source))
                for gid, points, source in info.sources[nb_name].tests]
     notes = [n for n in (note, result.get("detail", "")) if n]
+    notes += closed_form_notes(result["flags"])
     if "kernel-died" in result["flags"]:
         notes.append("the kernel died (the notebook's code ended the Python process); later "
                      "cells did not run")

@@ -510,3 +510,14 @@ def test_01_the_pairs_read_off_the_product_are_checked_symbolically():
                              "01-fixed-angles.ipynb", as_version=4)
     text = "\n".join(c.source for c in released.cells)
     assert "(r_{11}, r_{21})" not in text and "r_{31} = -\\sin\\beta" not in text
+
+
+def test_check_tells_the_learner_what_the_grader_flags_about_closed_forms():
+    from autograder.selfcheck import closed_form_notes
+
+    note, = closed_form_notes(["unsandboxed", "integrity: uses numpy.linalg.inv (not allowed in "
+                                              "this assignment)"])
+    assert "numpy.linalg.inv" in note and "costs no points by itself" in note
+    assert "what the closed form is for" in note
+    assert closed_form_notes(["integrity: imports rotations (the course's reference package)"]
+                             ) == []
