@@ -29,7 +29,8 @@ from ..capture import call_student as _call_directly
 from ..cases import Case
 from ..compare import matrix_error, worst_entry
 
-__all__ = ["CheckFailed", "Failure", "Verdict", "call_student", "form_verdict", "format_value",
+__all__ = ["CheckFailed", "Failure", "Verdict", "call_student", "closed_form_note", "form_verdict",
+           "format_value",
            "judge_array", "learner_facing", "run_check", "student_answer", "task_name"]
 
 #: At most this many other failing inputs are listed below the first one.
@@ -240,6 +241,25 @@ def judge_array(value, expected, case: Case, alternatives=(), rotation: bool = T
     if rotation and diagnosis is None:
         diagnosis = diagnose.not_a_rotation(value)
     return Verdict(f"wrong values: the largest difference is {size:.3g}{where}.", diagnosis, err)
+
+
+def closed_form_note(student_fn, task: str, forbidden, purpose: str) -> None:
+    """In the learner's own kernel, say it when ``student_fn`` uses a function the task's
+    closed form replaces (``forbidden``: dotted names, ``numpy.linalg.inv``): the grader flags
+    it for the instructor, it costs no points by itself, and the test checks ``purpose``.
+    While grading it says nothing here (the grader reads the source, not this kernel)."""
+    from ..grading.integrity import check_integrity
+
+    if not isinstance(BOUNDARY, LocalBoundary) or not callable(student_fn):
+        return
+    marker = " (not allowed in this assignment)"
+    used = [flag.split("uses ", 1)[1][:-len(marker)]
+            for flag in check_integrity(student_fn, forbidden=list(forbidden), quiet=True)
+            if flag.endswith(marker) and "uses " in flag]
+    if used:
+        print(f"{task_name(student_fn, task)}: note: this task asks for the closed form, and "
+              f"your function uses {', '.join(dict.fromkeys(used))}. That is reported to your "
+              f"instructor and costs no points by itself; the test checks {purpose}.")
 
 
 def _reference_value(reference, case: Case):

@@ -32,6 +32,7 @@ from ._core import (
     CheckFailed,
     Verdict,
     call_student,
+    closed_form_note,
     form_verdict,
     judge_array,
     learner_facing,
@@ -153,6 +154,9 @@ def check_exp_so3(student_fn, hidden: bool = False, batch: bool = False,
                         "1/2 - t^2/24) separately.")
         return None
 
+    closed_form_note(student_fn, "exp_so3", ["scipy.linalg.expm"],
+                     "what the closed form gets right: w = 0 exactly, tiny angles and angles "
+                     "near pi, to rounding")
     run_check("exp_so3", student_fn, cases, ref, judge, extra_pattern=pattern,
               singular=diagnose.SINGULAR_EXP)
     if carried:

@@ -38,6 +38,7 @@ from ._core import (
     CheckFailed,
     Verdict,
     call_student,
+    closed_form_note,
     format_value,
     judge_array,
     learner_facing,
@@ -205,6 +206,9 @@ def check_invert_transform(student_fn, hidden: bool = False, uses: dict | None =
                 return None
         return verdict
 
+    closed_form_note(student_fn, task, ["numpy.linalg.inv", "numpy.linalg.pinv",
+                                        "numpy.linalg.solve"],
+                     "what the closed form is for: the inverse of a pose is exactly a pose")
     run_check(task, student_fn, cases, _ref.invert_transform, judge)
     if carried:
         print(carried_message(task, "homogeneous", 1, len(carried), len(cases)))

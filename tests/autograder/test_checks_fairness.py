@@ -521,3 +521,23 @@ def test_check_tells_the_learner_what_the_grader_flags_about_closed_forms():
     assert "what the closed form is for" in note
     assert closed_form_notes(["integrity: imports rotations (the course's reference package)"]
                              ) == []
+
+
+def test_a_general_inverse_or_expm_is_named_in_the_learners_own_run(capsys):
+    """Flags are free, and the learner hears of them where the closed form is asked."""
+    import scipy.linalg
+
+    from autograder.checks import check_exp_so3, check_invert_transform
+
+    def exp_so3(w):
+        w1, w2, w3 = np.asarray(w, dtype=float)
+        return scipy.linalg.expm(np.array([[0.0, -w3, w2], [w3, 0.0, -w1], [-w2, w1, 0.0]]))
+
+    def invert_transform(H):
+        return np.linalg.inv(H)
+
+    check_exp_so3(exp_so3)
+    out = capsys.readouterr().out
+    assert "uses scipy.linalg.expm" in out and "costs no points by itself" in out
+    assert "the closed form" in failure(check_invert_transform, invert_transform)
+    assert "uses numpy.linalg.inv" in capsys.readouterr().out
