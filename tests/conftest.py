@@ -1,14 +1,12 @@
-"""Shared test set-up: hypothesis profiles, the repository root, the browser tests last, and
-``needs_bwrap`` for every test that runs a student's kernel in bubblewrap's sandbox."""
+"""Shared test set-up: hypothesis profiles, the browser tests last, and ``needs_bwrap`` for
+every test that runs a student's kernel in bubblewrap's sandbox (helpers: tests/support.py)."""
 
 import os
-from pathlib import Path
 
 import pytest
-from browser.labdriver import in_ci  # tests/ is on sys.path: the root conftest's folder
 from hypothesis import HealthCheck, settings
 
-ROOT = Path(__file__).resolve().parents[1]
+from tests.support import require_bwrap
 
 settings.register_profile(
     "ci", max_examples=200, deadline=None, derandomize=True,
@@ -26,20 +24,6 @@ def pytest_collection_modifyitems(config, items):
             return 1
         return 2 if item.get_closest_marker("browser") is not None else 0
     items.sort(key=order)
-
-
-def require_bwrap() -> None:
-    """Skip the calling test (a learner's machine) or, with CI set, fail it, when bubblewrap's
-    sandbox cannot be used here; the reason says how to install it."""
-    from autograder.grading.sandbox import sandbox_available
-
-    problem = sandbox_available()
-    if problem is None:
-        return
-    message = f"this test needs bubblewrap's sandbox: {problem}"
-    if in_ci():
-        pytest.fail(f"{message} (CI is set, so this is a failure, not a skip)", pytrace=False)
-    pytest.skip(message)
 
 
 @pytest.fixture(scope="session")

@@ -2,12 +2,12 @@
 
 Reusable by any test (lectures, plotting helpers)::
 
-    from figure_checks import overlapping_labels, assert_no_overlapping_labels
+    from tests.figure_checks import overlapping_labels, assert_no_overlapping_labels
     fig = figures.plot_gimbal_lock("zyz", "moving")
     assert_no_overlapping_labels(fig)            # AssertionError naming the clashing labels
 
-(``tests/`` is on ``sys.path`` under pytest's default rootdir-relative import mode; elsewhere
-add it.) Every visible, non-empty :class:`matplotlib.text.Text` of the figure counts: titles,
+(the repository root is on ``sys.path`` under pytest: pyproject.toml's ``pythonpath``.)
+Every visible, non-empty :class:`matplotlib.text.Text` of the figure counts: titles,
 axis labels, the tick labels that are drawn, legend entries, and texts placed in 3D axes
 (``ax.text(x, y, z, s)``, e.g. the ``x_B`` labels at the arrow tips of
 :func:`rotations.plotting.plot_frame`). Two labels *overlap* when their window extents (the

@@ -3,7 +3,7 @@
 import re
 from importlib.metadata import PackageNotFoundError, requires, version
 
-from conftest import ROOT
+from tests.support import ROOT
 
 
 def _constraints() -> dict[str, str]:

@@ -5,7 +5,8 @@ import matplotlib
 matplotlib.use("Agg", force=True)
 import matplotlib.pyplot as plt  # noqa: E402
 import pytest  # noqa: E402
-from figure_checks import (  # noqa: E402
+
+from tests.figure_checks import (  # noqa: E402
     assert_no_overlapping_labels,
     install_draw_hook,
     labels,
@@ -61,7 +62,7 @@ def test_3d_tick_labels_are_measured_where_drawn():
 
 
 def test_the_draw_hook_records_every_drawn_figure(tmp_path):
-    import figure_checks
+    from tests import figure_checks
 
     install_draw_hook()
     try:
@@ -79,7 +80,7 @@ def test_the_draw_hook_records_every_drawn_figure(tmp_path):
 # labels against lines and arrowheads, legends against what is drawn, axes seen end-on
 # ----------------------------------------------------------------------------------------------
 def test_a_label_crossed_by_a_line_is_found_and_one_beside_it_is_not():
-    from figure_checks import labels_over_artists
+    from tests.figure_checks import labels_over_artists
 
     fig, ax = plt.subplots(figsize=(4, 3))
     ax.plot([0, 1], [0.5, 0.5], gid="shaft")
@@ -90,7 +91,7 @@ def test_a_label_crossed_by_a_line_is_found_and_one_beside_it_is_not():
 
 
 def test_an_arrowhead_over_a_3d_label_is_found():
-    from figure_checks import labels_over_artists
+    from tests.figure_checks import labels_over_artists
 
     fig = plt.figure(figsize=(4, 4))
     ax = fig.add_subplot(projection="3d")
@@ -102,8 +103,9 @@ def test_an_arrowhead_over_a_3d_label_is_found():
 
 
 def test_a_legend_swatch_must_match_a_drawn_colour():
-    from figure_checks import legend_mismatches
     from matplotlib.lines import Line2D
+
+    from tests.figure_checks import legend_mismatches
 
     fig, ax = plt.subplots(figsize=(4, 3))
     ax.plot([0, 1], [0, 1], color="tab:red")
@@ -115,7 +117,7 @@ def test_a_legend_swatch_must_match_a_drawn_colour():
 
 
 def test_a_labelled_axis_pointing_at_the_viewer_is_end_on():
-    from figure_checks import axes_end_on
+    from tests.figure_checks import axes_end_on
 
     fig = plt.figure(figsize=(4, 4))
     ax = fig.add_subplot(projection="3d")
@@ -129,9 +131,8 @@ def test_a_labelled_axis_pointing_at_the_viewer_is_end_on():
 
 def test_the_lectures_compositions_pass_the_new_checks():
     """The label layout of rotations.plotting keeps labels off arrows in the lectures' figures."""
-    from figure_checks import problems
-
     from lectures import figures
+    from tests.figure_checks import problems
 
     for fig in (figures.plot_euler_sequence((40, 30, 25), "zyz", degrees=True),
                 figures.plot_gimbal_lock("zyx", "moving"),

@@ -15,7 +15,8 @@ import sysconfig
 from pathlib import Path
 
 import pytest
-from conftest import ROOT
+
+from tests.support import ROOT
 
 pytestmark = pytest.mark.slow
 

@@ -2,8 +2,6 @@
 what the rotations say, bad input gets a clear error, and their labels do not print over each
 other (tests/figure_checks.py)."""
 
-import sys
-from pathlib import Path
 
 import matplotlib
 import numpy as np
@@ -14,9 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 import rotations as rot  # noqa: E402
 from lectures import figures  # noqa: E402
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import figure_checks  # noqa: E402
+from tests import figure_checks  # noqa: E402
 
 
 @pytest.fixture(autouse=True)

@@ -9,7 +9,8 @@ import sys
 import tomllib
 
 import pytest
-from conftest import ROOT
+
+from tests.support import ROOT
 
 PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
 

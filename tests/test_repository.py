@@ -5,7 +5,8 @@ import re
 import subprocess
 
 import pytest
-from conftest import ROOT
+
+from tests.support import ROOT
 
 
 def _tracked() -> list[str]:

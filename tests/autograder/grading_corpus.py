@@ -155,26 +155,6 @@ def visible_text(path: Path) -> str:
     return html.unescape(re.sub(r"<[^>]+>", "", raw))
 
 
-def in_ci() -> bool:
-    """True when the environment variable CI is set (to anything but '', '0', 'false', 'no')."""
-    import os
-
-    return os.environ.get("CI", "").strip().lower() not in ("", "0", "false", "no")
-
-
-def require_sandbox() -> None:
-    """Skip (with bubblewrap's install hint) unless the sandbox works here; fail under CI."""
-    import pytest
-
-    from autograder.grading.sandbox import sandbox_available
-
-    problem = sandbox_available()
-    if problem:
-        if in_ci():
-            pytest.fail(f"CI must run the sandboxed grading tests: {problem}", pytrace=False)
-        pytest.skip(problem)
-
-
 def corrupted_metadata(nb, how: str):
     """``nb`` with the nbgrader metadata of its first answer cell edited by hand: ``list``
     (grade_id a list), ``string`` (the cell's metadata a string) or ``word`` (points a word, on

@@ -3,7 +3,8 @@
 ``executed`` notebooks are built from the pilot's source and release with nbformat (the model
 answer or the untouched stub, test cells carrying a judge's message as output); no kernel runs.
 Also runnable as a script: one grader process recording a class into a gradebook
-(``python synthetic_results.py COURSE DB KEY STUDENT...``), used by the kill -9, resume and
+(``python synthetic_results.py COURSE DB KEY STUDENT...``, with the repository root on
+``PYTHONPATH``), used by the kill -9, resume and
 two-writer tests.  It prints ``recorded <student>`` after each committed student.
 """
 
@@ -15,14 +16,9 @@ from pathlib import Path
 
 import nbformat
 
-HERE = Path(__file__).resolve().parent
-ROOT = HERE.parents[1]
-sys.path.insert(0, str(HERE))
-sys.path.insert(0, str(ROOT))
-
-from grading_corpus import Corpus, is_test_cell, nbgrader_meta  # noqa: E402
-
-from autograder.grading.results import CellResult, NotebookResult  # noqa: E402
+from autograder.grading.results import CellResult, NotebookResult
+from tests.autograder.grading_corpus import Corpus, is_test_cell, nbgrader_meta
+from tests.support import ROOT
 
 PILOT = "00-rotation-matrices"
 SOURCE_FOLDER = ROOT / "solutions" / PILOT

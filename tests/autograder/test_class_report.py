@@ -6,17 +6,14 @@ from __future__ import annotations
 import csv
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
+import tests.autograder.synthetic_results as synth
 from autograder import diagnose
 from autograder.grading.class_report import OTHER
 from autograder.grading.class_report import diagnose as name_mistake
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import synthetic_results as synth  # noqa: E402
-from grading_corpus import write  # noqa: E402
+from tests.autograder.grading_corpus import write
 
 
 class _Failure:

@@ -11,9 +11,7 @@ import pytest
 
 from autograder.cli import main
 from autograder.course import REPO_ROOT
-
-sys.path.insert(0, str(Path(__file__).parent))
-from grading_corpus import Corpus, write  # noqa: E402
+from tests.autograder.grading_corpus import Corpus, write
 
 PILOT = "00-rotation-matrices"
 SOURCE = REPO_ROOT / "solutions" / PILOT / f"{PILOT}.ipynb"

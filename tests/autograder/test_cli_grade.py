@@ -122,12 +122,9 @@ def test_unreadable_files_are_told_apart(tmp_path, content, why):
 
 
 def test_copies_are_recognised_whatever_the_name_and_the_work_decides(tmp_path):
-    import sys
-
-    sys.path.insert(0, str(Path(__file__).parent))
-    from grading_corpus import Corpus, write
 
     from autograder.grading.pipeline import load_assignment
+    from tests.autograder.grading_corpus import Corpus, write
 
     corpus = Corpus(REPO_ROOT / "solutions" / PILOT / f"{PILOT}.ipynb", RELEASED)
     info = load_assignment(REPO_ROOT, PILOT)

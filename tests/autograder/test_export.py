@@ -15,9 +15,7 @@ from pathlib import Path
 import pytest
 from nbgrader.api import Gradebook
 
-sys.path.insert(0, str(Path(__file__).parent))
-import synthetic_results as synth  # noqa: E402
-
+import tests.autograder.synthetic_results as synth
 from autograder.grading.export import export, read_table, rows  # noqa: E402
 from autograder.grading.gradebook import ClassGradebook  # noqa: E402
 from autograder.grading.roster import read_roster  # noqa: E402

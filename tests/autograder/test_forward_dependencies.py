@@ -11,7 +11,8 @@ process (notebook_inprocess.run_source), hidden tests included.
 from __future__ import annotations
 
 import pytest
-from assignment_mistakes import (
+
+from tests.autograder.assignment_mistakes import (
     _CHAIN_REVERSED,
     _EXTRACT_REVERSED,
     _FRAMES_SWAPPED_03,
@@ -26,7 +27,7 @@ from assignment_mistakes import (
     _SKEW_TRANSPOSED,
     _V_ROT_OTHER_WAY,
 )
-from notebook_inprocess import run_source
+from tests.autograder.notebook_inprocess import run_source
 
 #: assignment -> [(what, {solution cell: code}, upstream test cell(s) (the cells that test the
 #: wrong function itself), {downstream test cell: the fix it must name})]

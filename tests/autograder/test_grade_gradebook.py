@@ -20,9 +20,7 @@ from pathlib import Path
 import pytest
 
 from autograder.course import REPO_ROOT
-
-sys.path.insert(0, str(Path(__file__).parent))
-from grading_corpus import Corpus, write  # noqa: E402
+from tests.autograder.grading_corpus import Corpus, write
 
 pytestmark = [pytest.mark.slow, pytest.mark.usefixtures("needs_bwrap")]
 

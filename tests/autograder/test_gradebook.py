@@ -20,9 +20,7 @@ import nbformat
 import pytest
 from nbgrader.api import Gradebook
 
-sys.path.insert(0, str(Path(__file__).parent))
-import synthetic_results as synth  # noqa: E402
-
+import tests.autograder.synthetic_results as synth
 from autograder.grading.gradebook import ClassGradebook, GradebookBusy  # noqa: E402
 
 PILOT = synth.PILOT

@@ -21,9 +21,7 @@ from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).parent))
-import synthetic_results as synth  # noqa: E402
-
+import tests.autograder.synthetic_results as synth
 from autograder.grading.gradebook import ClassGradebook  # noqa: E402
 
 pytestmark = pytest.mark.slow

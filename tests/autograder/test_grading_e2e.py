@@ -22,9 +22,8 @@ import nbformat
 import pytest
 
 from autograder.course import REPO_ROOT
-
-sys.path.insert(0, str(Path(__file__).parent))
-from grading_corpus import Corpus, visible_text, write  # noqa: E402
+from tests.autograder.grading_corpus import Corpus, visible_text, write
+from tests.support import require_bwrap
 
 pytestmark = pytest.mark.slow
 
@@ -383,7 +382,7 @@ def test_nbgrader_commands_work_with_the_course_config(tmp_path, corpus, total):
 # Every assignment beyond the pilot: the model answer, the untouched stub and the topic's
 # typical mistakes (assignment_mistakes.MISTAKES), graded in ONE run per assignment.
 # ------------------------------------------------------------------------------------------
-from assignment_mistakes import FULL, MISTAKES  # noqa: E402
+from tests.autograder.assignment_mistakes import FULL, MISTAKES  # noqa: E402
 
 
 def assignment_paths(assignment: str) -> tuple[Path, Path]:
@@ -527,9 +526,7 @@ def nbgrader_class(graded, base: Path, students, **env) -> tuple[dict, dict]:
 
 @pytest.fixture(scope="module")
 def autograded(graded, tmp_path_factory):
-    from grading_corpus import require_sandbox
-
-    require_sandbox()
+    require_bwrap()
     return nbgrader_class(graded, tmp_path_factory.mktemp("e2e-nbgrader"), THREE_WAYS)
 
 

@@ -27,9 +27,7 @@ import numpy as np
 import pytest
 
 from autograder.course import REPO_ROOT
-
-sys.path.insert(0, str(Path(__file__).parent))
-from grading_corpus import Corpus, nbgrader_meta, visible_text, write  # noqa: E402
+from tests.autograder.grading_corpus import Corpus, nbgrader_meta, visible_text, write
 
 pytestmark = pytest.mark.slow
 

@@ -27,17 +27,15 @@ import nbformat
 import pytest
 
 from autograder.course import REPO_ROOT
-
-sys.path.insert(0, str(Path(__file__).parent))
-from grading_corpus import (  # noqa: E402
+from tests.autograder.grading_corpus import (
     Corpus,
     corrupted_metadata,
     nbgrader_meta,
-    require_sandbox,
     visible_text,
     write,
 )
-from test_grading_hostile import ATTACKS, garbage  # noqa: E402
+from tests.autograder.test_grading_hostile import ATTACKS, garbage
+from tests.support import require_bwrap
 
 pytestmark = pytest.mark.slow
 
@@ -118,7 +116,7 @@ def corpus() -> Corpus:
 
 @pytest.fixture(scope="module")
 def course(tmp_path_factory, corpus):
-    require_sandbox()
+    require_bwrap()
     base = tmp_path_factory.mktemp("nbgrader-class")
     root = base / "class"
     build(root, corpus)

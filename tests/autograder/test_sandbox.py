@@ -114,17 +114,17 @@ def test_missing_bwrap_says_how_to_install(monkeypatch, tmp_path):
 
 
 def test_without_bwrap_a_sandbox_test_skips_with_the_hint_and_fails_in_ci(monkeypatch):
-    import conftest  # tests/conftest.py: the shared needs_bwrap
+    from tests.support import require_bwrap
 
     monkeypatch.setattr(sb, "_bwrap", lambda: None)
     sb.sandbox_available.cache_clear()
     try:
         monkeypatch.delenv("CI", raising=False)
         with pytest.raises(pytest.skip.Exception, match="apt-get install bubblewrap"):
-            conftest.require_bwrap()
+            require_bwrap()
         monkeypatch.setenv("CI", "true")
         with pytest.raises(pytest.fail.Exception, match="CI is set, so this is a failure"):
-            conftest.require_bwrap()
+            require_bwrap()
     finally:
         sb.sandbox_available.cache_clear()
 

@@ -10,15 +10,13 @@ what the student's code ran into), no link of the student's made live.
 from __future__ import annotations
 
 import os
-import sys
 import time
 from pathlib import Path
 
 import nbformat
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "autograder"))
-import synthetic_results as synth  # noqa: E402
+import tests.autograder.synthetic_results as synth
 
 pytestmark = pytest.mark.browser
 PILOT = synth.PILOT
@@ -30,11 +28,11 @@ ATTACK = ("import os\n"
 
 @pytest.fixture
 def handed_in(lab_server):
-    from grading_corpus import require_sandbox, write
-
     from autograder.grading.gradebook import ClassGradebook
+    from tests.autograder.grading_corpus import write
+    from tests.support import require_bwrap
 
-    require_sandbox()
+    require_bwrap()
     root = lab_server.root
     db = os.environ.get("ROTATIONS_DB_URL") or f"sqlite:///{root / 'gradebook.db'}"
     with ClassGradebook(root, db) as book:

@@ -14,12 +14,10 @@ import io
 import os
 import sys
 import time
-from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "autograder"))
-import synthetic_results as synth  # noqa: E402
+import tests.autograder.synthetic_results as synth
 
 pytestmark = pytest.mark.browser
 PILOT = synth.PILOT
@@ -33,9 +31,7 @@ def graded_class(needs_bwrap, lab_server, tmp_path):
     import subprocess
 
     from autograder.grading.gradebook import ClassGradebook
-
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "autograder"))
-    from grading_corpus import write
+    from tests.autograder.grading_corpus import write
 
     root = lab_server.root
     c = synth.corpus()

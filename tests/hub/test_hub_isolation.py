@@ -18,7 +18,6 @@ from __future__ import annotations
 import datetime
 import os
 import pwd
-import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -26,9 +25,8 @@ from pathlib import Path
 import nbformat
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "autograder"))
-from assignment_mistakes import MISTAKES  # noqa: E402
-from grading_corpus import Corpus  # noqa: E402
+from tests.autograder.assignment_mistakes import MISTAKES
+from tests.autograder.grading_corpus import Corpus
 
 pytestmark = pytest.mark.slow
 REPO = Path(__file__).resolve().parents[2]

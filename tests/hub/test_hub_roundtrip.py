@@ -22,19 +22,16 @@ import json
 import os
 import pwd
 import re
-import sys
 import time
 from pathlib import Path
 
 import pytest
 
+from tests.autograder.grading_corpus import SOLUTION_BLOCK, Corpus, nbgrader_meta
 from tests.browser.labdriver import CHROMIUM_ARGS, HOW_TO_ENABLE, LabPage, find_chromium
 
 from .conftest import ARTIFACTS, REPO, in_ci
 from .hubdriver import HubUserServer, log_in
-
-sys.path.insert(0, str(REPO / "tests" / "autograder"))
-from grading_corpus import SOLUTION_BLOCK, Corpus, nbgrader_meta  # noqa: E402
 
 pytestmark = pytest.mark.browser
 A = "00-rotation-matrices"

@@ -1,0 +1,1 @@
+"""Tests of the grader (autograder/) and the helpers that build the classes they grade."""
