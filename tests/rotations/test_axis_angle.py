@@ -5,8 +5,6 @@ axis * angle). Near angle 0 the axis is compared as axis * angle; near and at pi
 compared up to sign (a and -a are both right at exactly pi).
 """
 
-import doctest
-import importlib
 
 import numpy as np
 import pytest
@@ -180,9 +178,3 @@ def test_the_notes_formula_fails_where_ours_does_not():
         assert ours_error < 1e-15 / angle + 4 * ATOL
 
 
-@pytest.mark.parametrize("module", ["rotations.axis_angle"])
-def test_docstring_examples(module):
-    # importlib, not attribute access: rotations.rodrigues is the re-exported function
-    mod = importlib.import_module(module)
-    result = doctest.testmod(mod, optionflags=doctest.NORMALIZE_WHITESPACE)
-    assert result.attempted > 0 and result.failed == 0

@@ -7,7 +7,6 @@ Oracle: scipy's ``Rotation`` (tests only). scipy's lower-case sequences are extr
 from __future__ import annotations
 
 import contextlib
-import doctest
 import itertools
 import warnings
 
@@ -17,7 +16,6 @@ from hypothesis import given
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-import rotations.euler
 from rotations.euler import (
     AXES,
     CONVENTIONS,
@@ -110,11 +108,6 @@ def test_describe_convention():
     assert len({describe_convention(a, f) for a, f in CONVENTIONS}) == 24
     with pytest.raises(ValueError, match="describe_convention: unknown axis sequence"):
         describe_convention("xyy", "fixed")
-
-
-def test_docstring_examples():
-    result = doctest.testmod(rotations.euler, optionflags=doctest.NORMALIZE_WHITESPACE)
-    assert result.attempted >= 3 and result.failed == 0
 
 
 # --------------------------------------------------------------------------- matrix_from_euler

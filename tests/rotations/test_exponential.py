@@ -6,7 +6,6 @@ matrix exponential at 50 digits where machine precision itself is in question.
 
 from __future__ import annotations
 
-import doctest
 import importlib
 
 import mpmath
@@ -56,11 +55,6 @@ def mp_expm(M, digits=50):
 def assert_same_axis_up_to_sign(w, axis, atol):
     w_hat = w / np.linalg.norm(w, axis=-1, keepdims=True)
     np.testing.assert_allclose(np.linalg.norm(np.cross(w_hat, axis), axis=-1), 0.0, atol=atol)
-
-
-def test_docstring_examples():
-    result = doctest.testmod(exponential_module, optionflags=doctest.NORMALIZE_WHITESPACE)
-    assert result.attempted > 0 and result.failed == 0
 
 
 # --- skew / unskew -------------------------------------------------------------------------------

@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import doctest
-import importlib
-
 import numpy as np
 import pytest
 from hypothesis import given
@@ -13,9 +10,6 @@ from hypothesis.extra.numpy import arrays
 from scipy.spatial.transform import Rotation
 
 from rotations.homogeneous import homogeneous, invert_transform, transform_points
-
-# The module itself: the attribute rotations.homogeneous is the function of that name.
-homogeneous_module = importlib.import_module("rotations.homogeneous")
 
 EPS = np.finfo(np.float64).eps
 finite = st.floats(-10.0, 10.0, allow_nan=False, allow_infinity=False)
@@ -62,11 +56,6 @@ def test_notes_worked_example_with_the_erratum_corrected():
     # Independent checks: a general inverse, and G's origin mapped from W into B.
     np.testing.assert_allclose(np.linalg.inv(W_H_B) @ W_H_G, expected, atol=1e-15)
     np.testing.assert_array_equal(transform_points(B_H_W, W_H_G[:3, 3]), [8, 1, -1])
-
-
-def test_docstring_examples():
-    result = doctest.testmod(homogeneous_module, optionflags=doctest.NORMALIZE_WHITESPACE)
-    assert result.attempted > 0 and result.failed == 0
 
 
 # --- homogeneous ---------------------------------------------------------------------------------

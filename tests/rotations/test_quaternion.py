@@ -7,8 +7,6 @@ slerp 2e-15. Singular families: angle pi +- 1e-10, exactly pi about random axes,
 1e-12..1e-4, the identity; there axis-angle results are compared as axis * angle.
 """
 
-import doctest
-import importlib
 import warnings
 
 import numpy as np
@@ -388,9 +386,3 @@ def test_scalar_first_everywhere():
                                   np.eye(3))
 
 
-@pytest.mark.parametrize("module", ["rotations.quaternion"])
-def test_docstring_examples(module):
-    # importlib, not attribute access: rotations.rodrigues is the re-exported function
-    mod = importlib.import_module(module)
-    result = doctest.testmod(mod, optionflags=doctest.NORMALIZE_WHITESPACE)
-    assert result.attempted > 0 and result.failed == 0

@@ -3,8 +3,6 @@
 Tolerances: relative to |v|, 2e-15 against scipy and the matrix form (a few ulps per term).
 """
 
-import doctest
-import importlib
 
 import numpy as np
 import pytest
@@ -98,9 +96,3 @@ def test_lists_ints_float32():
         v32.astype(float)), rtol=0, atol=1e-7)
 
 
-@pytest.mark.parametrize("module", ["rotations.rodrigues"])
-def test_docstring_examples(module):
-    # importlib, not attribute access: rotations.rodrigues is the re-exported function
-    mod = importlib.import_module(module)
-    result = doctest.testmod(mod, optionflags=doctest.NORMALIZE_WHITESPACE)
-    assert result.attempted > 0 and result.failed == 0

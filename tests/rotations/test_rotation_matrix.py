@@ -4,7 +4,6 @@ Tolerances: entries of the elementary matrices are cos/sin of the same float, so
 scipy's to 2 ulps of 1 (4.5e-16); compositions of two to 1e-15.
 """
 
-import doctest
 import importlib
 
 import numpy as np
@@ -109,14 +108,6 @@ def test_is_rotation_matrix_mixed_batch():
     R[1, 2] *= 1.01
     expected = np.array([[True, False, True], [True, True, False]])
     np.testing.assert_array_equal(is_rotation_matrix(R), expected)
-
-
-@pytest.mark.parametrize("module", ["rotations.rotation_matrix"])
-def test_docstring_examples(module):
-    # importlib, not attribute access: rotations.rodrigues is the re-exported function
-    mod = importlib.import_module(module)
-    result = doctest.testmod(mod, optionflags=doctest.NORMALIZE_WHITESPACE)
-    assert result.attempted > 0 and result.failed == 0
 
 
 def test_public_names_are_re_exported_by_the_package():

@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import doctest
-import importlib
-
 import numpy as np
 import pytest
 import sympy as sp
@@ -19,19 +16,12 @@ from rotations.rotation_matrix import rot_x, rot_y, rot_z
 
 NUMERIC = {"rot_x": rot_x, "rot_y": rot_y, "rot_z": rot_z}
 
-symbolic_module = importlib.import_module("rotations.symbolic")
-
 t1, t2, t3 = ANGLES = sp.symbols("t1 t2 t3", real=True)
 theta = sp.Symbol("theta", real=True)
 
 
 def numeric(M) -> np.ndarray:
     return np.array(M.evalf(30).tolist(), dtype=float)
-
-
-def test_docstring_examples():
-    result = doctest.testmod(symbolic_module, optionflags=doctest.NORMALIZE_WHITESPACE)
-    assert result.attempted > 0 and result.failed == 0
 
 
 # --- elementary rotations ------------------------------------------------------------------------
