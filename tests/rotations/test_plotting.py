@@ -290,7 +290,7 @@ def test_plot_curves_draws_each_curve_and_checks_shapes():
                                         ("xzx", "fixed"), ("zxz", "moving"), ("yxy", "moving")])
 @pytest.mark.slow
 def test_angle_set_figures_have_no_overlapping_labels(axes, frame):
-    from figure_checks import assert_no_overlapping_labels
+    from tests.figure_checks import assert_no_overlapping_labels
 
     sequence = figures.plot_euler_sequence([40, 50, 70], axes, frame, degrees=True)
     assert_no_overlapping_labels(sequence, what=f"plot_euler_sequence {axes} {frame}")
@@ -300,7 +300,7 @@ def test_angle_set_figures_have_no_overlapping_labels(axes, frame):
 
 @pytest.mark.parametrize("seed", range(4))
 def test_frames_side_by_side_have_no_overlapping_labels(seed):
-    from figure_checks import assert_no_overlapping_labels
+    from tests.figure_checks import assert_no_overlapping_labels
 
     rng = np.random.default_rng(seed)
     Rs = np.stack([random_rotation(rng) for _ in range(1 + seed % 3)] + [np.eye(3), rot_x(0.5)])
@@ -332,7 +332,7 @@ def test_notebook_figures_outside_ipython_is_static_and_rejects_unknown_modes():
 ], ids=["frames3", "frames1", "sequence", "gimbal", "slerp", "curves"])
 def test_no_label_is_cut_off_at_the_figure_edge(make):
     """An ipympl canvas shows the figure at its own size (no tight bounding box)."""
-    from figure_checks import labels_cut_off
+    from tests.figure_checks import labels_cut_off
 
     fig = make()
     fig.canvas.draw()
