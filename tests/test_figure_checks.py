@@ -129,6 +129,7 @@ def test_a_labelled_axis_pointing_at_the_viewer_is_end_on():
     assert [gid for _, gid, _ in axes_end_on(fig)] == ["B:x"]
 
 
+@pytest.mark.slow
 def test_the_lectures_compositions_pass_the_new_checks():
     """The label layout of rotations.plotting keeps labels off arrows in the lectures' figures."""
     from lectures import figures

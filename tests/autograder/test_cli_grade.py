@@ -160,6 +160,7 @@ def test_a_link_is_never_read_and_no_error_quotes_a_file(tmp_path):
     assert "root" not in str(info.value)
 
 
+@pytest.mark.slow
 def test_saved_outputs_do_not_count_against_the_size_bound(tmp_path):
     nb = nbformat.read(RELEASED, as_version=4)
     nb.cells[1].outputs = [nbformat.v4.new_output("stream", text="x" * 60_000_000)]

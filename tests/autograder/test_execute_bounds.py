@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import queue
 
+import pytest
+
 from autograder.grading import execute
 from autograder.grading.execute import run_cells
 from autograder.kernel.harness import MIME
@@ -64,6 +66,7 @@ def test_a_cell_over_its_own_bound_says_per_cell():
     assert len(result.cells[0].outputs[0]["text"]) < 64 * 1024 + 200
 
 
+@pytest.mark.slow
 def test_payloads_are_bounded_per_notebook():
     big = {"cell": "test-rot-x", "outcomes": [{"value": "z" * 8_000_000}]}  # 8 MB each
     result = run(lambda i: [("display_data", {"data": {MIME: big}, "metadata": {}})] * 4,

@@ -90,6 +90,7 @@ def test_csv_canvas_and_moodle_layouts(course):
     assert len(plain) == len(moodle) == len(canvas) - 1 == 5
 
 
+@pytest.mark.slow
 def test_a_canvas_roster_with_assignment_ids_names_the_columns_canvas_matches(course, tmp_path):
     db, _, _ = course
     export_csv = tmp_path / "canvas-gradebook.csv"

@@ -283,6 +283,7 @@ def test_two_writers_on_one_sqlite_file_serialize(tmp_path):
     book.close()
 
 
+@pytest.mark.slow
 def test_a_writer_that_cannot_get_the_lock_stops_with_a_clear_message(tmp_path, corpus):
     book = ClassGradebook(tmp_path / "course", busy_timeout=0.3)
     book.record_assignment(PILOT, synth.SOURCE_FOLDER)

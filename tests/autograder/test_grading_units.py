@@ -203,6 +203,7 @@ def test_the_graded_notebook_scores_in_nbgrader_as_the_judge_scored(points, scor
     assert determine_grade(cell) == (score, points)
 
 
+@pytest.mark.slow
 def test_a_kernel_without_a_sandbox_cannot_see_the_course(tmp_path):
     """The start-up of the kernel library hides the checkout from a kernel run without the
     sandbox: the reference, the checks and solutions/ are out of reach, numpy is not."""
