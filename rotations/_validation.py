@@ -98,6 +98,17 @@ def _determinant_block(b: np.ndarray, out: np.ndarray) -> None:
     )
 
 
+def rotation_defects(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(orthogonality_error(R), determinant3(R))``, read from R in one pass over the batch."""
+    both = _blockwise(_defects_block, R, 2, (2,))
+    return both[..., 0], both[..., 1]
+
+
+def _defects_block(b: np.ndarray, out: np.ndarray) -> None:
+    _orthogonality_error_block(b, out[:, 0])
+    _determinant_block(b, out[:, 1])
+
+
 def as_rotation_matrix(R, func: str, name: str = "R", tol: float = ROTATION_TOL) -> np.ndarray:
     """``R`` as a float array (..., 3, 3) of rotation matrices, or a ValueError saying how far off.
 
@@ -105,7 +116,7 @@ def as_rotation_matrix(R, func: str, name: str = "R", tol: float = ROTATION_TOL)
     reflection (a rotoreflection), which no rotation representation can describe.
     """
     a = as_array(R, (3, 3), name, func)
-    err = orthogonality_error(a)
+    err, det = rotation_defects(a)
     worst = float(err.max()) if err.size else 0.0
     if worst > tol:
         idx = np.unravel_index(int(np.argmax(err)), err.shape) if err.ndim else ()
@@ -114,7 +125,6 @@ def as_rotation_matrix(R, func: str, name: str = "R", tol: float = ROTATION_TOL)
             f"{func}: {name} is not a rotation matrix: max |R^T R - I| = {worst:.3g}{where}, "
             f"expected at most {tol:g}. Rows and columns of a rotation matrix are orthonormal."
         )
-    det = determinant3(a)
     if np.any(det < 0):
         n = int(np.count_nonzero(det < 0))
         raise ValueError(

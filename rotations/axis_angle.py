@@ -82,35 +82,37 @@ def matrix_from_axis_angle(axis, angle) -> np.ndarray:
     alpha = as_float_array(angle, "angle", func)
     _batch_shape(func, axis=a.shape[:-1], angle=alpha.shape)
     # 1 - cos(alpha) as 2 sin^2(alpha/2): no cancellation for small angles
-    return _rodrigues_matrix(np.sin(alpha)[..., None] * a, a, 2.0 * np.sin(0.5 * alpha) ** 2)
+    return _rodrigues_matrix(np.sin(alpha), a, 2.0 * np.sin(0.5 * alpha) ** 2, a)
 
 
-def _rodrigues_matrix(v, a, c, out=None) -> np.ndarray:
-    r""":math:`R = I + [\vec v] + c\,[\vec a]^2`, entry by entry, for broadcastable batches.
+def _rodrigues_matrix(s, v, c, a, out=None) -> np.ndarray:
+    r""":math:`R = I + s\,[\vec v] + c\,[\vec a]^2`, entry by entry, for broadcastable batches.
 
     Rodrigues' formula :math:`R = I + \sin\alpha\,[\vec a] + (1 - \cos\alpha)[\vec a]^2`
-    with its first-order part :math:`\vec v = \sin\alpha\,\vec a` and
-    :math:`c = 1 - \cos\alpha` given by the caller, each in the form that is accurate for
-    its input (``exp_so3`` passes :math:`\vec v = (\sin t / t)\,\vec w`). ``a`` is a unit
-    axis, so :math:`[\vec a]^2 = \vec a \vec a^T - I`; where :math:`c = 0` it may be
-    anything finite (the zero vector at :math:`\alpha = 0`). Written into ``out`` if given.
+    with its first-order part :math:`s\,\vec v = \sin\alpha\,\vec a` and
+    :math:`c = 1 - \cos\alpha` given by the caller, each in the form that is accurate for its
+    input (``exp_so3`` passes :math:`s = \sin t / t` and :math:`\vec v = \vec w`); ``s`` and
+    ``c`` have the batch shape (or broadcast to it). ``a`` is a unit axis, so
+    :math:`[\vec a]^2 = \vec a \vec a^T - I`; where :math:`c = 0` it may be anything finite
+    (the zero vector at :math:`\alpha = 0`). Each entry is written straight into its place in
+    ``out`` (made if not given).
     """
-    vx, vy, vz = v[..., 0], v[..., 1], v[..., 2]
+    vx, vy, vz = s * v[..., 0], s * v[..., 1], s * v[..., 2]
     ax, ay, az = a[..., 0], a[..., 1], a[..., 2]
     cx, cy, cz = c * ax, c * ay, c * az
     xx, yy, zz = cx * ax, cy * ay, cz * az  # c a_x^2, c a_y^2, c a_z^2
     xy, xz, yz = cx * ay, cx * az, cy * az  # c a_x a_y, c a_x a_z, c a_y a_z
     if out is None:
         out = np.empty(np.broadcast_shapes(vx.shape, xx.shape) + (3, 3))
-    out[..., 0, 0] = 1.0 - (yy + zz)
-    out[..., 0, 1] = xy - vz
-    out[..., 0, 2] = xz + vy
-    out[..., 1, 0] = xy + vz
-    out[..., 1, 1] = 1.0 - (xx + zz)
-    out[..., 1, 2] = yz - vx
-    out[..., 2, 0] = xz - vy
-    out[..., 2, 1] = yz + vx
-    out[..., 2, 2] = 1.0 - (xx + yy)
+    np.subtract(1.0, yy + zz, out=out[..., 0, 0])
+    np.subtract(xy, vz, out=out[..., 0, 1])
+    np.add(xz, vy, out=out[..., 0, 2])
+    np.add(xy, vz, out=out[..., 1, 0])
+    np.subtract(1.0, xx + zz, out=out[..., 1, 1])
+    np.subtract(yz, vx, out=out[..., 1, 2])
+    np.subtract(xz, vy, out=out[..., 2, 0])
+    np.add(yz, vx, out=out[..., 2, 1])
+    np.subtract(1.0, xx + yy, out=out[..., 2, 2])
     return out
 
 

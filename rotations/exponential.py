@@ -36,7 +36,7 @@ import numpy as np
 from ._batch import _blockwise
 from ._validation import as_array, as_rotation_matrix, as_transform, norm
 from .axis_angle import _rodrigues_matrix
-from .quaternion import _quaternion_from_checked_matrix
+from .quaternion import _quaternion_column_block
 
 __all__ = ["skew", "unskew", "exp_so3", "log_so3", "exp_se3", "log_se3"]
 
@@ -156,8 +156,9 @@ def unskew(W, tol: float = SKEW_TOL) -> np.ndarray:
     )
 
 
-def _angle_and_axis(w, func: str, name: str):
-    """t = |w| and the axis w/t (the zero vector where t = 0) of rotation vectors w (n, 3).
+def _angle(w, func: str, name: str):
+    """t = |w| of rotation vectors w (n, 3), and t_or_1: t, but 1 where t = 0 (the divisor of
+    every term that is 0 there: w / t_or_1 is the unit axis, or the zero vector at w = 0).
 
     |w| is taken without overflow or underflow (``rotations._validation.norm``), so that
     |w| = 1e-300 or 1e300 is no 0 or inf; a norm beyond the largest float is a ValueError.
@@ -172,13 +173,7 @@ def _angle_and_axis(w, func: str, name: str):
             "float, 1.8e308; expected |omega| at most that (the rotation of such an angle is "
             "undetermined: one unit in its last digit is many turns)"
         )
-    return t, w / np.where(t == 0.0, 1.0, t)[:, None]
-
-
-def _sin_over(t):
-    """sin(t) / t, and its limit 1 at t = 0."""
-    zero = t == 0.0
-    return np.where(zero, 1.0, np.sin(t) / np.where(zero, 1.0, t))
+    return t, np.where(t == 0.0, 1.0, t)
 
 
 def exp_so3(w) -> np.ndarray:
@@ -190,9 +185,10 @@ def exp_so3(w) -> np.ndarray:
         R = I + sin(theta) [w_hat] + (1 - cos theta) [w_hat]^2
           = I + (sin t / t) [w] + (1 - cos t) [w_hat]^2.
 
-    The second line is how it is computed: sin t / t (1 at t = 0) times w keeps the first-order
-    part exact for tiny angles (the off-diagonal entries of R carry w to the last digit, so
-    log_so3 gets it back), and 1 - cos t is computed as 2 sin^2(t/2), without cancellation.
+    The second line is how it is computed, entry by entry: sin t / t (exactly 1 for tiny t)
+    times w keeps the first-order part exact for tiny angles (the off-diagonal entries of R
+    carry w to the last digit, so log_so3 gets it back), and 1 - cos t is computed as
+    2 sin^2(t/2), without cancellation.
     w = 0 gives R = I exactly; t = |w| is taken without overflow or underflow (|w| from 1e-300
     to 1e300 and beyond). Any angle is accepted (|w| > pi wraps around); R is a rotation to
     rounding error.
@@ -225,21 +221,32 @@ def exp_so3(w) -> np.ndarray:
 
 def _exp_so3_block(w, R):
     """exp_so3 of a block of rotation vectors w (n, 3), written into R (n, 3, 3)."""
-    t, axis = _angle_and_axis(w, "exp_so3", "w")
-    _rodrigues_matrix(_sin_over(t)[:, None] * w, axis, 2.0 * np.sin(0.5 * t) ** 2, out=R)
+    t, t_or_1 = _angle(w, "exp_so3", "w")
+    sin_half = np.sin(0.5 * t)
+    axis = w / t_or_1[:, None]
+    _rodrigues_matrix(np.sin(t) / t_or_1, w, 2.0 * sin_half * sin_half, axis, out=R)
 
 
 def _log_so3(R):
-    """(w, theta) of already validated rotation matrices R: w = w_hat theta, theta in [0, pi].
+    """w = w_hat theta of already validated rotation matrices R, theta in [0, pi]."""
+    return _blockwise(_log_so3_block, R, 2, (3,))
+
+
+def _log_so3_block(R, w):
+    """log_so3 of a block of rotation matrices R (n, 3, 3), written into w (n, 3).
 
     From the unit quaternion (v, q_w) = (w_hat sin(theta/2), cos(theta/2)) of R, canonical
     q_w >= 0: theta = 2 atan2(|v|, q_w) and w = w_hat theta = v theta / |v| (w = 0 at v = 0).
+    Both are the same for any positive multiple of q, so the column of K = 4 q q^T it is read
+    from needs no normalising.
     """
-    q = _quaternion_from_checked_matrix(R)
-    v, cos_half = q[..., :3], q[..., 3]
+    q = np.empty((R.shape[0], 4))
+    _quaternion_column_block(R, q)
+    v, cos_half = q[:, :3], q[:, 3]
     sin_half = norm(v)  # without squaring v: a turn by 1e-200 stays one
     theta = 2.0 * np.arctan2(sin_half, cos_half)
-    return v * (theta / np.where(sin_half == 0.0, 1.0, sin_half))[..., None], theta
+    theta /= np.where(sin_half == 0.0, 1.0, sin_half)
+    np.multiply(v, theta[:, None], out=w)
 
 
 def log_so3(R) -> np.ndarray:
@@ -278,7 +285,7 @@ def log_so3(R) -> np.ndarray:
     ValueError
         For a shape other than (..., 3, 3), NaN or inf, or a matrix that is not a rotation.
     """
-    return _log_so3(as_rotation_matrix(R, "log_so3"))[0]
+    return _log_so3(as_rotation_matrix(R, "log_so3"))
 
 
 def exp_se3(xi) -> np.ndarray:
@@ -324,11 +331,12 @@ def _exp_se3_block(xi, H):
     t while [w]^2 v overflows).
     """
     w, v = xi[:, :3], xi[:, 3:]
-    t, a = _angle_and_axis(w, "exp_se3", "xi")
-    sin_over_t = _sin_over(t)
+    t, t_or_1 = _angle(w, "exp_se3", "xi")
+    a = w / t_or_1[:, None]
+    sin_over_t = np.sin(t) / t_or_1
     one_minus_cos = 2.0 * np.sin(0.5 * t) ** 2
-    _rodrigues_matrix(sin_over_t[:, None] * w, a, one_minus_cos, out=H[:, :3, :3])  # exp_so3
-    Bt = one_minus_cos / np.where(t == 0.0, 1.0, t)  # 0 at t = 0, where a = 0 too
+    _rodrigues_matrix(sin_over_t, w, one_minus_cos, a, out=H[:, :3, :3])  # exp_so3
+    Bt = one_minus_cos / t_or_1  # 0 at t = 0, where a = 0 too
     small = t < _SERIES_BELOW
     t2 = np.where(small, t, 0.0) ** 2  # (squaring a huge t would overflow, though unused)
     Ct2 = np.where(small, t2 * _horner(_C_SERIES, t2), 1.0 - sin_over_t)  # no cancellation
@@ -372,7 +380,8 @@ def log_se3(H) -> np.ndarray:
     """
     func = "log_se3"
     H = as_transform(H, func)
-    w, t = _log_so3(H[..., :3, :3])
+    w = _log_so3(H[..., :3, :3])
+    t = norm(w)  # the angle theta, to rounding
     d = H[..., :3, 3]
     small = t < _SERIES_BELOW
     h = np.where(small, 1.0, 0.5 * t)

@@ -150,6 +150,14 @@ def _quaternion_from_checked_matrix(R: np.ndarray) -> np.ndarray:
 
 def _quaternion_from_matrix_block(R: np.ndarray, q: np.ndarray) -> None:
     """Shepperd/Markley for a block of matrices R (n, 3, 3), written into q (n, 4)."""
+    _quaternion_column_block(R, q)
+    q *= (1.0 / np.sqrt(_dot4(q, q)))[:, None]
+
+
+def _quaternion_column_block(R: np.ndarray, q: np.ndarray) -> None:
+    """The column of K = 4 q q^T through its largest diagonal entry, for a block of matrices R
+    (n, 3, 3), with the canonical sign, written into q (n, 4): 4 |q_k| times the canonical
+    unit quaternion q of R (q_k its largest component, |q_k| >= 1/2)."""
     r00, r01, r02 = R[:, 0, 0], R[:, 0, 1], R[:, 0, 2]
     r10, r11, r12 = R[:, 1, 0], R[:, 1, 1], R[:, 1, 2]
     r20, r21, r22 = R[:, 2, 0], R[:, 2, 1], R[:, 2, 2]
@@ -167,7 +175,7 @@ def _quaternion_from_matrix_block(R: np.ndarray, q: np.ndarray) -> None:
     np.choose(best, [k01, k11, k12, k13], out=q[:, 1])
     np.choose(best, [k02, k12, k22, k23], out=q[:, 2])
     np.choose(best, [k03, k13, k23, k33], out=q[:, 3])
-    q *= (_canonical_sign(q) / np.sqrt(_dot4(q, q)))[:, None]
+    q *= _canonical_sign(q)[:, None]
 
 
 def matrix_from_quaternion(q, scalar_first: bool = False) -> np.ndarray:
@@ -231,15 +239,16 @@ def _matrix_from_quaternion_block(q: np.ndarray, R: np.ndarray) -> None:
     xx, yy, zz = x * sx, y * sy, z * sz  # s x^2, s y^2, s z^2
     xy, xz, yz = x * sy, x * sz, y * sz  # s xy, s xz, s yz
     wx, wy, wz = w * sx, w * sy, w * sz  # s wx, s wy, s wz
-    R[:, 0, 0] = 1.0 - (yy + zz)
-    R[:, 0, 1] = xy - wz
-    R[:, 0, 2] = xz + wy
-    R[:, 1, 0] = xy + wz
-    R[:, 1, 1] = 1.0 - (xx + zz)
-    R[:, 1, 2] = yz - wx
-    R[:, 2, 0] = xz - wy
-    R[:, 2, 1] = yz + wx
-    R[:, 2, 2] = 1.0 - (xx + yy)
+    # each entry written straight into its place in R
+    np.subtract(1.0, yy + zz, out=R[:, 0, 0])
+    np.subtract(xy, wz, out=R[:, 0, 1])
+    np.add(xz, wy, out=R[:, 0, 2])
+    np.add(xy, wz, out=R[:, 1, 0])
+    np.subtract(1.0, xx + zz, out=R[:, 1, 1])
+    np.subtract(yz, wx, out=R[:, 1, 2])
+    np.subtract(xz, wy, out=R[:, 2, 0])
+    np.add(yz, wx, out=R[:, 2, 1])
+    np.subtract(1.0, xx + yy, out=R[:, 2, 2])
 
 
 def quaternion_from_axis_angle(axis, angle, scalar_first: bool = False) -> np.ndarray:

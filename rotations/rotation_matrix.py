@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._validation import ROTATION_TOL, as_array, as_float_array, determinant3, orthogonality_error
+from ._validation import ROTATION_TOL, as_array, as_float_array, rotation_defects
 
 __all__ = ["rot_x", "rot_y", "rot_z", "is_rotation_matrix"]
 
@@ -142,5 +142,6 @@ def is_rotation_matrix(R, tol: float = ROTATION_TOL):
     array([ True, False])
     """
     a = as_array(R, (3, 3), "R", "is_rotation_matrix")
-    ok = (orthogonality_error(a) <= tol) & (determinant3(a) > 0.0)
+    err, det = rotation_defects(a)
+    ok = (err <= tol) & (det > 0.0)
     return ok if ok.ndim else np.bool_(ok)
