@@ -5,7 +5,8 @@ import matplotlib
 matplotlib.use("Agg", force=True)
 import matplotlib.pyplot as plt  # noqa: E402
 import pytest  # noqa: E402
-from figure_checks import (  # noqa: E402
+
+from tests.figure_checks import (  # noqa: E402
     assert_no_overlapping_labels,
     install_draw_hook,
     labels,
@@ -61,7 +62,7 @@ def test_3d_tick_labels_are_measured_where_drawn():
 
 
 def test_the_draw_hook_records_every_drawn_figure(tmp_path):
-    import figure_checks
+    from tests import figure_checks
 
     install_draw_hook()
     try:
@@ -106,7 +107,7 @@ def test_the_segment_clipping_agrees_with_sampled_points():
 
 
 def test_a_label_crossed_by_a_line_is_found_and_one_beside_it_is_not():
-    from figure_checks import labels_over_artists
+    from tests.figure_checks import labels_over_artists
 
     fig, ax = plt.subplots(figsize=(4, 3))
     ax.plot([0, 1], [0.5, 0.5], gid="shaft")
@@ -117,7 +118,7 @@ def test_a_label_crossed_by_a_line_is_found_and_one_beside_it_is_not():
 
 
 def test_an_arrowhead_over_a_3d_label_is_found():
-    from figure_checks import labels_over_artists
+    from tests.figure_checks import labels_over_artists
 
     fig = plt.figure(figsize=(4, 4))
     ax = fig.add_subplot(projection="3d")
@@ -129,8 +130,9 @@ def test_an_arrowhead_over_a_3d_label_is_found():
 
 
 def test_a_legend_swatch_must_match_a_drawn_colour():
-    from figure_checks import legend_mismatches
     from matplotlib.lines import Line2D
+
+    from tests.figure_checks import legend_mismatches
 
     fig, ax = plt.subplots(figsize=(4, 3))
     ax.plot([0, 1], [0, 1], color="tab:red")
@@ -142,7 +144,7 @@ def test_a_legend_swatch_must_match_a_drawn_colour():
 
 
 def test_a_labelled_axis_pointing_at_the_viewer_is_end_on():
-    from figure_checks import axes_end_on
+    from tests.figure_checks import axes_end_on
 
     fig = plt.figure(figsize=(4, 4))
     ax = fig.add_subplot(projection="3d")
@@ -154,11 +156,11 @@ def test_a_labelled_axis_pointing_at_the_viewer_is_end_on():
     assert [gid for _, gid, _ in axes_end_on(fig)] == ["B:x"]
 
 
+@pytest.mark.slow
 def test_the_lectures_compositions_pass_the_new_checks():
     """The label layout of rotations.plotting keeps labels off arrows in the lectures' figures."""
-    from figure_checks import problems
-
     from lectures import figures
+    from tests.figure_checks import problems
 
     for fig in (figures.plot_euler_sequence((40, 30, 25), "zyz", degrees=True),
                 figures.plot_gimbal_lock("zyx", "moving"),

@@ -122,12 +122,9 @@ def test_unreadable_files_are_told_apart(tmp_path, content, why):
 
 
 def test_copies_are_recognised_whatever_the_name_and_the_work_decides(tmp_path):
-    import sys
-
-    sys.path.insert(0, str(Path(__file__).parent))
-    from grading_corpus import Corpus, write
 
     from autograder.grading.pipeline import load_assignment
+    from tests.autograder.grading_corpus import Corpus, write
 
     corpus = Corpus(REPO_ROOT / "solutions" / PILOT / f"{PILOT}.ipynb", RELEASED)
     info = load_assignment(REPO_ROOT, PILOT)
@@ -163,6 +160,7 @@ def test_a_link_is_never_read_and_no_error_quotes_a_file(tmp_path):
     assert "root" not in str(info.value)
 
 
+@pytest.mark.slow
 def test_saved_outputs_do_not_count_against_the_size_bound(tmp_path):
     nb = nbformat.read(RELEASED, as_version=4)
     nb.cells[1].outputs = [nbformat.v4.new_output("stream", text="x" * 60_000_000)]

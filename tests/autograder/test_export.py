@@ -15,9 +15,7 @@ from pathlib import Path
 import pytest
 from nbgrader.api import Gradebook
 
-sys.path.insert(0, str(Path(__file__).parent))
-import synthetic_results as synth  # noqa: E402
-
+import tests.autograder.synthetic_results as synth
 from autograder.grading.export import export, read_table, rows  # noqa: E402
 from autograder.grading.gradebook import ClassGradebook  # noqa: E402
 from autograder.grading.roster import read_roster  # noqa: E402
@@ -92,6 +90,7 @@ def test_csv_canvas_and_moodle_layouts(course):
     assert len(plain) == len(moodle) == len(canvas) - 1 == 5
 
 
+@pytest.mark.slow
 def test_a_canvas_roster_with_assignment_ids_names_the_columns_canvas_matches(course, tmp_path):
     db, _, _ = course
     export_csv = tmp_path / "canvas-gradebook.csv"
