@@ -85,8 +85,6 @@ USED_IN = ("rotations", "autograder", "lectures", "course", "solutions", "exerci
 #: Public definitions that nothing but their own tests uses, in files of other branches' work:
 #: to delete (then this list is emptied).
 UNUSED_ALLOWED = {
-    "autograder/checks/quaternion.py:check_quaternion_conjugate",  # to delete
-    "autograder/checks/quaternion.py:check_axis_angle_from_quaternion",  # to delete
     "autograder/diagnose.py:angles_in_degrees",  # to delete
 }
 

@@ -37,10 +37,8 @@ from ._forward import carried_message, valid_values
 from .answers import judge_choice, judge_number
 
 __all__ = [
-    "check_axis_angle_from_quaternion",
     "check_matrix_from_quaternion",
     "check_quaternion_matrix_derivation",
-    "check_quaternion_conjugate",
     "check_quaternion_from_axis_angle",
     "check_quaternion_from_matrix",
     "check_quaternion_inverse",
@@ -297,39 +295,6 @@ def check_quaternion_multiply(student_fn, hidden: bool = False, batch: bool = Fa
 
     run_check("quaternion_multiply", student_fn,
               _quaternion_pair_cases("quaternion_multiply", hidden, batch), ref, judge)
-
-
-@learner_facing
-def check_quaternion_conjugate(student_fn, hidden: bool = False, batch: bool = False) -> None:
-    """Check ``student_fn(q)`` = q* = (-x, -y, -z, w)."""
-    ref = _ref.quaternion_conjugate
-
-    def judge(case, value, expected):
-        (q,) = case.args
-        return judge_array(value, expected, case, [
-            ("you negated the scalar part w; the conjugate negates the VECTOR part: "
-             "q* = (-x, -y, -z, w).", lambda: -ref(q)),
-            ("you negated the wrong entries: with q = (x, y, z, w) the scalar is the LAST "
-             "entry; q* = (-x, -y, -z, w).", lambda: np.asarray(q) * [1, -1, -1, -1]),
-        ], rotation=False)
-
-    run_check("quaternion_conjugate", student_fn,
-              _cases.quaternion_cases("quaternion_conjugate", hidden, batch), ref, judge)
-
-
-@learner_facing
-def check_axis_angle_from_quaternion(student_fn, hidden: bool = False, batch: bool = False,
-                                     check_ranges: bool = True) -> None:
-    """Check ``student_fn(q)`` -> ``(axis, angle)``: compared by the rotation they build.
-
-    Any equivalent pair is right ((k, t) ~ (-k, -t) ~ (k, t + 2 pi), any axis at t = 0); the
-    axis must be a unit vector, and with ``check_ranges`` the angle must be in [0, pi].
-    """
-    _check_axis_angle_extraction("axis_angle_from_quaternion", student_fn,
-                                 _cases.quaternion_cases("axis_angle_from_quaternion", hidden,
-                                                         batch),
-                                 lambda q: _ref.matrix_from_quaternion(q),
-                                 _ref.axis_angle_from_quaternion, check_ranges)
 
 
 def _check_axis_angle_extraction(task, student_fn, cases, rotation_of, reference, check_ranges):

@@ -5,9 +5,7 @@ import pytest
 
 import rotations
 from autograder.checks import (
-    check_axis_angle_from_quaternion,
     check_matrix_from_quaternion,
-    check_quaternion_conjugate,
     check_quaternion_from_axis_angle,
     check_quaternion_from_matrix,
     check_quaternion_multiply,
@@ -31,11 +29,9 @@ def test_reference_passes(hidden, capsys):
     check_quaternion_from_matrix(r.quaternion_from_matrix, hidden=hidden, batch=True,
                                  canonical=True)
     check_quaternion_multiply(r.quaternion_multiply, hidden=hidden, batch=True)
-    check_quaternion_conjugate(r.quaternion_conjugate, hidden=hidden, batch=True)
-    check_axis_angle_from_quaternion(r.axis_angle_from_quaternion, hidden=hidden, batch=True)
     check_slerp(r.slerp, hidden=hidden, batch=True)
     out = capsys.readouterr()
-    assert out.out.count("cases passed") == 7 and out.err == ""
+    assert out.out.count("cases passed") == 5 and out.err == ""
 
 
 def test_minus_q_is_the_same_rotation():
@@ -105,41 +101,6 @@ def test_multiply_in_the_wrong_order_and_with_the_wrong_sign():
     assert "q p instead of p q" in msg
     msg = failure(check_quaternion_multiply, lambda p, q: -rotations.quaternion_multiply(p, q))
     assert "-(p q)" in msg
-
-
-def test_conjugate_mistakes():
-    assert "negated the scalar part w" in failure(
-        check_quaternion_conjugate, lambda q: -rotations.quaternion_conjugate(q))
-    assert "the scalar is the LAST entry" in failure(
-        check_quaternion_conjugate, lambda q: np.asarray(q) * [1, -1, -1, -1])
-
-
-def test_axis_angle_from_quaternion_with_acos():
-    def acos_version(q):
-        q = np.asarray(q)
-        q = q if q[3] >= 0 else -q
-        t = 2 * np.arccos(np.clip(q[3], -1, 1))
-        v = q[:3]
-        n = np.linalg.norm(v)
-        return (v / n if n > 0 else np.array([1.0, 0, 0])), t
-
-    msg = failure(check_axis_angle_from_quaternion, acos_version)
-    assert "precision loss" in msg and "atan2" in msg
-
-
-def test_axis_angle_from_quaternion_range_and_unit_axis():
-    def unnormalised(q):
-        k, t = rotations.axis_angle_from_quaternion(q)
-        return 3 * k, t
-
-    assert "not a unit vector" in failure(check_axis_angle_from_quaternion, unnormalised)
-
-    def negative(q):
-        k, t = rotations.axis_angle_from_quaternion(q)
-        return -k, -t
-
-    assert "outside [0, pi]" in failure(check_axis_angle_from_quaternion, negative)
-    check_axis_angle_from_quaternion(negative, check_ranges=False)
 
 
 def test_slerp_mistakes():
