@@ -33,20 +33,19 @@ import json
 import math
 import os
 import re
+import threading
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from ..checks import _core
-from ..checks._core import CheckFailed
 from ..kernel.capture import Outcome, call_student
 from ..kernel.decode import DecodeError, Opaque, decode
 from ..kernel.encode import encode
 
 __all__ = ["CellPlan", "CellVerdict", "NoResults", "Placeholder", "judge_cell", "plan_cell",
-           "solution_namespace", "split_hidden"]
+           "preload_checks", "solution_namespace", "split_hidden"]
 
 HIDDEN_BEGIN = "### BEGIN HIDDEN TESTS"
 HIDDEN_END = "### END HIDDEN TESTS"
@@ -54,6 +53,23 @@ _HIDDEN_BLOCK = re.compile(rf"^[ \t]*{HIDDEN_BEGIN}[ \t]*$(.*?)^[ \t]*{HIDDEN_EN
                            re.MULTILINE | re.DOTALL)
 #: Builtin names that a test cell may use although they are not defined in it.
 _BASE_NAMES = {"np", "numpy", "sp", "sympy", "math"}
+
+
+def _checks_core():
+    """:mod:`autograder.checks._core`, imported when a cell is first planned or judged: the
+    checks import sympy and every concept's module, which splitting a cell or reading a
+    cached plan does not need."""
+    from ..checks import _core
+
+    return _core
+
+
+def preload_checks() -> threading.Thread:
+    """Import the checks in a background thread (started while the student's kernel runs, so
+    that the import and the kernel's work overlap); the judge waits for it on first use."""
+    thread = threading.Thread(target=_checks_core, name="preload-checks", daemon=True)
+    thread.start()
+    return thread
 
 
 class SolutionError(RuntimeError):
@@ -271,22 +287,24 @@ class _JudgeBoundary:
             return value
         got = self._next("value", value._name)
         if got.get("missing"):
-            raise CheckFailed(f"{value._name}: not defined. Run the cell that assigns "
-                              f"{value._name} (and check its spelling).")
+            raise _checks_core().CheckFailed(f"{value._name}: not defined. Run the cell that "
+                                             f"assigns {value._name} (and check its spelling).")
         try:
             return decode(got.get("value"))
         except DecodeError as exc:
-            raise CheckFailed(f"{value._name}: your answer could not be read ({exc}).") from None
+            raise _checks_core().CheckFailed(f"{value._name}: your answer could not be read "
+                                             f"({exc}).") from None
 
 
 @contextlib.contextmanager
 def _behind(boundary):
-    saved = _core.BOUNDARY
-    _core.BOUNDARY = boundary
+    core = _checks_core()
+    saved = core.BOUNDARY
+    core.BOUNDARY = boundary
     try:
         yield
     finally:
-        _core.BOUNDARY = saved
+        core.BOUNDARY = saved
 
 
 # ------------------------------------------------------------------------------- the cell
@@ -340,7 +358,7 @@ def _run_statements(source: str, before=None):
             warnings.simplefilter("ignore")
             try:
                 exec(code, ns)  # noqa: S102 - the instructor's test cell
-            except (CheckFailed, NoResults) as exc:
+            except NoResults as exc:
                 err = exc
             except Exception as exc:  # noqa: BLE001 - an assertion or a bug of a check
                 err = exc
@@ -389,7 +407,7 @@ def judge_cell(plan: CellPlan, source: str, points: float, outcomes: list | None
                        "Kernel and Run All Cells) and make sure it finishes.")
                 if not str(err).startswith("no result"):
                     msg = f"The grader could not judge this test ({err})."
-            elif isinstance(err, CheckFailed):
+            elif isinstance(err, _checks_core().CheckFailed):
                 msg = str(err)
             elif isinstance(err, AssertionError):
                 msg = str(err) or "AssertionError"

@@ -108,6 +108,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from jupyter_client import BlockingKernelClient, KernelManager
+from jupyter_client.kernelspec import KernelSpec
 
 #: The uid of the probe that tells whether a sandbox can be made (``nobody`` on Debian); the
 #: kernels run as uids of their own (``SANDBOX_UID_BASE``).
@@ -655,6 +656,9 @@ class SandboxedKernelManager(KernelManager):
                  owner: tuple[int, int] | None, sandboxed: bool, limits: Limits,
                  python: str, kernel_args: list[str], **kwargs):
         super().__init__(**kwargs)
+        # the command is ours (format_kernel_cmd): no kernel spec is looked up on disk
+        self._kernel_spec = KernelSpec(argv=[python, "-m", "ipykernel_launcher"],
+                                       display_name="Python 3 (ipykernel)", language="python")
         self._kernel_args = kernel_args
         self._launch_prefix = launch_prefix
         self._launcher_cfg = launcher_cfg

@@ -14,6 +14,10 @@ cannot score in the sandbox. This start-up makes the two alike; it is fairness, 
 - opening or listing a path inside them fails as in the sandbox ("No such file or directory"),
   through an audit hook; the kernel's own Python environment, this library and the working
   folder stay visible even when they lie inside a hidden folder.
+
+In every grading kernel, sandboxed or not, the debugger (``debugpy``) is kept out: ipykernel
+imports it at start-up only to offer debugging, which nobody does in a grading kernel, and each
+student's kernel would pay for the import.
 """
 
 import os
@@ -70,6 +74,7 @@ def _install(hidden):
 
 
 def main():
+    sys.modules.setdefault("debugpy", None)  # ipykernel then starts without its debugger
     text = os.environ.pop(HIDE_ENV, "")
     hidden = [os.path.realpath(p) for p in text.split(os.pathsep) if p]
     if hidden:
