@@ -47,6 +47,7 @@ from pathlib import Path
 
 from ..course import RELEASE_DIR, SOURCE_DIR, UsageError, require_assignment, source_notebooks
 from .assemble import assemble, cell_role, nbgrader_meta
+from .markdown import plain_markdown, student_markdown
 from .results import STATUSES
 from .roster import SAFE_ID, loose_key
 
@@ -420,24 +421,6 @@ def _verdict_outputs(verdict) -> list[dict]:
                  "traceback": verdict.message.splitlines() or ["failed"]}]
     return [text, {"output_type": "execute_result", "execution_count": None, "metadata": {},
                    "data": {"text/plain": repr(float(verdict.score))}}]
-
-
-#: Characters of a student's markdown turned into entities: no HTML of theirs, no link or
-#: image (``[x](javascript:...)``, ``[x]: url``) and no autolink (``<javascript:...>``).
-_STUDENT_MARKDOWN = {"&": "&amp;", "<": "&lt;", ">": "&gt;", "[": "&#91;", "]": "&#93;"}
-#: Every character markdown gives a meaning to, for text that must show as it is (flags).
-_PLAIN_TEXT = dict(_STUDENT_MARKDOWN, **{c: f"&#{ord(c)};" for c in "\\`*_|~$"})
-
-
-def student_markdown(text: str) -> str:
-    """A student's markdown as it may render for a learner or an instructor: formatting and
-    math kept, no HTML, link or image of theirs."""
-    return "".join(_STUDENT_MARKDOWN.get(ch, ch) for ch in text)
-
-
-def plain_markdown(text: str) -> str:
-    """``text`` shown literally in a markdown cell (one line)."""
-    return "".join(_PLAIN_TEXT.get(ch, ch) for ch in " ".join(str(text).split()))
 
 
 def _cell(cell_dict):
