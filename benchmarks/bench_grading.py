@@ -14,7 +14,7 @@ transposed rotations) is graded, in the same run, by
    command for the whole class);
 
 and the floor is measured: starting a kernel and importing what the tests import, per notebook,
-and the sandbox's own cost per kernel start (``autograder.grading.sandbox.benchmark_start``).
+and the sandbox's own cost per kernel start (:func:`sandbox_start_cost`).
 Goal: (1) takes at most 0.2 of (2).  The scores of both are compared and every difference is
 printed (stock nbgrader scores a test cell 0 when anything in it writes to stderr).
 
@@ -94,18 +94,53 @@ c.Execute.timeout = 120
 """
 
 
-def timed_check(notebook: Path, env: dict) -> tuple[float, float]:
+class CpuMeter:
+    """CPU seconds of a command and of every process it starts, the sandboxed kernel included.
+
+    The kernel is not a child the command waits for (its sandbox is killed), so
+    ``RUSAGE_CHILDREN`` misses it; a cgroup v1 ``cpuacct`` group of our own counts it (as root,
+    where one can be made), else ``RUSAGE_CHILDREN`` is all there is and says so."""
+
+    ROOT = Path("/sys/fs/cgroup/cpuacct")
+
+    def __init__(self):
+        self.group = self.ROOT / f"bench-grading-{os.getpid()}"
+        try:
+            self.group.mkdir()
+        except OSError:
+            self.group = None
+        self.what = ("grader + kernel, cpuacct cgroup" if self.group else
+                     "the command only: no cpuacct cgroup here, the kernel is not counted")
+
+    def run(self, cmd: list[str], **kw) -> tuple[subprocess.CompletedProcess, float, float]:
+        """(process, wall seconds, CPU seconds) of ``cmd``."""
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        if self.group:
+            (self.group / "cpuacct.usage").write_text("0")
+            procs = self.group / "cgroup.procs"
+            kw["preexec_fn"] = lambda: procs.write_text(str(os.getpid()))
+        start = time.perf_counter()
+        proc = subprocess.run(cmd, capture_output=True, text=True, **kw)
+        wall = time.perf_counter() - start
+        if self.group:
+            return proc, wall, int((self.group / "cpuacct.usage").read_text()) / 1e9
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return proc, wall, ((after.ru_utime - before.ru_utime)
+                            + (after.ru_stime - before.ru_stime))
+
+    def close(self) -> None:
+        if self.group:
+            self.group.rmdir()
+
+
+def timed_check(notebook: Path, env: dict, meter: CpuMeter) -> tuple[float, float]:
     """(wall seconds, CPU seconds of the command and its kernel) of one ``check``."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    start = time.perf_counter()
-    proc = subprocess.run([sys.executable, "-m", "autograder", "check", str(notebook)],
-                          capture_output=True, text=True, env=env, cwd=REPO)
-    wall = time.perf_counter() - start
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    proc, wall, cpu = meter.run([sys.executable, "-m", "autograder", "check", str(notebook)],
+                                env=env, cwd=REPO)
     if "Score: 10 / 10" not in proc.stdout:
         raise SystemExit(f"check of the model answer did not score 10 / 10:\n{proc.stdout}"
                          f"{proc.stderr[-2000:]}")
-    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return wall, cpu
 
 
 def check_latency(tmp: Path, env: dict, n: int) -> dict[str, float]:
@@ -113,15 +148,90 @@ def check_latency(tmp: Path, env: dict, n: int) -> dict[str, float]:
     folder = tmp / "learner" / PILOT
     write(Corpus(SOURCE, RELEASED).solved(), folder, f"{PILOT}.ipynb")
     env = {**env, "ROTATIONS_CACHE_DIR": str(tmp / "plan-cache")}
-    first, first_cpu = timed_check(folder / f"{PILOT}.ipynb", env)
-    runs = [timed_check(folder / f"{PILOT}.ipynb", env) for _ in range(n)]
+    meter = CpuMeter()
+    try:
+        first, first_cpu = timed_check(folder / f"{PILOT}.ipynb", env, meter)
+        runs, loads = [], []
+        for _ in range(n):
+            runs.append(timed_check(folder / f"{PILOT}.ipynb", env, meter))
+            loads.append(os.getloadavg()[0])
+    finally:
+        meter.close()
     result = {"first": first, "first_cpu": first_cpu,
               "median": statistics.median(w for w, _ in runs),
               "median_cpu": statistics.median(c for _, c in runs)}
-    print(f"python -m autograder check (solved {PILOT}): first {first:.2f} s "
-          f"(CPU {first_cpu:.2f} s), then median of {n} {result['median']:.2f} s "
-          f"(CPU {result['median_cpu']:.2f} s); load average {os.getloadavg()[0]:.2f} "
-          f"(goal <= 2 s on a quiet machine)")
+    print(f"python -m autograder check (solved {PILOT}): first {first:.2f} s wall "
+          f"({first_cpu:.2f} s CPU), then median of {n}: {result['median']:.2f} s wall, "
+          f"{result['median_cpu']:.2f} s CPU ({meter.what}); load average "
+          f"{min(loads):.2f}-{max(loads):.2f} (goal <= 2 s on a quiet machine)")
+    return result
+
+
+def _start_bare(scratch: Path):
+    """A kernel as jupyter_client (and nbclient, nbgrader) start one by default: tcp, the
+    grader's environment, IPython's files in ~/.ipython."""
+    from jupyter_client import KernelManager
+
+    km = KernelManager()
+    km.start_kernel(cwd=str(scratch))
+    kc = km.blocking_client()
+    kc.start_channels()
+    kc.wait_for_ready(timeout=60)
+    return km, kc
+
+
+def _stop_bare(km, kc) -> None:
+    kc.stop_channels()
+    km.shutdown_kernel(now=True)
+
+
+def sandbox_start_cost(n: int = 5) -> dict[str, float]:
+    """Median seconds to start a ready kernel and to stop it, over ``n`` rounds: sandboxed
+    (``start_kernel``), unsandboxed (``start_kernel(sandbox=False)``: same environment and
+    limits) and bare (jupyter_client's default kernel, what grading used before); the order
+    is rotated every round.  Prints them and the sandbox's cost per kernel, start + stop."""
+    from autograder.grading.sandbox import (
+        Limits,
+        SandboxUnavailable,
+        sandbox_available,
+        start_kernel,
+        stop_kernel,
+    )
+
+    problem = sandbox_available()
+    if problem:
+        raise SandboxUnavailable(problem)
+    kinds = ("sandboxed", "unsandboxed", "bare")
+    starts: dict[str, list[float]] = {k: [] for k in kinds}
+    stops: dict[str, list[float]] = {k: [] for k in kinds}
+    with tempfile.TemporaryDirectory(prefix="sandbox-bench-") as tmp:
+        for i in range(n):
+            for kind in kinds[i % 3:] + kinds[:i % 3]:
+                scratch = Path(tmp) / f"{kind}{i}"
+                scratch.mkdir()
+                t0 = time.perf_counter()
+                if kind == "bare":
+                    km, kc = _start_bare(scratch)
+                else:
+                    km, kc = start_kernel(scratch, Limits(), sandbox=kind == "sandboxed")
+                t1 = time.perf_counter()
+                if kind == "bare":
+                    _stop_bare(km, kc)
+                else:
+                    stop_kernel(km)
+                starts[kind].append(t1 - t0)
+                stops[kind].append(time.perf_counter() - t1)
+    result = {}
+    for kind in kinds:
+        result[f"{kind}_start"] = statistics.median(starts[kind])
+        result[f"{kind}_stop"] = statistics.median(stops[kind])
+    total = {k: result[f"{k}_start"] + result[f"{k}_stop"] for k in kinds}
+    result["sandbox_cost"] = total["sandboxed"] - total["bare"]
+    result["sandbox_cost_vs_unsandboxed"] = total["sandboxed"] - total["unsandboxed"]
+    print(f"kernel start until ready / stop, median of {n}: " + "; ".join(
+        f"{k} {result[k + '_start']:.3f} s / {result[k + '_stop']:.3f} s" for k in kinds)
+        + f".  The sandbox costs {result['sandbox_cost']:+.3f} s per kernel against a bare "
+        f"kernel, {result['sandbox_cost_vs_unsandboxed']:+.3f} s against --no-sandbox")
     return result
 
 
@@ -192,9 +302,7 @@ def main() -> int:
         floor = floor_per_notebook()
         print(f"floor: kernel start + `{FLOOR_IMPORTS}`: {floor:.2f} s per notebook; "
               f"x {args.students} / {args.jobs} jobs = {floor * args.students / args.jobs:.1f} s")
-        from autograder.grading.sandbox import benchmark_start
-
-        start = benchmark_start(5)
+        start = sandbox_start_cost(5)
         print("sandbox: " + ", ".join(f"{k} {v:.3f} s" for k, v in start.items())
               + " (per kernel; the difference is the sandbox's cost per notebook)")
 

@@ -22,6 +22,7 @@ from pathlib import Path
 import pytest
 
 from autograder.grading import sandbox as sb
+from autograder.grading import sandbox_budget, sandbox_bwrap
 from autograder.grading.sandbox import Limits, start_kernel, stop_kernel
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -102,7 +103,7 @@ def _host_pids_with(token: str) -> list[int]:
 # -- without bubblewrap ----------------------------------------------------------------------
 
 def test_missing_bwrap_says_how_to_install(monkeypatch, tmp_path):
-    monkeypatch.setattr(sb, "_bwrap", lambda: None)
+    monkeypatch.setattr(sandbox_bwrap, "find_bwrap", lambda: None)
     sb.sandbox_available.cache_clear()
     try:
         message = sb.sandbox_available()
@@ -116,7 +117,7 @@ def test_missing_bwrap_says_how_to_install(monkeypatch, tmp_path):
 def test_without_bwrap_a_sandbox_test_skips_with_the_hint_and_fails_in_ci(monkeypatch):
     import conftest  # tests/conftest.py: the shared needs_bwrap
 
-    monkeypatch.setattr(sb, "_bwrap", lambda: None)
+    monkeypatch.setattr(sandbox_bwrap, "find_bwrap", lambda: None)
     sb.sandbox_available.cache_clear()
     try:
         monkeypatch.delenv("CI", raising=False)
@@ -156,7 +157,7 @@ def test_grade_without_bwrap_says_how_to_install_it_once(monkeypatch, tmp_path, 
     from autograder.cli import main
 
     (tmp_path / "subs" / "ada").mkdir(parents=True)
-    monkeypatch.setattr(sb, "_bwrap", lambda: None)
+    monkeypatch.setattr(sandbox_bwrap, "find_bwrap", lambda: None)
     sb.sandbox_available.cache_clear()
     try:
         code = main(["grade", "00-rotation-matrices", str(tmp_path / "subs"), "--out",
@@ -171,7 +172,8 @@ def test_grade_without_bwrap_says_how_to_install_it_once(monkeypatch, tmp_path, 
 
 
 def test_unusable_bwrap_says_why(monkeypatch):
-    monkeypatch.setattr(sb, "_bwrap", lambda: "/bin/false")  # installed, but makes no sandbox
+    # installed, but makes no sandbox
+    monkeypatch.setattr(sandbox_bwrap, "find_bwrap", lambda: "/bin/false")
     sb.sandbox_available.cache_clear()
     try:
         message = sb.sandbox_available()
@@ -476,7 +478,7 @@ def test_memory_is_bounded_for_the_sandbox_as_a_whole(needs_bwrap, layout, monke
     if how == "cgroup" and "memory" not in sb.cgroup_support():
         pytest.skip("no memory cgroup can be made here (the watcher variant runs)")
     if how == "watcher":
-        monkeypatch.setattr(sb, "cgroup_support", lambda: {})
+        monkeypatch.setattr(sandbox_budget, "cgroup_support", lambda: {})
     km, kc = start_kernel(layout["scratch"], Limits(memory_mb=600, processes=8))
     try:
         if how == "cgroup":
@@ -705,17 +707,3 @@ def test_unsandboxed_kernel_has_the_same_environment_and_limits(layout, monkeypa
     assert result["env"]["HOME"] == str(layout["scratch"]) == result["cwd"]
     assert result["limits"] == [3000 << 20, 100, 5 << 20]
     assert result["env"]["IPYTHONDIR"].startswith(tmp) and not os.path.exists(tmp)
-
-
-# -- cost ------------------------------------------------------------------------------------
-
-def test_benchmark_start_reports_the_sandbox_cost(needs_bwrap, capsys):
-    result = sb.benchmark_start(n=1)
-    printed = capsys.readouterr().out
-    assert "The sandbox costs" in printed
-    kinds = ("sandboxed", "unsandboxed", "bare")
-    assert set(result) == {f"{k}_{what}" for k in kinds for what in ("start", "stop")} | {
-        "sandbox_cost", "sandbox_cost_vs_unsandboxed"}
-    assert all(result[f"{k}_start"] > 0 for k in kinds)
-    with capsys.disabled():
-        print("\n" + printed.strip())
