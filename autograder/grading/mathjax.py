@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import shutil
 import subprocess
+from functools import lru_cache
 from pathlib import Path
 
 from ..course import REPO_ROOT
@@ -81,3 +82,13 @@ def feedback_url(out: Path) -> str:
     if copy_into(Path(out) / "feedback" / FOLDER):
         return f"../../{FOLDER}/{SCRIPT}"
     return CDN
+
+
+@lru_cache(maxsize=4)
+def feedback_exporter(mathjax_url: str | None = None):
+    """The nbconvert exporter of feedback pages that load MathJax from ``mathjax_url`` (else
+    from the CDN), made once per process: a new exporter compiles its templates anew."""
+    from nbconvert import HTMLExporter
+
+    return HTMLExporter(template_name="lab", template_file=str(FEEDBACK_TEMPLATE),
+                        mathjax_url=mathjax_url or CDN)

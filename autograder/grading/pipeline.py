@@ -637,12 +637,9 @@ def render_html(nb, mathjax_url: str | None = None) -> str:
     pages, :func:`autograder.grading.mathjax.feedback_url`), else from its CDN."""
     import copy
 
-    from nbconvert import HTMLExporter
-
     from . import mathjax
 
-    exporter = HTMLExporter(template_name="lab", template_file=str(mathjax.FEEDBACK_TEMPLATE),
-                            mathjax_url=mathjax_url or mathjax.CDN)
+    exporter = mathjax.feedback_exporter(mathjax_url)
     body, _ = exporter.from_notebook_node(without_instructor_notes(copy.deepcopy(nb)),
                                           resources={"mathjax_cdn": mathjax.CDN})
     return body
