@@ -36,10 +36,12 @@ For the caller:
   cgroup's or the watcher's.  ``file_mb`` bounds one file, not how many the kernel writes into
   scratch.
 - What the kernel can still read about the host: the bind mounts in ``/proc/self/mountinfo``
-  (and bwrap's command line, ``/proc/1/cmdline``) name the host folders of the Python
-  installation and of the venv (a bind shows its source's path within its file system; so do
-  the venv's own files, e.g. its scripts' ``#!`` lines) and the runtime folder; no folder of
-  OUT, SUBMISSIONS or the student's scratch.
+  name the host folder of the Python installation the venv was made from, the venv's tree of
+  hard links in its cache folder (:mod:`autograder.grading.sandbox_venv`) and the runtime
+  folder; no folder of the checkout, the venv, OUT, SUBMISSIONS or the student's scratch.
+  bwrap reads its options from a file (``--args``), so its command line (``/proc/1/cmdline``)
+  names none either.  The venv's compiled ``.pyc`` files still hold the paths they were
+  compiled at.
 - Without the sandbox the kernel works in ``scratch`` itself, which is then hostile after the
   kernel: it may hold symbolic links (to anything on the host), FIFOs and many files.  Read
   only regular files without following links (``O_NOFOLLOW``), and never write there as the
@@ -142,6 +144,19 @@ class SandboxedKernelManager(KernelManager):
             os.chown(self.connection_file, *self._owner, follow_symlinks=False)
 
 
+def _args_file(args: list[str]) -> int:
+    """A file in memory holding ``args`` as bwrap's ``--args`` reads them (each NUL-ended),
+    open at its start."""
+    fd = os.memfd_create("bwrap-args")
+    try:
+        os.write(fd, b"".join(os.fsencode(a) + b"\0" for a in args))
+        os.lseek(fd, 0, os.SEEK_SET)
+    except BaseException:
+        os.close(fd)
+        raise
+    return fd
+
+
 def _runtime_folder() -> Path:
     """A fresh folder for the kernel's connection file and sockets, with a short path that
     names nothing of the grader's (``/tmp/rotations-kernel-XXXX``)."""
@@ -190,9 +205,12 @@ def start_kernel(scratch: Path, limits: Limits, sandbox: bool = True, env: dict 
             for host, inside in (extra_ro or {}).items():
                 pairs += regular_files(Path(host).resolve(strict=True), str(inside), False)
             fds = open_files(pairs)
-            prefix = budget.prefix() + bwrap_argv(
-                find_bwrap(), limits, as_root, runtime, fds,
-                [str(inside) for inside in (extra_ro or {}).values()])
+            argv = bwrap_argv(find_bwrap(), limits, as_root, runtime, fds,
+                              [str(inside) for inside in (extra_ro or {}).values()])
+            # bwrap reads its options from a file: its command line, which the kernel can read
+            # (/proc/1/cmdline), then names no host folder
+            fds.append((_args_file(argv[1:]), ""))
+            prefix = budget.prefix() + [argv[0], "--args", str(fds[-1][0])]
             if as_root:
                 owner = (budget.uid, budget.uid)
                 os.chown(runtime, *owner)  # the kernel makes its sockets there

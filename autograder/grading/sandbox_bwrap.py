@@ -205,20 +205,26 @@ def inside_python() -> str:
 
 
 def _python_roots() -> list[tuple[str, str]]:
-    """(host, inside) folders the kernel's Python needs: the venv (at ``VENV``) and the
-    installation it was made from (at its own path)."""
+    """(host, inside) folders the kernel's Python needs: the venv (its tree of hard links,
+    :mod:`autograder.grading.sandbox_venv`, at ``VENV``) and the installation it was made from
+    (at its own path)."""
+    from .sandbox_venv import linked_venv
+
     exe_root = os.path.dirname(os.path.dirname(os.path.realpath(sys.executable)))
     roots: list[tuple[str, str]] = []
+    covered: list[str] = []
     if _in_venv():
-        roots.append((os.path.realpath(sys.prefix), VENV))
+        covered.append(os.path.realpath(sys.prefix))
+        roots.append((linked_venv(covered[0], VENV), VENV))
     bases = {os.path.realpath(p) for p in (sys.base_prefix, sys.base_exec_prefix)}
     if not _in_venv():
         bases |= {os.path.realpath(sys.prefix), exe_root}
     for p in sorted(bases):
         if p in ("/", "/usr") or p.startswith("/usr/"):
             continue  # bound anyway
-        if not any(p.startswith(h + "/") or p == h for h, _ in roots):
+        if not any(p.startswith(h + "/") or p == h for h in covered):
             roots.append((p, p))
+            covered.append(p)
     return roots
 
 

@@ -282,10 +282,33 @@ def test_other_students_out_and_repository_are_invisible(kernel, layout):
     assert result["prefix"] == sb.VENV or sys.prefix == sys.base_prefix
     seen_by_kernel = "\n".join([result["mountinfo"], json.dumps(result["environ"]),
                                  result["cmdline"], *result["fds"]])
-    for host in (layout["out"], layout["scratch"], layout["tmp"], ROOT / "autograder"):
+    for host in (layout["out"], layout["scratch"], layout["tmp"], ROOT):
         assert str(host) not in seen_by_kernel, host
     print("host folders the kernel's mountinfo still names:", sorted(
         {line.split()[3] for line in result["mountinfo"].splitlines()} - {"/", "/newroot"}))
+
+
+def test_mountinfo_names_no_host_folder_of_the_checkout_the_venv_or_out(kernel, layout):
+    """A bind mount shows its source's path in /proc/self/mountinfo: the venv is bound from its
+    tree of hard links in a cache folder, so neither the checkout, nor the venv, nor OUT (nor
+    the student's scratch in it) appears there or in bwrap's command line (/proc/1/cmdline)."""
+    from autograder.grading.sandbox_venv import linked_venv
+
+    venv = os.path.realpath(sys.prefix)
+    if sys.prefix != sys.base_prefix and linked_venv(venv, sb.VENV) == venv:
+        pytest.skip("the venv's tree of hard links cannot be made here (its cache folder is on "
+                    "another file system or not writable), so the venv itself is bound")
+    result = kernel_json(kernel, """
+        import json
+        print(json.dumps({"mountinfo": open("/proc/self/mountinfo").read(),
+                          "cmdline": open("/proc/1/cmdline").read().replace(chr(0), " ")}))
+    """)
+    mounts = [line.split() for line in result["mountinfo"].splitlines()]
+    assert any(fields[4] == sb.VENV for fields in mounts) or sys.prefix == sys.base_prefix
+    for host in (ROOT, venv, layout["out"], layout["scratch"]):
+        for name in {str(host), os.path.realpath(host)}:
+            assert name not in result["mountinfo"], (name, result["mountinfo"])
+            assert name not in result["cmdline"], (name, result["cmdline"][:2000])
 
 
 def test_reference_is_not_importable_but_extra_ro_is(needs_bwrap, layout):
