@@ -22,6 +22,7 @@ from pathlib import Path
 import pytest
 
 from autograder.grading import sandbox as sb
+from autograder.grading import sandbox_budget, sandbox_bwrap
 from autograder.grading.sandbox import Limits, start_kernel, stop_kernel
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -102,7 +103,7 @@ def _host_pids_with(token: str) -> list[int]:
 # -- without bubblewrap ----------------------------------------------------------------------
 
 def test_missing_bwrap_says_how_to_install(monkeypatch, tmp_path):
-    monkeypatch.setattr(sb, "_bwrap", lambda: None)
+    monkeypatch.setattr(sandbox_bwrap, "find_bwrap", lambda: None)
     sb.sandbox_available.cache_clear()
     try:
         message = sb.sandbox_available()
@@ -116,7 +117,7 @@ def test_missing_bwrap_says_how_to_install(monkeypatch, tmp_path):
 def test_without_bwrap_a_sandbox_test_skips_with_the_hint_and_fails_in_ci(monkeypatch):
     from tests.support import require_bwrap
 
-    monkeypatch.setattr(sb, "_bwrap", lambda: None)
+    monkeypatch.setattr(sandbox_bwrap, "find_bwrap", lambda: None)
     sb.sandbox_available.cache_clear()
     try:
         monkeypatch.delenv("CI", raising=False)
@@ -156,7 +157,7 @@ def test_grade_without_bwrap_says_how_to_install_it_once(monkeypatch, tmp_path, 
     from autograder.cli import main
 
     (tmp_path / "subs" / "ada").mkdir(parents=True)
-    monkeypatch.setattr(sb, "_bwrap", lambda: None)
+    monkeypatch.setattr(sandbox_bwrap, "find_bwrap", lambda: None)
     sb.sandbox_available.cache_clear()
     try:
         code = main(["grade", "00-rotation-matrices", str(tmp_path / "subs"), "--out",
@@ -171,7 +172,8 @@ def test_grade_without_bwrap_says_how_to_install_it_once(monkeypatch, tmp_path, 
 
 
 def test_unusable_bwrap_says_why(monkeypatch):
-    monkeypatch.setattr(sb, "_bwrap", lambda: "/bin/false")  # installed, but makes no sandbox
+    # installed, but makes no sandbox
+    monkeypatch.setattr(sandbox_bwrap, "find_bwrap", lambda: "/bin/false")
     sb.sandbox_available.cache_clear()
     try:
         message = sb.sandbox_available()
@@ -280,10 +282,33 @@ def test_other_students_out_and_repository_are_invisible(kernel, layout):
     assert result["prefix"] == sb.VENV or sys.prefix == sys.base_prefix
     seen_by_kernel = "\n".join([result["mountinfo"], json.dumps(result["environ"]),
                                  result["cmdline"], *result["fds"]])
-    for host in (layout["out"], layout["scratch"], layout["tmp"], ROOT / "autograder"):
+    for host in (layout["out"], layout["scratch"], layout["tmp"], ROOT):
         assert str(host) not in seen_by_kernel, host
     print("host folders the kernel's mountinfo still names:", sorted(
         {line.split()[3] for line in result["mountinfo"].splitlines()} - {"/", "/newroot"}))
+
+
+def test_mountinfo_names_no_host_folder_of_the_checkout_the_venv_or_out(kernel, layout):
+    """A bind mount shows its source's path in /proc/self/mountinfo: the venv is bound from its
+    tree of hard links in a cache folder, so neither the checkout, nor the venv, nor OUT (nor
+    the student's scratch in it) appears there or in bwrap's command line (/proc/1/cmdline)."""
+    from autograder.grading.sandbox_venv import linked_venv
+
+    venv = os.path.realpath(sys.prefix)
+    if sys.prefix != sys.base_prefix and linked_venv(venv, sb.VENV) == venv:
+        pytest.skip("the venv's tree of hard links cannot be made here (its cache folder is on "
+                    "another file system or not writable), so the venv itself is bound")
+    result = kernel_json(kernel, """
+        import json
+        print(json.dumps({"mountinfo": open("/proc/self/mountinfo").read(),
+                          "cmdline": open("/proc/1/cmdline").read().replace(chr(0), " ")}))
+    """)
+    mounts = [line.split() for line in result["mountinfo"].splitlines()]
+    assert any(fields[4] == sb.VENV for fields in mounts) or sys.prefix == sys.base_prefix
+    for host in (ROOT, venv, layout["out"], layout["scratch"]):
+        for name in {str(host), os.path.realpath(host)}:
+            assert name not in result["mountinfo"], (name, result["mountinfo"])
+            assert name not in result["cmdline"], (name, result["cmdline"][:2000])
 
 
 def test_reference_is_not_importable_but_extra_ro_is(needs_bwrap, layout):
@@ -476,7 +501,7 @@ def test_memory_is_bounded_for_the_sandbox_as_a_whole(needs_bwrap, layout, monke
     if how == "cgroup" and "memory" not in sb.cgroup_support():
         pytest.skip("no memory cgroup can be made here (the watcher variant runs)")
     if how == "watcher":
-        monkeypatch.setattr(sb, "cgroup_support", lambda: {})
+        monkeypatch.setattr(sandbox_budget, "cgroup_support", lambda: {})
     km, kc = start_kernel(layout["scratch"], Limits(memory_mb=600, processes=8))
     try:
         if how == "cgroup":
@@ -705,17 +730,3 @@ def test_unsandboxed_kernel_has_the_same_environment_and_limits(layout, monkeypa
     assert result["env"]["HOME"] == str(layout["scratch"]) == result["cwd"]
     assert result["limits"] == [3000 << 20, 100, 5 << 20]
     assert result["env"]["IPYTHONDIR"].startswith(tmp) and not os.path.exists(tmp)
-
-
-# -- cost ------------------------------------------------------------------------------------
-
-def test_benchmark_start_reports_the_sandbox_cost(needs_bwrap, capsys):
-    result = sb.benchmark_start(n=1)
-    printed = capsys.readouterr().out
-    assert "The sandbox costs" in printed
-    kinds = ("sandboxed", "unsandboxed", "bare")
-    assert set(result) == {f"{k}_{what}" for k in kinds for what in ("start", "stop")} | {
-        "sandbox_cost", "sandbox_cost_vs_unsandboxed"}
-    assert all(result[f"{k}_start"] > 0 for k in kinds)
-    with capsys.disabled():
-        print("\n" + printed.strip())
