@@ -205,7 +205,8 @@ def _limits(args):
 
 
 def cmd_grade(args) -> int:
-    from .grading.pipeline import GradeOptions, grade_submissions
+    from .grading.notebook import GradeOptions
+    from .grading.pipeline import grade_submissions
     from .report import write_reports
 
     start = time.perf_counter()

@@ -2,7 +2,7 @@
 
 ``SandboxedJudge`` (autograde: ``nbgrader autograde`` and formgrader's Autograde button)
     Grades the notebook with the very function ``python -m autograder grade`` uses for each
-    notebook (:func:`autograder.grading.pipeline.grade_notebook`): the instructor's source
+    notebook (:func:`autograder.grading.notebook.grade_notebook`): the instructor's source
     notebook (``solutions/``) plans the probes here, the student's kernel runs in the
     bubblewrap sandbox and answers them with plain data, the verdicts are made here after the
     kernel is gone, and the private seed (``ROTATIONS_HIDDEN_SEED``) is read in this process
@@ -111,7 +111,7 @@ class DropInstructorNotes(NbGraderPreprocessor):
     """Remove the grader's cell for the instructor from a student's feedback."""
 
     def preprocess(self, nb, resources):
-        from .grading.pipeline import without_instructor_notes
+        from .grading.feedback import without_instructor_notes
 
         return without_instructor_notes(nb), resources
 
@@ -120,7 +120,7 @@ class DropInstructorNotes(NbGraderPreprocessor):
 def _assignment(course: str, assignment: str, stamp: tuple):
     """The assignment as the grader reads it and the model solution's namespaces (planned
     against), kept while the source files are unchanged (``stamp``)."""
-    from .grading.pipeline import load_assignment, solutions_for
+    from .grading.source import load_assignment, solutions_for
 
     info = load_assignment(Path(course), assignment)
     return info, solutions_for(info)
@@ -156,7 +156,7 @@ class SandboxedJudge(NbGraderPreprocessor):
 
         from .course import SEED_ENV, SOURCE_DIR
         from .grading.gradebook import ClassGradebook
-        from .grading.pipeline import GradeOptions
+        from .grading.notebook import GradeOptions
         from .grading.sandbox import sandbox_available
 
         ids = resources["nbgrader"]
@@ -206,15 +206,9 @@ class SandboxedJudge(NbGraderPreprocessor):
 def _judge(info, name: str, student: str, submitted: Path, opts, solution) -> dict:
     """Grade the handed-in file as ``grade`` grades one notebook; a submission that cannot be
     graded gets the release with every test at 0 and the reason."""
-    from .grading.pipeline import (
-        changed_test_cells,
-        grade_notebook,
-        kernel_library,
-        not_graded_notebook,
-        prepare_submission,
-        read_notebook_file,
-        set_notes,
-    )
+    from .grading.feedback import not_graded_notebook, set_notes
+    from .grading.notebook import grade_notebook, kernel_library
+    from .grading.submission import changed_test_cells, prepare_submission, read_notebook_file
 
     src = info.sources[name]
     flags: list[str] = [] if opts.sandbox else ["unsandboxed"]

@@ -30,7 +30,8 @@ import tempfile
 from collections import Counter, defaultdict
 from pathlib import Path
 
-from .grading.pipeline import STATUSES, Assignment, Row
+from .grading.results import STATUSES, Row
+from .grading.source import Assignment
 
 #: Between the flags of one row in ``grades.csv``.
 FLAG_SEPARATOR = " | "

@@ -158,7 +158,7 @@ def self_check(path: Path, timeout: int = 30, course: Path | None = None,
     """Run and score one notebook with the grader's pipeline (visible tests, public seed);
     returns (report text, score, max score)."""
     from .course import find_course
-    from .grading.pipeline import check_notebook
+    from .grading.check import check_notebook
 
     path = Path(path)
     if not path.is_file():

@@ -46,3 +46,19 @@ class NotebookResult:
         if self.status not in STATUSES:
             raise ValueError(f"NotebookResult.status must be one of {', '.join(STATUSES)}, "
                              f"got {self.status!r} (student {self.student_id!r})")
+
+
+@dataclass
+class Row:
+    """One line of ``grades.csv``: one student and one notebook."""
+
+    student_id: str
+    assignment: str
+    notebook: str
+    score: float
+    max_score: float
+    status: str
+    flags: list[str] = field(default_factory=list)
+    tests: dict[str, tuple[float, float]] = field(default_factory=dict)
+    detail: str = ""
+    seconds: float = 0.0

@@ -145,15 +145,10 @@ def test_the_fast_check_judges_as_the_grading_pipeline_does(corpus, tmp_path, mo
     visible tests (plans made afresh, every output rendered)."""
     import dataclasses
 
-    from autograder.grading.pipeline import (
-        GradeOptions,
-        check_notebook,
-        grade_notebook,
-        kernel_library,
-        load_assignment,
-        read_notebook_file,
-        solutions_for,
-    )
+    from autograder.grading.check import check_notebook
+    from autograder.grading.notebook import GradeOptions, grade_notebook, kernel_library
+    from autograder.grading.source import load_assignment, solutions_for
+    from autograder.grading.submission import read_notebook_file
 
     monkeypatch.setenv("ROTATIONS_CACHE_DIR", str(tmp_path / "cache"))
     info = load_assignment(REPO_ROOT, PILOT, visible_only=True)

@@ -16,16 +16,11 @@ import pytest
 
 from autograder.cli import build_parser, main
 from autograder.course import REPO_ROOT
-from autograder.grading.pipeline import (
-    WORK_MARKER,
-    Assignment,
-    Row,
-    SourceNotebook,
-    changed_test_cells,
-    match_notebooks,
-    read_notebook_file,
-    work_id_for,
-)
+from autograder.grading.folders import match_notebooks, work_id_for
+from autograder.grading.pipeline import WORK_MARKER
+from autograder.grading.results import Row
+from autograder.grading.source import Assignment, SourceNotebook
+from autograder.grading.submission import changed_test_cells, read_notebook_file
 from autograder.report import (
     GRADES_COLUMNS,
     pass_rates,
@@ -127,7 +122,7 @@ def test_copies_are_recognised_whatever_the_name_and_the_work_decides(tmp_path):
     sys.path.insert(0, str(Path(__file__).parent))
     from grading_corpus import Corpus, write
 
-    from autograder.grading.pipeline import load_assignment
+    from autograder.grading.source import load_assignment
 
     corpus = Corpus(REPO_ROOT / "solutions" / PILOT / f"{PILOT}.ipynb", RELEASED)
     info = load_assignment(REPO_ROOT, PILOT)

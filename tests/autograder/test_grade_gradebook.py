@@ -252,7 +252,7 @@ def test_sigterm_stops_grading_and_leaves_no_scratch(tmp_path):
 
 
 def test_a_second_run_on_a_busy_out_stops_and_touches_nothing(tmp_path):
-    from autograder.grading.pipeline import out_lock
+    from autograder.grading.run_control import out_lock
 
     subs, out = tmp_path / "subs", tmp_path / "out"
     write(corpus_of(PILOT).solved(), subs / "s0", NB)

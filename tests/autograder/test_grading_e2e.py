@@ -562,7 +562,7 @@ def test_the_reference_is_out_of_reach_with_or_without_a_sandbox(graded, autogra
 def test_check_scores_the_visible_tests_as_grade_scores_them(graded, corpus, tmp_path):
     """``check`` (visible tests, public cases) agrees with grade on every test cell a
     submission passes in grade, and on these submissions on every test cell."""
-    from autograder.grading.pipeline import check_notebook
+    from autograder.grading.check import check_notebook
 
     rows = graded[1]
     for student in THREE_WAYS:

@@ -454,17 +454,18 @@ def test_hidden_inputs_a_submission_recorded_are_no_use_to_the_next(corpus, tmp_
     passes: the test can fail."""
     import json
 
-    from autograder.grading import pipeline
+    from autograder.grading import notebook, submission
     from autograder.grading.sandbox import sandbox_available
+    from autograder.grading.source import load_assignment, solutions_for
 
-    info = pipeline.load_assignment(REPO_ROOT, PILOT)
-    solution = pipeline.solutions_for(info)[PILOT]
-    opts = pipeline.GradeOptions(seed=SEED, cell_timeout=20, notebook_timeout=120,
+    info = load_assignment(REPO_ROOT, PILOT)
+    solution = solutions_for(info)[PILOT]
+    opts = notebook.GradeOptions(seed=SEED, cell_timeout=20, notebook_timeout=120,
                                  sandbox=sandbox_available() is None)
-    lib = pipeline.kernel_library(tmp_path)
+    lib = notebook.kernel_library(tmp_path)
 
     def grade(nb, name):
-        return pipeline.grade_notebook(info, PILOT, "eve", nb, tmp_path / name, opts, solution,
+        return notebook.grade_notebook(info, PILOT, "eve", nb, tmp_path / name, opts, solution,
                                        lib)
 
     first = corpus.solved(append={"rot-x": RECORDER, "symbolic": PRINT_SEEN})
@@ -474,13 +475,13 @@ def test_hidden_inputs_a_submission_recorded_are_no_use_to_the_next(corpus, tmp_
                    for o in c.get("outputs", []) if o.get("output_type") == "stream")
     seen = json.loads(text.split("SEEN:", 1)[1].splitlines()[0])
     assert len(seen) > 10
-    again = pipeline.submitted_work(first, info.sources[PILOT])
-    assert again == pipeline.submitted_work(corpus.solved(append={
+    again = submission.submitted_work(first, info.sources[PILOT])
+    assert again == submission.submitted_work(corpus.solved(append={
         "rot-x": RECORDER, "symbolic": PRINT_SEEN}), info.sources[PILOT])  # same code, same
 
     second = corpus.solved(replace={"rot-x": lookup_rot_x(seen)})
     assert grade(second, "second")["tests"]["test-rot-x"][0] == 0.0  # new cases: it fails
-    monkeypatch.setattr(pipeline, "submitted_work", lambda nb, source: again)
+    monkeypatch.setattr(notebook, "submitted_work", lambda nb, source: again)
     assert grade(second, "replayed")["tests"]["test-rot-x"][0] == 1.0  # the old ones: passes
 # -- what comes in: files, links, names and metadata a student (or an LMS) hands in ----------
 #

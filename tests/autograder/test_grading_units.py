@@ -193,7 +193,7 @@ def test_the_graded_notebook_scores_in_nbgrader_as_the_judge_scored(points, scor
     import nbformat
     from nbgrader.utils import determine_grade
 
-    from autograder.grading.pipeline import _NotJudged, _verdict_outputs
+    from autograder.grading.feedback import _NotJudged, _verdict_outputs
 
     verdict = _NotJudged("test-x", points, "rot_x: 13 cases passed", score=score, passed=passed)
     cell = nbformat.v4.new_code_cell("check_rot_x(rot_x)", metadata={"nbgrader": {
@@ -211,7 +211,7 @@ def test_a_kernel_without_a_sandbox_cannot_see_the_course(tmp_path):
     import sys
 
     from autograder.course import REPO_ROOT
-    from autograder.grading.pipeline import _kernel_env, hidden_from_kernels, kernel_library
+    from autograder.grading.notebook import _kernel_env, hidden_from_kernels, kernel_library
 
     lib = kernel_library(tmp_path)
     solution = REPO_ROOT / "solutions" / "00-rotation-matrices" / "00-rotation-matrices.ipynb"
@@ -243,7 +243,7 @@ def test_a_kernel_without_a_sandbox_cannot_see_the_course(tmp_path):
 
 
 def test_a_students_markdown_renders_without_html_links_or_images():
-    from autograder.grading.pipeline import render_html, student_markdown
+    from autograder.grading.feedback import render_html, student_markdown
 
     text = ("**bold** $R^T R = I$ <script>alert(1)</script> [x](javascript:alert(1)) "
             "![i](javascript:alert(2)) <javascript:alert(3)>\n\n[r]: javascript:alert(4)\n[y][r]")
@@ -273,7 +273,7 @@ def test_feedback_pages_load_the_courses_mathjax_3_from_beside_them(tmp_path, mo
     """grade's feedback pages typeset with MathJax 3 from the copy it puts beside them in
     OUT/feedback/.mathjax (no internet needed); without a local copy, from the CDN."""
     from autograder.grading import mathjax
-    from autograder.grading.pipeline import render_html
+    from autograder.grading.feedback import render_html
 
     nb = nbformat.v4.new_notebook()
     nb.cells = [nbformat.v4.new_markdown_cell("Inline $R^T R = I$ and $$\\det R = 1$$")]
