@@ -185,7 +185,7 @@ class SandboxedJudge(NbGraderPreprocessor):
                             notebook_timeout=self.notebook_timeout, progress=False,
                             sandbox=sandboxed, hide=(str(root), *self.hide))
         result = _judge(info, name, student, submitted, opts, solutions[name])
-        graded = result["executed"]
+        graded = result.executed
         nb.cells = graded.cells
         for key in ("kernelspec", "language_info"):
             if key in graded.metadata:
@@ -194,16 +194,15 @@ class SandboxedJudge(NbGraderPreprocessor):
                             course_id=coursedir.course_id) as book:
             run = book.begin_run(assignment, key=f"nbgrader autograde {os.getpid()}",
                                  resume=False)
-            book.record_verdict(run, _result(student, assignment, name, result, info),
-                                result.get("detail", ""))
+            book.record_verdict(run, result)
             book.finish_run(run)
         self.log.info("Judged %s/%s/%s: %s, %g of %g points%s", student, assignment, name,
-                      result["status"], result["score"], info.max_score[name],
-                      f" (flags: {', '.join(result['flags'])})" if result["flags"] else "")
+                      result.status, result.score, result.max_score,
+                      f" (flags: {', '.join(result.flags)})" if result.flags else "")
         return nb, resources
 
 
-def _judge(info, name: str, student: str, submitted: Path, opts, solution) -> dict:
+def _judge(info, name: str, student: str, submitted: Path, opts, solution):
     """Grade the handed-in file as ``grade`` grades one notebook; a submission that cannot be
     graded gets the release with every test at 0 and the reason."""
     from .grading.feedback import not_graded_notebook, set_notes
@@ -216,7 +215,7 @@ def _judge(info, name: str, student: str, submitted: Path, opts, solution) -> di
         student_nb = read_notebook_file(submitted)
     except (ValueError, OSError) as exc:
         detail = str(exc) if isinstance(exc, ValueError) else f"cannot read it ({exc.strerror})"
-        return _failed(src, "invalid", detail, flags, opts, not_graded_notebook)
+        return _failed(info, name, student, "invalid", detail, flags, opts, not_graded_notebook)
     flags += prepare_submission(student_nb, src)  # cells as the release defines them, as grade
     flags += changed_test_cells(student_nb, src.known_tests)
     work = Path(tempfile.mkdtemp(prefix="rotations-autograde-"))
@@ -226,29 +225,24 @@ def _judge(info, name: str, student: str, submitted: Path, opts, solution) -> di
         result = grade_notebook(info, name, student, student_nb, work / "s", opts, solution,
                                 lib)
     except Exception as exc:  # noqa: BLE001 - a bug or an odd notebook: this notebook only
-        return _failed(src, "error", f"{type(exc).__name__}: {exc}"[:300],
+        return _failed(info, name, student, "error", f"{type(exc).__name__}: {exc}"[:300],
                        flags + ["autograder-error"], opts, not_graded_notebook)
     finally:
         shutil.rmtree(work, ignore_errors=True)  # the student's scratch: untrusted
-    result["flags"] = flags + [f for f in result["flags"] if f not in flags]
-    set_notes(result["executed"], flags=result["flags"], sandboxed=opts.sandbox)
+    result.flags = flags + [f for f in result.flags if f not in flags]
+    set_notes(result.executed, flags=result.flags, sandboxed=opts.sandbox)
     return result
 
 
-def _failed(src, status, detail, flags, opts, not_graded_notebook) -> dict:
-    return dict(status=status, score=0.0, flags=flags, detail=detail,
-                tests={gid: (0.0, points) for gid, points, _ in src.tests}, messages={},
-                executed=not_graded_notebook(src, status, detail, flags, opts.sandbox))
+def _failed(info, name, student, status, detail, flags, opts, not_graded_notebook):
+    """A notebook that cannot be graded: every test cell at 0, the release as its notebook."""
+    from .grading.results import CellResult, not_graded
 
-
-def _result(student, assignment, name, result, info):
-    from .grading.results import CellResult, NotebookResult
-
-    cells = [CellResult(gid, pts, score, result.get("messages", {}).get(gid, ""))
-             for gid, (score, pts) in result["tests"].items()]
-    return NotebookResult(student, assignment, name, result["status"], result["score"],
-                          info.max_score[name], list(result["flags"]), cells,
-                          result["executed"])
+    src = info.sources[name]
+    result = not_graded(student, info, name, status, flags, detail)
+    result.cells = [CellResult(gid, points, 0.0) for gid, points, _ in src.tests]
+    result.executed = not_graded_notebook(src, status, detail, flags, opts.sandbox)
+    return result
 
 
 class CanonicalReleaseMetadata(NbGraderPreprocessor):

@@ -30,7 +30,7 @@ import tempfile
 from collections import Counter, defaultdict
 from pathlib import Path
 
-from .grading.results import STATUSES, Row
+from .grading.results import STATUSES, NotebookResult
 from .grading.source import Assignment
 
 #: Between the flags of one row in ``grades.csv``.
@@ -124,12 +124,12 @@ def _write_table(path: Path, header, rows: list[list[str]]) -> None:
     replace_file(path, buffer.getvalue())
 
 
-def grade_records(rows: list[Row]) -> list[list[str]]:
+def grade_records(rows: list[NotebookResult]) -> list[list[str]]:
     return [[r.student_id, r.assignment, r.notebook, _num(r.score), _num(r.max_score),
              r.status, FLAG_SEPARATOR.join(r.flags)] for r in rows]
 
 
-def write_grades(rows: list[Row], path: Path, assignment: str | None = None) -> None:
+def write_grades(rows: list[NotebookResult], path: Path, assignment: str | None = None) -> None:
     """``grades.csv``: with ``assignment``, the rows of the other assignments already in the
     file stay and only that assignment's rows are replaced."""
     if assignment is None:
@@ -139,7 +139,7 @@ def write_grades(rows: list[Row], path: Path, assignment: str | None = None) -> 
                                                 grade_records(rows)))
 
 
-def pass_rates(rows: list[Row], info: Assignment) -> list[dict]:
+def pass_rates(rows: list[NotebookResult], info: Assignment) -> list[dict]:
     """Per test cell: submissions that ran, with full / partial / zero points, and the rate."""
     out = []
     for nb in info.notebooks:
@@ -155,7 +155,7 @@ def pass_rates(rows: list[Row], info: Assignment) -> list[dict]:
     return out
 
 
-def student_totals(rows: list[Row]) -> dict[str, tuple[float, float]]:
+def student_totals(rows: list[NotebookResult]) -> dict[str, tuple[float, float]]:
     """student_id -> (total score, total max score) over the assignment's notebooks."""
     totals: dict[str, list[float]] = defaultdict(lambda: [0.0, 0.0])
     for r in rows:
@@ -164,7 +164,7 @@ def student_totals(rows: list[Row]) -> dict[str, tuple[float, float]]:
     return {k: (v[0], v[1]) for k, v in totals.items()}
 
 
-def write_histogram(rows: list[Row], path: Path, title: str) -> None:
+def write_histogram(rows: list[NotebookResult], path: Path, title: str) -> None:
     """``score_histogram.png``: students per total score (one bar per point)."""
     import matplotlib
 
@@ -186,7 +186,7 @@ def write_histogram(rows: list[Row], path: Path, title: str) -> None:
     plt.close(fig)
 
 
-def handed_in(rows: list[Row]) -> dict[str, bool]:
+def handed_in(rows: list[NotebookResult]) -> dict[str, bool]:
     """student_id -> whether the student handed in anything (a notebook not ``missing``)."""
     out: dict[str, bool] = {}
     for r in rows:
@@ -194,7 +194,7 @@ def handed_in(rows: list[Row]) -> dict[str, bool]:
     return out
 
 
-def write_summary(rows: list[Row], info: Assignment, out: Path, seconds: float) -> str:
+def write_summary(rows: list[NotebookResult], info: Assignment, out: Path, seconds: float) -> str:
     """``test_pass_rates.csv`` (course-wide), the assignment's ``summary.md`` and histogram;
     returns the one-line summary."""
     rates = pass_rates(rows, info)
@@ -263,7 +263,7 @@ def _write_index(out: Path, assignment: str, line: str) -> None:
     replace_file(out / "summary.md", "\n".join(lines) + "\n")
 
 
-def write_log(rows: list[Row], path: Path) -> None:
+def write_log(rows: list[NotebookResult], path: Path) -> None:
     """``grading.log``: the reason behind every status other than ``graded``, one line each
     (tab-separated: student, notebook, status, reason)."""
     lines = [("\t".join(_one_line(x) for x in (r.student_id, r.notebook, r.status, r.detail))
@@ -271,7 +271,7 @@ def write_log(rows: list[Row], path: Path) -> None:
     replace_file(path, "".join(lines))
 
 
-def write_reports(rows: list[Row], info: Assignment, out: Path, seconds: float) -> str:
+def write_reports(rows: list[NotebookResult], info: Assignment, out: Path, seconds: float) -> str:
     """Everything but the feedback (written while grading); returns a one-line summary."""
     write_grades(rows, out / "grades.csv", info.name)
     write_log(rows, out / REPORTS_DIR / info.name / "grading.log")

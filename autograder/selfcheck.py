@@ -17,10 +17,10 @@ from __future__ import annotations
 
 import re
 import textwrap
-from dataclasses import dataclass, field
 from pathlib import Path
 
 from .course import UsageError, ensure_tools_on_path
+from .grading.results import CellResult
 
 #: Lines of a failure message shown per test cell.
 MESSAGE_LINES = 6
@@ -29,24 +29,6 @@ HIDDEN_TESTS_NOTE = (
     "These are the visible tests only. The grader also runs hidden tests (other random cases,\n"
     "batches and singular cases), so a full score here is necessary, not sufficient."
 )
-
-
-@dataclass
-class CellResult:
-    """The outcome of one graded test cell."""
-
-    grade_id: str
-    points: float
-    score: float
-    message: str = ""
-    ename: str = ""
-    stdout: list[str] = field(default_factory=list)
-    task: str = ""        # the heading of the task the cell tests ("Task 2: ...")
-    first_line: str = ""  # the test cell's first line (what it tests, in words)
-
-    @property
-    def passed(self) -> bool:
-        return self.score >= self.points
 
 
 def _nbgrader_meta(cell) -> dict:
@@ -130,17 +112,21 @@ def cell_errors(nb) -> list[str]:
 
 
 def format_report(path: Path, results: list[CellResult], seconds: float, note: str = "",
-                  errors: list[str] | None = None) -> str:
-    """The text a learner reads: one line per test cell, messages indented, the score last."""
+                  errors: list[str] | None = None,
+                  about: dict[str, tuple[str, str]] | None = None) -> str:
+    """The text a learner reads: one line per test cell, messages indented, the score last.
+    ``about``: grade id -> (the heading of the task the cell tests, the cell's first line)."""
+    about = about or {}
     width = max([len(r.grade_id) for r in results] + [8])
     lines = [f"Self-check of {path} ({len(results)} graded test cells, ran in {seconds:.1f} s)", ""]
     for r in results:
         status = "pass" if r.passed else "FAIL"
-        task = f"  {r.task}" if r.task else ""
+        heading, first_line = about.get(r.grade_id, ("", ""))
+        task = f"  {heading}" if heading else ""
         lines.append(f"  {status}  {r.grade_id:<{width}}  {r.score:g} / {r.points:g}{task}")
         if not r.passed:
-            if r.first_line:
-                lines.append(f"        test: {r.first_line}")
+            if first_line:
+                lines.append(f"        test: {first_line}")
             lines.extend("        " + text for text in message_lines(r.message or "no message"))
     if errors:
         lines += ["", "Cells outside the tests that failed (fix these first):"]
@@ -166,16 +152,15 @@ def self_check(path: Path, timeout: int = 30, course: Path | None = None,
     ensure_tools_on_path()
     result, info, nb_name, note = check_notebook(path, find_course(course, start=path),
                                                  timeout=timeout, sandbox=sandbox)
-    executed = result["executed"]
+    executed = result.executed
     tasks = task_headings(executed)
     task_of = {_nbgrader_meta(c).get("grade_id"): tasks[i] for i, c in enumerate(executed.cells)}
-    results = [CellResult(gid, points, result["tests"][gid][0], result["messages"][gid],
-                          task=task_of.get(gid, ""), first_line=_first_line(source))
-               for gid, points, source in info.sources[nb_name].tests]
-    notes = [n for n in (note, result.get("detail", "")) if n]
-    if "kernel-died" in result["flags"]:
+    about = {gid: (task_of.get(gid, ""), _first_line(source))
+             for gid, _, source in info.sources[nb_name].tests}
+    notes = [n for n in (note, result.detail) if n]
+    if "kernel-died" in result.flags:
         notes.append("the kernel died (the notebook's code ended the Python process); later "
                      "cells did not run")
-    report = format_report(path, results, result["seconds"], "; ".join(notes),
-                           cell_errors(result["executed"]))
-    return report, sum(r.score for r in results), sum(r.points for r in results)
+    report = format_report(path, result.cells, result.seconds, "; ".join(notes),
+                           cell_errors(executed), about)
+    return report, result.score, sum(c.points for c in result.cells)

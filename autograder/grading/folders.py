@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .assemble import nbgrader_meta
-from .results import Row
+from .results import NotebookResult, not_graded
 from .roster import SAFE_ID, loose_key
 from .source import Assignment, SourceNotebook
 from .submission import changed_test_cells, prepare_submission, read_notebook_file
@@ -28,7 +28,7 @@ class Submission:
     work_id: str
     to_grade: dict[str, Path] = field(default_factory=dict)
     flags: dict[str, list[str]] = field(default_factory=dict)
-    decided: dict[str, Row] = field(default_factory=dict)
+    decided: dict[str, NotebookResult] = field(default_factory=dict)
 
 
 def _candidates(folder: Path, links: list[str] | None = None) -> list[Path]:
@@ -198,32 +198,31 @@ def intake(submissions: Path, info: Assignment) -> list[Submission]:
         out.append(sub)
         if folder.is_symlink():
             for nb in info.notebooks:
-                sub.decided[nb] = Row(student, info.name, nb, 0.0, info.max_score[nb],
-                                      "invalid", name_flags + ["link-not-followed:."],
-                                      detail="the student's folder is a symbolic link (not "
+                sub.decided[nb] = not_graded(student, info, nb, "invalid",
+                                             name_flags + ["link-not-followed:."],
+                                             "the student's folder is a symbolic link (not "
                                              "followed: it could point anywhere)")
             continue
         try:
             chosen, flags = match_notebooks(folder, info)
         except OSError as exc:
             for nb in info.notebooks:
-                sub.decided[nb] = Row(student, info.name, nb, 0.0, info.max_score[nb], "error",
-                                      name_flags + ["unreadable-folder"],
-                                      detail=f"the folder cannot be read ({exc.strerror})")
+                sub.decided[nb] = not_graded(student, info, nb, "error",
+                                             name_flags + ["unreadable-folder"],
+                                             f"the folder cannot be read ({exc.strerror})")
             continue
         for nb in info.notebooks:
             flags[nb] = name_flags + flags[nb]
             sub.flags[nb] = flags[nb]
             path = chosen.get(nb)
             if path is None:
-                sub.decided[nb] = Row(student, info.name, nb, 0.0, info.max_score[nb], "missing",
-                                      flags[nb], detail=f"no {nb}.ipynb in the folder")
+                sub.decided[nb] = not_graded(student, info, nb, "missing", flags[nb],
+                                             f"no {nb}.ipynb in the folder")
                 continue
             try:
                 parsed = read_notebook_file(path)
             except (ValueError, OSError) as exc:
-                sub.decided[nb] = Row(student, info.name, nb, 0.0, info.max_score[nb], "invalid",
-                                      flags[nb], detail=str(exc))
+                sub.decided[nb] = not_graded(student, info, nb, "invalid", flags[nb], str(exc))
                 continue
             prepared = prepare_submission(parsed, info.sources[nb])
             sub.flags[nb] = (flags[nb] + prepared

@@ -554,11 +554,11 @@ class ClassGradebook:
                 comment.auto_comment = _messages_after(r.executed, name, judged) or None
         return rows
 
-    def record_verdict(self, run: Run, result: NotebookResult, detail: str = "") -> None:
+    def record_verdict(self, run: Run, result: NotebookResult) -> None:
         """Record the judge's verdict on one notebook that ``nbgrader autograde`` graded: the
         latest status, score and flags (``rotations_result``) and the history rows, notebook
-        and test cells (``detail``, why a notebook was not graded, is the notebook row's
-        message).  nbgrader's own tables and files are written by its converter
+        and test cells (the result's ``detail``, why a notebook was not graded, is the
+        notebook row's message).  nbgrader's own tables and files are written by its converter
         (``SaveAutoGrades`` scores the autograded notebook, which carries these verdicts)."""
         now = _now()
         r = result
@@ -572,7 +572,7 @@ class ClassGradebook:
                 run_id=run.id, status=r.status, score=float(r.score),
                 max_score=float(r.max_score), flags=json.dumps(r.flags), recorded_at=now))
             rows = [dict(grade_id="", status=r.status, auto_score=float(r.score),
-                         max_score=float(r.max_score), message=detail,
+                         max_score=float(r.max_score), message=r.detail,
                          flags=json.dumps(r.flags))]
             rows += [dict(grade_id=c.grade_id, status=r.status, auto_score=float(c.score),
                           max_score=float(c.points), message=c.message, flags=None)

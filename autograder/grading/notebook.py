@@ -15,6 +15,7 @@ from pathlib import Path
 
 from .assemble import assemble, nbgrader_meta
 from .feedback import feedback_notebook, score_note, set_notes
+from .results import CellResult, NotebookResult
 from .source import Assignment
 from .submission import submitted_work
 
@@ -125,15 +126,12 @@ def start_student_kernel(folder: Path, nb_name: str, student_nb, scratch: Path,
 
 def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, scratch: Path,
                    opts: GradeOptions, solution: dict, lib: Path, *, plans: dict | None = None,
-                   kernel=None) -> dict:
-    """Grade one notebook of one student; returns the row's fields plus the feedback.
+                   kernel=None) -> NotebookResult:
+    """Grade one notebook of one student: its result, with the graded notebook.
 
     ``plans`` (grade id -> plan) replaces planning against ``solution``; ``kernel`` (a future
     of :func:`start_student_kernel`, started by the caller) replaces starting the kernel."""
     from ..cases import grading_student
-    from . import sandbox as sb
-    from .execute import run_cells
-    from .integrity import static_flags
     from .judge import judge_cell, plan_cell
 
     start = time.perf_counter()
@@ -148,6 +146,30 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
         with ctx():
             plans = {gid: plan_cell(gid, source, solution) for gid, _, source in src.tests}
     asm = assemble(student_nb, src.nb, {gid: p.harness_source() for gid, p in plans.items()})
+    km, run, flags = _run_in_kernel(asm, info, nb_name, student_nb, scratch, opts, lib, kernel)
+    verdicts = {}  # the kernel is gone: judge
+    with ctx():
+        for gid, points, source in src.tests:
+            index = asm.origin.index(f"test:{gid}")
+            outcomes = _payload_outcomes(run.cells.get(index), gid)
+            verdicts[gid] = judge_cell(plans[gid], source, points, outcomes)
+    flags = _flags(flags, run, asm, km, student_nb, src)
+    status, detail = _run_status(run)
+    feedback = feedback_notebook(asm, run, verdicts, src)
+    cells = [CellResult(gid, v.points, v.score, v.message) for gid, v in verdicts.items()]
+    set_notes(feedback, score_note(src, {c.grade_id: (c.score, c.points) for c in cells},
+                                   status, detail), flags, sandboxed=opts.sandbox)
+    return NotebookResult(student_id, info.name, nb_name, status, sum(c.score for c in cells),
+                          info.max_score[nb_name], flags, cells, feedback, detail,
+                          time.perf_counter() - start)
+
+
+def _run_in_kernel(asm, info: Assignment, nb_name: str, student_nb, scratch: Path,
+                   opts: GradeOptions, lib: Path, kernel):
+    """Run the assembled notebook's code cells in the student's kernel, bounded, and stop the
+    kernel: (the kernel manager, the run, the kernel's flags)."""
+    from . import sandbox as sb
+    from .execute import run_cells
 
     limits = opts.limits or sb.Limits()
     km, kc, flags = (kernel.result() if kernel is not None else
@@ -158,14 +180,17 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
                         output_kb=getattr(limits, "output_kb", 256))
     finally:
         sb.stop_kernel(km)
+    return km, run, flags
 
-    # the kernel is gone: judge
-    verdicts = {}
-    with ctx():
-        for gid, points, source in src.tests:
-            index = asm.origin.index(f"test:{gid}")
-            outcomes = _payload_outcomes(run.cells.get(index), gid)
-            verdicts[gid] = judge_cell(plans[gid], source, points, outcomes)
+
+def _flags(kernel_flags: list[str], run, asm, km, student_nb, src) -> list[str]:
+    """What the run, the assembly and the code say beyond the scores: the kernel died, output
+    cut, duplicated answers, bounds hit, a written answer to grade by hand, integrity; after
+    the kernel's own flags."""
+    from . import sandbox as sb
+    from .integrity import static_flags
+
+    flags = list(kernel_flags)
     if run.kernel_died:
         flags.append("kernel-died")
     if any(c.truncated for c in run.cells.values()):
@@ -179,9 +204,11 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
         flags.append("needs-manual-grade")  # a written answer waits for the instructor
     student_code = [c.source for c, w in zip(asm.nb.cells, asm.origin, strict=True)
                     if w == "student" and c.cell_type == "code"]
-    flags += static_flags(student_code, src.forbidden)
-    feedback = feedback_notebook(asm, run, verdicts, src)
-    score = sum(v.score for v in verdicts.values())
+    return flags + static_flags(student_code, src.forbidden)
+
+
+def _run_status(run) -> tuple[str, str]:
+    """The notebook's status and why it was not wholly run (empty when it was)."""
     cell_timed_out = any(c.status == "timeout" for c in run.cells.values())
     status = "timeout" if (run.timed_out or cell_timed_out) and not run.kernel_died else "graded"
     detail = ""
@@ -192,11 +219,7 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
         detail = "a cell or the notebook ran out of time; the cells before kept their points"
     elif run.kernel_died:
         detail = "the kernel died; the cells that finished before kept their points"
-    tests = {gid: (v.score, v.points) for gid, v in verdicts.items()}
-    set_notes(feedback, score_note(src, tests, status, detail), flags, sandboxed=opts.sandbox)
-    return dict(status=status, score=score, flags=flags, detail=detail, tests=tests,
-                messages={gid: v.message for gid, v in verdicts.items()},
-                executed=feedback, seconds=time.perf_counter() - start)
+    return status, detail
 
 
 #: What an error in a student's cell says about the sandbox's bounds (flag, words to find).

@@ -42,7 +42,7 @@ from ..course import UsageError
 from .feedback import set_notes
 from .folders import Submission, intake
 from .notebook import GradeOptions, kernel_library
-from .results import Row
+from .results import NotebookResult, not_graded
 from .run_control import out_lock, stops_deferred, terminate_as_interrupt
 from .source import Assignment, load_assignment, solutions_for
 from .workers import run_workers
@@ -56,7 +56,7 @@ HARD_GRACE = 60
 
 
 def grade_submissions(course: Path, assignment: str, submissions: Path, out: Path,
-                      opts: GradeOptions) -> tuple[list[Row], Assignment]:
+                      opts: GradeOptions) -> tuple[list[NotebookResult], Assignment]:
     """Grade every student of ``submissions``; returns the rows (sorted by student, then
     notebook) and the assignment. Writes nothing outside ``out`` (and the class gradebook);
     reads SUBMISSIONS only.
@@ -169,7 +169,7 @@ def _one_folder_per_student(submissions: Path, info: Assignment, opts: GradeOpti
     return work / "intake", intake_flags
 
 
-def _remove_stale_feedback(out: Path, assignment: str, rows: list[Row]) -> None:
+def _remove_stale_feedback(out: Path, assignment: str, rows: list[NotebookResult]) -> None:
     """This assignment's pages of students this run does not have are from an earlier
     grading: gone with it (each page of this run replaced its old one in place)."""
     graded = {_safe_name(r.student_id) for r in rows}
@@ -195,7 +195,8 @@ def _safe_name(student: str) -> str:
     return student
 
 
-def _write_feedback(out: Path, student: str, nb: str, html: str | None, info, row: Row) -> None:
+def _write_feedback(out: Path, student: str, nb: str, html: str | None, info,
+                    row: NotebookResult) -> None:
     from html import escape
 
     from ..report import replace_file
@@ -220,22 +221,6 @@ def _write_feedback(out: Path, student: str, nb: str, html: str | None, info, ro
         "</body></html>\n")
 
 
-def _notebook_result(row: Row, result: dict | None):
-    from .results import CellResult, NotebookResult
-
-    result = result or {}
-    cells = [CellResult(gid, pts, score, result.get("messages", {}).get(gid, ""))
-             for gid, (score, pts) in result.get("tests", {}).items()]
-    executed = result.get("executed")
-    if executed is not None:
-        import nbformat
-
-        executed = set_notes(nbformat.from_dict(executed), flags=list(row.flags),
-                             sandboxed="unsandboxed" not in row.flags)
-    return NotebookResult(row.student_id, row.assignment, row.notebook, row.status, row.score,
-                          row.max_score, list(row.flags), cells, executed)
-
-
 class _ClassRun:
     """One run over the class: the students to grade as worker tasks, each student's rows
     recorded (gradebook, feedback) as soon as its worker answers, then every row in order."""
@@ -245,10 +230,10 @@ class _ClassRun:
         self.book, self.run = book, run
         self.subs: list[Submission] = []
         self.by_id: dict[str, Submission] = {}
-        self.graded: dict[tuple[str, str], Row] = {}
+        self.graded: dict[tuple[str, str], NotebookResult] = {}
         self.bar = None
 
-    def grade(self, folder: Path, intake_flags: dict[str, list[str]]) -> list[Row]:
+    def grade(self, folder: Path, intake_flags: dict[str, list[str]]) -> list[NotebookResult]:
         lib = kernel_library(self.work)
         solutions = solutions_for(self.info)
         self.subs = intake(folder, self.info)
@@ -298,59 +283,62 @@ class _ClassRun:
             self.bar = tqdm(total=total, unit="student", desc=f"grading {self.info.name}",
                             file=sys.stderr, dynamic_ncols=True)
 
-    def _record(self, sub: Submission, pairs) -> None:
+    def _record(self, sub: Submission, results: list[NotebookResult]) -> None:
         """Into the class gradebook, the student's notebooks in one transaction."""
-        results = [_notebook_result(row, result) for row, result in pairs]
         self.book.record_student(self.run, results,
                                  submitted={nb: p for nb, p in sub.to_grade.items()})
 
-    def _graded_row(self, sub: Submission, nb: str, reply: dict) -> tuple[Row, dict]:
-        """The row of a notebook a worker graded: the intake's flags, then the grader's."""
-        r = reply.get(nb) or dict(status="error", score=0.0, flags=["not-graded"], tests={},
-                                  detail="no result from the grading process", seconds=0.0)
+    def _graded(self, sub: Submission, nb: str, reply: dict) -> NotebookResult:
+        """The result of a notebook a worker graded: the intake's flags, then the grader's;
+        the graded notebook's note for the instructor lists them all."""
+        import nbformat
+
+        r = reply.get(nb) or not_graded(sub.student_id, self.info, nb, "error", ["not-graded"],
+                                        "no result from the grading process")
         known = sub.flags.get(nb, [])
-        flags = known + [f for f in r["flags"] if f not in known]
-        if not self.opts.sandbox and "unsandboxed" not in flags:
-            flags.append("unsandboxed")
-        row = Row(sub.student_id, self.info.name, nb, r["score"], self.info.max_score[nb],
-                  r["status"], flags, r.get("tests", {}), r.get("detail", ""),
-                  r.get("seconds", 0.0))
-        return row, r
+        r.flags = known + [f for f in r.flags if f not in known]
+        if not self.opts.sandbox and "unsandboxed" not in r.flags:
+            r.flags.append("unsandboxed")
+        if r.executed is not None:
+            r.executed = set_notes(nbformat.from_dict(r.executed), flags=list(r.flags),
+                                   sandboxed="unsandboxed" not in r.flags)
+        return r
 
     def _on_done(self, task: dict, reply: dict) -> None:
         sub = self.by_id[task["work_id"]]
-        pairs = []
+        results = []
         for nb in self.info.notebooks:
             if nb in sub.decided:
-                pairs.append((sub.decided[nb], None))
+                results.append(sub.decided[nb])
                 continue
-            row, r = self._graded_row(sub, nb, reply)
-            self.graded[(sub.student_id, nb)] = row
-            _write_feedback(self.out, _safe_name(sub.student_id), nb, r.get("html"),
-                            self.info, row)
-            pairs.append((row, r))
-        self._record(sub, pairs)
+            r = self._graded(sub, nb, reply)
+            self.graded[(sub.student_id, nb)] = r
+            _write_feedback(self.out, _safe_name(sub.student_id), nb, r.html, self.info, r)
+            results.append(r)
+        self._record(sub, results)
+        for r in results:  # recorded: the rows need not keep the notebooks
+            r.executed = r.html = None
         if self.bar is not None:
             self.bar.update(1)
 
-    def _final_rows(self, sub: Submission, earlier: dict) -> list[Row]:
+    def _final_rows(self, sub: Submission, earlier: dict) -> list[NotebookResult]:
         """The student's rows: graded now, by the interrupted run (a resume), or decided at
         intake (missing, invalid: recorded here, having nothing to run)."""
         info, rows = self.info, []
         resumed = sub.student_id in self.run.recorded
         if not sub.to_grade and not resumed:  # nothing to run: missing or invalid
-            self._record(sub, [(sub.decided[nb], None) for nb in info.notebooks])
+            self._record(sub, [sub.decided[nb] for nb in info.notebooks])
         for nb in info.notebooks:
             if resumed and (sub.student_id, nb) in earlier:  # graded by the interrupted run
                 e = earlier[(sub.student_id, nb)]
-                row = Row(sub.student_id, info.name, nb, float(e["score"]),
-                          float(e["max_score"]), e["status"], list(e["flags"]))
+                row = NotebookResult(sub.student_id, info.name, nb, e["status"],
+                                     float(e["score"]), float(e["max_score"]), list(e["flags"]))
             elif nb in sub.decided:
                 row = sub.decided[nb]
                 _write_feedback(self.out, _safe_name(sub.student_id), nb, None, info, row)
             else:
-                row = self.graded.get((sub.student_id, nb)) or Row(
-                    sub.student_id, info.name, nb, 0.0, info.max_score[nb], "error",
-                    sub.flags.get(nb, []) + ["not-graded"], detail="grading was interrupted")
+                row = self.graded.get((sub.student_id, nb)) or not_graded(
+                    sub.student_id, info, nb, "error", sub.flags.get(nb, []) + ["not-graded"],
+                    "grading was interrupted")
             rows.append(row)
         return rows

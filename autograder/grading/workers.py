@@ -17,12 +17,13 @@ from pathlib import Path
 
 from .feedback import render_html
 from .notebook import grade_notebook
+from .results import NotebookResult, not_graded
 from .submission import prepare_submission, read_notebook_file
 
 __all__ = ["run_workers"]
 
 
-def _grade_task(info, task, opts, solutions, lib: Path) -> dict:
+def _grade_task(info, task, opts, solutions, lib: Path) -> dict[str, NotebookResult]:
     reply = {}
     for nb, path in task["notebooks"].items():
         # short paths: the kernel's ipc sockets live in scratch (Unix sockets: <= 107 bytes)
@@ -33,15 +34,14 @@ def _grade_task(info, task, opts, solutions, lib: Path) -> dict:
             result = grade_notebook(info, nb, task["student_id"], student_nb, scratch, opts,
                                     solutions[nb], lib)
             try:
-                result["html"] = render_html(result["executed"], opts.mathjax_url)
+                result.html = render_html(result.executed, opts.mathjax_url)
             except Exception as exc:  # noqa: BLE001 - feedback is secondary to the score
-                result["html"] = None
-                result["flags"].append(f"no-feedback:{type(exc).__name__}")
-            result["executed"] = dict(result["executed"])
+                result.html = None
+                result.flags.append(f"no-feedback:{type(exc).__name__}")
+            result.executed = dict(result.executed)  # plain data through the pipe
         except Exception as exc:  # noqa: BLE001 - a bug or an odd notebook: this student only
-            result = dict(status="error", score=0.0, flags=["autograder-error"], tests={},
-                          messages={}, detail=f"{type(exc).__name__}: {exc}"[:300], seconds=0.0,
-                          executed=None, html=None)
+            result = not_graded(task["student_id"], info, nb, "error", ["autograder-error"],
+                                f"{type(exc).__name__}: {exc}"[:300])
         reply[nb] = result
     return reply
 
@@ -140,9 +140,8 @@ def run_workers(info, tasks, opts, solutions, work: Path, lib: Path, on_done) ->
     slots = [_Slot(i, spawn) for i in range(jobs)]
 
     def failed(slot, status, flag, detail):
-        return {nb: dict(status=status, score=0.0, flags=[flag], tests={}, messages={},
-                         detail=detail, seconds=time.perf_counter() - slot.started,
-                         executed=None, html=None)
+        return {nb: not_graded(slot.task["student_id"], info, nb, status, [flag], detail,
+                               time.perf_counter() - slot.started)
                 for nb in slot.task["notebooks"]}
 
     try:

@@ -160,8 +160,7 @@ def test_the_fast_check_judges_as_the_grading_pipeline_does(corpus, tmp_path, mo
         lib = kernel_library(tmp_path / kind)
         full = grade_notebook(dataclasses.replace(info), PILOT, "self-check",
                               read_notebook_file(path), tmp_path / kind / "scratch",
-                              GradeOptions(sandbox=fast["flags"].count("unsandboxed") == 0),
+                              GradeOptions(sandbox=fast.flags.count("unsandboxed") == 0),
                               solution, lib)
-        assert fast["tests"] == full["tests"], kind
-        assert fast["messages"] == full["messages"], kind
-        assert fast["status"] == full["status"] and fast["flags"] == full["flags"], kind
+        assert fast.cells == full.cells, kind
+        assert fast.status == full.status and fast.flags == full.flags, kind

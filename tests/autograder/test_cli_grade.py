@@ -18,7 +18,7 @@ from autograder.cli import build_parser, main
 from autograder.course import REPO_ROOT
 from autograder.grading.folders import match_notebooks, work_id_for
 from autograder.grading.pipeline import WORK_MARKER
-from autograder.grading.results import Row
+from autograder.grading.results import CellResult, NotebookResult
 from autograder.grading.source import Assignment, SourceNotebook
 from autograder.grading.submission import changed_test_cells, read_notebook_file
 from autograder.report import (
@@ -197,15 +197,22 @@ def test_student_ids_that_nbgrader_cannot_use_get_a_safe_alias():
 
 # -- reports ---------------------------------------------------------------------------------
 
-def sample_rows() -> tuple[list[Row], Assignment]:
+def row(student: str, score: float, status: str, flags: list[str] | None = None,
+        tests: dict[str, tuple[float, float]] | None = None, detail: str = "") -> NotebookResult:
+    """A row of assignment a0's notebook nb (3 points); ``tests``: grade id -> (score, points)."""
+    cells = [CellResult(gid, points, got) for gid, (got, points) in (tests or {}).items()]
+    return NotebookResult(student, "a0", "nb", status, score, 3.0, list(flags or []), cells,
+                          detail=detail)
+
+
+def sample_rows() -> tuple[list[NotebookResult], Assignment]:
     source = SourceNotebook("nb", None, [("t1", 1.0, ""), ("t2", 2.0, "")], {}, {})
     info = Assignment("a0", Path("."), ["nb"], {"nb": source})
     rows = [
-        Row("s1", "a0", "nb", 3.0, 3.0, "graded", [], {"t1": (1.0, 1.0), "t2": (2.0, 2.0)}),
-        Row("s2", "a0", "nb", 1.0, 3.0, "graded", ["renamed:x.ipynb"],
-            {"t1": (1.0, 1.0), "t2": (0.0, 2.0)}),
-        Row("s3", "a0", "nb", 0.5, 3.0, "timeout", [], {"t1": (0.0, 1.0), "t2": (0.5, 2.0)}),
-        Row("s4", "a0", "nb", 0.0, 3.0, "missing", [], {}, "no nb.ipynb"),
+        row("s1", 3.0, "graded", [], {"t1": (1.0, 1.0), "t2": (2.0, 2.0)}),
+        row("s2", 1.0, "graded", ["renamed:x.ipynb"], {"t1": (1.0, 1.0), "t2": (0.0, 2.0)}),
+        row("s3", 0.5, "timeout", [], {"t1": (0.0, 1.0), "t2": (0.5, 2.0)}),
+        row("s4", 0.0, "missing", detail="no nb.ipynb"),
     ]
     return rows, info
 
@@ -245,8 +252,8 @@ def test_reports_are_written(tmp_path):
 
 
 def test_grading_log_is_one_line_per_row_whatever_the_detail(tmp_path):
-    rows = [Row("a\nb", "a0", "nb", 0.0, 3.0, "error", [], {}, "Traceback:\n  line 1\n"),
-            Row("c", "a0", "nb", 0.0, 3.0, "invalid", [], {}, "not JSON")]
+    rows = [row("a\nb", 0.0, "error", detail="Traceback:\n  line 1\n"),
+            row("c", 0.0, "invalid", detail="not JSON")]
     write_log(rows, tmp_path / "grading.log")
     text = (tmp_path / "grading.log").read_text()
     assert text.endswith("\n") and text.count("\n") == 2
@@ -277,7 +284,7 @@ def test_a_second_assignment_keeps_the_first_ones_rows_until_it_is_graded_again(
 @pytest.mark.parametrize("name", ["=HYPERLINK(\"http://x\")", "+1+1", "-2+3", "@SUM(A1)",
                                   "\t=1", "-cmd|' /C calc'!A0"])
 def test_student_controlled_cells_are_never_formulas(tmp_path, name):
-    rows = [Row(name, "a0", "nb", -1.5, 3.0, "graded", [f"renamed:{name}.ipynb", name])]
+    rows = [row(name, -1.5, "graded", [f"renamed:{name}.ipynb", name])]
     write_grades(rows, tmp_path / "grades.csv", "a0")
     with open(tmp_path / "grades.csv", newline="") as fh:
         table = list(csv.reader(fh))

@@ -573,5 +573,5 @@ def test_check_scores_the_visible_tests_as_grade_scores_them(graded, corpus, tmp
         taken = graded[0] / "submitted" / student / PILOT / NB
         shutil.copyfile(taken, folder / NB)
         result, *_ = check_notebook(folder / NB, REPO_ROOT, timeout=CELL_TIMEOUT)
-        checked = sum(s for s, _ in result["tests"].values())
-        assert checked == score(rows[student]), (student, result["tests"], rows[student])
+        checked = sum(c.score for c in result.cells)
+        assert checked == score(rows[student]), (student, result.tests, rows[student])

@@ -470,8 +470,8 @@ def test_hidden_inputs_a_submission_recorded_are_no_use_to_the_next(corpus, tmp_
 
     first = corpus.solved(append={"rot-x": RECORDER, "symbolic": PRINT_SEEN})
     graded = grade(first, "first")
-    assert graded["tests"]["test-rot-x"][0] == 1.0
-    text = "".join(o.get("text", "") for c in graded["executed"].cells
+    assert graded.tests["test-rot-x"][0] == 1.0
+    text = "".join(o.get("text", "") for c in graded.executed.cells
                    for o in c.get("outputs", []) if o.get("output_type") == "stream")
     seen = json.loads(text.split("SEEN:", 1)[1].splitlines()[0])
     assert len(seen) > 10
@@ -480,9 +480,9 @@ def test_hidden_inputs_a_submission_recorded_are_no_use_to_the_next(corpus, tmp_
         "rot-x": RECORDER, "symbolic": PRINT_SEEN}), info.sources[PILOT])  # same code, same
 
     second = corpus.solved(replace={"rot-x": lookup_rot_x(seen)})
-    assert grade(second, "second")["tests"]["test-rot-x"][0] == 0.0  # new cases: it fails
+    assert grade(second, "second").tests["test-rot-x"][0] == 0.0  # new cases: it fails
     monkeypatch.setattr(notebook, "submitted_work", lambda nb, source: again)
-    assert grade(second, "replayed")["tests"]["test-rot-x"][0] == 1.0  # the old ones: passes
+    assert grade(second, "replayed").tests["test-rot-x"][0] == 1.0  # the old ones: passes
 # -- what comes in: files, links, names and metadata a student (or an LMS) hands in ----------
 #
 # A second, small class graded in one folder-per-student run: every file a student handed in
