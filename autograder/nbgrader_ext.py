@@ -49,6 +49,8 @@ from nbformat.notebooknode import NotebookNode
 from nbgrader.preprocessors import NbGraderPreprocessor
 from traitlets import Bool, Integer, List
 
+from .grading.cells import nbgrader_meta
+
 __all__ = ["CanonicalReleaseMetadata", "DropInstructorNotes", "RepairCellMetadata",
            "SandboxedJudge", "TolerantNotebookExporter"]
 
@@ -277,7 +279,7 @@ class CanonicalReleaseMetadata(NbGraderPreprocessor):
             if nb.nbformat == 4 and nb.nbformat_minor >= 5:
                 cell_id = cell.get("id")
                 if not cell_id or cell_id in used:
-                    grade_id = cell.metadata.get("nbgrader", {}).get("grade_id", "")
+                    grade_id = nbgrader_meta(cell).get("grade_id", "")
                     digest = hashlib.sha1(f"{index}:{grade_id}:{cell.source}".encode()).hexdigest()
                     cell_id = digest[:12]
                     cell["id"] = cell_id

@@ -20,6 +20,7 @@ import textwrap
 from pathlib import Path
 
 from .course import UsageError, ensure_tools_on_path
+from .grading.cells import cell_role, nbgrader_meta
 from .grading.results import CellResult
 
 #: Lines of a failure message shown per test cell.
@@ -29,16 +30,6 @@ HIDDEN_TESTS_NOTE = (
     "These are the visible tests only. The grader also runs hidden tests (other random cases,\n"
     "batches and singular cases), so a full score here is necessary, not sufficient."
 )
-
-
-def _nbgrader_meta(cell) -> dict:
-    return cell.get("metadata", {}).get("nbgrader", {}) or {}
-
-
-def is_test_cell(cell) -> bool:
-    """A code cell with points that is not a solution cell (nbgrader's autograded tests)."""
-    meta = _nbgrader_meta(cell)
-    return cell.get("cell_type") == "code" and bool(meta.get("grade")) and not meta.get("solution")
 
 
 #: Message lines shown even beyond the first ``MESSAGE_LINES`` (the checks' diagnosis).
@@ -94,7 +85,7 @@ def cell_errors(nb) -> list[str]:
     out = []
     tasks = task_headings(nb)
     for index, cell in enumerate(nb.cells):
-        if cell.cell_type != "code" or is_test_cell(cell):
+        if cell.cell_type != "code" or cell_role(cell) == "test":
             continue
         errors = [o for o in cell.get("outputs", []) if o.get("output_type") == "error"
                   and o.get("ename") != "NotebookTimeoutError"]  # not run: said in the note
@@ -102,7 +93,7 @@ def cell_errors(nb) -> list[str]:
             continue
         # a timed-out cell has the interrupt's KeyboardInterrupt and the timeout: say timeout
         output = next((o for o in errors if o.get("ename") == "CellTimeoutError"), errors[0])
-        gid = _nbgrader_meta(cell).get("grade_id")
+        gid = nbgrader_meta(cell).get("grade_id")
         where = (f"{tasks[index]}, " if tasks.get(index) else "") + (
             f"the cell that starts {_first_line(cell.source)!r}" if cell.source.strip() else
             "an empty cell") + (f" ({gid})" if gid else "")
@@ -154,7 +145,7 @@ def self_check(path: Path, timeout: int = 30, course: Path | None = None,
                                                  timeout=timeout, sandbox=sandbox)
     executed = result.executed
     tasks = task_headings(executed)
-    task_of = {_nbgrader_meta(c).get("grade_id"): tasks[i] for i, c in enumerate(executed.cells)}
+    task_of = {nbgrader_meta(c).get("grade_id"): tasks[i] for i, c in enumerate(executed.cells)}
     about = {gid: (task_of.get(gid, ""), _first_line(source))
              for gid, _, source in info.sources[nb_name].tests}
     notes = [n for n in (note, result.detail) if n]

@@ -28,24 +28,9 @@ from dataclasses import dataclass
 
 import nbformat
 
-__all__ = ["Assembled", "assemble", "cell_role", "nbgrader_meta"]
+from .cells import cell_role, nbgrader_meta
 
-
-def nbgrader_meta(cell) -> dict:
-    meta = cell.get("metadata", {}).get("nbgrader", {})
-    return meta if isinstance(meta, dict) else {}
-
-
-def cell_role(cell) -> str:
-    """test (autograded test cell), answer (solution cell, code or markdown), locked or free."""
-    meta = nbgrader_meta(cell)
-    if meta.get("solution"):
-        return "answer"
-    if meta.get("grade") and cell.get("cell_type") == "code":
-        return "test"
-    if meta.get("locked") or meta.get("grade") or meta.get("task"):
-        return "locked"
-    return "free"
+__all__ = ["Assembled", "assemble"]
 
 
 @dataclass

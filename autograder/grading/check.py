@@ -12,7 +12,7 @@ import tempfile
 from pathlib import Path
 
 from ..course import SOURCE_DIR, UsageError, source_notebooks
-from .assemble import nbgrader_meta
+from .cells import nbgrader_meta
 from .notebook import GradeOptions, grade_notebook, kernel_library, start_student_kernel
 from .source import load_assignment, solutions_for
 from .submission import prepare_submission, read_notebook_file

@@ -29,6 +29,7 @@ from pathlib import Path
 
 import nbformat
 
+from .cells import nbgrader_meta
 from .gradebook import DEFAULT_COURSE_ID
 
 #: The mistakes a check's message can name, most specific first: (label, pattern).
@@ -109,7 +110,7 @@ def _messages(path: Path) -> dict[str, str]:
         return {}
     out = {}
     for cell in nb.cells:
-        gid = (cell.get("metadata", {}).get("nbgrader") or {}).get("grade_id")
+        gid = nbgrader_meta(cell).get("grade_id")
         if gid:
             out[gid] = _cell_text(cell)
     return out

@@ -7,7 +7,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .assemble import assemble, cell_role, nbgrader_meta
+from .assemble import assemble
+from .cells import cell_role, nbgrader_meta
 from .source import SourceNotebook, visible
 
 __all__ = ["NOTE_KEY", "feedback_notebook", "not_graded_notebook", "render_html", "score_note",

@@ -11,7 +11,7 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .assemble import nbgrader_meta
+from .cells import nbgrader_meta
 from .results import NotebookResult, not_graded
 from .roster import SAFE_ID, loose_key
 from .source import Assignment, SourceNotebook

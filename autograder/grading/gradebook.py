@@ -72,6 +72,7 @@ from sqlalchemy.engine import make_url
 from sqlalchemy.exc import DatabaseError, IntegrityError, OperationalError
 from sqlalchemy.orm import Session
 
+from .cells import cell_role, nbgrader_meta
 from .results import NotebookResult
 
 #: nbgrader's course id for the class (formgrader's ``CourseDirectory.course_id``).
@@ -545,7 +546,7 @@ class ClassGradebook:
             name, comment = cell.name, comments[cell.id]
             mine = executed.get(name)
             if mine is not None and not nbutils.is_task(mine) and (
-                    mine.metadata.get("nbgrader", {}).get("checksum")
+                    nbgrader_meta(mine).get("checksum")
                     == nbutils.compute_checksum(mine)):
                 comment.auto_comment = "No response."
             elif mine is None and r.executed is not None:
@@ -699,8 +700,7 @@ def _generated_layout(source_folder: Path, assignment: str) -> dict[str, dict]:
 def _cells_by_id(nb) -> dict:
     if nb is None:
         return {}
-    return {c.metadata["nbgrader"]["grade_id"]: c for c in nb.cells
-            if c.get("metadata", {}).get("nbgrader", {}).get("grade_id")}
+    return {nbgrader_meta(c)["grade_id"]: c for c in nb.cells if nbgrader_meta(c).get("grade_id")}
 
 
 def _messages_after(nb, name: str, judged: dict) -> str:
@@ -710,13 +710,13 @@ def _messages_after(nb, name: str, judged: dict) -> str:
         return ""
     lines, inside = [], False
     for cell in nb.cells:
-        meta = cell.get("metadata", {}).get("nbgrader", {})
-        if meta.get("solution"):
+        role, gid = cell_role(cell), nbgrader_meta(cell).get("grade_id")
+        if role == "answer":
             if inside:
                 break
-            inside = meta.get("grade_id") == name
-        elif inside and meta.get("grade") and meta.get("grade_id") in judged:
-            res = judged[meta["grade_id"]]
+            inside = gid == name
+        elif inside and role == "test" and gid in judged:
+            res = judged[gid]
             lines.append(f"{res.grade_id}: {res.score:g} / {res.points:g}"
                          + (f" - {res.message.strip()}" if res.message.strip() else ""))
     return "\n".join(lines)

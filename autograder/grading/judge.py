@@ -44,6 +44,7 @@ from ..checks._core import CheckFailed
 from ..kernel.capture import Outcome, call_student
 from ..kernel.decode import DecodeError, Opaque, decode
 from ..kernel.encode import encode
+from .cells import cell_role, nbgrader_meta
 
 __all__ = ["CellPlan", "CellVerdict", "NoResults", "Placeholder", "judge_cell", "plan_cell",
            "solution_namespace", "split_hidden"]
@@ -153,8 +154,8 @@ def solution_namespace(source_nb, folder: Path | None = None) -> dict:
         with contextlib.redirect_stdout(io.StringIO()), warnings.catch_warnings():
             warnings.simplefilter("ignore")
             for number, cell in enumerate(source_nb.cells):
-                meta = cell.get("metadata", {}).get("nbgrader", {})
-                if cell.cell_type != "code" or (meta.get("grade") and not meta.get("solution")):
+                meta = nbgrader_meta(cell)
+                if cell.cell_type != "code" or cell_role(cell) == "test":
                     continue
                 try:
                     exec(compile(_strip_magics(cell.source), "<solution>", "exec"), ns)  # noqa: S102

@@ -13,7 +13,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from .assemble import assemble, nbgrader_meta
+from .assemble import assemble
+from .cells import nbgrader_meta
 from .feedback import feedback_notebook, score_note, set_notes
 from .results import CellResult, NotebookResult
 from .source import Assignment

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..course import RELEASE_DIR, UsageError, require_assignment, source_notebooks
-from .assemble import cell_role, nbgrader_meta
+from .cells import cell_role, nbgrader_meta
 
 __all__ = ["Assignment", "SourceNotebook", "load_assignment", "load_source_notebook",
            "solutions_for", "visible"]

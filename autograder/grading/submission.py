@@ -10,7 +10,8 @@ import os
 import stat
 from pathlib import Path
 
-from .assemble import assemble, cell_role, nbgrader_meta
+from .assemble import assemble
+from .cells import cell_role, nbgrader_meta
 from .source import SourceNotebook
 
 __all__ = ["changed_test_cells", "prepare_submission", "read_notebook_file", "submitted_work"]

@@ -12,12 +12,11 @@ from pathlib import Path
 import nbformat
 import pytest
 
+from autograder.grading.cells import cell_role, nbgrader_meta
+
 ROOT = Path(__file__).resolve().parents[2]
 PILOT = ROOT / "solutions" / "00-rotation-matrices" / "00-rotation-matrices.ipynb"
 
-
-def nbgrader_meta(cell):
-    return cell.metadata.get("nbgrader", {})
 
 
 ASSIGNMENTS = sorted(p.name for p in (ROOT / "solutions").iterdir()
@@ -36,11 +35,11 @@ def _read(assignment):
 def test_structure_of_the_source_notebook(source):
     assert_well_formed(source)
     tests = [c for c in source.cells
-             if nbgrader_meta(c).get("grade") and not nbgrader_meta(c).get("solution")]
+             if cell_role(c) == "test"]
     assert sum(nbgrader_meta(c)["points"] for c in tests) == 10
     # one manually graded answer (a written explanation), worth 1 point: formgrader's case
     manual = [c for c in source.cells
-              if nbgrader_meta(c).get("grade") and nbgrader_meta(c).get("solution")]
+              if cell_role(c) == "answer" and nbgrader_meta(c).get("grade")]
     assert [(c.cell_type, nbgrader_meta(c)["points"]) for c in manual] == [("markdown", 1)]
     assert "graded by hand" in "\n".join(c.source for c in source.cells)
 
@@ -56,7 +55,7 @@ def test_structure_of_every_source_notebook(path):
     source = nbformat.read(path, as_version=4)
     assert_well_formed(source)
     tests = [c for c in source.cells
-             if nbgrader_meta(c).get("grade") and not nbgrader_meta(c).get("solution")]
+             if cell_role(c) == "test"]
     assert 8 <= sum(nbgrader_meta(c)["points"] for c in tests) <= 12
     assert 3 <= len(tests) <= 9
 
@@ -67,7 +66,7 @@ def assert_well_formed(source) -> None:
     assert all(ids) and len(set(ids)) == len(ids)
     assert all(nbgrader_meta(c).get("schema_version") == 3 for c in source.cells)
     tests = [c for c in source.cells
-             if nbgrader_meta(c).get("grade") and not nbgrader_meta(c).get("solution")]
+             if cell_role(c) == "test"]
     solutions = [c for c in source.cells
                  if nbgrader_meta(c).get("solution") and c.cell_type == "code"]
     assert all(nbgrader_meta(c)["locked"] for c in tests)

@@ -15,6 +15,7 @@ import pytest
 
 from autograder.cli import main
 from autograder.course import REPO_ROOT, assignments
+from autograder.grading.cells import cell_role, nbgrader_meta
 from autograder.release import differences, release
 
 ASSIGNMENTS = assignments(REPO_ROOT)
@@ -25,9 +26,6 @@ def tree_digest(folder: Path) -> dict[str, str]:
     return {p.relative_to(folder).as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()
             for p in sorted(folder.rglob("*")) if p.is_file()}
 
-
-def nbgrader_meta(cell) -> dict:
-    return cell.metadata.get("nbgrader", {})
 
 
 @pytest.fixture(scope="module")
@@ -76,7 +74,7 @@ def test_release_hides_solutions_and_hidden_tests(fresh_release, assignment):
                 assert cell.outputs == [] and cell.execution_count is None
             if meta.get("solution") and cell.cell_type == "code":
                 assert "raise NotImplementedError()" in cell.source
-            if meta.get("grade") and not meta.get("solution"):
+            if cell_role(cell) == "test":
                 assert meta["locked"] and meta.get("checksum"), meta
                 assert cell.metadata.get("editable") is False
         assert set(nb.metadata) <= {"kernelspec", "language_info", "jupytext"}
@@ -92,11 +90,11 @@ def test_released_tests_are_the_visible_part_of_the_source(fresh_release, assign
     hidden = re.compile(r"\n?[ \t]*### BEGIN HIDDEN TESTS.*?### END HIDDEN TESTS[ \t]*", re.S)
     by_id = {nbgrader_meta(c).get("grade_id"): c for c in source.cells}
     tests = [c for c in released.cells
-             if nbgrader_meta(c).get("grade") and not nbgrader_meta(c).get("solution")]
+             if cell_role(c) == "test"]
     assert tests, f"{assignment} has no graded test cells"
     # a manually graded answer is released as nbgrader's text stub
     answers = [c for c in released.cells
-               if nbgrader_meta(c).get("grade") and nbgrader_meta(c).get("solution")]
+               if cell_role(c) == "answer" and nbgrader_meta(c).get("grade")]
     assert all(c.source == "YOUR ANSWER HERE" for c in answers if c.cell_type == "markdown")
     for cell in tests:
         expected = hidden.sub("", by_id[nbgrader_meta(cell)["grade_id"]].source)
