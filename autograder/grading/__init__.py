@@ -6,6 +6,6 @@ runs here, in the grader's processes: :mod:`.source` (what the instructor's note
 the outcomes), :mod:`.assemble` (the notebook to run), :mod:`.sandbox` (the kernel's bubblewrap
 jail), :mod:`.execute` (run the cells, bounded), :mod:`.integrity` (static analysis),
 :mod:`.notebook` (one student's notebook, all of that in order), :mod:`.feedback` (the notebook
-as graded), :mod:`.folders` and :mod:`.intake` (who handed in what), :mod:`.workers` and
+as graded), :mod:`.intake` (who handed in what), :mod:`.workers` and
 :mod:`.pipeline` (``python -m autograder grade``), :mod:`.check` (``check``).
 """

@@ -21,7 +21,7 @@ For each student and notebook (:func:`autograder.grading.notebook.grade_notebook
 6. the notebook as graded (feedback: the student's cells and outputs, the visible test code and
    each test's verdict) is rendered to HTML (:mod:`autograder.grading.feedback`).
 
-``grade`` runs that for every student folder (:mod:`autograder.grading.folders`) on ``jobs``
+``grade`` runs that for every student (:mod:`autograder.grading.intake`) on ``jobs``
 worker processes (:mod:`autograder.grading.workers`); only the parent process writes
 ``grades.csv``, the feedback and the class gradebook.  ``check`` runs it for one notebook with
 the visible tests (:mod:`autograder.grading.check`), so a self-check and a grade never disagree
@@ -40,7 +40,7 @@ from pathlib import Path
 
 from ..course import UsageError
 from .feedback import set_notes
-from .folders import Submission, intake
+from .intake import Submission, intake
 from .notebook import GradeOptions, kernel_library
 from .results import NotebookResult, not_graded
 from .run_control import out_lock, stops_deferred, terminate_as_interrupt
@@ -88,8 +88,8 @@ def grade_submissions(course: Path, assignment: str, submissions: Path, out: Pat
                 book.record_assignment(assignment, info.folder)
             run = book.begin_run(assignment, key=f"{submissions}|{out}", resume=opts.resume)
             _fresh_work_folder(work)
-            folder, intake_flags = _one_folder_per_student(submissions, info, opts, book, work)
-            rows = _ClassRun(info, out, work, opts, book, run).grade(folder, intake_flags)
+            subs = _intake(submissions, info, opts, book, work)
+            rows = _ClassRun(info, out, work, opts, book, run).grade(subs)
             book.finish_run(run)
             _remove_stale_feedback(out, assignment, rows)
         finally:
@@ -140,33 +140,21 @@ def _fresh_work_folder(work: Path) -> None:
                                     "the next run\n")
 
 
-def _needs_intake(submissions: Path, roster) -> bool:
-    """True unless SUBMISSIONS is already one folder per student (then it is read as it is)."""
-    if roster is not None or submissions.is_file() or (submissions / "submitted").is_dir():
-        return True
-    return any(p.is_file() and p.suffix in (".ipynb", ".zip") for p in submissions.iterdir())
-
-
-def _one_folder_per_student(submissions: Path, info: Assignment, opts: GradeOptions, book,
-                            work: Path) -> tuple[Path, dict[str, list[str]]]:
-    """SUBMISSIONS as one folder per student (an LMS download or nbgrader's layout copied into
-    the working folder; the roster's students recorded), and the flags the copy gave each
-    student."""
-    intake_flags: dict[str, list[str]] = {}
-    if not _needs_intake(submissions, opts.roster):
-        return submissions, intake_flags
-    from .intake import find_submissions
+def _intake(submissions: Path, info: Assignment, opts: GradeOptions, book,
+            work: Path) -> list[Submission]:
+    """Every student of SUBMISSIONS with what to grade (the roster's students recorded in the
+    class gradebook first); the intake's warnings printed and kept in the working folder."""
     from .roster import read_roster
 
     roster = read_roster(opts.roster) if opts.roster else None
     if roster:
         book.record_students(s.as_gradebook() for s in roster)
-    _, warnings = find_submissions(submissions, info.notebooks, roster, assignment=info.name,
-                                   into=work / "intake", flags=intake_flags)
+    subs, warnings = intake(submissions, info, work / "intake", roster)
     for line in warnings:
         print(f"intake: {line}", file=sys.stderr)
-    (work / "intake-warnings.txt").write_text("".join(w + "\n" for w in warnings))
-    return work / "intake", intake_flags
+    if (work / "intake").exists():  # a copy was made
+        (work / "intake-warnings.txt").write_text("".join(w + "\n" for w in warnings))
+    return subs
 
 
 def _remove_stale_feedback(out: Path, assignment: str, rows: list[NotebookResult]) -> None:
@@ -233,12 +221,11 @@ class _ClassRun:
         self.graded: dict[tuple[str, str], NotebookResult] = {}
         self.bar = None
 
-    def grade(self, folder: Path, intake_flags: dict[str, list[str]]) -> list[NotebookResult]:
+    def grade(self, subs: list[Submission]) -> list[NotebookResult]:
         lib = kernel_library(self.work)
         solutions = solutions_for(self.info)
-        self.subs = intake(folder, self.info)
+        self.subs = subs
         self.by_id = {sub.work_id: sub for sub in self.subs}
-        self._add_intake_flags(intake_flags)
         earlier = {(r["student_id"], r["notebook"]): r for r in self.book.results(self.info.name)}
         scratch_root = tempfile.mkdtemp(prefix="rotations-grade-")
         os.chmod(scratch_root, 0o711)
@@ -251,15 +238,6 @@ class _ClassRun:
                 self.bar.close()
             shutil.rmtree(scratch_root, ignore_errors=True)  # the students' scratch: untrusted
         return [row for sub in self.subs for row in self._final_rows(sub, earlier)]
-
-    def _add_intake_flags(self, intake_flags: dict[str, list[str]]) -> None:
-        """The flags of the LMS intake go first on each of the student's notebooks."""
-        for sub in self.subs:
-            extra = intake_flags.get(sub.student_id, [])
-            for nb in self.info.notebooks:
-                sub.flags[nb] = extra + sub.flags.get(nb, [])
-                if nb in sub.decided:
-                    sub.decided[nb].flags = extra + sub.decided[nb].flags
 
     def _tasks(self, scratch_root: str) -> list[dict]:
         """A worker task per student with notebooks to run who is not recorded yet."""

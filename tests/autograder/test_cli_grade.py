@@ -16,7 +16,7 @@ import pytest
 
 from autograder.cli import build_parser, main
 from autograder.course import REPO_ROOT
-from autograder.grading.folders import match_notebooks, work_id_for
+from autograder.grading.intake.folders import match_notebooks, work_id_for
 from autograder.grading.pipeline import WORK_MARKER
 from autograder.grading.results import CellResult, NotebookResult
 from autograder.grading.source import Assignment, SourceNotebook
@@ -46,55 +46,61 @@ def touch(folder: Path, name: str, text: str = "{}", age: float = 0.0) -> Path:
 
 # -- which file is the student's notebook ----------------------------------------------------
 
+def named(*notebooks: str) -> Assignment:
+    """An assignment of these notebooks whose sources hold no cells (nothing to compare with)."""
+    return Assignment("?", Path("."), list(notebooks),
+                      {nb: SourceNotebook(nb, None, [], {}, {}) for nb in notebooks})
+
+
 def test_the_exact_name_wins_over_copies(tmp_path):
     touch(tmp_path, "hw-Copy1.ipynb")
     exact = touch(tmp_path, "hw.ipynb", age=100)
-    chosen, flags = match_notebooks(tmp_path, ["hw"])
+    chosen, flags = match_notebooks(tmp_path, named("hw"))
     assert chosen == {"hw": exact} and flags == {"hw": ["also-handed-in:hw-Copy1.ipynb"]}
 
 
 def test_a_copy_is_graded_and_flagged(tmp_path):
     copy = touch(tmp_path, "hw-Copy1.ipynb")
-    chosen, flags = match_notebooks(tmp_path, ["hw"])
+    chosen, flags = match_notebooks(tmp_path, named("hw"))
     assert chosen == {"hw": copy} and flags == {"hw": ["renamed:hw-Copy1.ipynb"]}
 
 
 def test_of_several_copies_the_newest_is_graded(tmp_path):
     touch(tmp_path, "hw-Copy1.ipynb", age=1000)
     newest = touch(tmp_path, "Copy of hw (2).ipynb")
-    chosen, _ = match_notebooks(tmp_path, ["hw"])
+    chosen, _ = match_notebooks(tmp_path, named("hw"))
     assert chosen["hw"] == newest
 
 
 def test_the_only_notebook_of_a_folder_is_graded_whatever_its_name(tmp_path):
     only = touch(tmp_path, "my homework.ipynb")
-    chosen, flags = match_notebooks(tmp_path, ["hw"])
+    chosen, flags = match_notebooks(tmp_path, named("hw"))
     assert chosen == {"hw": only} and flags["hw"] == ["renamed:my homework.ipynb"]
 
 
 def test_two_unrelated_notebooks_are_not_guessed(tmp_path):
     touch(tmp_path, "a.ipynb")
     touch(tmp_path, "b.ipynb")
-    chosen, flags = match_notebooks(tmp_path, ["hw"])
+    chosen, flags = match_notebooks(tmp_path, named("hw"))
     assert chosen == {} and flags["hw"] == ["unmatched:a.ipynb,b.ipynb"]
 
 
 def test_nested_folders_count_and_checkpoints_do_not(tmp_path):
     touch(tmp_path, ".ipynb_checkpoints/hw-checkpoint.ipynb")
-    assert match_notebooks(tmp_path, ["hw"])[0] == {}
+    assert match_notebooks(tmp_path, named("hw"))[0] == {}
     nested = touch(tmp_path, "hw/hw.ipynb")
-    chosen, flags = match_notebooks(tmp_path, ["hw"])
+    chosen, flags = match_notebooks(tmp_path, named("hw"))
     assert chosen == {"hw": nested} and flags["hw"] == []
 
 
 def test_an_empty_folder_has_no_notebook(tmp_path):
-    assert match_notebooks(tmp_path, ["hw"]) == ({}, {"hw": []})
+    assert match_notebooks(tmp_path, named("hw")) == ({}, {"hw": []})
 
 
 def test_two_notebooks_each_find_their_file(tmp_path):
     a = touch(tmp_path, "part-a-Copy1.ipynb")
     b = touch(tmp_path, "part-b.ipynb")
-    chosen, flags = match_notebooks(tmp_path, ["part-a", "part-b"])
+    chosen, flags = match_notebooks(tmp_path, named("part-a", "part-b"))
     assert chosen == {"part-a": a, "part-b": b}
     assert flags == {"part-a": ["renamed:part-a-Copy1.ipynb"], "part-b": []}
 
@@ -147,7 +153,7 @@ def test_a_link_is_never_read_and_no_error_quotes_a_file(tmp_path):
     (tmp_path / "hw" / "hw.ipynb").symlink_to(RELEASED)
     with pytest.raises(ValueError, match="symbolic link"):
         read_notebook_file(tmp_path / "hw" / "hw.ipynb")
-    chosen, flags = match_notebooks(tmp_path / "hw", ["hw"])
+    chosen, flags = match_notebooks(tmp_path / "hw", named("hw"))
     assert chosen == {} and flags["hw"] == ["link-not-followed:hw.ipynb"]
     with pytest.raises(ValueError) as info:
         read_notebook_file(secret)

@@ -1,4 +1,4 @@
-"""Intake (autograder.grading.intake): every layout instructors receive work in becomes one
+"""Intake (autograder.grading.intake.layouts): every layout instructors receive work in becomes one
 folder per student; with a roster every student gets a folder and nothing is dropped silently."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from autograder.grading.intake import IntakeError, find_submissions
+from autograder.grading.intake.layouts import IntakeError, student_folders
 from autograder.grading.roster import RosterError, read_roster
 
 NB = "00-rotation-matrices"
@@ -50,7 +50,7 @@ def test_one_folder_per_student_is_copied_never_touched(tmp_path):
     (subs / "stray.txt").write_text("not a student")
     (subs / "ada" / "link.ipynb").symlink_to(subs / "bo" / "my homework.ipynb")
     before = state(subs)
-    got, warnings = find_submissions(subs, NOTEBOOKS, into=tmp_path / "out")
+    got, warnings = student_folders(subs, NOTEBOOKS, into=tmp_path / "out")
     assert state(subs) == before
     assert sorted(got) == ["ada", "bo"]
     assert files(got["ada"]) == [f"{NB}.ipynb", "nested/helper.py"]  # the link is left out
@@ -68,7 +68,7 @@ def test_nbgrader_collected_layout(tmp_path):
         (folder / f"{NB}.ipynb").write_text(notebook(student))
         (folder / "timestamp.txt").write_text("2026-12-01 10:00:00 UTC\n")
     for where in (course, course / "submitted"):
-        got, warnings = find_submissions(where, NOTEBOOKS)
+        got, warnings = student_folders(where, NOTEBOOKS)
         assert sorted(got) == ["ada", "bo"] and warnings == []
         assert files(got["ada"]) == [f"{NB}.ipynb", "timestamp.txt"]
         assert (got["bo"] / f"{NB}.ipynb").read_text() == notebook("bo")
@@ -91,7 +91,7 @@ def test_canvas_bulk_download_with_a_roster(tmp_path, roster):
     zpath = canvas_zip(tmp_path)
     before = zpath.read_bytes()
     flags: dict[str, list[str]] = {}
-    got, warnings = find_submissions(zpath, NOTEBOOKS, roster, flags=flags)
+    got, warnings = student_folders(zpath, NOTEBOOKS, roster, flags=flags)
     assert zpath.read_bytes() == before
     assert flags == {"jdoe": [f"lms:doejane_12345_900002_{NB}-1.ipynb",
                               f"resubmitted:doejane_12345_900001_{NB}.ipynb"],
@@ -110,7 +110,7 @@ def test_canvas_bulk_download_with_a_roster(tmp_path, roster):
 
 
 def test_canvas_bulk_download_without_a_roster_uses_the_login_names(tmp_path):
-    got, warnings = find_submissions(canvas_zip(tmp_path), NOTEBOOKS)
+    got, warnings = student_folders(canvas_zip(tmp_path), NOTEBOOKS)
     assert sorted(got) == ["doejane", "roerichard", "strangerzed"]
 
 
@@ -121,7 +121,7 @@ def test_two_canvas_students_of_one_name_stay_apart_by_their_user_ids(tmp_path):
         z.writestr(f"leejo_102_900002_{NB}.ipynb", notebook("jo of 102"))
         z.writestr(f"leejo_LATE_102_900003_{NB}-1.ipynb", notebook("jo of 102, again"))
         z.writestr(f"kimal_103_900004_{NB}.ipynb", notebook("al"))
-    got, warnings = find_submissions(path, NOTEBOOKS)
+    got, warnings = student_folders(path, NOTEBOOKS)
     assert sorted(got) == ["kimal", "leejo-101", "leejo-102"]
     assert (got["leejo-101"] / f"{NB}.ipynb").read_text() == notebook("jo of 101")
     assert (got["leejo-102"] / f"{NB}.ipynb").read_text() == notebook("jo of 102, again")
@@ -143,7 +143,7 @@ def test_links_in_student_folders_are_never_followed(tmp_path):
         (subs / "ada" / name).symlink_to(target)
     (subs / "cy").symlink_to(subs / "bo")  # a whole student folder that is a link
     flags: dict[str, list[str]] = {}
-    got, warnings = find_submissions(subs, NOTEBOOKS, [], flags=flags)
+    got, warnings = student_folders(subs, NOTEBOOKS, [], flags=flags)
     assert files(got["ada"]) == []
     assert sorted(flags["ada"]) == [f"link-not-followed:{name}" for name in
                                     sorted(_links_to(secret, secret))]
@@ -161,7 +161,7 @@ def test_links_in_an_lms_zip_are_never_unpacked_or_followed(tmp_path, roster):
         link = zipfile.ZipInfo(f"doejane_12345_900001_{NB}.ipynb")
         link.external_attr = (0o120777 << 16)
         z.writestr(link, "../../solutions/00-rotation-matrices/00-rotation-matrices.ipynb")
-    got, warnings = find_submissions(path, NOTEBOOKS, roster)
+    got, warnings = student_folders(path, NOTEBOOKS, roster)
     assert all(files(folder) == [] for folder in got.values())
     assert any("link" in w for w in warnings)
 
@@ -172,12 +172,12 @@ def test_moodle_bulk_download_folders_and_flat_files(tmp_path, roster):
         z.writestr(f"Jane Doe_501_assignsubmission_file_/{NB}.ipynb", notebook("jane"))
         z.writestr(f"Richard Roe_502_assignsubmission_file_{NB}.ipynb", notebook("richard"))
         z.writestr("Una Known_503_assignsubmission_file_/x.ipynb", notebook("una"))
-    got, warnings = find_submissions(path, NOTEBOOKS, roster)
+    got, warnings = student_folders(path, NOTEBOOKS, roster)
     assert sorted(got) == ["jdoe", "nobody", "rroe"]
     assert (got["jdoe"] / f"{NB}.ipynb").read_text() == notebook("jane")
     assert (got["rroe"] / f"{NB}.ipynb").read_text() == notebook("richard")
     assert any("Una Known" in w and "not graded" in w for w in warnings)
-    got, warnings = find_submissions(path, NOTEBOOKS)  # without a roster: names as slugs
+    got, warnings = student_folders(path, NOTEBOOKS)  # without a roster: names as slugs
     assert sorted(got) == ["jane-doe", "richard-roe", "una-known"]
 
 
@@ -186,7 +186,7 @@ def test_a_student_folder_not_on_the_roster_is_graded_and_reported(tmp_path, ros
     for student in ("jdoe", "walkin"):
         (subs / student).mkdir(parents=True)
         (subs / student / f"{NB}.ipynb").write_text(notebook(student))
-    got, warnings = find_submissions(subs, NOTEBOOKS, roster)
+    got, warnings = student_folders(subs, NOTEBOOKS, roster)
     assert sorted(got) == ["jdoe", "nobody", "rroe", "walkin"]
     assert any(w.startswith("walkin: not on the roster") for w in warnings)
 
@@ -215,7 +215,7 @@ def test_rosters_of_canvas_and_moodle_exports(tmp_path):
 
 def test_what_is_not_a_submission_gets_a_clear_error(tmp_path):
     with pytest.raises(IntakeError, match="does not exist"):
-        find_submissions(tmp_path / "nope", NOTEBOOKS)
+        student_folders(tmp_path / "nope", NOTEBOOKS)
     (tmp_path / "x.zip").write_text("not a zip")
     with pytest.raises(IntakeError, match="not a zip"):
-        find_submissions(tmp_path / "x.zip", NOTEBOOKS)
+        student_folders(tmp_path / "x.zip", NOTEBOOKS)

@@ -1,6 +1,6 @@
 """Intake: whatever layout a class's work arrives in becomes one folder per student.
 
-:func:`find_submissions` reads (never writes) any of these and copies each student's files into
+:func:`student_folders` reads (never writes) any of these and copies each student's files into
 a folder of a fresh temporary tree, ``<tmp>/<student_id>/``:
 
 - one folder per student: ``SUBMISSIONS/<student>/...``;
@@ -33,7 +33,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .roster import SAFE_ID, Student, read_roster
+from ..roster import SAFE_ID, Student, read_roster
 
 #: Largest unpacked size of an LMS zip (bytes) and its number of members.
 MAX_ZIP_BYTES = 4 * 1024**3
@@ -67,7 +67,7 @@ class _Piece:
     extra: dict = field(default_factory=dict)
 
 
-def find_submissions(path: Path, assignment_notebooks: Iterable[str],
+def student_folders(path: Path, assignment_notebooks: Iterable[str],
                      roster: Path | list[Student] | None = None, *,
                      assignment: str | None = None,
                      into: Path | None = None,

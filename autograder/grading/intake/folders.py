@@ -11,13 +11,13 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .cells import nbgrader_meta
-from .results import NotebookResult, not_graded
-from .roster import SAFE_ID, loose_key
-from .source import Assignment, SourceNotebook
-from .submission import changed_test_cells, prepare_submission, read_notebook_file
+from ..cells import nbgrader_meta
+from ..results import NotebookResult, not_graded
+from ..roster import SAFE_ID, loose_key
+from ..source import Assignment, SourceNotebook
+from ..submission import changed_test_cells, prepare_submission, read_notebook_file
 
-__all__ = ["Submission", "intake", "match_notebooks", "notebook_key"]
+__all__ = ["Submission", "match_notebooks", "notebook_key", "read_folders"]
 
 #: Folders of SUBMISSIONS that are not students (made by tools, not by people).
 NOT_STUDENTS = {".ipynb_checkpoints", ".git", "__MACOSX", "__pycache__"}
@@ -91,19 +91,18 @@ def _work(nb, stubs: dict[str, str]) -> tuple[int, int]:
     return len(changed), written
 
 
-def work_done(path: Path, stubs: dict[str, str], source=None) -> tuple[int, int]:
-    """How much work the notebook at ``path`` holds (see :func:`_work`); (-1, 0) when it is
-    unreadable.  With ``source`` the cells are first read as the release defines them."""
+def work_done(path: Path, source: SourceNotebook) -> tuple[int, int]:
+    """How much work the notebook at ``path`` holds, its cells read as the release defines
+    them (see :func:`_work`); (-1, 0) when it is unreadable."""
     try:
         nb = read_notebook_file(path)
     except (ValueError, OSError):
         return -1, 0
-    if source is not None:
-        prepare_submission(nb, source)
-    return _work(nb, stubs)
+    prepare_submission(nb, source)
+    return _work(nb, source.stub_answers)
 
 
-def match_notebooks(folder: Path, info):
+def match_notebooks(folder: Path, info: Assignment):
     """Map each expected notebook to a file of ``folder``, and flags saying how.
 
     Names are compared as a person means them (:func:`notebook_key`: ``00 rotation
@@ -114,9 +113,6 @@ def match_notebooks(folder: Path, info):
     other file is named in a flag (``also-handed-in:``, ``unmatched:``), and so is every
     symbolic link (``link-not-followed:``): nothing handed in goes unmentioned.
     """
-    if not isinstance(info, Assignment):  # a list of notebook names: no stubs to compare with
-        info = Assignment("?", Path(folder), list(info),
-                          {nb: SourceNotebook(nb, None, [], {}, {}) for nb in info})
     links: list[str] = []
     cands = _candidates(folder, links)
     chosen: dict[str, Path] = {}
@@ -137,8 +133,7 @@ def match_notebooks(folder: Path, info):
         if not close:
             continue
         src = info.sources[nb]
-        pick = max(close, key=lambda p: (work_done(p, src.stub_answers,
-                                                   src if src.nb is not None else None),
+        pick = max(close, key=lambda p: (work_done(p, src),
                                          p.name == f"{nb}.ipynb", p.stat().st_mtime, str(p)))
         chosen[nb] = pick
         flags[nb] += [f"also-handed-in:{rel(other)}" for other in close if other != pick]
@@ -182,7 +177,7 @@ def student_name(folder_name: str) -> tuple[str, list[str]]:
     return clean, flags
 
 
-def intake(submissions: Path, info: Assignment) -> list[Submission]:
+def read_folders(submissions: Path, info: Assignment) -> list[Submission]:
     """Every student folder of ``submissions`` (sorted by name), each with what to grade.
 
     A student folder that is a symbolic link is not read (its row says so); inside a folder
