@@ -32,7 +32,7 @@ Environment variables (all optional):
   only; no student's kernel ever sees it.  ``python -m autograder grade --seed`` sets it.
 
 One grader behind every button: ``nbgrader autograde`` and formgrader's Autograde button run
-the course's judge (``autograder.nbgrader_ext.SandboxedJudge``, in place of nbgrader's
+the course's judge (``autograder.nbgrader.preprocessors.SandboxedJudge``, in place of nbgrader's
 ``Execute``), the same function ``python -m autograder grade`` runs for each notebook: the
 instructor's source notebook plans the probes in the grader process, the student's kernel runs
 in a bubblewrap sandbox and answers them with plain data, the grader judges after the kernel is
@@ -64,7 +64,7 @@ from nbgrader.preprocessors import (
     SaveCells,
 )
 
-from autograder.nbgrader_ext import (
+from autograder.nbgrader.preprocessors import (
     CanonicalReleaseMetadata,
     DropInstructorNotes,
     RepairCellMetadata,

@@ -3,5 +3,5 @@ tooling (``python -m autograder release | check | grade``).
 
 It depends on the reference package ``rotations``, never the other way round. Keep this module
 light: every test cell imports ``autograder.checks`` and nbgrader_config.py imports
-``autograder.nbgrader_ext``, so nothing heavy (nbgrader, the CLI) is imported here.
+``autograder.nbgrader.preprocessors``, so nothing heavy (nbgrader, the CLI) is imported here.
 """

@@ -158,7 +158,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def cmd_class_report(args) -> int:
-    from .grading.class_report import class_report
+    from .reports.class_report import class_report
 
     if args.db is None and not (args.course / "gradebook.db").is_file():
         raise UsageError(f"no gradebook at {args.course / 'gradebook.db'}: grade the class "
@@ -172,7 +172,7 @@ def cmd_class_report(args) -> int:
 
 
 def cmd_release(args) -> int:
-    from .release import ReleaseError, release
+    from .nbgrader.release import ReleaseError, release
 
     try:
         done = release(find_course(args.course), args.assignments)
@@ -207,7 +207,7 @@ def _limits(args):
 def cmd_grade(args) -> int:
     from .grading.notebook import GradeOptions
     from .grading.pipeline import grade_submissions
-    from .report import write_reports
+    from .reports.grades import write_reports
 
     start = time.perf_counter()
     opts = GradeOptions(jobs=args.jobs, seed=args.seed, cell_timeout=args.timeout,
@@ -232,7 +232,7 @@ def cmd_grade(args) -> int:
     except OSError as exc:
         print(f"error: {_os_error(exc, out)}", file=sys.stderr)
         return 1
-    from .grading.class_report import class_report
+    from .reports.class_report import class_report
 
     reports = out / "reports" / info.name
     try:  # the grades are in; a report that cannot be written must not hide them
@@ -266,9 +266,9 @@ def _os_error(exc: OSError, out: Path) -> str:
 def cmd_export(args) -> int:
     from sqlalchemy.engine import make_url
 
-    from .grading.export import export
     from .grading.gradebook import describe_url
     from .grading.roster import RosterError, canvas_assignment_ids, read_roster
+    from .reports.export import export
 
     url = args.db or (None if args.gradebook else os.environ.get("ROTATIONS_DB_URL"))
     if url is None:

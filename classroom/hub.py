@@ -15,7 +15,7 @@ of what is not theirs:
 - **nbgrader's exchange**, ``STATE/exchange`` (1777), the course ``<course_id>/`` in it owned by
   the instructor: ``outbound/`` 0755 (released exercises), ``inbound/`` 3733 with the
   instructor's group (students write and cannot list; the set-gid group lets the instructor read
-  submissions that :class:`autograder.exchange.PrivateSubmit` closes to everyone else; the
+  submissions that :class:`autograder.nbgrader.exchange.PrivateSubmit` closes to everyone else; the
   sticky bit keeps one student from renaming another's), ``feedback/`` 0711.
 - **The instructor's course**, ``~instructor/rotation-course`` (0700): ``solutions/`` (nbgrader's
   source, hidden tests), ``exercises/`` (the release), the repository's ``nbgrader_config.py``,
@@ -24,7 +24,8 @@ of what is not theirs:
   exchange.
 - **Per-role Jupyter configuration**, ``STATE/jupyter/{instructor,student}`` (on each server's
   ``JUPYTER_CONFIG_PATH``): formgrader and the course list for the instructor only, the
-  Assignment List and Validate for everyone, the exchange classes of ``autograder.exchange``.
+  Assignment List and Validate for everyone, the exchange classes of
+  ``autograder.nbgrader.exchange``.
 
 STATE is ``$ROTATIONS_HUB_STATE`` (default ``/srv/rotation-course-hub``); ``STATE/classroom.json``
 records the class for ``classroom/jupyterhub_config.py``. Nothing is written into the repository.
@@ -340,11 +341,12 @@ class Classroom:
                 "# The classroom hub's nbgrader settings for this role (classroom/hub.py).",
                 f"c.Exchange.root = {str(self.exchange)!r}",
                 f"c.CourseDirectory.course_id = {self.course_id!r}",
-                'c.ExchangeFactory.submit = "autograder.exchange.PrivateSubmit"',
+                'c.ExchangeFactory.submit = "autograder.nbgrader.exchange.PrivateSubmit"',
             ]
             if role == "instructor":
                 lines += [f"c.CourseDirectory.root = {str(self.course_root)!r}",
-                          'c.ExchangeFactory.collect = "autograder.exchange.OwnerCheckedCollect"']
+                          'c.ExchangeFactory.collect = '
+                          '"autograder.nbgrader.exchange.OwnerCheckedCollect"']
             (d / "nbgrader_config.py").write_text("\n".join(lines) + "\n")
             off = role != "instructor"
             (d / "jupyter_server_config.json").write_text(json.dumps({"ServerApp": {

@@ -4,15 +4,15 @@ Named like the reference modules of :mod:`rotations`; every check takes the stud
 (or answer), compares it with the reference on deterministic cases (``hidden=True``: cases
 drawn from the private seed ``ROTATIONS_HIDDEN_SEED``), prints one line on success and raises an
 ``AssertionError`` (:class:`CheckFailed`) with a diagnosis on failure. See
-:mod:`autograder.checks._core` for the loop they share, :mod:`autograder.compare` for the
-tolerances and :mod:`autograder.diagnose` for the mistakes recognised.
+:mod:`autograder.checks._core` for the loop they share, :mod:`autograder.checks.cases` for the
+inputs, :mod:`autograder.checks.compare` for the tolerances, :mod:`autograder.checks.diagnose`
+for the mistakes recognised and :mod:`autograder.checks.integrity` for the forbidden shortcuts.
 
 >>> from autograder.checks import check_rot_x
 >>> check_rot_x(my_rot_x)                      # doctest: +SKIP
 rot_x: 13 cases passed
 """
 
-from ..grading.integrity import check_integrity
 from . import (
     axis_angle,
     euler,
@@ -28,6 +28,7 @@ from .axis_angle import *  # noqa: F403
 from .euler import *  # noqa: F403
 from .exponential import *  # noqa: F403
 from .homogeneous import *  # noqa: F403
+from .integrity import check_integrity
 from .practice import practice
 from .quaternion import *  # noqa: F403
 from .rodrigues import *  # noqa: F403

@@ -2,7 +2,7 @@
 
 A check is :func:`run_check` with three ingredients:
 
-* ``cases``: the inputs (:mod:`autograder.cases`);
+* ``cases``: the inputs (:mod:`autograder.checks.cases`);
 * ``reference``: the reference function of :mod:`rotations` giving the expected answer;
 * ``judge(case, value, expected)``: returns ``None`` when ``value`` is right, else a
   :class:`Verdict` (what is wrong, the size of the error, the diagnosis).
@@ -23,11 +23,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import diagnose
-from ..capture import Outcome
-from ..capture import call_student as _call_directly
-from ..cases import Case
-from ..compare import matrix_error, worst_entry
+from ..kernel.capture import Outcome
+from ..kernel.capture import call_student as _call_directly
+from . import diagnose
+from .cases import Case
+from .compare import matrix_error, worst_entry
 
 __all__ = ["CheckFailed", "Failure", "Verdict", "call_student", "form_verdict", "format_value",
            "judge_array", "learner_facing", "run_check", "student_answer", "task_name"]
@@ -96,7 +96,7 @@ BOUNDARY = LocalBoundary()
 def call_student(func, *args, **kwargs) -> Outcome:
     """Call a student function ``func(*args, **kwargs)`` through the boundary; never raises.
 
-    Returns an :class:`autograder.capture.Outcome` (value or exception, captured warnings and
+    Returns an :class:`autograder.kernel.capture.Outcome` (value or exception, captured warnings and
     output). The arguments are deep-copied first, so a function that changes its input in place
     cannot change the next case.
     """
@@ -118,7 +118,7 @@ def learner_facing(check):
     The check runs with warnings ignored and numpy floating-point errors silenced, so that
     computing a diagnosis (say, of a mistake that divides by zero) can never write to stderr,
     which would cost the test cell its points; the student's own calls are captured separately
-    (:func:`autograder.capture.call_student`).
+    (:func:`autograder.kernel.capture.call_student`).
     """
 
     @functools.wraps(check)
@@ -215,9 +215,10 @@ def judge_array(value, expected, case: Case, alternatives=(), rotation: bool = T
     """Judge an answer that must be an ndarray equal to ``expected`` entry by entry.
 
     ``alternatives``: ``(message, candidate)`` pairs of known mistakes (see
-    :func:`autograder.diagnose.first_match`); the transpose is always tried when ``rotation``.
+    :func:`autograder.checks.diagnose.first_match`); the transpose is always tried when
+    ``rotation``.
     """
-    from ..compare import MATRIX_ATOL
+    from .compare import MATRIX_ATOL
 
     atol = MATRIX_ATOL if atol is None else atol
     expected = np.asarray(expected)

@@ -23,9 +23,8 @@ import numpy as np
 
 import rotations as _ref
 
-from .. import cases as _cases
-from .. import diagnose
-from . import _short
+from . import _short, diagnose
+from . import cases as _cases
 from ._core import Verdict, form_verdict, judge_array, learner_facing, run_check
 from .answers import judge_choice, judge_number
 from .quaternion import _check_axis_angle_extraction, _named_singular_pattern

@@ -23,9 +23,8 @@ import numpy as np
 import rotations as _ref
 from rotations.euler import AXES, CONVENTIONS, describe_convention
 
-from .. import cases as _cases
-from .. import diagnose
-from ..compare import ROTATION_ATOL, euler_range_problems, euler_rotation_error
+from . import cases as _cases
+from . import diagnose
 from ._core import (
     CheckFailed,
     Verdict,
@@ -47,6 +46,7 @@ from ._forward import (
     varying,
 )
 from .answers import judge_choice, judge_number
+from .compare import ROTATION_ATOL, euler_range_problems, euler_rotation_error
 
 __all__ = [
     "check_angle_pairs",

@@ -24,10 +24,8 @@ import numpy as np
 
 import rotations as _ref
 
-from .. import cases as _cases
-from .. import diagnose
-from ..compare import MATRIX_ATOL, ROTATION_ATOL, matrix_error
-from . import _short
+from . import _short, diagnose
+from . import cases as _cases
 from ._core import (
     CheckFailed,
     Verdict,
@@ -40,6 +38,7 @@ from ._core import (
 )
 from ._forward import carried_message
 from .answers import judge_choice, judge_number
+from .compare import MATRIX_ATOL, ROTATION_ATOL, matrix_error
 
 __all__ = ["check_exp_se3", "check_exp_series", "check_exp_so3", "check_log_pi_count",
            "check_log_se3", "check_log_so3", "check_skew", "check_unskew"]

@@ -26,14 +26,7 @@ import numpy as np
 
 import rotations as _ref
 
-from .. import cases as _cases
-from ..compare import (
-    MATRIX_ATOL,
-    ROTATION_ATOL,
-    euler_range_problems,
-    euler_rotation_error,
-    matrix_error,
-)
+from . import cases as _cases
 from ._core import (
     CheckFailed,
     Verdict,
@@ -47,6 +40,13 @@ from ._core import (
 )
 from ._forward import Earlier, carried_message, earlier_function, valid_values, varying
 from .answers import judge_number
+from .compare import (
+    MATRIX_ATOL,
+    ROTATION_ATOL,
+    euler_range_problems,
+    euler_rotation_error,
+    matrix_error,
+)
 
 __all__ = [
     "check_G_origin_in_B",

@@ -13,10 +13,8 @@ import numpy as np
 
 import rotations as _ref
 
-from .. import cases as _cases
-from .. import diagnose
-from ..compare import ROTATION_ATOL, axis_angle_rotation_error, quaternion_error
-from . import _short
+from . import _short, diagnose
+from . import cases as _cases
 from ._core import (
     CheckFailed,
     Verdict,
@@ -27,6 +25,7 @@ from ._core import (
     student_answer,
 )
 from .answers import judge_choice, judge_number
+from .compare import ROTATION_ATOL, axis_angle_rotation_error, quaternion_error
 
 __all__ = [
     "check_axis_angle_from_quaternion",

@@ -19,10 +19,8 @@ import numpy as np
 
 import rotations as _ref
 
-from .. import cases as _cases
-from .. import diagnose
-from ..compare import MATRIX_ATOL, matrix_error
-from . import _short
+from . import _short, diagnose
+from . import cases as _cases
 from ._core import (
     CheckFailed,
     call_student,
@@ -33,6 +31,7 @@ from ._core import (
 )
 from ._forward import carried_message, valid_values
 from .answers import judge_choice, judge_number
+from .compare import MATRIX_ATOL, matrix_error
 
 __all__ = ["check_raw_axis_length", "check_rodrigues", "check_rodrigues_axis",
            "check_rodrigues_by_hand", "check_rotate_frame", "check_rotated_axes"]

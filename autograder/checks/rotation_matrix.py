@@ -18,8 +18,8 @@ import numpy as np
 
 import rotations as _ref
 
-from .. import cases as _cases
-from .. import diagnose
+from . import cases as _cases
+from . import diagnose
 from ._core import (
     CheckFailed,
     Verdict,

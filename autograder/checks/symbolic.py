@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 import sympy as sp
 
-from .. import cases as _cases
+from . import cases as _cases
 from ._core import CheckFailed, learner_facing, student_answer
 from ._forward import carried_message
 

@@ -284,12 +284,12 @@ class ClassGradebook:
         nbapi.Base.metadata.create_all(conn)
         META.create_all(conn)
         if fresh:
-            from ..course import _alembic_head
+            from ..nbgrader.api import alembic_head
 
             conn.execute(sa.text("CREATE TABLE alembic_version "
                                  "(version_num VARCHAR(32) NOT NULL)"))
             conn.execute(sa.text("INSERT INTO alembic_version (version_num) VALUES (:v)"),
-                         {"v": _alembic_head()})
+                         {"v": alembic_head()})
         if session.get(nbapi.Course, self.course_id) is None:
             session.add(nbapi.Course(id=self.course_id))
 
@@ -668,8 +668,8 @@ def _sync_cells(s: Session, nb, model, wanted: dict[str, dict], fields: tuple[st
 def _generated_layout(source_folder: Path, assignment: str) -> dict[str, dict]:
     """What nbgrader's ``generate_assignment`` records for the assignment, read back from a
     throwaway gradebook: notebook -> {"kernelspec", "grade", "solution", "task", "source"}."""
-    from ..course import WORK_SOURCE, nbgrader_api, nbgrader_config
-    from ..release import IGNORED
+    from ..nbgrader.api import WORK_SOURCE, nbgrader_api, nbgrader_config
+    from ..nbgrader.release import IGNORED
 
     with tempfile.TemporaryDirectory(prefix="autograder-gradebook-") as tmp:
         work = Path(tmp)

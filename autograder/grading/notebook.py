@@ -132,7 +132,7 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
 
     ``plans`` (grade id -> plan) replaces planning against ``solution``; ``kernel`` (a future
     of :func:`start_student_kernel`, started by the caller) replaces starting the kernel."""
-    from ..cases import grading_student
+    from ..checks.cases import grading_student
     from .judge import judge_cell, plan_cell
 
     start = time.perf_counter()
@@ -188,8 +188,8 @@ def _flags(kernel_flags: list[str], run, asm, km, student_nb, src) -> list[str]:
     """What the run, the assembly and the code say beyond the scores: the kernel died, output
     cut, duplicated answers, bounds hit, a written answer to grade by hand, integrity; after
     the kernel's own flags."""
+    from ..checks.integrity import static_flags
     from . import sandbox as sb
-    from .integrity import static_flags
 
     flags = list(kernel_flags)
     if run.kernel_died:

@@ -16,7 +16,7 @@ For each student and notebook (:func:`autograder.grading.notebook.grade_notebook
 4. **judge** (grader process, after the kernel is gone): the same test cells run again on the
    student's outcomes, as plain data; each test cell scores its points when every check in it
    passes; no data means 0 for that cell; cells that finished before a crash keep their points;
-5. **integrity** by static analysis of the submitted code (:mod:`autograder.grading.integrity`):
+5. **integrity** by static analysis of the submitted code (:mod:`autograder.checks.integrity`):
    flags, never lost points;
 6. the notebook as graded (feedback: the student's cells and outputs, the visible test code and
    each test's verdict) is rendered to HTML (:mod:`autograder.grading.feedback`).
@@ -43,7 +43,7 @@ from .feedback import set_notes
 from .intake import Submission, intake
 from .notebook import GradeOptions, kernel_library
 from .results import NotebookResult, not_graded
-from .run_control import out_lock, stops_deferred, terminate_as_interrupt
+from .run_control import out_lock, replace_file, stops_deferred, terminate_as_interrupt
 from .source import Assignment, load_assignment, solutions_for
 from .workers import run_workers
 
@@ -68,6 +68,7 @@ def grade_submissions(course: Path, assignment: str, submissions: Path, out: Pat
     and started again with the same SUBMISSIONS and OUT grades only the students not yet
     recorded.
     """
+    from ..checks.cases import HIDDEN_SEED_ENV
     from . import mathjax
     from .gradebook import ClassGradebook
 
@@ -77,7 +78,7 @@ def grade_submissions(course: Path, assignment: str, submissions: Path, out: Pat
     _check_folders(submissions, out, work)
     _check_sandbox(opts)
     if opts.seed is None:
-        opts = dataclasses.replace(opts, seed=os.environ.get("ROTATIONS_HIDDEN_SEED") or None)
+        opts = dataclasses.replace(opts, seed=os.environ.get(HIDDEN_SEED_ENV) or None)
     out.mkdir(parents=True, exist_ok=True)
     with out_lock(out), terminate_as_interrupt():
         # the course's MathJax beside the feedback pages (formulas typeset offline)
@@ -187,7 +188,6 @@ def _write_feedback(out: Path, student: str, nb: str, html: str | None, info,
                     row: NotebookResult) -> None:
     from html import escape
 
-    from ..report import replace_file
 
     dest = out / "feedback" / student / info.name  # nbgrader's layout (generate_feedback's)
     if html:

@@ -1,9 +1,9 @@
 """The one record of a grading result, from a test cell to a notebook to a row of
 ``grades.csv``.  :func:`autograder.grading.notebook.grade_notebook` makes it (the judge in the
 grader process, after the student's kernel is gone); the CSV and reports
-(:mod:`autograder.report`), the class gradebook (:mod:`autograder.grading.gradebook`), the
-nbgrader judge (:mod:`autograder.nbgrader_ext`) and the self-check (:mod:`autograder.selfcheck`)
-all read it.
+(:mod:`autograder.reports.grades`), the class gradebook (:mod:`autograder.grading.gradebook`),
+the nbgrader judge (:mod:`autograder.nbgrader.preprocessors`) and the self-check
+(:mod:`autograder.selfcheck`) all read it.
 """
 
 from __future__ import annotations

@@ -1,17 +1,19 @@
-"""One ``grade`` run per OUT folder (:func:`out_lock`), and how a run stops: SIGTERM as
-Ctrl-C, and both deferred while nbgrader works in this process."""
+"""One ``grade`` run per OUT folder (:func:`out_lock`); how a run stops (SIGTERM as Ctrl-C, and
+both deferred while nbgrader works in this process); how it writes a file of OUT (whole or not
+at all: :func:`replace_file`)."""
 
 from __future__ import annotations
 
 import contextlib
 import os
 import signal
+import tempfile
 import time
 from pathlib import Path
 
 from ..course import UsageError
 
-__all__ = ["LOCK_FILE", "out_lock", "stops_deferred", "terminate_as_interrupt"]
+__all__ = ["LOCK_FILE", "out_lock", "replace_file", "stops_deferred", "terminate_as_interrupt"]
 
 
 #: The lock file of an OUT folder that a ``grade`` run is writing (it holds the run's pid).
@@ -84,3 +86,16 @@ def _in_main_thread() -> bool:
     return threading.current_thread() is threading.main_thread()
 
 
+def replace_file(path: Path, text: str) -> None:
+    """Write ``path`` atomically: a failure (a full disk) leaves the previous file whole."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        os.fchmod(fd, 0o644)  # readable as a plainly written file would be
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise

@@ -39,7 +39,7 @@ class SourceNotebook:
 
 @dataclass
 class Assignment:
-    """The assignment as the grader knows it (also what :mod:`autograder.report` reads)."""
+    """The assignment as the grader knows it (also what :mod:`autograder.reports.grades` reads)."""
 
     name: str
     folder: Path
@@ -68,7 +68,7 @@ def load_source_notebook(path: Path, released: Path | None, visible_only: bool =
 
     nb = nbformat.read(path, as_version=4)
     rel = nbformat.read(released, as_version=4) if released and released.exists() else None
-    from .integrity import forbidden_in
+    from ..checks.integrity import forbidden_in
 
     tests, known, stubs, manual, forbidden, rel_cells = [], {}, {}, [], [], {}
     for cell in nb.cells:

@@ -105,8 +105,8 @@ def test_matrix_from_axis_angle_mistakes():
 
 
 # ------------------------------------------------ assignment 05: new cases, checks, diagnoses
-from autograder.cases import rounding_cases  # noqa: E402
 from autograder.checks import check_equivalent_pairs, check_rotation_angle_between  # noqa: E402
+from autograder.checks.cases import rounding_cases  # noqa: E402
 
 
 def test_rounding_cases_leave_the_arccos_domain_but_are_rotations():

@@ -243,7 +243,7 @@ def test_a_number_given_as_a_string_is_wrong():
 
 
 def test_an_angle_just_outside_its_range_is_printed_with_enough_digits():
-    from autograder.compare import euler_range_problems
+    from autograder.checks.compare import euler_range_problems
 
     (problem,) = euler_range_problems([0.1, np.pi / 2 + 2e-12, 0.2], "xyz")
     assert repr(np.pi / 2 + 2e-12) in problem and "1.5707963267948966" in problem

@@ -10,10 +10,9 @@ import numpy as np
 import pytest
 
 import rotations
-from autograder import capture, cases, compare
-from autograder.checks import check_integrity, check_rot_x, check_rot_z
-from autograder.grading import integrity
-from autograder.grading.integrity import static_flags
+from autograder.checks import cases, check_integrity, check_rot_x, check_rot_z, compare, integrity
+from autograder.checks.integrity import static_flags
+from autograder.kernel import capture
 
 
 # ------------------------------------------------------------------------------------ cases
@@ -195,7 +194,7 @@ def calls_a_cheating_helper(a, b):
 
 
 def uses_autograder(theta):
-    from autograder.cases import rng
+    from autograder.checks.cases import rng
 
     return rng("x").normal()
 

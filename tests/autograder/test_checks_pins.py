@@ -12,10 +12,10 @@ import pytest
 import sympy as sp
 
 import rotations
-from autograder.cases import Case
 from autograder.checks import CheckFailed, check_euler_from_matrix, check_symbolic_equal
 from autograder.checks._core import judge_array
-from autograder.compare import (
+from autograder.checks.cases import Case
+from autograder.checks.compare import (
     ANGLE_RANGE_SLACK,
     MATRIX_ATOL,
     axis_angle_rotation_error,

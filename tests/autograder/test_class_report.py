@@ -1,4 +1,4 @@
-"""The class report (autograder/grading/class_report.py): who passed each task, and the others'
+"""The class report (autograder/reports/class_report.py): who passed each task, and the others'
 diagnosed mistakes, from a class graded by ``python -m autograder grade``."""
 
 from __future__ import annotations
@@ -10,9 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from autograder import diagnose
-from autograder.grading.class_report import OTHER
-from autograder.grading.class_report import diagnose as name_mistake
+from autograder.checks import diagnose
+from autograder.reports.class_report import OTHER
+from autograder.reports.class_report import diagnose as name_mistake
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import synthetic_results as synth  # noqa: E402

@@ -21,7 +21,7 @@ from autograder.grading.pipeline import WORK_MARKER
 from autograder.grading.results import CellResult, NotebookResult
 from autograder.grading.source import Assignment, SourceNotebook
 from autograder.grading.submission import changed_test_cells, read_notebook_file
-from autograder.report import (
+from autograder.reports.grades import (
     GRADES_COLUMNS,
     pass_rates,
     spreadsheet_safe,

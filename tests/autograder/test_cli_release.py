@@ -16,7 +16,7 @@ import pytest
 from autograder.cli import main
 from autograder.course import REPO_ROOT, assignments
 from autograder.grading.cells import cell_role, nbgrader_meta
-from autograder.release import differences, release
+from autograder.nbgrader.release import differences, release
 
 ASSIGNMENTS = assignments(REPO_ROOT)
 PILOT = "00-rotation-matrices"

@@ -1,4 +1,4 @@
-"""Export of the class gradebook (autograder.grading.export, ``python -m autograder export``,
+"""Export of the class gradebook (autograder.reports.export, ``python -m autograder export``,
 and nbgrader's own ``nbgrader export``): every student has a row, an assignment not handed in
 is an empty cell, a manual grade counts."""
 
@@ -18,9 +18,9 @@ from nbgrader.api import Gradebook
 sys.path.insert(0, str(Path(__file__).parent))
 import synthetic_results as synth  # noqa: E402
 
-from autograder.grading.export import export, read_table, rows  # noqa: E402
 from autograder.grading.gradebook import ClassGradebook  # noqa: E402
 from autograder.grading.roster import read_roster  # noqa: E402
+from autograder.reports.export import export, read_table, rows  # noqa: E402
 
 PILOT = synth.PILOT
 SECOND = "zz-second"
@@ -119,8 +119,8 @@ def test_a_canvas_roster_with_assignment_ids_names_the_columns_canvas_matches(co
 
 @pytest.mark.parametrize("fmt", ["csv", "canvas", "moodle"])
 def test_no_exported_cell_is_a_spreadsheet_formula(fmt):
-    from autograder.grading.export import Table
     from autograder.grading.roster import Student
+    from autograder.reports.export import Table
 
     evil = ["=HYPERLINK(\"http://evil\",\"x\")", "+SUM(1)", "-2+3", "@cmd", "\t=1"]
     students = [Student(f"s{i}", first_name=e, last_name=e, email=e, lms_user_id=e,

@@ -106,7 +106,7 @@ def test_a_class_is_recorded_for_nbgrader_and_formgrader(book, corpus):
 def test_formgrader_sees_the_submissions(book, corpus):
     """nbgrader's server-side API (what formgrader's pages call) finds each submission
     autograded, with its score and the notebook on disk."""
-    from autograder.course import nbgrader_api, nbgrader_config
+    from autograder.nbgrader.api import nbgrader_api, nbgrader_config
 
     run = book.begin_run(PILOT, "fg")
     book.record_student(run, [synth.result(corpus, "ada", 1.0)])

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 import sympy as sp
 
+from autograder.checks.integrity import forbidden_in, static_flags
 from autograder.grading.assemble import assemble
-from autograder.grading.integrity import forbidden_in, static_flags
 from autograder.grading.judge import judge_cell, plan_cell, split_hidden, student_names
 from autograder.kernel.decode import DecodeError, Opaque, decode, parse_srepr
 from autograder.kernel.encode import encode

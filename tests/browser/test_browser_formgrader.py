@@ -106,7 +106,7 @@ def test_formgrader_shows_the_class_and_saves_a_manual_grade_that_the_export_hol
     errors = [e for e in lab.page_errors if e != "MathJax is not defined"]
     assert not errors, errors
 
-    from autograder.grading.export import export
+    from autograder.reports.export import export
 
     path = lab.server.root / "export-canvas.csv"
     # one row per student of the gradebook (the served course is shared by the browser tests,

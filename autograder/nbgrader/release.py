@@ -15,17 +15,8 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from .course import (
-    RELEASE_DIR,
-    SOURCE_DIR,
-    WORK_RELEASE,
-    WORK_SOURCE,
-    UsageError,
-    assignments,
-    nbgrader_api,
-    nbgrader_config,
-    require_assignment,
-)
+from ..course import RELEASE_DIR, SOURCE_DIR, UsageError, assignments, require_assignment
+from .api import WORK_RELEASE, WORK_SOURCE, nbgrader_api, nbgrader_config
 
 #: Files never copied from a source folder into a release.
 IGNORED = shutil.ignore_patterns(".ipynb_checkpoints", "__pycache__", "*.pyc", ".DS_Store",

@@ -49,7 +49,7 @@ from nbformat.notebooknode import NotebookNode
 from nbgrader.preprocessors import NbGraderPreprocessor
 from traitlets import Bool, Integer, List
 
-from .grading.cells import nbgrader_meta
+from ..grading.cells import nbgrader_meta
 
 __all__ = ["CanonicalReleaseMetadata", "DropInstructorNotes", "RepairCellMetadata",
            "SandboxedJudge", "TolerantNotebookExporter"]
@@ -113,7 +113,7 @@ class DropInstructorNotes(NbGraderPreprocessor):
     """Remove the grader's cell for the instructor from a student's feedback."""
 
     def preprocess(self, nb, resources):
-        from .grading.feedback import without_instructor_notes
+        from ..grading.feedback import without_instructor_notes
 
         return without_instructor_notes(nb), resources
 
@@ -122,7 +122,7 @@ class DropInstructorNotes(NbGraderPreprocessor):
 def _assignment(course: str, assignment: str, stamp: tuple):
     """The assignment as the grader reads it and the model solution's namespaces (planned
     against), kept while the source files are unchanged (``stamp``)."""
-    from .grading.source import load_assignment, solutions_for
+    from ..grading.source import load_assignment, solutions_for
 
     info = load_assignment(Path(course), assignment)
     return info, solutions_for(info)
@@ -156,10 +156,11 @@ class SandboxedJudge(NbGraderPreprocessor):
     def preprocess(self, nb, resources):
         from nbgrader.coursedir import CourseDirectory
 
-        from .course import SEED_ENV, SOURCE_DIR
-        from .grading.gradebook import ClassGradebook
-        from .grading.notebook import GradeOptions
-        from .grading.sandbox import sandbox_available
+        from ..checks.cases import HIDDEN_SEED_ENV
+        from ..course import SOURCE_DIR
+        from ..grading.gradebook import ClassGradebook
+        from ..grading.notebook import GradeOptions
+        from ..grading.sandbox import sandbox_available
 
         ids = resources["nbgrader"]
         student, assignment, name = ids["student"], ids["assignment"], ids["notebook"]
@@ -182,7 +183,7 @@ class SandboxedJudge(NbGraderPreprocessor):
             raise RuntimeError(f"{name}.ipynb is not a notebook of {assignment} in {source}")
         submitted = Path(coursedir.format_path(coursedir.submitted_directory, student,
                                                assignment)) / f"{name}.ipynb"
-        opts = GradeOptions(jobs=1, seed=os.environ.get(SEED_ENV) or None,
+        opts = GradeOptions(jobs=1, seed=os.environ.get(HIDDEN_SEED_ENV) or None,
                             cell_timeout=self.cell_timeout,
                             notebook_timeout=self.notebook_timeout, progress=False,
                             sandbox=sandboxed, hide=(str(root), *self.hide))
@@ -207,9 +208,9 @@ class SandboxedJudge(NbGraderPreprocessor):
 def _judge(info, name: str, student: str, submitted: Path, opts, solution):
     """Grade the handed-in file as ``grade`` grades one notebook; a submission that cannot be
     graded gets the release with every test at 0 and the reason."""
-    from .grading.feedback import not_graded_notebook, set_notes
-    from .grading.notebook import grade_notebook, kernel_library
-    from .grading.submission import changed_test_cells, prepare_submission, read_notebook_file
+    from ..grading.feedback import not_graded_notebook, set_notes
+    from ..grading.notebook import grade_notebook, kernel_library
+    from ..grading.submission import changed_test_cells, prepare_submission, read_notebook_file
 
     src = info.sources[name]
     flags: list[str] = [] if opts.sandbox else ["unsandboxed"]
@@ -238,7 +239,7 @@ def _judge(info, name: str, student: str, submitted: Path, opts, solution):
 
 def _failed(info, name, student, status, detail, flags, opts, not_graded_notebook):
     """A notebook that cannot be graded: every test cell at 0, the release as its notebook."""
-    from .grading.results import CellResult, not_graded
+    from ..grading.results import CellResult, not_graded
 
     src = info.sources[name]
     result = not_graded(student, info, name, status, flags, detail)

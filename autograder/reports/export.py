@@ -23,7 +23,7 @@ Formats (:data:`FORMATS`):
   ``Email address`` to the user, and each assignment column to its grade item.
 
 No cell is ever a spreadsheet formula: text that starts with ``=``, ``+``, ``-`` or ``@`` (a
-name a student chose) gets a leading ``'`` (:func:`autograder.report.spreadsheet_safe`).
+name a student chose) gets a leading ``'`` (:func:`autograder.reports.grades.spreadsheet_safe`).
 """
 
 from __future__ import annotations
@@ -38,8 +38,8 @@ import sqlalchemy as sa
 from nbgrader import api as nbapi
 from sqlalchemy.orm import Session
 
-from .gradebook import make_engine
-from .roster import Student, loose_key
+from ..grading.gradebook import make_engine
+from ..grading.roster import Student, loose_key
 
 FORMATS = ("csv", "canvas", "moodle")
 
@@ -101,7 +101,7 @@ def rows(table: Table, fmt: str, canvas_ids: dict[str, str] | None = None) -> li
     """The exported rows, header first, every cell safe for a spreadsheet.  ``canvas_ids``:
     ``{loose_key(name): "Name (id)"}`` of a Canvas gradebook export (the column headers
     Canvas's import matches)."""
-    from ..report import spreadsheet_safe
+    from .grades import spreadsheet_safe
 
     return [[spreadsheet_safe(cell) for cell in row] for row in _rows(table, fmt, canvas_ids)]
 

@@ -1,7 +1,7 @@
 """The class report: for each task, the share of students who passed it and, for those who did
 not, which mistakes the checks diagnosed.
 
-The checks name a mistake in the message they give a student (``autograder/diagnose.py``: the
+The checks name a mistake in the message they give a student (``autograder/checks/diagnose.py``: the
 TRANSPOSE of the expected matrix, an angle read as DEGREES, a SCALAR-FIRST quaternion, fixed
 versus moving frame swapped, ...). This module reads a graded class in nbgrader's layout, the
 gradebook (scores per test cell) and ``autograded/<student>/<assignment>/<notebook>.ipynb`` (the
@@ -29,8 +29,8 @@ from pathlib import Path
 
 import nbformat
 
-from .cells import nbgrader_meta
-from .gradebook import DEFAULT_COURSE_ID
+from ..grading.cells import nbgrader_meta
+from ..grading.gradebook import DEFAULT_COURSE_ID
 
 #: The mistakes a check's message can name, most specific first: (label, pattern).
 _MISTAKES = (

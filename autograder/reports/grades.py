@@ -20,18 +20,16 @@ Student-controlled text (ids, file names in flags) is escaped for where it lands
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import io
-import os
 import re
 import statistics
-import tempfile
 from collections import Counter, defaultdict
 from pathlib import Path
 
-from .grading.results import STATUSES, NotebookResult
-from .grading.source import Assignment
+from ..grading.results import STATUSES, NotebookResult
+from ..grading.run_control import replace_file
+from ..grading.source import Assignment
 
 #: Between the flags of one row in ``grades.csv``.
 FLAG_SEPARATOR = " | "
@@ -70,21 +68,6 @@ def markdown_text(value) -> str:
 def _one_line(value) -> str:
     """A log field on one line: newlines, tabs and other control characters escaped."""
     return re.sub(r"[\x00-\x1f\x7f]", lambda m: repr(m.group())[1:-1], str(value))
-
-
-def replace_file(path: Path, text: str) -> None:
-    """Write ``path`` atomically: a failure (a full disk) leaves the previous file whole."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        os.fchmod(fd, 0o644)  # readable as a plainly written file would be
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
 
 
 def _csv_text(header, records) -> str:
