@@ -40,7 +40,6 @@ from .cases import Case
 from .compare import MATRIX_ATOL, ROTATION_ATOL, UNIT_ATOL, matrix_error
 
 __all__ = [
-    "angles_in_degrees",
     "exception_message",
     "first_match",
     "low_precision",
@@ -317,14 +316,6 @@ def first_match(got, alternatives, error=matrix_error, atol: float = MATRIX_ATOL
         if error(got, c) <= atol:
             return message
     return None
-
-
-def angles_in_degrees(got, reference, theta, atol: float = MATRIX_ATOL) -> str | None:
-    """Whether ``got`` is ``reference`` at theta read as degrees, or at theta in degrees."""
-    return first_match(got, [
-        (DEGREES_IN, lambda: reference(np.radians(theta))),
-        (DEGREES_OUT, lambda: reference(np.degrees(theta))),
-    ], atol=atol)
 
 
 def not_a_rotation(got) -> str | None:
