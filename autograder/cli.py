@@ -214,7 +214,7 @@ def cmd_grade(args) -> int:
                         notebook_timeout=args.notebook_timeout, progress=not args.no_progress,
                         sandbox=not args.no_sandbox, limits=_limits(args), db_url=args.db,
                         roster=args.roster, resume=not args.no_resume)
-    from .grading.gradebook import GradebookError
+    from .grading.gradebook_db import GradebookError
     from .grading.intake import IntakeError
     from .grading.roster import RosterError
 
@@ -266,7 +266,7 @@ def _os_error(exc: OSError, out: Path) -> str:
 def cmd_export(args) -> int:
     from sqlalchemy.engine import make_url
 
-    from .grading.gradebook import describe_url
+    from .grading.gradebook_db import describe_url
     from .grading.roster import RosterError, canvas_assignment_ids, read_roster
     from .reports.export import export
 

@@ -12,18 +12,7 @@ it; a few tables of this module (``rotations_*``) sit beside them in the same da
 - ``rotations_history``: every score ever recorded, cell by cell and run by run: a re-grade
   replaces the autograded scores in nbgrader's tables, the previous ones stay here.
 
-Rules (those of ``nbgrader autograde``, which a re-grade follows):
-
-- A test cell's ``auto_score`` is the judge's score (capped to [0, points]); a test cell the
-  judge returned nothing for scores 0.  A manual grade (``manual_score``), extra credit and a
-  manual comment that an instructor entered are never touched; when a re-grade changes the
-  auto score under a manual grade, the cell is marked for review (``needs_manual_grade``).
-- A manually graded answer left as released scores 0 ("No response."), otherwise it waits for
-  the instructor (``auto_score`` None, ``needs_manual_grade``): ``nbgrader.utils.determine_grade``.
-- A solution cell's automatic comment is "No response." when the student left it as released,
-  else the judge's messages for the test cells that follow it.
-- A ``missing`` notebook creates no submission (exports show an empty score); it never deletes
-  one recorded by an earlier run (a late submission graded alone leaves the others alone).
+The rules a re-grade follows are :mod:`.gradebook_nbgrader`'s; the tables :mod:`.gradebook_db`'s.
 
 One student is one transaction: a kill leaves the gradebook with that student wholly recorded
 or not at all.  Writers serialize: on SQLite each transaction starts with ``BEGIN IMMEDIATE``
@@ -54,156 +43,46 @@ import datetime
 import hashlib
 import json
 import os
-import shutil
 import socket
-import tempfile
 import time
 import uuid
 from collections.abc import Iterable
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import sqlalchemy as sa
-from nbformat.v4 import nbjson
 from nbgrader import api as nbapi
-from nbgrader import utils as nbutils
-from sqlalchemy import event
-from sqlalchemy.engine import make_url
 from sqlalchemy.exc import DatabaseError, IntegrityError, OperationalError
 from sqlalchemy.orm import Session
 
-from .cells import cell_role, nbgrader_meta
+from .gradebook_db import (
+    DEFAULT_BUSY_TIMEOUT,
+    DEFAULT_COURSE_ID,
+    HISTORY,
+    META,
+    RESULTS,
+    RETRIES,
+    RUN_STUDENTS,
+    RUNS,
+    SCHEMA_LOCK,
+    SOURCES,
+    GradebookBusy,
+    GradebookError,
+    Run,
+    default_db_url,
+    describe_url,
+    lock_key,
+    make_engine,
+    utcnow,
+)
+from .gradebook_nbgrader import (
+    complete_submission,
+    ensure_student,
+    generated_layout,
+    write_assignment,
+    write_notebook_files,
+    write_scores,
+)
 from .results import NotebookResult
-
-#: nbgrader's course id for the class (formgrader's ``CourseDirectory.course_id``).
-DEFAULT_COURSE_ID = "rotation-course"
-#: Seconds a writer waits for another writer on SQLite before it stops.
-DEFAULT_BUSY_TIMEOUT = 60.0
-#: Attempts of one student's transaction on PostgreSQL conflicts (deadlock, duplicate insert).
-RETRIES = 5
-#: Folder of the course root that keeps the graded notebooks a re-grade replaced.
-HISTORY_DIR = ".history"
-
-META = sa.MetaData()
-RUNS = sa.Table(
-    "rotations_run", META,
-    sa.Column("id", sa.String(32), primary_key=True),
-    sa.Column("assignment", sa.String(128), nullable=False),
-    sa.Column("key", sa.String(1024), nullable=False),
-    sa.Column("started_at", sa.DateTime, nullable=False),
-    sa.Column("finished_at", sa.DateTime),
-    sa.Column("host", sa.String(255)),
-    sa.Column("pid", sa.Integer),
-)
-RUN_STUDENTS = sa.Table(
-    "rotations_run_student", META,
-    sa.Column("run_id", sa.String(32), sa.ForeignKey("rotations_run.id"), primary_key=True),
-    sa.Column("student_id", sa.String(128), primary_key=True),
-    sa.Column("recorded_at", sa.DateTime, nullable=False),
-)
-RESULTS = sa.Table(
-    "rotations_result", META,
-    sa.Column("student_id", sa.String(128), primary_key=True),
-    sa.Column("assignment", sa.String(128), primary_key=True),
-    sa.Column("notebook", sa.String(128), primary_key=True),
-    sa.Column("run_id", sa.String(32)),
-    sa.Column("status", sa.String(16), nullable=False),
-    sa.Column("score", sa.Float),
-    sa.Column("max_score", sa.Float),
-    sa.Column("flags", sa.Text, nullable=False, default="[]"),
-    sa.Column("recorded_at", sa.DateTime, nullable=False),
-)
-HISTORY = sa.Table(
-    "rotations_history", META,
-    sa.Column("id", sa.Integer, primary_key=True, autoincrement=True),
-    sa.Column("run_id", sa.String(32)),
-    sa.Column("recorded_at", sa.DateTime, nullable=False),
-    sa.Column("student_id", sa.String(128), nullable=False),
-    sa.Column("assignment", sa.String(128), nullable=False),
-    sa.Column("notebook", sa.String(128), nullable=False),
-    #: the test cell, or "" for the notebook as a whole (score, status, flags)
-    sa.Column("grade_id", sa.String(128), nullable=False),
-    sa.Column("status", sa.String(16)),
-    sa.Column("auto_score", sa.Float),
-    sa.Column("max_score", sa.Float),
-    sa.Column("message", sa.Text),
-    sa.Column("flags", sa.Text),
-)
-SOURCES = sa.Table(
-    "rotations_assignment_source", META,
-    sa.Column("assignment", sa.String(128), primary_key=True),
-    sa.Column("fingerprint", sa.String(64), nullable=False),
-    sa.Column("recorded_at", sa.DateTime, nullable=False),
-)
-
-#: Advisory lock key of schema creation and assignment recording on PostgreSQL.
-_SCHEMA_LOCK = 0x526F7461  # "Rota"
-
-
-class GradebookError(RuntimeError):
-    """The gradebook cannot take what it was given (the message says what and why)."""
-
-
-class GradebookBusy(GradebookError):
-    """Another grader holds the SQLite gradebook for longer than the busy timeout."""
-
-
-@dataclass
-class Run:
-    """One grading run of one assignment.  ``recorded`` holds the students it has recorded
-    already (not empty when the run is a resumed one)."""
-
-    id: str
-    assignment: str
-    key: str
-    resumed: bool = False
-    recorded: set[str] = field(default_factory=set)
-
-
-def _now() -> datetime.datetime:
-    return datetime.datetime.now(datetime.UTC).replace(tzinfo=None)
-
-
-def _lock_key(*parts: str) -> int:
-    """A signed 64-bit advisory lock key from text (PostgreSQL's bigint)."""
-    digest = hashlib.sha1("\0".join(parts).encode()).digest()
-    return int.from_bytes(digest[:8], "big", signed=True)
-
-
-def default_db_url(course_root: Path) -> str:
-    """``sqlite:///<course_root>/gradebook.db``."""
-    return f"sqlite:///{Path(course_root).resolve() / 'gradebook.db'}"
-
-
-def describe_url(url: str) -> str:
-    """The URL without its password, for messages."""
-    return make_url(url).render_as_string(hide_password=True)
-
-
-def make_engine(db_url: str, busy_timeout: float = DEFAULT_BUSY_TIMEOUT,
-                readonly: bool = False) -> sa.Engine:
-    """An engine whose transactions serialize writers: ``BEGIN IMMEDIATE`` on SQLite (the write
-    lock is taken at the start, waiting ``busy_timeout`` seconds for another writer, so two
-    writers can never deadlock half-way), plain transactions elsewhere.  ``readonly``: a
-    reader's engine (plain transactions, never the write lock)."""
-    url = make_url(db_url)
-    if url.get_backend_name() == "sqlite":
-        if url.database and url.database != ":memory:":
-            Path(url.database).parent.mkdir(parents=True, exist_ok=True)
-        engine = sa.create_engine(url, connect_args={"timeout": float(busy_timeout)})
-        if readonly:
-            return engine
-
-        @event.listens_for(engine, "connect")
-        def _no_driver_transactions(dbapi_connection, _record):
-            dbapi_connection.isolation_level = None  # SQLAlchemy's recipe: we emit BEGIN
-
-        @event.listens_for(engine, "begin")
-        def _begin_immediate(conn):
-            conn.exec_driver_sql("BEGIN IMMEDIATE")
-
-        return engine
-    return sa.create_engine(url, pool_pre_ping=True)
 
 
 class ClassGradebook:
@@ -279,7 +158,7 @@ class ClassGradebook:
     def _create_schema(self, session: Session) -> None:
         conn = session.connection()
         if self.postgres:
-            conn.execute(sa.text("SELECT pg_advisory_xact_lock(:k)"), {"k": _SCHEMA_LOCK})
+            conn.execute(sa.text("SELECT pg_advisory_xact_lock(:k)"), {"k": SCHEMA_LOCK})
         fresh = not sa.inspect(conn).has_table("alembic_version")
         nbapi.Base.metadata.create_all(conn)
         META.create_all(conn)
@@ -315,46 +194,17 @@ class ClassGradebook:
                                  .where(SOURCES.c.assignment == assignment)).scalar()
         if known == fingerprint:
             return False
-        layout = _generated_layout(source_folder, assignment)
-        self._transaction(self._write_assignment, assignment, layout, fingerprint,
-                          what=f"recording assignment {assignment}", lock=_SCHEMA_LOCK)
+        layout = generated_layout(source_folder, assignment)
+        self._transaction(write_assignment, self.course_id, assignment, layout, fingerprint,
+                          what=f"recording assignment {assignment}", lock=SCHEMA_LOCK)
         return True
-
-    def _write_assignment(self, s: Session, assignment: str, layout: dict, fingerprint: str):
-        asg = s.query(nbapi.Assignment).filter_by(name=assignment).one_or_none()
-        if asg is None:
-            asg = nbapi.Assignment(name=assignment, course_id=self.course_id)
-            s.add(asg)
-        for nb_name, info in layout.items():
-            nb = s.query(nbapi.Notebook).filter_by(name=nb_name, assignment=asg).one_or_none()
-            if nb is None:
-                nb = nbapi.Notebook(name=nb_name, assignment=asg)
-                s.add(nb)
-            nb.kernelspec = info["kernelspec"]
-            _sync_cells(s, nb, nbapi.GradeCell, info["grade"], ("max_score", "cell_type"))
-            _sync_cells(s, nb, nbapi.SolutionCell, info["solution"], ())
-            _sync_cells(s, nb, nbapi.TaskCell, info["task"], ("max_score", "cell_type"))
-            _sync_cells(s, nb, nbapi.SourceCell, info["source"],
-                        ("cell_type", "locked", "source", "checksum"))
-        s.flush()
-        for nb in list(asg.notebooks):
-            if nb.name not in layout:
-                if nb.submissions:
-                    raise GradebookError(
-                        f"notebook {nb.name} of {assignment} is gone from the source but "
-                        f"{len(nb.submissions)} students have it graded; put it back or "
-                        "remove their submissions first")
-                s.delete(nb)
-        s.execute(SOURCES.delete().where(SOURCES.c.assignment == assignment))
-        s.execute(SOURCES.insert().values(assignment=assignment, fingerprint=fingerprint,
-                                          recorded_at=_now()))
 
     def record_students(self, students: Iterable[dict]) -> None:
         """Add or update students (``id`` and optionally ``first_name``, ``last_name``,
         ``email``, ``lms_user_id``: the roster), in one transaction."""
         def work(s: Session):
             for info in students:
-                student = _ensure_student(s, str(info["id"]))
+                student = ensure_student(s, str(info["id"]))
                 for key in ("first_name", "last_name", "email", "lms_user_id"):
                     if info.get(key):
                         setattr(student, key, str(info[key]))
@@ -378,7 +228,7 @@ class ClassGradebook:
 
         def work(s: Session):
             s.execute(RUNS.insert().values(id=run.id, assignment=assignment, key=key,
-                                           started_at=_now(), host=socket.gethostname(),
+                                           started_at=utcnow(), host=socket.gethostname(),
                                            pid=os.getpid()))
         self._transaction(work, what="starting a run")
         return run
@@ -393,7 +243,7 @@ class ClassGradebook:
     def finish_run(self, run: Run) -> None:
         """Mark the run finished: a later run with the same key is a re-grade, not a resume."""
         def work(s: Session):
-            s.execute(RUNS.update().where(RUNS.c.id == run.id).values(finished_at=_now()))
+            s.execute(RUNS.update().where(RUNS.c.id == run.id).values(finished_at=utcnow()))
         self._transaction(work, what="finishing a run")
 
     # -- one student -------------------------------------------------------------------------
@@ -415,49 +265,15 @@ class ClassGradebook:
                 raise ValueError(
                     f"record_student takes one student's results of {run.assignment}; got "
                     f"{r.student_id}/{r.assignment} beside {student}/{run.assignment}")
-        timestamp = timestamp or _now()
+        timestamp = timestamp or utcnow()
         self._transaction(self._write_student, run, student, results, timestamp,
                           submitted or {}, what=f"recording {student}",
-                          lock=_lock_key(run.assignment, student))
-
-    def _write_files(self, run: Run, student: str, results: list[NotebookResult],
-                     submitted: dict[str, Path], timestamp: datetime.datetime) -> None:
-        """The graded and the submitted notebooks, each replaced atomically (a kill leaves the
-        previous file or the new one, never half of one).  A graded notebook that a re-grade
-        replaces is kept in ``<course>/.history/<run>/<student>/<assignment>/``."""
-        assignment = run.assignment
-        for r in results:
-            if r.status == "missing":
-                continue
-            old = self.course_root / "autograded" / student / assignment / f"{r.notebook}.ipynb"
-            keep = self.course_root / HISTORY_DIR / run.id / student / assignment / old.name
-            if old.exists() and not keep.exists():
-                keep.parent.mkdir(parents=True, exist_ok=True)
-                os.replace(old, keep)
-            if r.executed is None:
-                continue  # invalid: nothing to show in formgrader
-            # one serialisation, without nbformat.write's validation (a third of the time)
-            text = nbjson.writes(r.executed)
-            for step in ("autograded", "submitted"):
-                folder = self.course_root / step / student / assignment
-                folder.mkdir(parents=True, exist_ok=True)
-                dest = folder / f"{r.notebook}.ipynb"
-                fd, tmp = tempfile.mkstemp(dir=folder, prefix=".tmp-", suffix=".ipynb")
-                with os.fdopen(fd, "w", encoding="utf-8") as fh:
-                    if step == "submitted" and r.notebook in submitted:
-                        with open(submitted[r.notebook], encoding="utf-8") as src:
-                            shutil.copyfileobj(src, fh)
-                    else:
-                        fh.write(text)
-                os.replace(tmp, dest)
-                if step == "submitted":
-                    (folder / "timestamp.txt").write_text(
-                        timestamp.strftime("%Y-%m-%d %H:%M:%S.%f UTC") + "\n")
+                          lock=lock_key(run.assignment, student))
 
     def _write_student(self, s: Session, run: Run, student: str,
                        results: list[NotebookResult], timestamp: datetime.datetime,
                        submitted: dict[str, Path]) -> None:
-        now = _now()
+        now = utcnow()
         asg = s.query(nbapi.Assignment).filter_by(name=run.assignment).one_or_none()
         if asg is None:
             raise GradebookError(f"assignment {run.assignment} is not in the gradebook: call "
@@ -469,8 +285,8 @@ class ClassGradebook:
                     f"{student}: notebook {r.notebook} is not part of {run.assignment} "
                     f"(its notebooks: {', '.join(sorted(known))})")
         # the files under the student's lock, so that they and the rows are of one writer
-        self._write_files(run, student, results, submitted, timestamp)
-        _ensure_student(s, student)
+        write_notebook_files(self.course_root, run, student, results, submitted, timestamp)
+        ensure_student(s, student)
         handed_in = [r for r in results if r.status != "missing"]
         sub = (s.query(nbapi.SubmittedAssignment)
                .filter_by(assignment_id=asg.id, student_id=student).one_or_none())
@@ -479,7 +295,7 @@ class ClassGradebook:
                 sub = nbapi.SubmittedAssignment(assignment=asg, student_id=student)
                 s.add(sub)
             sub.timestamp = timestamp
-            _complete_submission(s, sub)
+            complete_submission(s, sub)
         for r in results:
             nb = next((n for n in asg.notebooks if n.name == r.notebook), None)
             if nb is None:
@@ -487,7 +303,7 @@ class ClassGradebook:
                     f"{student}: notebook {r.notebook} is not part of {run.assignment} "
                     f"(its notebooks: {', '.join(sorted(n.name for n in asg.notebooks))})")
             keep_previous = r.status == "missing" and sub is not None
-            cell_rows = [] if r.status == "missing" else self._write_scores(s, sub, nb, r)
+            cell_rows = [] if r.status == "missing" else write_scores(s, sub, nb, r)
             flags = list(r.flags) + (["missing-in-this-run:previous-submission-kept"]
                                      if keep_previous else [])
             if not keep_previous:
@@ -510,58 +326,13 @@ class ClassGradebook:
         s.execute(RUN_STUDENTS.insert().values(run_id=run.id, student_id=student,
                                                recorded_at=now))
 
-    def _write_scores(self, s: Session, sub, nb, r: NotebookResult) -> list[dict]:
-        """Set the auto scores and comments of one submitted notebook; the history rows."""
-        snb = next(x for x in sub.notebooks if x.notebook_id == nb.id)
-        grades = {g.cell_id: g for g in snb.grades}  # by id: no query per cell
-        comments = {c.cell_id: c for c in snb.comments}
-        answers = {c.name for c in nb.solution_cells}
-        judged = {c.grade_id: c for c in r.cells}
-        executed = _cells_by_id(r.executed)
-        rows = []
-        for cell in nb.grade_cells:
-            grade = grades[cell.id]
-            if cell.name in answers:  # a manually graded answer
-                mine = executed.get(cell.name)
-                new = 0.0 if mine is None else nbutils.determine_grade(mine)[0]
-                message = "No response." if new == 0.0 else ""
-            else:
-                res = judged.get(cell.name)
-                new = 0.0 if res is None else min(max(float(res.score), 0.0), cell.max_score)
-                message = "no result from this test" if res is None else res.message
-            previous = grade.auto_score
-            grade.auto_score = new
-            if grade.manual_score is not None:
-                if previous != new:
-                    grade.needs_manual_grade = True
-            else:
-                grade.needs_manual_grade = new is None
-            rows.append(dict(grade_id=cell.name, status=r.status, auto_score=new,
-                             max_score=float(cell.max_score), message=message, flags=None))
-        for cell in nb.task_cells:
-            grade = grades[cell.id]
-            if grade.manual_score is None:
-                grade.needs_manual_grade = True
-        for cell in list(nb.solution_cells) + list(nb.task_cells):
-            name, comment = cell.name, comments[cell.id]
-            mine = executed.get(name)
-            if mine is not None and not nbutils.is_task(mine) and (
-                    nbgrader_meta(mine).get("checksum")
-                    == nbutils.compute_checksum(mine)):
-                comment.auto_comment = "No response."
-            elif mine is None and r.executed is not None:
-                comment.auto_comment = "No response (the cell is not in the notebook)."
-            else:
-                comment.auto_comment = _messages_after(r.executed, name, judged) or None
-        return rows
-
     def record_verdict(self, run: Run, result: NotebookResult) -> None:
         """Record the judge's verdict on one notebook that ``nbgrader autograde`` graded: the
         latest status, score and flags (``rotations_result``) and the history rows, notebook
         and test cells (the result's ``detail``, why a notebook was not graded, is the
         notebook row's message).  nbgrader's own tables and files are written by its converter
         (``SaveAutoGrades`` scores the autograded notebook, which carries these verdicts)."""
-        now = _now()
+        now = utcnow()
         r = result
 
         def work(s: Session):
@@ -586,7 +357,7 @@ class ClassGradebook:
             s.execute(RUN_STUDENTS.insert().values(run_id=run.id, student_id=r.student_id,
                                                    recorded_at=now))
         self._transaction(work, what=f"recording {r.student_id}",
-                          lock=_lock_key(r.assignment, r.student_id))
+                          lock=lock_key(r.assignment, r.student_id))
 
     # -- reading ---------------------------------------------------------------------------
     def history(self, student: str | None = None, assignment: str | None = None) -> list[dict]:
@@ -610,113 +381,3 @@ class ClassGradebook:
         for row in rows:
             row["flags"] = json.loads(row["flags"] or "[]")
         return rows
-
-
-# -- helpers ---------------------------------------------------------------------------------
-def _ensure_student(s: Session, student_id: str):
-    student = s.get(nbapi.Student, student_id)
-    if student is None:
-        student = nbapi.Student(id=student_id)
-        s.add(student)
-        s.flush()
-    return student
-
-
-def _complete_submission(s: Session, sub) -> None:
-    """Every notebook of the assignment and every cell gets its row, as nbgrader's
-    ``Gradebook.add_submission`` makes them (also for cells added to the source later)."""
-    have = {x.notebook_id: x for x in sub.notebooks}
-    for notebook in sub.assignment.notebooks:
-        snb = have.get(notebook.id)
-        if snb is None:
-            snb = nbapi.SubmittedNotebook(notebook=notebook, assignment=sub)
-            s.add(snb)
-        graded = {g.cell_id for g in snb.grades}
-        commented = {c.cell_id for c in snb.comments}
-        for cell in list(notebook.grade_cells) + list(notebook.task_cells):
-            if cell.id not in graded:
-                s.add(nbapi.Grade(cell=cell, notebook=snb))
-        for cell in list(notebook.solution_cells) + list(notebook.task_cells):
-            if cell.id not in commented:
-                s.add(nbapi.Comment(cell=cell, notebook=snb))
-    s.flush()
-
-
-def _sync_cells(s: Session, nb, model, wanted: dict[str, dict], fields: tuple[str, ...]) -> None:
-    """Make the notebook's cells of one kind those of ``wanted`` (name -> field values)."""
-    have = {c.name: c for c in s.query(model).filter_by(notebook_id=nb.id)} if nb.id else {}
-    for name, values in wanted.items():
-        cell = have.get(name)
-        if cell is None:
-            cell = model(name=name, notebook=nb)
-            s.add(cell)
-        for key in fields:
-            setattr(cell, key, values[key])
-    for name, cell in have.items():
-        if name not in wanted:
-            graded = getattr(cell, "grades", None) or []
-            if graded:
-                raise GradebookError(
-                    f"cell {name} of {nb.name} is gone from the source but {len(graded)} "
-                    "students have a grade for it; put it back (with the same grade_id) or "
-                    "remove their submissions first")
-            for comment in list(getattr(cell, "comments", None) or []):
-                s.delete(comment)
-            s.delete(cell)
-
-
-def _generated_layout(source_folder: Path, assignment: str) -> dict[str, dict]:
-    """What nbgrader's ``generate_assignment`` records for the assignment, read back from a
-    throwaway gradebook: notebook -> {"kernelspec", "grade", "solution", "task", "source"}."""
-    from ..nbgrader.api import WORK_SOURCE, nbgrader_api, nbgrader_config
-    from ..nbgrader.release import IGNORED
-
-    with tempfile.TemporaryDirectory(prefix="autograder-gradebook-") as tmp:
-        work = Path(tmp)
-        shutil.copytree(source_folder, work / WORK_SOURCE / assignment, ignore=IGNORED)
-        (work / "exchange").mkdir()  # else nbgrader logs a CRITICAL "Unwritable directory"
-        api = nbgrader_api(nbgrader_config(work))
-        result = api.generate_assignment(assignment, force=True, create=True)
-        if not result.get("success"):
-            raise GradebookError(f"nbgrader generate_assignment failed for {assignment}:\n"
-                                 f"{result.get('log', '')}{result.get('error', '')}")
-        layout = {}
-        with nbapi.Gradebook(f"sqlite:///{work / 'gradebook.db'}") as gb:
-            for nb in gb.find_assignment(assignment).notebooks:
-                layout[nb.name] = {
-                    "kernelspec": nb.kernelspec,
-                    "grade": {c.name: {"max_score": c.max_score, "cell_type": c.cell_type}
-                              for c in nb.grade_cells},
-                    "solution": {c.name: {} for c in nb.solution_cells},
-                    "task": {c.name: {"max_score": c.max_score, "cell_type": c.cell_type}
-                             for c in nb.task_cells},
-                    "source": {c.name: {"cell_type": c.cell_type, "locked": c.locked,
-                                        "source": c.source, "checksum": c.checksum}
-                               for c in nb.source_cells},
-                }
-    return layout
-
-
-def _cells_by_id(nb) -> dict:
-    if nb is None:
-        return {}
-    return {nbgrader_meta(c)["grade_id"]: c for c in nb.cells if nbgrader_meta(c).get("grade_id")}
-
-
-def _messages_after(nb, name: str, judged: dict) -> str:
-    """The judge's messages for the test cells between the answer cell ``name`` and the next
-    answer cell: the comment formgrader shows beside the answer."""
-    if nb is None:
-        return ""
-    lines, inside = [], False
-    for cell in nb.cells:
-        role, gid = cell_role(cell), nbgrader_meta(cell).get("grade_id")
-        if role == "answer":
-            if inside:
-                break
-            inside = gid == name
-        elif inside and role == "test" and gid in judged:
-            res = judged[gid]
-            lines.append(f"{res.grade_id}: {res.score:g} / {res.points:g}"
-                         + (f" - {res.message.strip()}" if res.message.strip() else ""))
-    return "\n".join(lines)

@@ -30,7 +30,7 @@ from pathlib import Path
 import nbformat
 
 from ..grading.cells import nbgrader_meta
-from ..grading.gradebook import DEFAULT_COURSE_ID
+from ..grading.gradebook_db import DEFAULT_COURSE_ID
 
 #: The mistakes a check's message can name, most specific first: (label, pattern).
 _MISTAKES = (

@@ -38,7 +38,7 @@ import sqlalchemy as sa
 from nbgrader import api as nbapi
 from sqlalchemy.orm import Session
 
-from ..grading.gradebook import make_engine
+from ..grading.gradebook_db import make_engine
 from ..grading.roster import Student, loose_key
 
 FORMATS = ("csv", "canvas", "moodle")
