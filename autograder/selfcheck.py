@@ -17,10 +17,12 @@ from __future__ import annotations
 
 import re
 import textwrap
-from dataclasses import dataclass, field
 from pathlib import Path
 
+from .checks.integrity import closed_form_notes
 from .course import UsageError, ensure_tools_on_path
+from .grading.cells import cell_role, nbgrader_meta
+from .grading.results import CellResult
 
 #: Lines of a failure message shown per test cell.
 MESSAGE_LINES = 6
@@ -29,34 +31,6 @@ HIDDEN_TESTS_NOTE = (
     "These are the visible tests only. The grader also runs hidden tests (other random cases,\n"
     "batches and singular cases), so a full score here is necessary, not sufficient."
 )
-
-
-@dataclass
-class CellResult:
-    """The outcome of one graded test cell."""
-
-    grade_id: str
-    points: float
-    score: float
-    message: str = ""
-    ename: str = ""
-    stdout: list[str] = field(default_factory=list)
-    task: str = ""        # the heading of the task the cell tests ("Task 2: ...")
-    first_line: str = ""  # the test cell's first line (what it tests, in words)
-
-    @property
-    def passed(self) -> bool:
-        return self.score >= self.points
-
-
-def _nbgrader_meta(cell) -> dict:
-    return cell.get("metadata", {}).get("nbgrader", {}) or {}
-
-
-def is_test_cell(cell) -> bool:
-    """A code cell with points that is not a solution cell (nbgrader's autograded tests)."""
-    meta = _nbgrader_meta(cell)
-    return cell.get("cell_type") == "code" and bool(meta.get("grade")) and not meta.get("solution")
 
 
 #: Message lines shown even beyond the first ``MESSAGE_LINES`` (the checks' diagnosis).
@@ -112,7 +86,7 @@ def cell_errors(nb) -> list[str]:
     out = []
     tasks = task_headings(nb)
     for index, cell in enumerate(nb.cells):
-        if cell.cell_type != "code" or is_test_cell(cell):
+        if cell.cell_type != "code" or cell_role(cell) == "test":
             continue
         errors = [o for o in cell.get("outputs", []) if o.get("output_type") == "error"
                   and o.get("ename") != "NotebookTimeoutError"]  # not run: said in the note
@@ -120,7 +94,7 @@ def cell_errors(nb) -> list[str]:
             continue
         # a timed-out cell has the interrupt's KeyboardInterrupt and the timeout: say timeout
         output = next((o for o in errors if o.get("ename") == "CellTimeoutError"), errors[0])
-        gid = _nbgrader_meta(cell).get("grade_id")
+        gid = nbgrader_meta(cell).get("grade_id")
         where = (f"{tasks[index]}, " if tasks.get(index) else "") + (
             f"the cell that starts {_first_line(cell.source)!r}" if cell.source.strip() else
             "an empty cell") + (f" ({gid})" if gid else "")
@@ -129,35 +103,22 @@ def cell_errors(nb) -> list[str]:
     return out
 
 
-#: The grader's flag of a function an assignment does not allow (its closed-form tasks).
-_NOT_ALLOWED = re.compile(r"^integrity: uses (\S+) \(not allowed in this assignment\)$")
-
-
-def closed_form_notes(flags) -> list[str]:
-    """What the grader flags for the instructor about functions the assignment does not allow
-    (a general inverse where a task asks for the closed form), said to the learner too: it
-    costs no points by itself, and the task's test checks what the closed form is for."""
-    names = [m.group(1) for f in flags if (m := _NOT_ALLOWED.match(f))]
-    if not names:
-        return []
-    return [f"your code uses {', '.join(names)}, which this assignment does not allow where a "
-            "task asks for the closed form (see the notebook's 'Closed forms' paragraph): it is "
-            "reported to your instructor and costs no points by itself; the task's test checks "
-            "what the closed form is for"]
-
-
 def format_report(path: Path, results: list[CellResult], seconds: float, note: str = "",
-                  errors: list[str] | None = None) -> str:
-    """The text a learner reads: one line per test cell, messages indented, the score last."""
+                  errors: list[str] | None = None,
+                  about: dict[str, tuple[str, str]] | None = None) -> str:
+    """The text a learner reads: one line per test cell, messages indented, the score last.
+    ``about``: grade id -> (the heading of the task the cell tests, the cell's first line)."""
+    about = about or {}
     width = max([len(r.grade_id) for r in results] + [8])
     lines = [f"Self-check of {path} ({len(results)} graded test cells, ran in {seconds:.1f} s)", ""]
     for r in results:
         status = "pass" if r.passed else "FAIL"
-        task = f"  {r.task}" if r.task else ""
+        heading, first_line = about.get(r.grade_id, ("", ""))
+        task = f"  {heading}" if heading else ""
         lines.append(f"  {status}  {r.grade_id:<{width}}  {r.score:g} / {r.points:g}{task}")
         if not r.passed:
-            if r.first_line:
-                lines.append(f"        test: {r.first_line}")
+            if first_line:
+                lines.append(f"        test: {first_line}")
             lines.extend("        " + text for text in message_lines(r.message or "no message"))
     if errors:
         lines += ["", "Cells outside the tests that failed (fix these first):"]
@@ -175,7 +136,7 @@ def self_check(path: Path, timeout: int = 30, course: Path | None = None,
     """Run and score one notebook with the grader's pipeline (visible tests, public seed);
     returns (report text, score, max score)."""
     from .course import find_course
-    from .grading.pipeline import check_notebook
+    from .grading.check import check_notebook
 
     path = Path(path)
     if not path.is_file():
@@ -183,17 +144,16 @@ def self_check(path: Path, timeout: int = 30, course: Path | None = None,
     ensure_tools_on_path()
     result, info, nb_name, note = check_notebook(path, find_course(course, start=path),
                                                  timeout=timeout, sandbox=sandbox)
-    executed = result["executed"]
+    executed = result.executed
     tasks = task_headings(executed)
-    task_of = {_nbgrader_meta(c).get("grade_id"): tasks[i] for i, c in enumerate(executed.cells)}
-    results = [CellResult(gid, points, result["tests"][gid][0], result["messages"][gid],
-                          task=task_of.get(gid, ""), first_line=_first_line(source))
-               for gid, points, source in info.sources[nb_name].tests]
-    notes = [n for n in (note, result.get("detail", "")) if n]
-    notes += closed_form_notes(result["flags"])
-    if "kernel-died" in result["flags"]:
+    task_of = {nbgrader_meta(c).get("grade_id"): tasks[i] for i, c in enumerate(executed.cells)}
+    about = {gid: (task_of.get(gid, ""), _first_line(source))
+             for gid, _, source in info.sources[nb_name].tests}
+    notes = [n for n in (note, result.detail) if n]
+    notes += closed_form_notes(result.flags)
+    if "kernel-died" in result.flags:
         notes.append("the kernel died (the notebook's code ended the Python process); later "
                      "cells did not run")
-    report = format_report(path, results, result["seconds"], "; ".join(notes),
-                           cell_errors(result["executed"]))
-    return report, sum(r.score for r in results), sum(r.points for r in results)
+    report = format_report(path, result.cells, result.seconds, "; ".join(notes),
+                           cell_errors(executed), about)
+    return report, result.score, sum(c.points for c in result.cells)

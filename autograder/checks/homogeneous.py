@@ -16,7 +16,7 @@ translation in the bottom row (points as rows where they are columns); the produ
 in reversed order, element-wise, or with the translations simply added (not rotated into the
 outer frame); points P (N, 3), one per row, multiplied as columns (R @ P) or by R instead of
 R^T, the translation not added, homogeneous coordinates returned. Integrity (the hidden test
-flags ``np.linalg.inv``) is :func:`autograder.grading.integrity.check_integrity` with
+flags ``np.linalg.inv``) is :func:`autograder.checks.integrity.check_integrity` with
 ``forbidden=``.
 """
 
@@ -26,14 +26,7 @@ import numpy as np
 
 import rotations as _ref
 
-from .. import cases as _cases
-from ..compare import (
-    MATRIX_ATOL,
-    ROTATION_ATOL,
-    euler_range_problems,
-    euler_rotation_error,
-    matrix_error,
-)
+from . import cases as _cases
 from ._core import (
     CheckFailed,
     Verdict,
@@ -48,6 +41,13 @@ from ._core import (
 )
 from ._forward import Earlier, carried_message, earlier_function, valid_values, varying
 from .answers import judge_number
+from .compare import (
+    MATRIX_ATOL,
+    ROTATION_ATOL,
+    euler_range_problems,
+    euler_rotation_error,
+    matrix_error,
+)
 
 __all__ = [
     "check_G_origin_in_B",

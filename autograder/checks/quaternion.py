@@ -13,16 +13,8 @@ import numpy as np
 
 import rotations as _ref
 
-from .. import cases as _cases
-from .. import diagnose
-from ..compare import (
-    MATRIX_ATOL,
-    ROTATION_ATOL,
-    axis_angle_rotation_error,
-    matrix_error,
-    quaternion_error,
-)
-from . import _short
+from . import _short, diagnose
+from . import cases as _cases
 from ._core import (
     CheckFailed,
     Verdict,
@@ -35,6 +27,13 @@ from ._core import (
 )
 from ._forward import carried_message, valid_values
 from .answers import judge_choice, judge_number
+from .compare import (
+    MATRIX_ATOL,
+    ROTATION_ATOL,
+    axis_angle_rotation_error,
+    matrix_error,
+    quaternion_error,
+)
 
 __all__ = [
     "check_matrix_from_quaternion",

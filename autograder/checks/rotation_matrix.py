@@ -1,7 +1,7 @@
 r"""Checks for assignment 00 (rotation matrices): R_x, R_y, R_z, the SO(3) test, compositions.
 
 Each ``check_*`` takes the student's function, calls it on the cases of
-:mod:`autograder.cases` and compares with :mod:`rotations.rotation_matrix`. ``hidden=True``
+:mod:`autograder.checks.cases` and compares with :mod:`rotations.rotation_matrix`. ``hidden=True``
 (hidden test cells) draws other, harder cases from the private seed ``ROTATIONS_HIDDEN_SEED``;
 ``batch=True`` adds batch inputs (for the task that asks for a vectorised function).
 
@@ -18,8 +18,8 @@ import numpy as np
 
 import rotations as _ref
 
-from .. import cases as _cases
-from .. import diagnose
+from . import cases as _cases
+from . import diagnose
 from ._core import (
     CheckFailed,
     Verdict,

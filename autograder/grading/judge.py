@@ -9,7 +9,7 @@ with the same checks a learner runs in JupyterLab, each time behind another *bou
    inputs) and answered with the *model solution's* function or value (the source notebook run
    here, :func:`solution_namespace`), so the check takes the path of a right answer and asks
    for everything it would ask of one. Hidden cases are drawn for this student from the
-   private seed (:func:`autograder.cases.grading_student`), which never leaves this process.
+   private seed (:func:`autograder.checks.cases.grading_student`), which never leaves this process.
 2. The probes are sent into the student's sandboxed kernel, whose harness answers them with plain
    data (:mod:`autograder.kernel.harness`).
 3. **judge** (:func:`judge_cell`): the same statements run again; each request is answered with
@@ -43,6 +43,7 @@ import numpy as np
 from ..kernel.capture import Outcome, call_student
 from ..kernel.decode import DecodeError, Opaque, decode
 from ..kernel.encode import encode
+from .cells import cell_role, nbgrader_meta
 
 __all__ = ["CellPlan", "CellVerdict", "NoResults", "Placeholder", "judge_cell", "plan_cell",
            "preload_checks", "solution_namespace", "split_hidden"]
@@ -169,8 +170,8 @@ def solution_namespace(source_nb, folder: Path | None = None) -> dict:
         with contextlib.redirect_stdout(io.StringIO()), warnings.catch_warnings():
             warnings.simplefilter("ignore")
             for number, cell in enumerate(source_nb.cells):
-                meta = cell.get("metadata", {}).get("nbgrader", {})
-                if cell.cell_type != "code" or (meta.get("grade") and not meta.get("solution")):
+                meta = nbgrader_meta(cell)
+                if cell.cell_type != "code" or cell_role(cell) == "test":
                     continue
                 try:
                     exec(compile(_strip_magics(cell.source), "<solution>", "exec"), ns)  # noqa: S102

@@ -279,7 +279,7 @@ def test_04_notes_mistake_is_judged_with_the_learners_own_B_H_G(capsys):
 
 
 def test_an_angle_just_outside_its_range_is_printed_with_enough_digits():
-    from autograder.compare import euler_range_problems
+    from autograder.checks.compare import euler_range_problems
 
     (problem,) = euler_range_problems([0.1, np.pi / 2 + 2e-12, 0.2], "xyz")
     assert repr(np.pi / 2 + 2e-12) in problem and "1.5707963267948966" in problem

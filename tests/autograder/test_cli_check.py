@@ -143,15 +143,10 @@ def test_the_fast_check_judges_as_the_grading_pipeline_does(corpus, tmp_path, mo
     visible tests (plans made afresh, every output rendered)."""
     import dataclasses
 
-    from autograder.grading.pipeline import (
-        GradeOptions,
-        check_notebook,
-        grade_notebook,
-        kernel_library,
-        load_assignment,
-        read_notebook_file,
-        solutions_for,
-    )
+    from autograder.grading.check import check_notebook
+    from autograder.grading.notebook import GradeOptions, grade_notebook, kernel_library
+    from autograder.grading.source import load_assignment, solutions_for
+    from autograder.grading.submission import read_notebook_file
 
     monkeypatch.setenv("ROTATIONS_CACHE_DIR", str(tmp_path / "cache"))
     info = load_assignment(REPO_ROOT, PILOT, visible_only=True)
@@ -163,8 +158,7 @@ def test_the_fast_check_judges_as_the_grading_pipeline_does(corpus, tmp_path, mo
         lib = kernel_library(tmp_path / kind)
         full = grade_notebook(dataclasses.replace(info), PILOT, "self-check",
                               read_notebook_file(path), tmp_path / kind / "scratch",
-                              GradeOptions(sandbox=fast["flags"].count("unsandboxed") == 0),
+                              GradeOptions(sandbox=fast.flags.count("unsandboxed") == 0),
                               solution, lib)
-        assert fast["tests"] == full["tests"], kind
-        assert fast["messages"] == full["messages"], kind
-        assert fast["status"] == full["status"] and fast["flags"] == full["flags"], kind
+        assert fast.cells == full.cells, kind
+        assert fast.status == full.status and fast.flags == full.flags, kind

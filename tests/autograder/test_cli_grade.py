@@ -16,17 +16,12 @@ import pytest
 
 from autograder.cli import build_parser, main
 from autograder.course import REPO_ROOT
-from autograder.grading.pipeline import (
-    WORK_MARKER,
-    Assignment,
-    Row,
-    SourceNotebook,
-    changed_test_cells,
-    match_notebooks,
-    read_notebook_file,
-    work_id_for,
-)
-from autograder.report import (
+from autograder.grading.intake.folders import match_notebooks, work_id_for
+from autograder.grading.pipeline import WORK_MARKER
+from autograder.grading.results import CellResult, NotebookResult
+from autograder.grading.source import Assignment, SourceNotebook
+from autograder.grading.submission import changed_test_cells, read_notebook_file
+from autograder.reports.grades import (
     GRADES_COLUMNS,
     pass_rates,
     spreadsheet_safe,
@@ -51,55 +46,61 @@ def touch(folder: Path, name: str, text: str = "{}", age: float = 0.0) -> Path:
 
 # -- which file is the student's notebook ----------------------------------------------------
 
+def named(*notebooks: str) -> Assignment:
+    """An assignment of these notebooks whose sources hold no cells (nothing to compare with)."""
+    return Assignment("?", Path("."), list(notebooks),
+                      {nb: SourceNotebook(nb, None, [], {}, {}) for nb in notebooks})
+
+
 def test_the_exact_name_wins_over_copies(tmp_path):
     touch(tmp_path, "hw-Copy1.ipynb")
     exact = touch(tmp_path, "hw.ipynb", age=100)
-    chosen, flags = match_notebooks(tmp_path, ["hw"])
+    chosen, flags = match_notebooks(tmp_path, named("hw"))
     assert chosen == {"hw": exact} and flags == {"hw": ["also-handed-in:hw-Copy1.ipynb"]}
 
 
 def test_a_copy_is_graded_and_flagged(tmp_path):
     copy = touch(tmp_path, "hw-Copy1.ipynb")
-    chosen, flags = match_notebooks(tmp_path, ["hw"])
+    chosen, flags = match_notebooks(tmp_path, named("hw"))
     assert chosen == {"hw": copy} and flags == {"hw": ["renamed:hw-Copy1.ipynb"]}
 
 
 def test_of_several_copies_the_newest_is_graded(tmp_path):
     touch(tmp_path, "hw-Copy1.ipynb", age=1000)
     newest = touch(tmp_path, "Copy of hw (2).ipynb")
-    chosen, _ = match_notebooks(tmp_path, ["hw"])
+    chosen, _ = match_notebooks(tmp_path, named("hw"))
     assert chosen["hw"] == newest
 
 
 def test_the_only_notebook_of_a_folder_is_graded_whatever_its_name(tmp_path):
     only = touch(tmp_path, "my homework.ipynb")
-    chosen, flags = match_notebooks(tmp_path, ["hw"])
+    chosen, flags = match_notebooks(tmp_path, named("hw"))
     assert chosen == {"hw": only} and flags["hw"] == ["renamed:my homework.ipynb"]
 
 
 def test_two_unrelated_notebooks_are_not_guessed(tmp_path):
     touch(tmp_path, "a.ipynb")
     touch(tmp_path, "b.ipynb")
-    chosen, flags = match_notebooks(tmp_path, ["hw"])
+    chosen, flags = match_notebooks(tmp_path, named("hw"))
     assert chosen == {} and flags["hw"] == ["unmatched:a.ipynb,b.ipynb"]
 
 
 def test_nested_folders_count_and_checkpoints_do_not(tmp_path):
     touch(tmp_path, ".ipynb_checkpoints/hw-checkpoint.ipynb")
-    assert match_notebooks(tmp_path, ["hw"])[0] == {}
+    assert match_notebooks(tmp_path, named("hw"))[0] == {}
     nested = touch(tmp_path, "hw/hw.ipynb")
-    chosen, flags = match_notebooks(tmp_path, ["hw"])
+    chosen, flags = match_notebooks(tmp_path, named("hw"))
     assert chosen == {"hw": nested} and flags["hw"] == []
 
 
 def test_an_empty_folder_has_no_notebook(tmp_path):
-    assert match_notebooks(tmp_path, ["hw"]) == ({}, {"hw": []})
+    assert match_notebooks(tmp_path, named("hw")) == ({}, {"hw": []})
 
 
 def test_two_notebooks_each_find_their_file(tmp_path):
     a = touch(tmp_path, "part-a-Copy1.ipynb")
     b = touch(tmp_path, "part-b.ipynb")
-    chosen, flags = match_notebooks(tmp_path, ["part-a", "part-b"])
+    chosen, flags = match_notebooks(tmp_path, named("part-a", "part-b"))
     assert chosen == {"part-a": a, "part-b": b}
     assert flags == {"part-a": ["renamed:part-a-Copy1.ipynb"], "part-b": []}
 
@@ -123,7 +124,7 @@ def test_unreadable_files_are_told_apart(tmp_path, content, why):
 
 def test_copies_are_recognised_whatever_the_name_and_the_work_decides(tmp_path):
 
-    from autograder.grading.pipeline import load_assignment
+    from autograder.grading.source import load_assignment
     from tests.autograder.grading_corpus import Corpus, write
 
     corpus = Corpus(REPO_ROOT / "solutions" / PILOT / f"{PILOT}.ipynb", RELEASED)
@@ -149,7 +150,7 @@ def test_a_link_is_never_read_and_no_error_quotes_a_file(tmp_path):
     (tmp_path / "hw" / "hw.ipynb").symlink_to(RELEASED)
     with pytest.raises(ValueError, match="symbolic link"):
         read_notebook_file(tmp_path / "hw" / "hw.ipynb")
-    chosen, flags = match_notebooks(tmp_path / "hw", ["hw"])
+    chosen, flags = match_notebooks(tmp_path / "hw", named("hw"))
     assert chosen == {} and flags["hw"] == ["link-not-followed:hw.ipynb"]
     with pytest.raises(ValueError) as info:
         read_notebook_file(secret)
@@ -200,15 +201,22 @@ def test_student_ids_that_nbgrader_cannot_use_get_a_safe_alias():
 
 # -- reports ---------------------------------------------------------------------------------
 
-def sample_rows() -> tuple[list[Row], Assignment]:
+def row(student: str, score: float, status: str, flags: list[str] | None = None,
+        tests: dict[str, tuple[float, float]] | None = None, detail: str = "") -> NotebookResult:
+    """A row of assignment a0's notebook nb (3 points); ``tests``: grade id -> (score, points)."""
+    cells = [CellResult(gid, points, got) for gid, (got, points) in (tests or {}).items()]
+    return NotebookResult(student, "a0", "nb", status, score, 3.0, list(flags or []), cells,
+                          detail=detail)
+
+
+def sample_rows() -> tuple[list[NotebookResult], Assignment]:
     source = SourceNotebook("nb", None, [("t1", 1.0, ""), ("t2", 2.0, "")], {}, {})
     info = Assignment("a0", Path("."), ["nb"], {"nb": source})
     rows = [
-        Row("s1", "a0", "nb", 3.0, 3.0, "graded", [], {"t1": (1.0, 1.0), "t2": (2.0, 2.0)}),
-        Row("s2", "a0", "nb", 1.0, 3.0, "graded", ["renamed:x.ipynb"],
-            {"t1": (1.0, 1.0), "t2": (0.0, 2.0)}),
-        Row("s3", "a0", "nb", 0.5, 3.0, "timeout", [], {"t1": (0.0, 1.0), "t2": (0.5, 2.0)}),
-        Row("s4", "a0", "nb", 0.0, 3.0, "missing", [], {}, "no nb.ipynb"),
+        row("s1", 3.0, "graded", [], {"t1": (1.0, 1.0), "t2": (2.0, 2.0)}),
+        row("s2", 1.0, "graded", ["renamed:x.ipynb"], {"t1": (1.0, 1.0), "t2": (0.0, 2.0)}),
+        row("s3", 0.5, "timeout", [], {"t1": (0.0, 1.0), "t2": (0.5, 2.0)}),
+        row("s4", 0.0, "missing", detail="no nb.ipynb"),
     ]
     return rows, info
 
@@ -248,8 +256,8 @@ def test_reports_are_written(tmp_path):
 
 
 def test_grading_log_is_one_line_per_row_whatever_the_detail(tmp_path):
-    rows = [Row("a\nb", "a0", "nb", 0.0, 3.0, "error", [], {}, "Traceback:\n  line 1\n"),
-            Row("c", "a0", "nb", 0.0, 3.0, "invalid", [], {}, "not JSON")]
+    rows = [row("a\nb", 0.0, "error", detail="Traceback:\n  line 1\n"),
+            row("c", 0.0, "invalid", detail="not JSON")]
     write_log(rows, tmp_path / "grading.log")
     text = (tmp_path / "grading.log").read_text()
     assert text.endswith("\n") and text.count("\n") == 2
@@ -280,7 +288,7 @@ def test_a_second_assignment_keeps_the_first_ones_rows_until_it_is_graded_again(
 @pytest.mark.parametrize("name", ["=HYPERLINK(\"http://x\")", "+1+1", "-2+3", "@SUM(A1)",
                                   "\t=1", "-cmd|' /C calc'!A0"])
 def test_student_controlled_cells_are_never_formulas(tmp_path, name):
-    rows = [Row(name, "a0", "nb", -1.5, 3.0, "graded", [f"renamed:{name}.ipynb", name])]
+    rows = [row(name, -1.5, "graded", [f"renamed:{name}.ipynb", name])]
     write_grades(rows, tmp_path / "grades.csv", "a0")
     with open(tmp_path / "grades.csv", newline="") as fh:
         table = list(csv.reader(fh))

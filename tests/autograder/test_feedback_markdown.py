@@ -5,8 +5,8 @@ import re
 import nbformat
 import pytest
 
+from autograder.grading.feedback import render_html
 from autograder.grading.markdown import student_markdown
-from autograder.grading.pipeline import render_html
 
 MATRIX = r"$\begin{bmatrix} a & b \\ c & d \end{bmatrix}$"
 HOSTILE = ("[x](javascript:alert(1)) <script>alert(2)</script> ![i](javascript:alert(3)) "

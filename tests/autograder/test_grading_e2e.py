@@ -463,6 +463,9 @@ def test_a_forbidden_function_is_flagged_and_fails_on_its_own_merits(class_grade
     assert score(row) == sum(points.values()) - points["test-invert"]
     page = visible_text(out / "feedback" / "uses-inv" / assignment / f"{assignment}.html")
     assert "a general matrix inverse (np.linalg.inv" in page
+    # the score note tells the student what the grader flagged and that the flag costs nothing
+    assert "your code uses numpy.linalg.inv, which this assignment does not allow" in page
+    assert "costs no points by itself" in page
     assert not any("numpy.linalg.inv" in f for f in flags(rows["model"]))
 
 
@@ -559,7 +562,7 @@ def test_the_reference_is_out_of_reach_with_or_without_a_sandbox(graded, autogra
 def test_check_scores_the_visible_tests_as_grade_scores_them(graded, corpus, tmp_path):
     """``check`` (visible tests, public cases) agrees with grade on every test cell a
     submission passes in grade, and on these submissions on every test cell."""
-    from autograder.grading.pipeline import check_notebook
+    from autograder.grading.check import check_notebook
 
     rows = graded[1]
     for student in THREE_WAYS:
@@ -570,5 +573,5 @@ def test_check_scores_the_visible_tests_as_grade_scores_them(graded, corpus, tmp
         taken = graded[0] / "submitted" / student / PILOT / NB
         shutil.copyfile(taken, folder / NB)
         result, *_ = check_notebook(folder / NB, REPO_ROOT, timeout=CELL_TIMEOUT)
-        checked = sum(s for s, _ in result["tests"].values())
-        assert checked == score(rows[student]), (student, result["tests"], rows[student])
+        checked = sum(c.score for c in result.cells)
+        assert checked == score(rows[student]), (student, result.tests, rows[student])

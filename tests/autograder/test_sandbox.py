@@ -21,12 +21,12 @@ from pathlib import Path
 
 import pytest
 
+from autograder.checks.cases import HIDDEN_SEED_ENV as SEED_ENV
 from autograder.grading import sandbox as sb
 from autograder.grading import sandbox_budget, sandbox_bwrap
 from autograder.grading.sandbox import Limits, start_kernel, stop_kernel
 
 ROOT = Path(__file__).resolve().parents[2]
-SEED_ENV = "ROTATIONS_HIDDEN_SEED"
 
 pytestmark = pytest.mark.slow
 

@@ -22,7 +22,8 @@ from __future__ import annotations
 import ast
 import re
 
-__all__ = ["FLAG_PREFIX", "FORBIDDEN_MODULES", "check_integrity", "static_flags"]
+__all__ = ["FLAG_PREFIX", "FORBIDDEN_MODULES", "check_integrity", "closed_form_notes",
+           "static_flags"]
 
 #: Every line :func:`check_integrity` prints starts with this.
 FLAG_PREFIX = "AUTOGRADER-FLAG: "
@@ -311,3 +312,20 @@ def check_integrity(*functions, namespace: dict | None = None, names=(), forbidd
     if flags and raise_on_flag:
         raise AssertionError("\n".join(flags)) from None
     return flags
+
+
+#: The grader's flag of a function an assignment does not allow (its closed-form tasks).
+_NOT_ALLOWED = re.compile(r"^integrity: uses (\S+) \(not allowed in this assignment\)$")
+
+
+def closed_form_notes(flags) -> list[str]:
+    """What the grader flags for the instructor about functions the assignment does not allow
+    (a general inverse where a task asks for the closed form), said to the learner too: it
+    costs no points by itself, and the task's test checks what the closed form is for."""
+    names = [m.group(1) for f in flags if (m := _NOT_ALLOWED.match(f))]
+    if not names:
+        return []
+    return [f"your code uses {', '.join(names)}, which this assignment does not allow where a "
+            "task asks for the closed form (see the notebook's 'Closed forms' paragraph): it is "
+            "reported to your instructor and costs no points by itself; the task's test checks "
+            "what the closed form is for"]

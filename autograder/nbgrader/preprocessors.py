@@ -2,7 +2,7 @@
 
 ``SandboxedJudge`` (autograde: ``nbgrader autograde`` and formgrader's Autograde button)
     Grades the notebook with the very function ``python -m autograder grade`` uses for each
-    notebook (:func:`autograder.grading.pipeline.grade_notebook`): the instructor's source
+    notebook (:func:`autograder.grading.notebook.grade_notebook`): the instructor's source
     notebook (``solutions/``) plans the probes here, the student's kernel runs in the
     bubblewrap sandbox and answers them with plain data, the verdicts are made here after the
     kernel is gone, and the private seed (``ROTATIONS_HIDDEN_SEED``) is read in this process
@@ -48,6 +48,8 @@ from nbconvert.exporters import NotebookExporter
 from nbformat.notebooknode import NotebookNode
 from nbgrader.preprocessors import NbGraderPreprocessor
 from traitlets import Bool, Integer, List
+
+from ..grading.cells import nbgrader_meta
 
 __all__ = ["CanonicalReleaseMetadata", "DropInstructorNotes", "RepairCellMetadata",
            "SandboxedJudge", "TolerantNotebookExporter"]
@@ -111,7 +113,7 @@ class DropInstructorNotes(NbGraderPreprocessor):
     """Remove the grader's cell for the instructor from a student's feedback."""
 
     def preprocess(self, nb, resources):
-        from .grading.pipeline import without_instructor_notes
+        from ..grading.feedback import without_instructor_notes
 
         return without_instructor_notes(nb), resources
 
@@ -120,7 +122,7 @@ class DropInstructorNotes(NbGraderPreprocessor):
 def _assignment(course: str, assignment: str, stamp: tuple):
     """The assignment as the grader reads it and the model solution's namespaces (planned
     against), kept while the source files are unchanged (``stamp``)."""
-    from .grading.pipeline import load_assignment, solutions_for
+    from ..grading.source import load_assignment, solutions_for
 
     info = load_assignment(Path(course), assignment)
     return info, solutions_for(info)
@@ -154,10 +156,11 @@ class SandboxedJudge(NbGraderPreprocessor):
     def preprocess(self, nb, resources):
         from nbgrader.coursedir import CourseDirectory
 
-        from .course import SEED_ENV, SOURCE_DIR
-        from .grading.gradebook import ClassGradebook
-        from .grading.pipeline import GradeOptions
-        from .grading.sandbox import sandbox_available
+        from ..checks.cases import HIDDEN_SEED_ENV
+        from ..course import SOURCE_DIR
+        from ..grading.gradebook import ClassGradebook
+        from ..grading.notebook import GradeOptions
+        from ..grading.sandbox import sandbox_available
 
         ids = resources["nbgrader"]
         student, assignment, name = ids["student"], ids["assignment"], ids["notebook"]
@@ -180,12 +183,12 @@ class SandboxedJudge(NbGraderPreprocessor):
             raise RuntimeError(f"{name}.ipynb is not a notebook of {assignment} in {source}")
         submitted = Path(coursedir.format_path(coursedir.submitted_directory, student,
                                                assignment)) / f"{name}.ipynb"
-        opts = GradeOptions(jobs=1, seed=os.environ.get(SEED_ENV) or None,
+        opts = GradeOptions(jobs=1, seed=os.environ.get(HIDDEN_SEED_ENV) or None,
                             cell_timeout=self.cell_timeout,
                             notebook_timeout=self.notebook_timeout, progress=False,
                             sandbox=sandboxed, hide=(str(root), *self.hide))
         result = _judge(info, name, student, submitted, opts, solutions[name])
-        graded = result["executed"]
+        graded = result.executed
         nb.cells = graded.cells
         for key in ("kernelspec", "language_info"):
             if key in graded.metadata:
@@ -194,27 +197,20 @@ class SandboxedJudge(NbGraderPreprocessor):
                             course_id=coursedir.course_id) as book:
             run = book.begin_run(assignment, key=f"nbgrader autograde {os.getpid()}",
                                  resume=False)
-            book.record_verdict(run, _result(student, assignment, name, result, info),
-                                result.get("detail", ""))
+            book.record_verdict(run, result)
             book.finish_run(run)
         self.log.info("Judged %s/%s/%s: %s, %g of %g points%s", student, assignment, name,
-                      result["status"], result["score"], info.max_score[name],
-                      f" (flags: {', '.join(result['flags'])})" if result["flags"] else "")
+                      result.status, result.score, result.max_score,
+                      f" (flags: {', '.join(result.flags)})" if result.flags else "")
         return nb, resources
 
 
-def _judge(info, name: str, student: str, submitted: Path, opts, solution) -> dict:
+def _judge(info, name: str, student: str, submitted: Path, opts, solution):
     """Grade the handed-in file as ``grade`` grades one notebook; a submission that cannot be
     graded gets the release with every test at 0 and the reason."""
-    from .grading.pipeline import (
-        changed_test_cells,
-        grade_notebook,
-        kernel_library,
-        not_graded_notebook,
-        prepare_submission,
-        read_notebook_file,
-        set_notes,
-    )
+    from ..grading.feedback import not_graded_notebook, set_notes
+    from ..grading.notebook import grade_notebook, kernel_library
+    from ..grading.submission import changed_test_cells, prepare_submission, read_notebook_file
 
     src = info.sources[name]
     flags: list[str] = [] if opts.sandbox else ["unsandboxed"]
@@ -222,7 +218,7 @@ def _judge(info, name: str, student: str, submitted: Path, opts, solution) -> di
         student_nb = read_notebook_file(submitted)
     except (ValueError, OSError) as exc:
         detail = str(exc) if isinstance(exc, ValueError) else f"cannot read it ({exc.strerror})"
-        return _failed(src, "invalid", detail, flags, opts, not_graded_notebook)
+        return _failed(info, name, student, "invalid", detail, flags, opts, not_graded_notebook)
     flags += prepare_submission(student_nb, src)  # cells as the release defines them, as grade
     flags += changed_test_cells(student_nb, src.known_tests)
     work = Path(tempfile.mkdtemp(prefix="rotations-autograde-"))
@@ -232,29 +228,24 @@ def _judge(info, name: str, student: str, submitted: Path, opts, solution) -> di
         result = grade_notebook(info, name, student, student_nb, work / "s", opts, solution,
                                 lib)
     except Exception as exc:  # noqa: BLE001 - a bug or an odd notebook: this notebook only
-        return _failed(src, "error", f"{type(exc).__name__}: {exc}"[:300],
+        return _failed(info, name, student, "error", f"{type(exc).__name__}: {exc}"[:300],
                        flags + ["autograder-error"], opts, not_graded_notebook)
     finally:
         shutil.rmtree(work, ignore_errors=True)  # the student's scratch: untrusted
-    result["flags"] = flags + [f for f in result["flags"] if f not in flags]
-    set_notes(result["executed"], flags=result["flags"], sandboxed=opts.sandbox)
+    result.flags = flags + [f for f in result.flags if f not in flags]
+    set_notes(result.executed, flags=result.flags, sandboxed=opts.sandbox)
     return result
 
 
-def _failed(src, status, detail, flags, opts, not_graded_notebook) -> dict:
-    return dict(status=status, score=0.0, flags=flags, detail=detail,
-                tests={gid: (0.0, points) for gid, points, _ in src.tests}, messages={},
-                executed=not_graded_notebook(src, status, detail, flags, opts.sandbox))
+def _failed(info, name, student, status, detail, flags, opts, not_graded_notebook):
+    """A notebook that cannot be graded: every test cell at 0, the release as its notebook."""
+    from ..grading.results import CellResult, not_graded
 
-
-def _result(student, assignment, name, result, info):
-    from .grading.results import CellResult, NotebookResult
-
-    cells = [CellResult(gid, pts, score, result.get("messages", {}).get(gid, ""))
-             for gid, (score, pts) in result["tests"].items()]
-    return NotebookResult(student, assignment, name, result["status"], result["score"],
-                          info.max_score[name], list(result["flags"]), cells,
-                          result["executed"])
+    src = info.sources[name]
+    result = not_graded(student, info, name, status, flags, detail)
+    result.cells = [CellResult(gid, points, 0.0) for gid, points, _ in src.tests]
+    result.executed = not_graded_notebook(src, status, detail, flags, opts.sandbox)
+    return result
 
 
 class CanonicalReleaseMetadata(NbGraderPreprocessor):
@@ -289,7 +280,7 @@ class CanonicalReleaseMetadata(NbGraderPreprocessor):
             if nb.nbformat == 4 and nb.nbformat_minor >= 5:
                 cell_id = cell.get("id")
                 if not cell_id or cell_id in used:
-                    grade_id = cell.metadata.get("nbgrader", {}).get("grade_id", "")
+                    grade_id = nbgrader_meta(cell).get("grade_id", "")
                     digest = hashlib.sha1(f"{index}:{grade_id}:{cell.source}".encode()).hexdigest()
                     cell_id = digest[:12]
                     cell["id"] = cell_id
