@@ -8,6 +8,9 @@ LAB_ARGS ?=
 # Jupyter refuses to run as root without --allow-root (containers, CI machines).
 ROOT_ARGS := $(if $(filter 0,$(shell id -u)),--allow-root)
 PYTEST_ARGS ?=
+# make test spreads the test files over one pytest-xdist worker per core (tests/conftest.py
+# keeps a file, and files that share a resource, in one worker).
+PYTEST_WORKERS ?= -n auto --dist loadgroup
 
 .PHONY: lab test test-fast test-browser lint bench lock release clean site serve-site hub
 
@@ -44,7 +47,7 @@ lint: $(STAMP)
 # matplotlib's font cache of the venv's own (a shared ~/.cache/matplotlib built by another
 # install, or while one was half-deleted, lacks fonts the lectures use: stderr in every lecture).
 test: $(STAMP) lint
-	MPLCONFIGDIR=$(abspath $(VENV))/mplconfig $(BIN)/python -m pytest $(PYTEST_ARGS)
+	MPLCONFIGDIR=$(abspath $(VENV))/mplconfig $(BIN)/python -m pytest $(PYTEST_WORKERS) $(PYTEST_ARGS)
 
 # A developer's loop: ruff and every test but the slow (notebooks, kernels, installs) and browser
 # ones, with hypothesis's smaller "dev" profile (tests/conftest.py) unless HYPOTHESIS_PROFILE is set.

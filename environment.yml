@@ -35,6 +35,7 @@ dependencies:
   - jupyterhub=6.1.1
   # the tests
   - pytest=9.2.0
+  - pytest-xdist=3.9.0
   - hypothesis=6.173.2
   - scipy=1.17.1
   - ruff=0.17.7

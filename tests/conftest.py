@@ -26,6 +26,29 @@ def pytest_collection_modifyitems(config, items):
             return 1
         return 2 if item.get_closest_marker("browser") is not None else 0
     items.sort(key=order)
+    if config.pluginmanager.hasplugin("xdist"):
+        for item in items:
+            item.add_marker(pytest.mark.xdist_group(_worker_group(item.nodeid)))
+
+
+#: Test files that share one thing and so run in one pytest-xdist worker: the hub's tests share
+#: one classroom (its Linux accounts and port), and the install tests each build the checkout
+#: (setuptools writes its egg-info into the source tree).
+SHARED_GROUPS = {
+    "tests/hub/": "hub",
+    "tests/test_install.py": "install",
+    "tests/test_python_versions.py": "install",
+}
+
+
+def _worker_group(nodeid: str) -> str:
+    """The group of ``make test``'s ``--dist loadgroup``: one per test file (a file's module and
+    session fixtures are built once), files that share a resource together."""
+    path = nodeid.split("::")[0]
+    for prefix, group in SHARED_GROUPS.items():
+        if path.startswith(prefix):
+            return group
+    return path
 
 
 def require_bwrap() -> None:
