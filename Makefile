@@ -12,7 +12,7 @@ PYTEST_ARGS ?=
 # keeps a file, and files that share a resource, in one worker).
 PYTEST_WORKERS ?= -n auto --dist loadgroup
 
-.PHONY: lab test test-fast test-browser lint bench lock release clean site serve-site hub
+.PHONY: lab test test-fast test-browser lint format bench lock release clean site serve-site hub
 
 # The pinned set (numpy 2.4, IPython 9) needs Python 3.11 or newer: stop at once on an older one.
 PYTHON_OK := import sys; sys.exit(0 if sys.version_info[:2] >= (3, 11) else 'make: the course \
@@ -43,6 +43,11 @@ hub: $(STAMP) $(PROXY)
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
+
+# ruff's formatter and its fixable lint rules over the tree (what lint checks).
+format: $(STAMP)
+	$(BIN)/ruff format .
+	$(BIN)/ruff check --fix .
 
 # matplotlib's font cache of the venv's own (a shared ~/.cache/matplotlib built by another
 # install, or while one was half-deleted, lacks fonts the lectures use: stderr in every lecture).
