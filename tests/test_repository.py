@@ -82,12 +82,6 @@ DEFINED_IN = ("rotations", "autograder", "lectures")
 #: benchmarks, the root's configuration files).
 USED_IN = ("rotations", "autograder", "lectures", "course", "solutions", "exercises", "website",
            "classroom", "benchmarks")
-#: Public definitions that nothing but their own tests uses, in files of other branches' work:
-#: to delete (then this list is emptied).
-UNUSED_ALLOWED = {
-    "autograder/diagnose.py:angles_in_degrees",  # to delete
-}
-
 
 def _is_docstring(node) -> bool:
     return (isinstance(node, ast.Expr) and isinstance(node.value, ast.Constant)
@@ -175,14 +169,9 @@ def unused_definitions(root=ROOT) -> list[str]:
 
 
 def test_every_public_definition_is_used_outside_its_tests():
-    unused = [x for x in unused_definitions() if x not in UNUSED_ALLOWED]
+    unused = unused_definitions()
     assert not unused, ("defined but used by no code, notebook, page or benchmark, only (if at "
                         "all) by tests: delete them, or use them:\n  " + "\n  ".join(unused))
-
-
-def test_the_allowed_list_holds_only_what_is_still_unused():
-    stale = UNUSED_ALLOWED - set(unused_definitions())
-    assert not stale, f"used now or gone: take them off UNUSED_ALLOWED: {sorted(stale)}"
 
 
 def test_the_search_finds_a_definition_used_only_by_a_test(tmp_path):

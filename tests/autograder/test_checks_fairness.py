@@ -93,7 +93,8 @@ def test_exact_lock_matrices_are_rotations_with_exact_zeros_at_both_locks(axes, 
     for R in exact:
         assert np.all(rotations.is_rotation_matrix(R, 1e-15))
         assert np.sum(R == 0.0) >= 4 and np.sum(np.abs(R) == 1.0) >= 1
-        middles.add(round(float(rotations.euler_from_matrix(R, axes, frame)[1]), 6))
+        with pytest.warns(rotations.GimbalLockWarning):  # these are the lock matrices
+            middles.add(round(float(rotations.euler_from_matrix(R, axes, frame)[1]), 6))
     assert len(middles) == 2
     assert np.array_equal(exact_lock(np.eye(3) + 1e-17), np.eye(3))
 

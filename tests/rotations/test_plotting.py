@@ -177,7 +177,7 @@ def test_plot_euler_sequence_without_the_start_panel_names_A_in_step_1():
     texts = {t.get_text() for t in panels[0].texts}
     # x_1 = x_A (the step turns about it): one label names both; y_A, z_A their own
     assert {"$x_1 = x_A$", "$y_A$", "$z_A$"} <= texts and "$x_A$" not in texts
-    from figure_checks import problems
+    from tests.figure_checks import problems
 
     fig.canvas.draw()
     found = problems(fig, fig.canvas.get_renderer())
