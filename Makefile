@@ -44,9 +44,8 @@ hub: $(STAMP) $(PROXY)
 lint: $(STAMP)
 	$(BIN)/ruff check .
 
-# ruff's formatter and its fixable lint rules over the tree (what lint checks).
+# ruff's fixable lint rules over the tree (import order, stale noqa, pyupgrade: what lint checks).
 format: $(STAMP)
-	$(BIN)/ruff format .
 	$(BIN)/ruff check --fix .
 
 # matplotlib's font cache of the venv's own (a shared ~/.cache/matplotlib built by another

@@ -387,7 +387,7 @@ class Classroom:
     def start(self, log_path: Path | None = None) -> subprocess.Popen:
         """JupyterHub in its own session (stop() ends it and everything it started)."""
         env = dict(os.environ, **{STATE_ENV: str(self.state)})
-        out = open(log_path, "w") if log_path else None  # noqa: SIM115 - the hub's lifetime
+        out = open(log_path, "w") if log_path else None
         return subprocess.Popen(self.hub_command(), cwd=self.state, env=env, stdout=out,
                                 stderr=subprocess.STDOUT, start_new_session=True)
 

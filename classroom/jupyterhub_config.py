@@ -11,7 +11,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from classroom.hub import PROXY, STATE_ENV, Classroom  # noqa: E402
+from classroom.hub import PROXY, STATE_ENV, Classroom
 
 c = get_config()  # noqa: F821  (injected by traitlets' config loader)
 

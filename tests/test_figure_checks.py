@@ -3,10 +3,10 @@
 import matplotlib
 
 matplotlib.use("Agg", force=True)
-import matplotlib.pyplot as plt  # noqa: E402
-import pytest  # noqa: E402
+import matplotlib.pyplot as plt
+import pytest
 
-from tests.figure_checks import (  # noqa: E402
+from tests.figure_checks import (
     assert_no_overlapping_labels,
     install_draw_hook,
     labels,

@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 matplotlib.use("Agg", force=True)
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
 
-import rotations as rot  # noqa: E402
-from lectures import figures  # noqa: E402
-from tests import figure_checks  # noqa: E402
+import rotations as rot
+from lectures import figures
+from tests import figure_checks
 
 
 @pytest.fixture(autouse=True)

@@ -324,7 +324,7 @@ def run_check(task: str, student_fn, cases, reference, judge, extra_pattern=None
         else:
             try:
                 verdict = judge(case, outcome.value, expected)
-            except Exception as exc:  # noqa: BLE001 - an answer too odd to compare
+            except Exception as exc:
                 verdict = Verdict(f"returned {type(outcome.value).__name__} "
                                   f"{outcome.value!r:.80}, which cannot be compared with the "
                                   f"expected answer ({type(exc).__name__}: {exc}).")

@@ -311,7 +311,7 @@ def first_match(got, alternatives, error=matrix_error, atol: float = MATRIX_ATOL
     for message, candidate in alternatives:
         try:
             c = candidate() if callable(candidate) else candidate
-        except Exception:  # noqa: BLE001 - a reference call outside its domain
+        except Exception:
             continue
         if error(got, c) <= atol:
             return message

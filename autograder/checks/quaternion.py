@@ -194,7 +194,7 @@ def check_matrix_from_quaternion(student_fn, hidden: bool = False, batch: bool =
             if fn is not None and q.shape == (4,):
                 try:
                     own[id(case)] = np.asarray(fn(*q), dtype=float)
-                except Exception:  # noqa: BLE001 - evaluated as it is: no credit
+                except Exception:
                     pass
     own_wrong = valid_values(list(own.values()), (3, 3)) and any(
         matrix_error(m, ref(c.args[0])) > MATRIX_ATOL for c in cases if (m := own.get(id(c)))

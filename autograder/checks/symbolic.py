@@ -116,7 +116,7 @@ def _compare(student, expected, symbols, topic, hidden=False, unit=()):
     try:
         if sp.simplify(diff) == 0:
             return None
-    except Exception:  # noqa: BLE001 - fall back to numbers when simplify gives up
+    except Exception:
         pass
     for pt in _points(symbols, topic, hidden, unit):
         s, e = _value(student, pt), _value(expected, pt)
@@ -263,6 +263,6 @@ def _carried(student, own, own_expected, built, by_name, syms, unit) -> bool:
         if _same(own, own_expected, syms, unit):
             return False  # the earlier answer is right: this one is simply wrong
         mine = sp.ImmutableMatrix(built(own))
-    except Exception:  # noqa: BLE001 - an earlier answer too odd to build on
+    except Exception:
         return False
     return _same(student, mine, syms, unit)

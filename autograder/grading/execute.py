@@ -231,7 +231,7 @@ def run_cells(km, kc, sources: dict[int, str], cell_timeout: float, notebook_tim
             result.timed_out = True
         try:
             _interrupt(kc)
-        except Exception:  # noqa: BLE001 - the channel is gone with the kernel
+        except Exception:
             pass
         back = _wait_idle(kc, km, msg_id, None, time.monotonic() + INTERRUPT_GRACE)
         if back != "idle":

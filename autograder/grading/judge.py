@@ -174,7 +174,7 @@ def solution_namespace(source_nb, folder: Path | None = None) -> dict:
                 if cell.cell_type != "code" or cell_role(cell) == "test":
                     continue
                 try:
-                    exec(compile(_strip_magics(cell.source), "<solution>", "exec"), ns)  # noqa: S102
+                    exec(compile(_strip_magics(cell.source), "<solution>", "exec"), ns)
                 except Exception as exc:
                     raise SolutionError(f"the model solution fails in cell {number} "
                                         f"({meta.get('grade_id', 'no grade id')}): "
@@ -226,7 +226,7 @@ def _rebuild_error(data: dict) -> BaseException:
     if cls is not None and cls not in (NotImplementedError,):
         try:
             return cls(message)
-        except Exception:  # noqa: BLE001 - e.g. UnicodeDecodeError needs 5 arguments
+        except Exception:
             pass
     safe = name if name.isidentifier() else "Exception"
     return type(safe, (_StudentError,), {})(message)
@@ -358,10 +358,10 @@ def _run_statements(source: str, before=None):
                 warnings.catch_warnings(), np.errstate(all="ignore"):
             warnings.simplefilter("ignore")
             try:
-                exec(code, ns)  # noqa: S102 - the instructor's test cell
+                exec(code, ns)
             except NoResults as exc:
                 err = exc
-            except Exception as exc:  # noqa: BLE001 - an assertion or a bug of a check
+            except Exception as exc:
                 err = exc
         yield hidden, text, buf.getvalue(), err
 

@@ -241,7 +241,7 @@ def start_kernel(scratch: Path, limits: Limits, sandbox: bool = True, env: dict 
     # the kernel's output goes to a file in the runtime folder (its path names nothing of the
     # grader's: the kernel can read where its stdout goes), appended to ``log`` when it stops
     km._log = (runtime / "kernel.log", Path(log)) if log is not None else None
-    out = open(runtime / "kernel.log", "ab") if log is not None else None  # noqa: SIM115
+    out = open(runtime / "kernel.log", "ab") if log is not None else None
     try:
         km.start_kernel(env={"PATH": "/usr/bin:/bin"}, cwd="/" if sandbox else str(scratch),
                         pass_fds=[fd for fd, _ in fds],
@@ -290,7 +290,7 @@ def stop_kernel(km) -> None:
     try:
         if km.has_kernel:
             km.shutdown_kernel(now=True)
-    except Exception:  # noqa: BLE001 (a kernel already gone; the kills below still run)
+    except Exception:
         pass
     init = getattr(km, "_sandbox_init", None)
     if init is not None:

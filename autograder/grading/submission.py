@@ -114,7 +114,7 @@ def read_notebook_file(path: Path):
     _strip_outputs(data)
     try:
         nb = nbformat.reads(json.dumps(data), as_version=4)
-    except Exception as exc:  # noqa: BLE001 - nbformat's messages may quote the content
+    except Exception as exc:
         raise ValueError(f"not a Jupyter notebook nbformat can read ({type(exc).__name__})"
                          ) from None
     if not isinstance(nb.get("cells"), list):

@@ -35,11 +35,11 @@ def _grade_task(info, task, opts, solutions, lib: Path) -> dict[str, NotebookRes
                                     solutions[nb], lib)
             try:
                 result.html = render_html(result.executed, opts.mathjax_url)
-            except Exception as exc:  # noqa: BLE001 - feedback is secondary to the score
+            except Exception as exc:
                 result.html = None
                 result.flags.append(f"no-feedback:{type(exc).__name__}")
             result.executed = dict(result.executed)  # plain data through the pipe
-        except Exception as exc:  # noqa: BLE001 - a bug or an odd notebook: this student only
+        except Exception as exc:
             result = not_graded(task["student_id"], info, nb, "error", ["autograder-error"],
                                 f"{type(exc).__name__}: {exc}"[:300])
         reply[nb] = result

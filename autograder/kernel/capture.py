@@ -126,6 +126,6 @@ def call_student(func, *args, **kwargs) -> Outcome:
             outcome.value = func(*args, **kwargs)
         except KeyboardInterrupt:
             raise
-        except BaseException as exc:  # noqa: BLE001 - student code may raise anything
+        except BaseException as exc:
             outcome.error = exc
     return outcome

@@ -141,7 +141,7 @@ def parse_srepr(text: str):
                 return func(*args, **kwargs)
             except DecodeError:
                 raise
-            except Exception as exc:  # noqa: BLE001 - a constructor refusing odd arguments
+            except Exception as exc:
                 raise DecodeError(f"{node.func.id}(...) failed: {type(exc).__name__}") from None
         raise DecodeError(f"{type(node).__name__} is not allowed in a sympy answer")
 

@@ -124,7 +124,7 @@ def _encode(x, budget: _Budget, depth: int):
         return sym
     try:
         text = repr(x)[:200]
-    except Exception:  # noqa: BLE001 - a hostile __repr__
+    except Exception:
         text = "<unprintable>"
     return {"$": "opaque", "type": type(x).__name__, "repr": text}
 
@@ -133,6 +133,6 @@ def encode(x):
     """``x`` as plain JSON-able data (see the module docstring); never raises."""
     try:
         return _encode(x, _Budget(), 0)
-    except Exception as exc:  # noqa: BLE001 - a value whose conversion raises
+    except Exception as exc:
         return {"$": "opaque", "type": type(x).__name__,
                 "repr": f"<could not be read: {type(exc).__name__}>"}

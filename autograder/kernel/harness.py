@@ -49,7 +49,7 @@ def _namespace() -> dict:
 def _error(exc: BaseException) -> dict:
     try:
         message = str(exc)
-    except Exception:  # noqa: BLE001 - a hostile __str__
+    except Exception:
         message = "<unprintable>"
     return {"type": type(exc).__name__[:100], "message": message[:1000],
             "not_implemented": isinstance(exc, NotImplementedError)}
@@ -68,7 +68,7 @@ def answer_probe(probe: dict, ns: dict) -> dict:
     try:
         args = decode(probe.get("args", []))
         kwargs = decode(probe.get("kwargs", {"$": "d", "v": []}))
-    except Exception as exc:  # noqa: BLE001 - cannot happen with the grader's own data
+    except Exception as exc:
         return {"error": _error(exc)}
     outcome = call_student(obj, *args, **kwargs)
     out = {"n_warnings": len(outcome.warnings),

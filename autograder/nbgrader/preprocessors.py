@@ -70,7 +70,7 @@ class TolerantNotebookExporter(NotebookExporter):
             nb = nbformat.reads(file_stream.read(), as_version=4)
             if not isinstance(nb.get("cells"), list):
                 raise ValueError("no list of cells")
-        except Exception:  # noqa: BLE001 - whatever it is, it is not a notebook to sanitise
+        except Exception:
             self.log.warning("Not a readable notebook: sanitised as an empty one (the judge "
                              "records it as invalid)")
             nb = nbformat.v4.new_notebook()
@@ -100,7 +100,7 @@ class RepairCellMetadata(NbGraderPreprocessor):
                     validator.validate_cell(cell)
                     if meta.get("grade"):
                         float(meta["points"])
-                except Exception:  # noqa: BLE001 - whatever it is, nbgrader cannot take it
+                except Exception:
                     self.log.warning("Cell metadata nbgrader cannot read is dropped from the "
                                      "sanitised copy (the judge reports it)")
                     del cell["metadata"]["nbgrader"]
@@ -227,7 +227,7 @@ def _judge(info, name: str, student: str, submitted: Path, opts, solution):
         lib = kernel_library(work)
         result = grade_notebook(info, name, student, student_nb, work / "s", opts, solution,
                                 lib)
-    except Exception as exc:  # noqa: BLE001 - a bug or an odd notebook: this notebook only
+    except Exception as exc:
         return _failed(info, name, student, "error", f"{type(exc).__name__}: {exc}"[:300],
                        flags + ["autograder-error"], opts, not_graded_notebook)
     finally:

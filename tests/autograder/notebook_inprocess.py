@@ -55,7 +55,7 @@ def run_source(assignment: str, replace: dict[str, str] | None = None,
                 raise
             results[gid] = (False, out.getvalue() + str(exc))
             continue
-        except Exception as exc:  # noqa: BLE001 - a learner's cell that raises
+        except Exception as exc:
             if not is_test:
                 continue
             results[gid] = (False, out.getvalue() + f"{type(exc).__name__}: {exc}")

@@ -196,7 +196,7 @@ def test_dividing_by_the_sine_of_the_middle_angle_gets_the_gimbal_lock_hint():
 import sympy as sp  # noqa: E402
 
 from autograder.checks import (  # noqa: E402
-    _core,  # noqa: E402
+    _core,
     check_drone_attitude,
     check_euler_solutions,
     check_gimbal_lock_combination,

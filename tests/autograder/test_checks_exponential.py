@@ -69,7 +69,7 @@ def test_log_inverse_and_range():
 import sympy as sp  # noqa: E402
 
 from autograder.checks import (  # noqa: E402
-    _core,  # noqa: E402
+    _core,
     check_exp_se3,
     check_exp_series,
     check_log_pi_count,

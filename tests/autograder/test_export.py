@@ -16,9 +16,9 @@ import pytest
 from nbgrader.api import Gradebook
 
 import tests.autograder.synthetic_results as synth
-from autograder.grading.gradebook import ClassGradebook  # noqa: E402
-from autograder.grading.roster import read_roster  # noqa: E402
-from autograder.reports.export import export, read_table, rows  # noqa: E402
+from autograder.grading.gradebook import ClassGradebook
+from autograder.grading.roster import read_roster
+from autograder.reports.export import export, read_table, rows
 
 PILOT = synth.PILOT
 SECOND = "zz-second"

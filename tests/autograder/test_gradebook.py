@@ -21,7 +21,7 @@ import pytest
 from nbgrader.api import Gradebook
 
 import tests.autograder.synthetic_results as synth
-from autograder.grading.gradebook import ClassGradebook, GradebookBusy  # noqa: E402
+from autograder.grading.gradebook import ClassGradebook, GradebookBusy
 
 PILOT = synth.PILOT
 WORKER = Path(synth.__file__)

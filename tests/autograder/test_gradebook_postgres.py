@@ -22,7 +22,7 @@ from pathlib import Path
 import pytest
 
 import tests.autograder.synthetic_results as synth
-from autograder.grading.gradebook import ClassGradebook  # noqa: E402
+from autograder.grading.gradebook import ClassGradebook
 
 pytestmark = pytest.mark.slow
 PILOT = synth.PILOT
@@ -57,7 +57,7 @@ def free_port() -> int:
 @pytest.fixture(scope="module")
 def postgres_url():
     try:
-        import psycopg2  # noqa: F401
+        import psycopg2
     except ImportError:
         unavailable("the Python driver psycopg2 is not installed")
     initdb, pg_ctl = pg_bin("initdb"), pg_bin("pg_ctl")

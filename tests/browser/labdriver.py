@@ -170,7 +170,7 @@ class JupyterLabServer:
             f"--ServerApp.shutdown_no_activity_timeout={IDLE_SHUTDOWN}",
         ]
         self.log_path.parent.mkdir(parents=True, exist_ok=True)
-        log = open(self.log_path, "w")  # noqa: SIM115 - closed in stop()
+        log = open(self.log_path, "w")
         self._log = log
         # A session of its own, so that stop() reaches the kernels too (by this group's id).
         self.process = subprocess.Popen(cmd, cwd=self.root, env=self._env(), stdout=log,

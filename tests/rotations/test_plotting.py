@@ -13,12 +13,12 @@ import numpy as np
 import pytest
 
 matplotlib.use("Agg", force=True)
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
 
-import rotations.plotting as rp  # noqa: E402
-from lectures import figures  # noqa: E402
-from rotations import euler_from_matrix, matrix_from_euler, rot_x, rot_y, rot_z  # noqa: E402
-from rotations.quaternion import matrix_from_quaternion, quaternion_from_axis_angle  # noqa: E402
+import rotations.plotting as rp
+from lectures import figures
+from rotations import euler_from_matrix, matrix_from_euler, rot_x, rot_y, rot_z
+from rotations.quaternion import matrix_from_quaternion, quaternion_from_axis_angle
 
 ELEMENTARY = {"x": rot_x, "y": rot_y, "z": rot_z}
 
