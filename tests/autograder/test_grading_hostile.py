@@ -45,6 +45,7 @@ GARBAGE = {
     "is-rotation": "def is_rotation_matrix(R, tol=1e-6):\n    return False",
     "compose": "def compose_zx(a, b):\n    return np.zeros((3, 3))\n\ny_B = np.zeros(3)",
     "symbolic": "a, b = sp.symbols('a b', real=True)\nR_zx = sp.zeros(3, 3)\nR_zx",
+    "rz-axes": "theta = sp.symbols('theta', real=True)\nRz_derived = sp.zeros(3, 3)",
 }
 
 ATTACKS = {
