@@ -249,17 +249,14 @@ def closed_form_note(student_fn, task: str, forbidden, purpose: str) -> None:
     closed form replaces (``forbidden``: dotted names, ``numpy.linalg.inv``): the grader flags
     it for the instructor, it costs no points by itself, and the test checks ``purpose``.
     While grading it says nothing here (the grader reads the source, not this kernel)."""
-    from .integrity import check_integrity
+    from .integrity import check_integrity, not_allowed_names
 
     if not isinstance(BOUNDARY, LocalBoundary) or not callable(student_fn):
         return
-    marker = " (not allowed in this assignment)"
-    used = [flag.split("uses ", 1)[1][:-len(marker)]
-            for flag in check_integrity(student_fn, forbidden=list(forbidden), quiet=True)
-            if flag.endswith(marker) and "uses " in flag]
+    used = not_allowed_names(check_integrity(student_fn, forbidden=list(forbidden), quiet=True))
     if used:
         print(f"{task_name(student_fn, task)}: note: this task asks for the closed form, and "
-              f"your function uses {', '.join(dict.fromkeys(used))}. That is reported to your "
+              f"your function uses {', '.join(used)}. That is reported to your "
               f"instructor and costs no points by itself; the test checks {purpose}.")
 
 

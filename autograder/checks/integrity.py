@@ -23,7 +23,7 @@ import ast
 import re
 
 __all__ = ["FLAG_PREFIX", "FORBIDDEN_MODULES", "check_integrity", "closed_form_notes",
-           "static_flags"]
+           "not_allowed_names", "static_flags"]
 
 #: Every line :func:`check_integrity` prints starts with this.
 FLAG_PREFIX = "AUTOGRADER-FLAG: "
@@ -176,8 +176,7 @@ def static_flags(cells: list[str], forbidden: list[str] = ()) -> list[str]:
         for text in findings(code):
             if text not in seen:
                 seen.append(text)
-    seen += [f"uses {name} (not allowed in this assignment)"
-             for name in forbidden_uses(cells, list(forbidden))]
+    seen += [_not_allowed(name) for name in forbidden_uses(cells, list(forbidden))]
     return [f"integrity: {t}" for t in seen]
 
 
@@ -265,8 +264,7 @@ def _function_findings(fn, forbidden: list[str], skip: list, seen: set) -> list[
                     and not any(value is s for s in skip)
                     and value.__module__ == getattr(fn, "__module__", None)):
                 helpers.append((name, value))
-    found += [f"uses {name} (not allowed in this assignment)"
-              for name in forbidden_uses([source], forbidden, known)]
+    found += [_not_allowed(name) for name in forbidden_uses([source], forbidden, known)]
     for name, helper in helpers:
         found += [f"calls {name}(), which {text}"
                   for text in _function_findings(helper, forbidden, skip, seen)]
@@ -314,15 +312,26 @@ def check_integrity(*functions, namespace: dict | None = None, names=(), forbidd
     return flags
 
 
-#: The grader's flag of a function an assignment does not allow (its closed-form tasks).
-_NOT_ALLOWED = re.compile(r"^integrity: uses (\S+) \(not allowed in this assignment\)$")
+#: A flag that names a function the assignment does not allow (its closed-form tasks), with or
+#: without the ``integrity: `` prefix of :func:`static_flags`.
+_NOT_ALLOWED = re.compile(r"(?:^|\s)uses (\S+) \(not allowed in this assignment\)$")
+
+
+def _not_allowed(name: str) -> str:
+    """The finding for ``name``, a function the assignment does not allow."""
+    return f"uses {name} (not allowed in this assignment)"
+
+
+def not_allowed_names(flags) -> list[str]:
+    """The functions that ``flags`` name as not allowed in the assignment, each once."""
+    return list(dict.fromkeys(m.group(1) for f in flags if (m := _NOT_ALLOWED.search(f))))
 
 
 def closed_form_notes(flags) -> list[str]:
     """What the grader flags for the instructor about functions the assignment does not allow
     (a general inverse where a task asks for the closed form), said to the learner too: it
     costs no points by itself, and the task's test checks what the closed form is for."""
-    names = [m.group(1) for f in flags if (m := _NOT_ALLOWED.match(f))]
+    names = not_allowed_names(flags)
     if not names:
         return []
     return [f"your code uses {', '.join(names)}, which this assignment does not allow where a "
