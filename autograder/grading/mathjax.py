@@ -72,7 +72,10 @@ def copy_into(dest: Path) -> bool:
         target = dest / rel
         if not target.exists() or target.stat().st_size != (ES5 / rel).stat().st_size:
             target.parent.mkdir(parents=True, exist_ok=True)
-            shutil.copyfile(ES5 / rel, target)
+            try:
+                shutil.copyfile(ES5 / rel, target)
+            except OSError as exc:  # name the file written (sendfile's error names the source)
+                raise OSError(exc.errno, exc.strerror, str(target)) from exc
     return True
 
 
