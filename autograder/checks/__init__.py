@@ -16,6 +16,9 @@ rot_x: 13 cases passed
 from . import (
     axis_angle,
     euler,
+    euler_conventions,
+    euler_extraction,
+    euler_lock,
     euler_rates,
     exponential,
     homogeneous,
@@ -27,6 +30,9 @@ from . import (
 from ._core import CheckFailed
 from .axis_angle import *  # noqa: F403
 from .euler import *  # noqa: F403
+from .euler_conventions import *  # noqa: F403
+from .euler_extraction import *  # noqa: F403
+from .euler_lock import *  # noqa: F403
 from .euler_rates import *  # noqa: F403
 from .exponential import *  # noqa: F403
 from .homogeneous import *  # noqa: F403
@@ -38,7 +44,7 @@ from .rotation_matrix import *  # noqa: F403
 from .symbolic import *  # noqa: F403
 
 __all__ = ["CheckFailed", "check_integrity", "practice"]
-for _module in (rotation_matrix, euler, euler_rates, homogeneous, quaternion, axis_angle, rodrigues,
-                exponential, symbolic):
+for _module in (rotation_matrix, euler, euler_conventions, euler_extraction, euler_lock,
+                euler_rates, homogeneous, quaternion, axis_angle, rodrigues, exponential, symbolic):
     __all__ += _module.__all__
 del _module

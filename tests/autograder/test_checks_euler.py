@@ -205,7 +205,7 @@ from autograder.checks import (  # noqa: E402
     check_moving_equivalent,
     check_singular_middle_angles,
 )
-from autograder.checks.euler import DRONE_ATTITUDE, _other_branch  # noqa: E402
+from autograder.checks.euler_extraction import DRONE_ATTITUDE, _other_branch  # noqa: E402
 
 
 def stub(*args, **kwargs):
