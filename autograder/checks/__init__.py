@@ -23,6 +23,8 @@ from . import (
     exponential,
     homogeneous,
     quaternion,
+    quaternion_algebra,
+    quaternion_slerp,
     rodrigues,
     rotation_matrix,
     symbolic,
@@ -39,12 +41,15 @@ from .homogeneous import *  # noqa: F403
 from .integrity import check_integrity
 from .practice import practice
 from .quaternion import *  # noqa: F403
+from .quaternion_algebra import *  # noqa: F403
+from .quaternion_slerp import *  # noqa: F403
 from .rodrigues import *  # noqa: F403
 from .rotation_matrix import *  # noqa: F403
 from .symbolic import *  # noqa: F403
 
 __all__ = ["CheckFailed", "check_integrity", "practice"]
 for _module in (rotation_matrix, euler, euler_conventions, euler_extraction, euler_lock,
-                euler_rates, homogeneous, quaternion, axis_angle, rodrigues, exponential, symbolic):
+                euler_rates, homogeneous, quaternion, quaternion_algebra, quaternion_slerp,
+                axis_angle, rodrigues, exponential, symbolic):
     __all__ += _module.__all__
 del _module

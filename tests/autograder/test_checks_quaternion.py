@@ -192,7 +192,7 @@ def test_the_product_identity_names_each_mistake():
 
 
 def test_the_scalar_first_formula_is_named():
-    from autograder.checks.quaternion import _hamilton_sym, _sym_pq
+    from autograder.checks.quaternion_algebra import _hamilton_sym, _sym_pq
 
     _, p, q = _sym_pq()
     assert "SCALAR-FIRST" in failure(check_quaternion_product_identity,
@@ -208,7 +208,7 @@ def test_the_scalar_first_question():
 
 
 def test_slerp_lerp_and_nlerp_are_named_and_opposite_endpoints_are_tried():
-    from autograder.checks.quaternion import _lerp
+    from autograder.checks.quaternion_slerp import _lerp
 
     assert "without renormalising" in failure(check_slerp, lambda a, b, t: _lerp(a, b, t, False))
     assert "nlerp" in failure(check_slerp, lambda a, b, t: _lerp(a, b, t, True))
