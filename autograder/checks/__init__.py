@@ -27,6 +27,7 @@ from . import (
     quaternion_slerp,
     rodrigues,
     rotation_matrix,
+    rotation_matrix_composition,
     symbolic,
 )
 from ._core import CheckFailed
@@ -45,11 +46,12 @@ from .quaternion_algebra import *  # noqa: F403
 from .quaternion_slerp import *  # noqa: F403
 from .rodrigues import *  # noqa: F403
 from .rotation_matrix import *  # noqa: F403
+from .rotation_matrix_composition import *  # noqa: F403
 from .symbolic import *  # noqa: F403
 
 __all__ = ["CheckFailed", "check_integrity", "practice"]
-for _module in (rotation_matrix, euler, euler_conventions, euler_extraction, euler_lock,
-                euler_rates, homogeneous, quaternion, quaternion_algebra, quaternion_slerp,
-                axis_angle, rodrigues, exponential, symbolic):
+for _module in (rotation_matrix, rotation_matrix_composition, euler, euler_conventions,
+                euler_extraction, euler_lock, euler_rates, homogeneous, quaternion,
+                quaternion_algebra, quaternion_slerp, axis_angle, rodrigues, exponential, symbolic):
     __all__ += _module.__all__
 del _module
