@@ -6,7 +6,8 @@ drawn from the private seed ``ROTATIONS_HIDDEN_SEED``), prints one line on succe
 ``AssertionError`` (:class:`CheckFailed`) with a diagnosis on failure. See
 :mod:`autograder.checks._core` for the loop they share, :mod:`autograder.checks.cases` for the
 inputs, :mod:`autograder.checks.compare` for the tolerances, :mod:`autograder.checks.diagnose`
-for the mistakes recognised and :mod:`autograder.checks.integrity` for the forbidden shortcuts.
+for the mistakes recognised in one answer, :mod:`autograder.checks.patterns` for those read from
+all the failures together and :mod:`autograder.checks.integrity` for the forbidden shortcuts.
 
 >>> from autograder.checks import check_rot_x
 >>> check_rot_x(my_rot_x)                      # doctest: +SKIP

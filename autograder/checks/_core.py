@@ -25,7 +25,7 @@ import numpy as np
 
 from ..kernel.capture import Outcome
 from ..kernel.capture import call_student as _call_directly
-from . import diagnose
+from . import diagnose, patterns
 from .cases import Case
 from .compare import matrix_error, worst_entry
 
@@ -328,13 +328,13 @@ def run_check(task: str, student_fn, cases, reference, judge, extra_pattern=None
         if verdict is not None:
             failures.append(Failure(case, outcome, expected, verdict))
     if failures:
-        pattern = diagnose.float32_pattern(failures)
+        pattern = patterns.float32_pattern(failures)
         if pattern is None and extra_pattern is not None:
             pattern = extra_pattern(failures, cases)
-        pattern = (pattern or diagnose.not_vectorised_pattern(failures, cases)
-                   or diagnose.singular_nan_pattern(failures, singular)
-                   or diagnose.precision_pattern(failures)
-                   or diagnose.singular_pattern(failures, singular))
+        pattern = (pattern or patterns.not_vectorised_pattern(failures, cases)
+                   or patterns.singular_nan_pattern(failures, singular)
+                   or patterns.precision_pattern(failures)
+                   or patterns.singular_pattern(failures, singular))
         raise CheckFailed(_report(task, failures, len(cases), pattern)) from None
     note = ""
     if n_warnings:

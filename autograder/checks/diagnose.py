@@ -30,6 +30,9 @@ arccos of c just outside       NaN where rounding puts c = (tr R - 1)/2 just abo
 axis sign lost at 180 degrees  at alpha = pi the axis has the right |k_i| but not their
                                relative signs (read from the diagonal of R alone)
 =============================  ==============================================================
+
+These judge one answer; the patterns over all the failures of a check (only batches fail, only
+near-singular inputs, float32) are in :mod:`autograder.checks.patterns`.
 """
 
 from __future__ import annotations
@@ -37,7 +40,7 @@ from __future__ import annotations
 import numpy as np
 
 from .cases import Case
-from .compare import MATRIX_ATOL, ROTATION_ATOL, UNIT_ATOL, matrix_error
+from .compare import MATRIX_ATOL, UNIT_ATOL, matrix_error
 
 __all__ = [
     "exception_message",
@@ -47,11 +50,6 @@ __all__ = [
     "non_unit",
     "not_a_rotation",
     "not_implemented_message",
-    "float32_pattern",
-    "not_vectorised_pattern",
-    "precision_pattern",
-    "singular_nan_pattern",
-    "singular_pattern",
     "transposed",
     "type_problem",
     "wrong_shape",
@@ -93,7 +91,7 @@ PRECISION_LOSS = (
     "vector (r32 - r23, r13 - r31, r21 - r12) / 2."
 )
 #: What to do at the singular inputs of each topic, said only by the check of that topic (see
-#: :func:`singular_nan_pattern` and :func:`singular_pattern`).
+#: :func:`.patterns.singular_nan_pattern` and :func:`.patterns.singular_pattern`).
 SINGULAR_AXIS_ANGLE = (
     "at angle 0 the axis is undefined and (r32 - r23, ...) / (2 sin alpha) is 0/0: any unit axis "
     "is right there; at 180 degrees sin alpha = 0 too: read the axis from R + I = 2 k k^T (its "
@@ -342,79 +340,3 @@ def non_unit(vec, what: str = "axis") -> str | None:
     worst = float(np.ravel(norm)[int(np.argmax(np.abs(np.ravel(norm) - 1.0)))])
     return (f"your {what} is not a unit vector: its norm is {worst:.12g}, expected 1 "
             f"(to {UNIT_ATOL:g}). Divide it by its norm (np.linalg.norm).")
-
-
-# ------------------------------------------------------------------- patterns over failures
-def _shape_of(x):
-    try:
-        return np.shape(np.asarray(x, dtype=float))
-    except (TypeError, ValueError):
-        return None
-
-
-def not_vectorised_pattern(failures, cases) -> str | None:
-    """When every failure is a batch input and at least one single input passed; the shapes
-    named are those of the first failing batch (its first array input and the expected
-    answer)."""
-    if failures and all(f.case.is_batch for f in failures) and any(
-            not c.is_batch for c in cases):
-        f = failures[0]
-        shapes = [s for s in (_shape_of(a) for a in f.case.args) if s]
-        expected = f.expected if not isinstance(f.expected, tuple) else f.expected[0]
-        out = _shape_of(expected)
-        example = ""
-        if shapes and out is not None:
-            example = (f" Here the input has shape {shapes[0]} and the answer must have shape "
-                       f"{out}.")
-        return ("your function is right for single inputs but fails on batches: it is not "
-                "vectorised. The task asks for any leading batch shape (and plain lists): use "
-                "np.asarray on the input, numpy functions that work element-wise, index with "
-                "[..., i] for the last axes, and build the result with the batch shape in "
-                "front (np.zeros(batch_shape + shape_of_one_answer))." + example)
-    return None
-
-
-def _low_precision_in(value) -> str | None:
-    if isinstance(value, (tuple, list)):
-        return next((m for m in (low_precision(v) for v in value) if m), None)
-    return low_precision(value)
-
-
-def float32_pattern(failures) -> str | None:
-    """When the failing answers were computed in single precision (their dtype says so) and
-    each is off by a small amount only: float32 explains them, whatever else they look like
-    (not a unit vector, an arccos precision loss)."""
-    found = [(f, _low_precision_in(f.outcome.value)) for f in failures if not f.outcome.raised]
-    found = [(f, m) for f, m in found if m]
-    if found and len(found) == len(failures) and all(
-            f.error is None or f.error < 1e-2 for f, _ in found):
-        for f, _ in found:
-            f.verdict.diagnosis = None
-        return found[0][1]
-    return None
-
-
-def precision_pattern(failures, error_below: float = 1e-4) -> str | None:
-    """When only near-singular inputs fail, each by a small amount: acos/asin precision loss."""
-    if failures and all(f.case.kind in ("near", "singular") for f in failures) and all(
-            f.error is not None and ROTATION_ATOL < f.error < error_below for f in failures) \
-            and any(f.case.kind == "near" for f in failures):
-        return PRECISION_LOSS
-    return None
-
-
-def singular_nan_pattern(failures, hint: str | None) -> str | None:
-    """When the failures are NaN/inf at singular or near-singular inputs: the topic's ``hint``
-    (None: no diagnosis; the values speak)."""
-    if hint and failures and all(f.case.kind in ("near", "singular") and f.nan for f in failures):
-        return "NaN or inf at the singular inputs: " + hint
-    return None
-
-
-def singular_pattern(failures, hint: str | None) -> str | None:
-    """When only singular and near-singular inputs fail (NaN, exceptions or wrong values): the
-    topic's ``hint`` (None: no diagnosis)."""
-    if hint and failures and all(f.case.kind in ("near", "singular") for f in failures) and any(
-            f.case.kind == "singular" for f in failures):
-        return "your function is right for ordinary inputs and fails at the singular ones: " + hint
-    return None

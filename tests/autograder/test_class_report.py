@@ -10,7 +10,7 @@ import sys
 import pytest
 
 import tests.autograder.synthetic_results as synth
-from autograder.checks import diagnose
+from autograder.checks import diagnose, patterns
 from autograder.reports.class_report import OTHER
 from autograder.reports.class_report import diagnose as name_mistake
 from tests.autograder.grading_corpus import write
@@ -32,9 +32,9 @@ class _Failure:
     (diagnose.QUATERNION_ORDER, "w-first quaternion"),
     (diagnose.QUATERNION_ORDER_IN, "w-first quaternion"),
     (diagnose.PRECISION_LOSS, "precision loss near a singularity"),
-    (diagnose.singular_nan_pattern([_Failure()], diagnose.SINGULAR_EXP),
+    (patterns.singular_nan_pattern([_Failure()], diagnose.SINGULAR_EXP),
      "fails at singular inputs"),
-    (diagnose.singular_pattern([_Failure()], diagnose.SINGULAR_LOG), "fails at singular inputs"),
+    (patterns.singular_pattern([_Failure()], diagnose.SINGULAR_LOG), "fails at singular inputs"),
     (diagnose.REFLECTION, "not a rotation"),
     (diagnose.not_implemented_message("rot_x"), "not attempted"),
     ("matrix_from_fixed_xyz: fixed versus moving frame swapped: your function builds ...",
