@@ -10,7 +10,15 @@ import numpy as np
 import pytest
 
 import rotations
-from autograder.checks import cases, check_integrity, check_rot_x, check_rot_z, compare, integrity
+from autograder.checks import (
+    cases,
+    check_integrity,
+    check_rot_x,
+    check_rot_z,
+    compare,
+    integrity,
+    seeds,
+)
 from autograder.checks.integrity import static_flags
 from autograder.kernel import capture
 
@@ -32,13 +40,13 @@ def test_cases_are_deterministic_and_include_the_hard_ones():
 
 
 def test_hidden_cases_differ_and_depend_on_the_seed(monkeypatch):
-    monkeypatch.delenv(cases.HIDDEN_SEED_ENV, raising=False)
-    assert cases.hidden_seed() == cases.DEFAULT_HIDDEN_SEED
+    monkeypatch.delenv(seeds.HIDDEN_SEED_ENV, raising=False)
+    assert seeds.hidden_seed() == seeds.DEFAULT_HIDDEN_SEED
     visible = [c.args[0] for c in cases.angle_cases("rot_x") if c.kind == "random"]
     default = [c.args[0] for c in cases.angle_cases("rot_x", hidden=True) if c.kind == "random"]
-    monkeypatch.setenv(cases.HIDDEN_SEED_ENV, "instructor secret 1")
+    monkeypatch.setenv(seeds.HIDDEN_SEED_ENV, "instructor secret 1")
     secret1 = [c.args[0] for c in cases.angle_cases("rot_x", hidden=True) if c.kind == "random"]
-    monkeypatch.setenv(cases.HIDDEN_SEED_ENV, "instructor secret 2")
+    monkeypatch.setenv(seeds.HIDDEN_SEED_ENV, "instructor secret 2")
     secret2 = [c.args[0] for c in cases.angle_cases("rot_x", hidden=True) if c.kind == "random"]
     assert not set(visible) & set(default)
     assert len({tuple(default), tuple(secret1), tuple(secret2)}) == 3
@@ -58,9 +66,9 @@ def test_a_hidden_check_calls_the_student_on_other_inputs(monkeypatch):
         return list(seen)
 
     visible = inputs()
-    monkeypatch.setenv(cases.HIDDEN_SEED_ENV, "s1")
+    monkeypatch.setenv(seeds.HIDDEN_SEED_ENV, "s1")
     hidden1 = inputs(hidden=True)
-    monkeypatch.setenv(cases.HIDDEN_SEED_ENV, "s2")
+    monkeypatch.setenv(seeds.HIDDEN_SEED_ENV, "s2")
     hidden2 = inputs(hidden=True)
     assert visible == inputs()
     assert hidden1 != visible and hidden2 != hidden1
