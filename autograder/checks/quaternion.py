@@ -106,13 +106,19 @@ def check_quaternion_from_axis_angle(student_fn, hidden: bool = False,
 _Q_NAMES, _V_NAMES = ("x", "y", "z", "w"), ("v_x", "v_y", "v_z")
 
 
-def _sym_hamilton(p, q):
-    """The Hamilton product of two sympy 4-vectors (x, y, z, w), scalar last."""
+def _sym_hamilton(p, q, scalar_first: bool = False):
+    """The Hamilton product of two sympy 4-vectors (x, y, z, w), scalar last, as a column
+    Matrix. ``scalar_first=True``: the formula written for (w, x, y, z), applied to the same
+    entries (the scalar-first mistake), its result in that order."""
     import sympy as sp
 
-    u, v = sp.Matrix(p[:3]), sp.Matrix(q[:3])
-    vec = p[3] * v + q[3] * u + u.cross(v)
-    return sp.Matrix([vec[0], vec[1], vec[2], p[3] * q[3] - u.dot(v)])
+    if scalar_first:
+        (pw, *u), (qw, *v) = p, q
+    else:
+        (*u, pw), (*v, qw) = p, q
+    u, v = sp.Matrix(u), sp.Matrix(v)
+    vec, scalar = pw * v + qw * u + u.cross(v), pw * qw - u.dot(v)
+    return sp.Matrix([scalar, *vec] if scalar_first else [*vec, scalar])
 
 
 def _sandwich():

@@ -15,6 +15,7 @@ from . import _short, diagnose
 from . import cases as _cases
 from ._core import CheckFailed, judge_array, learner_facing, run_check, student_answer
 from .answers import judge_choice
+from .quaternion import _sym_hamilton
 
 __all__ = [
     "check_quaternion_inverse",
@@ -131,19 +132,6 @@ def _sym_pq():
     return sp, p, q
 
 
-def _hamilton_sym(p, q, scalar_first=False):
-    import sympy as sp
-
-    if scalar_first:  # the formula written for (w, x, y, z), applied to (x, y, z, w) entries
-        (pw, *u), (qw, *v) = p, q
-    else:
-        (*u, pw), (*v, qw) = p, q
-    u, v = sp.Matrix(u), sp.Matrix(v)
-    vec = pw * v + qw * u + u.cross(v)
-    scal = pw * qw - u.dot(v)
-    return list(vec) + [scal] if not scalar_first else [scal] + list(vec)
-
-
 def _homogeneous_R(q):
     """R(q) |q|^2, the rotation matrix of q scaled by |q|^2: polynomial in the entries of q,
     and R_h(p q) = R_h(p) R_h(q) holds identically (|p q|^2 = |p|^2 |q|^2)."""
@@ -213,12 +201,12 @@ def check_quaternion_product_identity(pq, hidden: bool = False) -> None:
     candidates = [
         ("you computed q p, the product in the other order: R(q p) = R(q) R(p). The Hamilton "
          "product is not commutative; with p = (u, p4), q = (v, q4): p q = (p4 v + q4 u + "
-         "u x v, p4 q4 - u . v).", _hamilton_sym(q, p)),
+         "u x v, p4 q4 - u . v).", _sym_hamilton(q, p)),
         ("your formula is the product for SCALAR-FIRST quaternions (w, x, y, z) applied to "
          "entries ordered (x, y, z, w): here the scalar is the LAST entry, p4 and q4.",
-         _hamilton_sym(p, q, scalar_first=True)),
+         _sym_hamilton(p, q, scalar_first=True)),
         ("the sign of the dot product is wrong: the scalar part is p4 q4 - u . v.",
-         _hamilton_sym(p, q)[:3] + [p[3] * q[3] + sp.Matrix(p[:3]).dot(sp.Matrix(q[:3]))]),
+         _sym_hamilton(p, q)[:3] + [p[3] * q[3] + sp.Matrix(p[:3]).dot(sp.Matrix(q[:3]))]),
     ]
     for message, cand in candidates:
         if all(sp.expand(a - b) == 0 for a, b in zip(entries, cand, strict=True)) or all(
