@@ -106,18 +106,84 @@ def _own_skews(uses, inputs):
     return own, usable
 
 
+#: A closed form's matrix is a rotation to rounding at any angle: R^T R = I to this.
+ORTHONORMAL_ATOL = 1e-13
+#: Many turns: where a series summed term by term has lost its digits, and a general matrix
+#: exponential has squared its rounding error up.
+MANY_TURNS = 1000.0
+
+#: Why the closed form: said when a matrix is right to 1e-10 but not a rotation to rounding.
+CLOSED_FORM_EXP = (
+    "the closed form I + (sin t / t) [w] + ((1 - cos t) / t^2) [w]^2 evaluates one sine and one "
+    "cosine, so its matrix is a rotation to rounding (R^T R = I to about 1e-15) at any angle, "
+    "many turns included. A general matrix exponential (scipy.linalg.expm) scales [w] down and "
+    "squares the result back up, again and again for a large angle, and each squaring doubles "
+    "its rounding error. The task asks for the closed form, the formula task 2 derives."
+)
+#: Why the closed form: said when only the inputs of many turns fail.
+SERIES_EXP = (
+    f"your function is right for ordinary angles and fails after many turns (|w| = "
+    f"{MANY_TURNS:g}). A series summed term by term loses all its digits there: its terms "
+    "(t^n / n!) grow to about 1e432 before they shrink. The closed form evaluates sin t and "
+    "cos t once and is right at any angle: I + (sin t / t) [w] + ((1 - cos t) / t^2) [w]^2."
+)
+
+
+def _many_turn_cases(hidden):
+    """w = |w| * a unit axis with |w| of many turns (what the closed form is right for too)."""
+    gen = _cases.rng("exp_so3/turns", hidden)
+    sizes = (MANY_TURNS,) if not hidden else (MANY_TURNS, 2 * MANY_TURNS, MANY_TURNS / 2)
+    axes = _cases.random_unit_vectors(gen, len(sizes))
+    return [_cases.Case(f"w = {t:g} * {np.round(k, 4).tolist()} (|w| = {t:g} rad, about "
+                        f"{t / (2 * np.pi):.0f} turns)", (t * k,), kind="special")
+            for t, k in zip(sizes, axes, strict=True)]
+
+
+def _orthonormal_verdict(w, value) -> Verdict | None:
+    """Where |w| > 1 (away from a tiny angle's series branch), the matrix must be a rotation
+    to rounding, as the closed form gives it; else a verdict that says why that matters."""
+    R = np.asarray(value, dtype=float)
+    big = np.linalg.norm(np.asarray(w, dtype=float), axis=-1) > 1.0
+    if not np.any(big):
+        return None
+    gram = np.swapaxes(R, -1, -2) @ R - np.eye(3)
+    off = float(np.max(np.abs(gram[big])))
+    if off <= ORTHONORMAL_ATOL:
+        return None
+    return Verdict(f"right to 1e-10, but not a rotation to rounding: R^T R differs from I by "
+                   f"{off:.2g} (the closed form keeps it below {ORTHONORMAL_ATOL:g} at any "
+                   "angle).", CLOSED_FORM_EXP, off)
+
+
+def _blown_up(outcome) -> bool:
+    """Whether a returned matrix has entries no rotation has (beyond 2, or not finite): the
+    evidence of a series whose terms grew past what float arithmetic keeps."""
+    if outcome.raised:
+        return False
+    try:
+        R = np.asarray(outcome.value, dtype=float)
+    except (TypeError, ValueError):
+        return False
+    return bool(R.size) and not bool(np.all(np.abs(R) <= 2.0))
+
+
 @learner_facing
 def check_exp_so3(student_fn, hidden: bool = False, batch: bool = False,
                   uses: dict | None = None) -> None:
     """Check ``student_fn(w)`` = exp([w]) (Rodrigues' formula) for rotation vectors w.
 
-    Cases include w = 0 (where dividing by |w| gives NaN), tiny and near-pi rotations.
-    ``uses={"skew": skew}`` (task 1): called on every w; an exp_so3 equal to Rodrigues'
-    formula with the learner's own (wrong, input-dependent) skew passes (error carried
-    forward).
+    Cases include w = 0 (where dividing by |w| gives NaN), tiny and near-pi rotations, and
+    many turns (|w| = 1000), where the closed form is still right and a rotation to rounding.
+    What the closed form is for, tested: where |w| > 1 the matrix must satisfy R^T R = I to
+    1e-13 (one sine and one cosine; ``scipy.linalg.expm`` squares its rounding error up and
+    fails), and after many turns it must be right at all (a summed series is not).
+    ``scipy.linalg.expm`` is flagged by the hidden test's integrity check; in the learner's
+    own run :func:`closed_form_note` says so. ``uses={"skew": skew}`` (task 1): called on
+    every w; an exp_so3 equal to Rodrigues' formula with the learner's own (wrong,
+    input-dependent) skew passes (error carried forward).
     """
     ref = _ref.exp_so3
-    cases = _rotation_vector_cases("exp_so3", hidden, batch)
+    cases = _rotation_vector_cases("exp_so3", hidden, batch) + _many_turn_cases(hidden)
     singles = [c for c in cases if not c.is_batch]
     own, usable = _own_skews(uses, [c.args[0] for c in singles])
     own_by_case = {id(c): W for c, W in zip(singles, own, strict=True)} if own else {}
@@ -125,8 +191,10 @@ def check_exp_so3(student_fn, hidden: bool = False, batch: bool = False,
 
     def judge(case, value, expected):
         verdict = _judge_exp_so3(case, value, expected)
+        if verdict is None:
+            return _orthonormal_verdict(case.args[0], value)
         W = own_by_case.get(id(case))
-        if verdict is not None and usable and W is not None and verdict.error is not None:
+        if usable and W is not None and verdict.error is not None:
             A, B = _coefficients(float(np.linalg.norm(case.args[0])))
             if matrix_error(value, np.eye(3) + A * W + B * (W @ W)) <= MATRIX_ATOL:
                 carried.append(case)
@@ -144,6 +212,9 @@ def check_exp_so3(student_fn, hidden: bool = False, batch: bool = False,
              + (1 - np.cos(t))[..., None, None] * _ref.skew(w) @ _ref.skew(w)),
         ])
 
+    def many_turns(case):
+        return float(np.max(np.linalg.norm(case.args[0], axis=-1))) >= MANY_TURNS / 2
+
     def pattern(failures, cases):
         for f in failures:
             if f.nan and not np.any(np.asarray(f.case.args[0], dtype=float)):
@@ -151,11 +222,13 @@ def check_exp_so3(student_fn, hidden: bool = False, batch: bool = False,
                         "Their limits are 1 and 1/2, and e^[0] = I: handle t = |w| = 0 (and "
                         "tiny t, with the first terms of the series 1 - t^2/6 and "
                         "1/2 - t^2/24) separately.")
+        if all(many_turns(f.case) and _blown_up(f.outcome) for f in failures):
+            return SERIES_EXP
         return None
 
     closed_form_note(student_fn, "exp_so3", ["scipy.linalg.expm"],
-                     "what the closed form gets right: w = 0 exactly, tiny angles and angles "
-                     "near pi, to rounding")
+                     "what the closed form is for: a rotation to rounding at any angle, many "
+                     "turns included")
     run_check("exp_so3", student_fn, cases, ref, judge, extra_pattern=pattern,
               singular=diagnose.SINGULAR_EXP)
     if carried:

@@ -207,7 +207,7 @@ def check_invert_transform(student_fn, hidden: bool = False, uses: dict | None =
         return verdict
 
     closed_form_note(student_fn, task, ["numpy.linalg.inv", "numpy.linalg.pinv",
-                                        "numpy.linalg.solve"],
+                                        "numpy.linalg.solve", "sympy.Matrix.inv"],
                      "what the closed form is for: the inverse of a pose is exactly a pose")
     run_check(task, student_fn, cases, _ref.invert_transform, judge)
     if carried:
@@ -244,7 +244,10 @@ def check_block_inverse(X, y, hidden: bool = False) -> None:
     H = [[R_z(theta), d], [0, 0, 0, 1]], d = (d_x, d_y, d_z): X = R^T, y = -R^T d (sympy,
     entry by entry). The expected blocks live here, not in the test cell, so the released
     notebook does not give them away. Diagnoses: X = R (not inverted), y = d, -d (not rotated),
-    -R d, R^T d (the sign)."""
+    -R d, R^T d (the sign). Blocks read off sympy's ``H.inv()`` are the same values, so they
+    pass here; the task asks for the derivation, and the hidden test's integrity check flags
+    ``sympy.Matrix.inv`` in the submitted cells (no points by itself), which the feedback and
+    ``check`` say to the learner."""
     import sympy as sp
 
     from rotations import symbolic as _sym

@@ -113,13 +113,35 @@ def _aliases(trees) -> dict[str, str]:
     return names
 
 
+def _method_of(node, aliases: dict[str, str], methods: dict[str, str]) -> str | None:
+    """The forbidden sympy method (``sympy.Matrix.inv``) that the attribute ``node`` calls on a
+    value of the code (``H.inv``, ``(X * Y).inv``), or None: an attribute of an imported module
+    (``np.linalg.inv``) is a function of that module, not the method."""
+    full = methods.get(node.attr)
+    if full is None:
+        return None
+    base = node.value
+    while isinstance(base, ast.Attribute):
+        base = base.value
+    if isinstance(base, ast.Name) and base.id in aliases:
+        rest = (_dotted(node) or "").partition(".")[2]
+        resolved = aliases[base.id] + ("." + rest if rest else "")
+        return full if resolved == full else None
+    return full
+
+
 def forbidden_uses(cells: list[str], forbidden: list[str],
                    known: dict[str, str] | None = None) -> list[str]:
-    """The assignment's forbidden functions (``numpy.linalg.inv``, say) the code uses, by any
-    name it imported them under (``np.linalg.inv``, ``la.inv``, ``from numpy.linalg import
-    inv``)."""
+    """The assignment's forbidden functions the code uses: a module's function
+    (``numpy.linalg.inv``) by any name it imported it under (``np.linalg.inv``, ``la.inv``,
+    ``from numpy.linalg import inv``); a sympy matrix method (``sympy.Matrix.inv``) called on
+    any value (``H.inv()``); a function the notebook itself gives (a name without a dot,
+    ``matrix_from_axis_angle``) where the student's own functions call it (a cell that calls it
+    to test an answer is not flagged)."""
     if not forbidden:
         return []
+    methods = {f.rsplit(".", 1)[1]: f for f in forbidden if f.startswith("sympy.Matrix.")}
+    given = {f for f in forbidden if "." not in f}
     trees = []
     for code in cells:
         try:
@@ -128,8 +150,20 @@ def forbidden_uses(cells: list[str], forbidden: list[str],
             continue
     aliases = dict(known or {}, **_aliases(trees))
     found = []
+
+    def add(full):
+        if full in forbidden and full not in found:
+            found.append(full)
+
     for tree in trees:
+        for fn in ast.walk(tree):
+            if isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)):
+                for node in ast.walk(fn):
+                    if isinstance(node, ast.Name) and node.id in given:
+                        add(node.id)
         for node in ast.walk(tree):
+            if isinstance(node, ast.Attribute) and methods:
+                add(_method_of(node, aliases, methods))
             name = None
             if isinstance(node, (ast.Attribute, ast.Name)) and isinstance(
                     getattr(node, "ctx", None), ast.Load):
@@ -144,8 +178,8 @@ def forbidden_uses(cells: list[str], forbidden: list[str],
                 continue
             head, _, rest = name.partition(".")
             full = aliases.get(head, head) + ("." + rest if rest else "")
-            if full in forbidden and full not in found:
-                found.append(full)
+            if full not in given:  # the notebook's own functions: inside functions only
+                add(full)
     return found
 
 
@@ -329,12 +363,12 @@ def not_allowed_names(flags) -> list[str]:
 
 def closed_form_notes(flags) -> list[str]:
     """What the grader flags for the instructor about functions the assignment does not allow
-    (a general inverse where a task asks for the closed form), said to the learner too: it
-    costs no points by itself, and the task's test checks what the closed form is for."""
+    (a general inverse where a task asks for the closed form or derives it), said to the learner
+    too: it costs no points by itself, and the task's test checks what the closed form is for."""
     names = not_allowed_names(flags)
     if not names:
         return []
     return [f"your code uses {', '.join(names)}, which this assignment does not allow where a "
-            "task asks for the closed form (see the notebook's 'Closed forms' paragraph): it is "
-            "reported to your instructor and costs no points by itself; the task's test checks "
-            "what the closed form is for"]
+            "task asks for the closed form or a derivation (see the notebook's 'Closed forms' "
+            "paragraph): it is reported to your instructor and costs no points by itself; the "
+            "task's test checks what the closed form is for"]

@@ -24,6 +24,7 @@ from . import cases as _cases
 from ._core import (
     CheckFailed,
     call_student,
+    closed_form_note,
     judge_array,
     learner_facing,
     run_check,
@@ -92,10 +93,44 @@ def _vector_cases(topic, hidden, batch):
         vb = gen.normal(size=(6, 3))
         out.append(C("v = a batch of 6 vectors, shape (6, 3), one k and one theta",
                      (vb, k[-1], 0.7), kind="batch"))
+        # what the vector form is for: every vector its own rotation, no matrix per vector
+        out.append(C("6 vectors, each about its own axis by its own angle: v and k of shape "
+                     "(6, 3), theta of shape (6,)", (gen.normal(size=(6, 3)),
+                     _cases.random_unit_vectors(gen, 6), gen.uniform(-np.pi, np.pi, 6)),
+                     kind="batch"))
         if hidden:
             out.append(C("v = a batch of shape (2, 3, 3), one k and one theta",
                          (gen.normal(size=(2, 3, 3)), k[-2], -2.0), kind="batch"))
+            out.append(C("each vector about its own axis by its own angle: v and k of shape "
+                         "(2, 3, 3), theta of shape (2, 3)",
+                         (gen.normal(size=(2, 3, 3)),
+                          _cases.random_unit_vectors(gen, 6).reshape(2, 3, 3),
+                          gen.uniform(-np.pi, np.pi, (2, 3))), kind="batch"))
     return out
+
+
+def _own_axes(case) -> bool:
+    """Whether the case turns each vector about its own axis (k has a batch shape)."""
+    return np.ndim(case.args[1]) > 1
+
+
+#: Why the vector form: said when only the inputs with one axis per vector fail.
+VECTOR_FORM = (
+    "your function is right for one axis and fails when each vector has its own axis and "
+    "angle. That is what the vector form is for: every vector its own rotation, in one call, "
+    "with no 3x3 matrix per vector (for many vectors about ONE axis, building R once is "
+    "cheaper: lecture 07). A matrix R(k, theta) built for one axis (matrix_from_axis_angle) "
+    "cannot do this; the formula on the arrays as they come can: np.cross(k, v), "
+    "np.sum(k * v, axis=-1) for k . v, and [..., None] to multiply a dot product or "
+    "np.cos(theta) (shape (n,)) with vectors (n, 3)."
+)
+
+
+def _vector_form_pattern(failures, cases):
+    if failures and all(_own_axes(f.case) for f in failures) and any(
+            not _own_axes(c) for c in cases):
+        return VECTOR_FORM
+    return None
 
 
 def _judge_vector(case, value, expected, first=()):
@@ -112,11 +147,18 @@ def check_rodrigues(student_fn, hidden: bool = False, batch: bool = False) -> No
     """Check ``student_fn(v, k, theta)`` = v_rot for unit axes k (Rodrigues' formula).
 
     Cases: x -> y about z, v along k, theta = 0 and pi, v = 0, random; with ``batch`` a stack
-    of vectors (6, 3) rotated about one axis (and (2, 3, 3) when hidden). Diagnoses: v x k for
-    k x v, (1 + cos), the along-axis term missing, degrees, sin and cos swapped.
+    of vectors (6, 3) rotated about one axis, and 6 vectors each about its own axis by its own
+    angle (k (6, 3), theta (6,)), what the vector form is for (and (2, 3, 3) of both when
+    hidden). Diagnoses: v x k for k x v, (1 + cos), the along-axis term missing, degrees, sin
+    and cos swapped, a function right for one axis only (a matrix built for it).
+    ``matrix_from_axis_angle`` (the notebook's given matrix) is flagged by the hidden test's
+    integrity check; in the learner's own run :func:`closed_form_note` says so.
     """
+    closed_form_note(student_fn, "rodrigues", ["matrix_from_axis_angle"],
+                     "what the vector form is for: each vector turned about its own axis by "
+                     "its own angle, in one call, with no matrix per vector")
     run_check("rodrigues", student_fn, _vector_cases("unit", hidden, batch), _ref.rodrigues,
-              _judge_vector)
+              _judge_vector, extra_pattern=_vector_form_pattern)
 
 
 def _axis_cases(hidden):

@@ -70,6 +70,21 @@ def matrix_from_euler(angles, axes, frame):
     return R3 @ R2 @ R1
 """
 
+#: 04 task 2 with sympy's inverse instead of the derivation: the same blocks (full marks),
+#: flagged as sympy.Matrix.inv for the instructor (the flag costs nothing by itself).
+_BLOCKS_FROM_H_INV = """
+theta = sp.symbols("theta", real=True)
+d_x, d_y, d_z = sp.symbols("d_x d_y d_z", real=True)
+Rz_theta = sp.Matrix([[sp.cos(theta), -sp.sin(theta), 0],
+                      [sp.sin(theta), sp.cos(theta), 0],
+                      [0, 0, 1]])
+d = sp.Matrix([d_x, d_y, d_z])
+H = Rz_theta.row_join(d).col_join(sp.Matrix([[0, 0, 0, 1]]))
+H_inv = sp.simplify(H.inv())
+X_solved = H_inv[:3, :3]
+y_solved = H_inv[:3, 3]
+"""
+
 _HOMOGENEOUS_TRANSPOSED = """
 def homogeneous(R, d):
     H = np.eye(4)
@@ -465,6 +480,16 @@ R_rod = sp.Matrix.vstack(*rows)
 '''}, {"test-frame": "ROWS of F", "test-matrix": "TRANSPOSE"}),
     "v-rot-other-way": ({"derive": _V_ROT_OTHER_WAY},
                         {"test-derive": "you turned v_perp the other way", "test-matrix": FULL}),
+    # the matrix built for one axis and multiplied: right for one axis, not the vector form
+    "matrix-formed": ({"rodrigues": '''
+def rodrigues(v, k, theta):
+    v = np.asarray(v, dtype=float)
+    k = np.asarray(k, dtype=float)
+    if np.linalg.norm(k) == 0:
+        raise ValueError("rodrigues: the axis k must be non-zero")
+    R = matrix_from_axis_angle(k / np.linalg.norm(k), theta)
+    return v @ R.T
+'''}, {"test-rodrigues": "fails when each vector has its own axis and angle"}),
 }
 
 # ------------------------------------------------------------ 08-exponential-coordinates
@@ -513,6 +538,23 @@ def exp_so3(w):
     W = skew(w)
     return np.eye(3) + np.sin(t) / t * W + (1 - np.cos(t)) / t**2 * (W @ W)
 '''}, {"test-series": "do not alternate", "test-exp": "NaN"}),
+    # the matrix exponential of a general matrix, and the series summed: not the closed form
+    "expm": ({"exp": '''
+import scipy.linalg
+
+
+def exp_so3(w):
+    return scipy.linalg.expm(skew(w))
+'''}, {"test-exp": "not a rotation to rounding"}),
+    "series-summed": ({"exp": '''
+def exp_so3(w):
+    W = skew(w)
+    R, term = np.eye(3), np.eye(3)
+    for n in range(1, 30):
+        term = term @ W / n
+        R = R + term
+    return R
+'''}, {"test-exp": "loses all its digits"}),
     "skew-transposed": ({"skew": _SKEW_TRANSPOSED},
                         {"test-skew": "your matrix is -[w]", "test-exp": FULL,
                          "test-exp-se3": FULL, "test-log-se3": FULL}),

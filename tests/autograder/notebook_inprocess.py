@@ -1,7 +1,8 @@
 """Run an assignment's source notebook in this process, with some solution cells rewritten.
 
 Faster than grading in a sandbox (no kernel, no nbgrader): the test cells, hidden tests
-included, run in one namespace as they would in a learner's kernel, and each test cell's
+included, run in one namespace as they would in a learner's kernel (their source in
+linecache, where the integrity check reads a function's source), and each test cell's
 outcome (its printed lines, or the message of the check that failed) is returned. Used by the
 tests of error carried forward and of the tasks' judgements.
 """
@@ -10,6 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import linecache
 import re
 from pathlib import Path
 
@@ -47,9 +49,11 @@ def run_source(assignment: str, replace: dict[str, str] | None = None,
             else:
                 source = source.split("### BEGIN HIDDEN TESTS")[0]
         out = io.StringIO()
+        filename = f"<{gid}>"  # in linecache, as IPython keeps a cell's source: the checks
+        linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)
         try:
             with contextlib.redirect_stdout(out):
-                exec(compile(source, f"<{gid}>", "exec"), namespace)
+                exec(compile(source, filename, "exec"), namespace)
         except AssertionError as exc:
             if not is_test:
                 raise

@@ -243,3 +243,82 @@ def test_the_se3_checks_call_the_same_inputs_whatever_the_answers(monkeypatch):
     # the stub stops the check at its first call (the not-implemented message) but the
     # calls made up to there are the same, in the same order
     assert logs[1] == logs[0][:len(logs[1])] and len(logs[1]) > 5
+
+
+# ------------------------------------------ what the closed form of exp_so3 is for, tested
+def _closed_forms():
+    """The closed form as learners write it: the coefficients of [w], those of the unit axis,
+    and cos I + sin [k] + (1 - cos) k k^T."""
+
+    def in_w(w):
+        w = np.asarray(w, dtype=float)
+        t = np.linalg.norm(w)
+        A, B = ((1 - t * t / 6, 0.5 - t * t / 24) if t < 1e-4
+                else (np.sin(t) / t, (1 - np.cos(t)) / t**2))
+        W = rotations.skew(w)
+        return np.eye(3) + A * W + B * (W @ W)
+
+    def in_axis(w):
+        w = np.asarray(w, dtype=float)
+        t = np.linalg.norm(w)
+        if t == 0:
+            return np.eye(3)
+        K = rotations.skew(w / t)
+        return np.eye(3) + np.sin(t) * K + (1 - np.cos(t)) * (K @ K)
+
+    def with_outer(w):
+        w = np.asarray(w, dtype=float)
+        t = np.linalg.norm(w)
+        if t < 1e-8:
+            return np.eye(3) + rotations.skew(w)
+        k = w / t
+        return (np.cos(t) * np.eye(3) + np.sin(t) * rotations.skew(k)
+                + (1 - np.cos(t)) * np.outer(k, k))
+
+    return [in_w, in_axis, with_outer]
+
+
+@pytest.mark.parametrize("hidden", [False, True])
+def test_the_closed_form_written_any_way_passes_after_many_turns(hidden, capsys):
+    for student in _closed_forms():
+        check_exp_so3(student, hidden=hidden)
+    out = capsys.readouterr().out
+    assert out.count("cases passed") == 3 and "note:" not in out
+
+
+@pytest.mark.parametrize("hidden", [False, True])
+def test_expm_is_right_to_1e10_but_not_a_rotation_to_rounding(hidden, capsys):
+    import scipy.linalg
+
+    def exp_so3(w):
+        return scipy.linalg.expm(rotations.skew(np.asarray(w, dtype=float)))
+
+    msg = failure(check_exp_so3, exp_so3, hidden=hidden)
+    assert "right to 1e-10, but not a rotation to rounding" in msg
+    assert "Diagnosis: the closed form I + (sin t / t) [w]" in msg and "scipy.linalg.expm" in msg
+    assert "|w| = 1000" in msg
+    assert "uses scipy.linalg.expm" in capsys.readouterr().out
+
+
+def test_a_summed_series_fails_after_many_turns_with_its_cause():
+    def exp_so3(w):
+        W = rotations.skew(np.asarray(w, dtype=float))
+        R, term = np.eye(3), np.eye(3)
+        for n in range(1, 60):
+            term = term @ W / n
+            R = R + term
+        return R
+
+    msg = failure(check_exp_so3, exp_so3)
+    assert "fails after many turns" in msg and "loses all its digits" in msg
+    assert msg.count("1 of") == 1  # the ordinary angles pass: only |w| = 1000 fails
+
+
+def test_a_wrong_rotation_after_many_turns_is_not_called_a_series():
+    def reduced_wrongly(w):  # the angle reduced modulo 6 (a rounded 2 pi)
+        w = np.asarray(w, dtype=float)
+        t = np.linalg.norm(w)
+        return rotations.exp_so3(w / t * (t % 6.0)) if t > 2 * np.pi else rotations.exp_so3(w)
+
+    msg = failure(check_exp_so3, reduced_wrongly)
+    assert "loses all its digits" not in msg and "not a rotation to rounding" not in msg

@@ -537,8 +537,97 @@ def test_a_general_inverse_or_expm_is_named_in_the_learners_own_run(capsys):
     def invert_transform(H):
         return np.linalg.inv(H)
 
-    check_exp_so3(exp_so3)
+    assert "not a rotation to rounding" in failure(check_exp_so3, exp_so3)
     out = capsys.readouterr().out
     assert "uses scipy.linalg.expm" in out and "costs no points by itself" in out
     assert "the closed form" in failure(check_invert_transform, invert_transform)
     assert "uses numpy.linalg.inv" in capsys.readouterr().out
+
+
+# ------------------------------------- closed forms (07, 08): what each form is for, tested
+@pytest.mark.parametrize("assignment, student", [
+    ("07-rodrigues", "matrix-formed"),
+    ("08-exponential-coordinates", "expm"),
+    ("08-exponential-coordinates", "series-summed"),
+])
+def test_a_closed_form_computed_another_way_fails_on_what_the_form_is_for(assignment, student):
+    """The corpus' answers that compute the same numbers another way (the matrix built for
+    one axis, scipy.linalg.expm, the series summed) lose the task's points with the message
+    that says what the closed form is for; every other task keeps its points."""
+    from tests.autograder.assignment_mistakes import FULL, MISTAKES
+    from tests.autograder.notebook_inprocess import run_source
+
+    replace, expectations = MISTAKES[assignment][student]
+    results = run_source(assignment, replace)
+    for gid, (passed, text) in results.items():
+        words = expectations.get(gid)
+        if words is None or words == FULL:
+            assert passed, (student, gid, text)
+        else:
+            assert not passed and words in text, (student, gid, text)
+
+
+@pytest.mark.parametrize("assignment, flagged", [
+    ("07-rodrigues", "matrix_from_axis_angle"),
+    ("08-exponential-coordinates", "scipy.linalg.expm"),
+])
+def test_the_learner_hears_the_closed_form_policy_in_the_test_cell(assignment, flagged):
+    from tests.autograder.assignment_mistakes import MISTAKES
+    from tests.autograder.notebook_inprocess import run_source
+
+    student = {"07-rodrigues": "matrix-formed"}.get(assignment, "expm")
+    results = run_source(assignment, MISTAKES[assignment][student][0], hidden=False)
+    text = results["test-rodrigues" if assignment == "07-rodrigues" else "test-exp"][1]
+    assert f"your function uses {flagged}" in text and "costs no points by itself" in text
+
+
+def test_04_sympy_inv_in_the_derivation_keeps_its_point_and_is_flagged_and_said():
+    """The policy of the closed forms for the derivation of task 2: the blocks read off
+    H.inv() are the same (the check cannot tell: full marks), sympy.Matrix.inv is flagged for
+    the instructor, and the learner is told that it is not allowed and costs nothing."""
+    import nbformat
+
+    from autograder.checks.integrity import closed_form_notes, forbidden_in, static_flags
+    from autograder.course import REPO_ROOT
+    from tests.autograder.assignment_mistakes import _BLOCKS_FROM_H_INV
+    from tests.autograder.notebook_inprocess import run_source
+
+    results = run_source("04-homogeneous-transforms", {"symbolic": _BLOCKS_FROM_H_INV})
+    assert all(passed for passed, _ in results.values())
+    source = nbformat.read(REPO_ROOT / "solutions" / "04-homogeneous-transforms" /
+                           "04-homogeneous-transforms.ipynb", as_version=4)
+    forbidden = [f for c in source.cells for f in forbidden_in(c.source)]
+    flags = static_flags([_BLOCKS_FROM_H_INV], forbidden)
+    assert flags == ["integrity: uses sympy.Matrix.inv (not allowed in this assignment)"]
+    note, = closed_form_notes(flags)
+    assert "sympy.Matrix.inv" in note and "a derivation" in note
+    assert "costs no points by itself" in note
+    # the derivation itself, and numpy's arrays, are not flagged
+    solved = next(c.source for c in source.cells
+                  if c.metadata.get("nbgrader", {}).get("grade_id") == "symbolic")
+    assert static_flags([solved], forbidden) == []
+    assert static_flags(["import numpy as np\nA = np.linalg.inv(H)"], ["sympy.Matrix.inv"]
+                        ) == []
+
+
+def test_a_given_function_is_flagged_where_a_students_function_calls_it_only():
+    """07's forbidden matrix_from_axis_angle (the notebook gives it, to test rodrigues with):
+    flagged where the learner's function builds on it, not in a cell that tests with it."""
+    from autograder.checks import check_integrity
+    from autograder.checks.integrity import static_flags
+
+    test_cell = "assert np.allclose(matrix_from_axis_angle(k, t) @ v, rodrigues(v, k, t))"
+    assert static_flags([test_cell], ["matrix_from_axis_angle"]) == []
+    built = "def rodrigues(v, k, t):\n    return v @ matrix_from_axis_angle(k, t).T\n"
+    assert static_flags([built], ["matrix_from_axis_angle"]) == [
+        "integrity: uses matrix_from_axis_angle (not allowed in this assignment)"]
+
+    def matrix_from_axis_angle(k, t):
+        return rotations.matrix_from_axis_angle(k, t)
+
+    def rodrigues(v, k, t):
+        return np.asarray(v) @ matrix_from_axis_angle(k, t).T
+
+    assert check_integrity(rodrigues, forbidden=["matrix_from_axis_angle"], quiet=True)[0] == (
+        "AUTOGRADER-FLAG: rodrigues: uses matrix_from_axis_angle (not allowed in this "
+        "assignment)")

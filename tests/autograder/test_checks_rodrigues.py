@@ -21,13 +21,16 @@ def failure(check, *args, **kwargs) -> str:
 
 
 def formula(v, k, t, cross=1.0, one_plus=False, along=True, normalise=True):
+    """Rodrigues' formula on the arrays as they come: one axis and angle, or one per vector."""
     v, k = np.asarray(v, float), np.asarray(k, float)
     if normalise:
-        k = k / np.linalg.norm(k)
+        k = k / np.linalg.norm(k, axis=-1, keepdims=True)
+    t = np.asarray(t, float)[..., None]
     c, s = np.cos(t), np.sin(t)
     out = v * c + cross * np.cross(k, v) * s
     if along:
-        out = out + (v @ k)[..., None] * k * ((1 + c) if one_plus else (1 - c))
+        out = out + np.sum(k * v, axis=-1, keepdims=True) * k * ((1 + c) if one_plus
+                                                                else (1 - c))
     return out
 
 
@@ -161,3 +164,30 @@ def test_the_raw_axis_question():
                                                              np.sqrt(2.0))
     assert "squared length" in failure(check_raw_axis_length, 20.0)
     assert "compute the answer with numpy" in failure(check_raw_axis_length, 4.4721)
+
+
+# --------------------------------------- what the vector form is for: one rotation per vector
+@pytest.mark.parametrize("hidden", [False, True])
+def test_a_matrix_built_for_one_axis_fails_where_each_vector_has_its_own(hidden, capsys):
+    def rodrigues(v, k, t):
+        k = np.asarray(k, dtype=float)
+        return np.asarray(v, dtype=float) @ rotations.matrix_from_axis_angle(
+            k / np.linalg.norm(k), t).T
+
+    check_rodrigues(rodrigues, hidden=hidden)  # one axis: the matrix gives the same numbers
+    msg = failure(check_rodrigues, rodrigues, batch=True, hidden=hidden)
+    assert "each about its own axis by its own angle" in msg
+    assert "Diagnosis: your function is right for one axis and fails when each vector" in msg
+    assert "what the vector form is for" in msg
+    check_rodrigues(formula, batch=True, hidden=hidden)  # the formula on the arrays as they come
+
+
+def test_a_loop_over_single_vectors_is_still_called_not_vectorised():
+    def one_axis_loop(v, k, t):
+        v = np.asarray(v, float)
+        if v.ndim == 1:
+            return formula(v, k, t)
+        return np.array([one_axis_loop(x, k, t) for x in v])
+
+    msg = failure(check_rodrigues, one_axis_loop, batch=True)
+    assert "each about its own axis" in msg and "right for one axis" in msg

@@ -382,7 +382,11 @@ def test_nbgrader_commands_work_with_the_course_config(tmp_path, corpus, total):
 # Every assignment beyond the pilot: the model answer, the untouched stub and the topic's
 # typical mistakes (assignment_mistakes.MISTAKES), graded in ONE run per assignment.
 # ------------------------------------------------------------------------------------------
-from tests.autograder.assignment_mistakes import FULL, MISTAKES  # noqa: E402
+from tests.autograder.assignment_mistakes import (  # noqa: E402
+    _BLOCKS_FROM_H_INV,
+    FULL,
+    MISTAKES,
+)
 
 
 def assignment_paths(assignment: str) -> tuple[Path, Path]:
@@ -402,8 +406,9 @@ def class_graded(needs_bwrap, request, tmp_path_factory):
     for student, (replace, _) in MISTAKES[assignment].items():
         assert set(replace) <= set(corpus.solution_ids()), (student, set(replace))
         write(corpus.solved(replace=replace), subs / student, nb)
-    if assignment == "04-homogeneous-transforms":  # np.linalg.inv is named as not allowed
-        write(corpus.solved(replace={"invert": USES_INV}), subs / "uses-inv", nb)
+    if assignment == "04-homogeneous-transforms":  # np.linalg.inv, H.inv() named as not allowed
+        write(corpus.solved(replace={"invert": USES_INV, "symbolic": _BLOCKS_FROM_H_INV}),
+              subs / "uses-inv", nb)
     proc = subprocess.run(
         [sys.executable, "-m", "autograder", "grade", assignment, str(subs), "--out", str(out),
          "--jobs", "2", "--seed", SEED, "--timeout", "60", "--notebook-timeout", "240"],
@@ -455,10 +460,12 @@ USES_INV = ("import numpy.linalg as la\n\n"
 def test_a_forbidden_function_is_flagged_and_fails_on_its_own_merits(class_graded):
     """Assignment 04's closed-form task: np.linalg.inv is flagged (the flag costs nothing by
     itself) and the task's test of what the closed form is for (the inverse of a pose is
-    exactly a pose) fails it, with feedback that says why; every other task keeps its points."""
+    exactly a pose) fails it, with feedback that says why; every other task keeps its points,
+    the derivation of task 2 read off sympy's H.inv() too (flagged, the same blocks)."""
     assignment, corpus, out, rows = class_graded
     row = rows["uses-inv"]
     assert "integrity: uses numpy.linalg.inv (not allowed in this assignment)" in flags(row)
+    assert "integrity: uses sympy.Matrix.inv (not allowed in this assignment)" in flags(row)
     points = corpus.points()
     assert score(row) == sum(points.values()) - points["test-invert"]
     page = visible_text(out / "feedback" / "uses-inv" / assignment / f"{assignment}.html")
