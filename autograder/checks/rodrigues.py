@@ -121,8 +121,9 @@ VECTOR_FORM = (
     "with no 3x3 matrix per vector (for many vectors about ONE axis, building R once is "
     "cheaper: lecture 07). A matrix R(k, theta) built for one axis (matrix_from_axis_angle) "
     "cannot do this; the formula on the arrays as they come can: np.cross(k, v), "
-    "np.sum(k * v, axis=-1) for k . v, and [..., None] to multiply a dot product or "
-    "np.cos(theta) (shape (n,)) with vectors (n, 3)."
+    "np.sum(k * v, axis=-1) for k . v, np.linalg.norm(k, axis=-1, keepdims=True) for each "
+    "axis' length, and [..., None] to multiply a dot product or np.cos(theta) (shape (n,)) "
+    "with vectors (n, 3)."
 )
 
 
