@@ -19,6 +19,8 @@ from . import (
     euler_rates,
     exponential,
     homogeneous,
+    homogeneous_examples,
+    homogeneous_inverse,
     quaternion,
     rodrigues,
     rotation_matrix,
@@ -30,6 +32,8 @@ from .euler import *  # noqa: F403
 from .euler_rates import *  # noqa: F403
 from .exponential import *  # noqa: F403
 from .homogeneous import *  # noqa: F403
+from .homogeneous_examples import *  # noqa: F403
+from .homogeneous_inverse import *  # noqa: F403
 from .integrity import check_integrity
 from .practice import practice
 from .quaternion import *  # noqa: F403
@@ -38,7 +42,7 @@ from .rotation_matrix import *  # noqa: F403
 from .symbolic import *  # noqa: F403
 
 __all__ = ["CheckFailed", "check_integrity", "practice"]
-for _module in (rotation_matrix, euler, euler_rates, homogeneous, quaternion, axis_angle, rodrigues,
-                exponential, symbolic):
+for _module in (rotation_matrix, euler, euler_rates, homogeneous, homogeneous_inverse,
+                homogeneous_examples, quaternion, axis_angle, rodrigues, exponential, symbolic):
     __all__ += _module.__all__
 del _module

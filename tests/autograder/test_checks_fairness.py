@@ -433,7 +433,7 @@ def test_04_the_derived_inverse_is_checked_without_giving_it_away():
 
 def test_04_the_arm_tip_names_its_mistakes_and_carries_a_wrong_chain_forward(capsys):
     from autograder.checks import check_arm_tip
-    from autograder.checks.homogeneous import _tip, arm_frames
+    from autograder.checks.homogeneous_examples import _tip, arm_frames
 
     assert "reversed order" in failure(check_arm_tip, _tip(arm_frames()[::-1]))
     assert "tool link is missing" in failure(check_arm_tip, _tip(arm_frames()[:3]))
