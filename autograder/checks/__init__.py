@@ -18,6 +18,8 @@ from . import (
     euler,
     euler_rates,
     exponential,
+    exponential_questions,
+    exponential_se3,
     homogeneous,
     homogeneous_examples,
     homogeneous_inverse,
@@ -31,6 +33,8 @@ from .axis_angle import *  # noqa: F403
 from .euler import *  # noqa: F403
 from .euler_rates import *  # noqa: F403
 from .exponential import *  # noqa: F403
+from .exponential_questions import *  # noqa: F403
+from .exponential_se3 import *  # noqa: F403
 from .homogeneous import *  # noqa: F403
 from .homogeneous_examples import *  # noqa: F403
 from .homogeneous_inverse import *  # noqa: F403
@@ -43,6 +47,7 @@ from .symbolic import *  # noqa: F403
 
 __all__ = ["CheckFailed", "check_integrity", "practice"]
 for _module in (rotation_matrix, euler, euler_rates, homogeneous, homogeneous_inverse,
-                homogeneous_examples, quaternion, axis_angle, rodrigues, exponential, symbolic):
+                homogeneous_examples, quaternion, axis_angle, rodrigues, exponential,
+                exponential_se3, exponential_questions, symbolic):
     __all__ += _module.__all__
 del _module

@@ -76,7 +76,8 @@ from autograder.checks import (  # noqa: E402
     check_log_se3,
     check_unskew,
 )
-from autograder.checks.exponential import _H, _V, _series_expected  # noqa: E402
+from autograder.checks.exponential_questions import _series_expected  # noqa: E402
+from autograder.checks.exponential_se3 import _H, _V  # noqa: E402
 
 
 def stub(*args):
