@@ -471,7 +471,8 @@ def test_a_forbidden_function_is_flagged_and_fails_on_its_own_merits(class_grade
     page = visible_text(out / "feedback" / "uses-inv" / assignment / f"{assignment}.html")
     assert "a general matrix inverse (np.linalg.inv" in page
     # the score note tells the student what the grader flagged and that the flag costs nothing
-    assert "your code uses numpy.linalg.inv, which this assignment does not allow" in page
+    assert ("your code uses sympy.Matrix.inv, numpy.linalg.inv, which this assignment does not "
+            "allow where a task asks for the closed form or a derivation") in page
     assert "costs no points by itself" in page
     assert not any("numpy.linalg.inv" in f for f in flags(rows["model"]))
 
