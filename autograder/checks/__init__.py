@@ -22,7 +22,11 @@ from . import (
     euler_lock,
     euler_rates,
     exponential,
+    exponential_questions,
+    exponential_se3,
     homogeneous,
+    homogeneous_examples,
+    homogeneous_inverse,
     quaternion,
     quaternion_algebra,
     quaternion_slerp,
@@ -39,7 +43,11 @@ from .euler_extraction import *  # noqa: F403
 from .euler_lock import *  # noqa: F403
 from .euler_rates import *  # noqa: F403
 from .exponential import *  # noqa: F403
+from .exponential_questions import *  # noqa: F403
+from .exponential_se3 import *  # noqa: F403
 from .homogeneous import *  # noqa: F403
+from .homogeneous_examples import *  # noqa: F403
+from .homogeneous_inverse import *  # noqa: F403
 from .integrity import check_integrity
 from .practice import practice
 from .quaternion import *  # noqa: F403
@@ -52,7 +60,9 @@ from .symbolic import *  # noqa: F403
 
 __all__ = ["CheckFailed", "check_integrity", "practice"]
 for _module in (rotation_matrix, rotation_matrix_composition, euler, euler_conventions,
-                euler_extraction, euler_lock, euler_rates, homogeneous, quaternion,
-                quaternion_algebra, quaternion_slerp, axis_angle, rodrigues, exponential, symbolic):
+                euler_extraction, euler_lock, euler_rates, homogeneous, homogeneous_inverse,
+                homogeneous_examples, quaternion, quaternion_algebra, quaternion_slerp,
+                axis_angle, rodrigues, exponential, exponential_se3, exponential_questions,
+                symbolic):
     __all__ += _module.__all__
 del _module
