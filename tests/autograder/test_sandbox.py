@@ -311,6 +311,76 @@ def test_mountinfo_names_no_host_folder_of_the_checkout_the_venv_or_out(kernel, 
             assert name not in result["cmdline"], (name, result["cmdline"][:2000])
 
 
+def _venv_tree(base: Path, name: str, source: str | None, age: float = 0.0) -> Path:
+    tree = base / name
+    (tree / "bin").mkdir(parents=True)
+    (tree / "bin" / "python").write_text("")
+    (tree / ".complete").write_text("")
+    if source is not None:
+        (tree / ".source").write_text(source)
+    if age:
+        os.utime(tree, (time.time() - age, time.time() - age))
+    return tree
+
+
+def test_stale_venv_trees_go_and_those_in_use_or_current_stay(tmp_path, monkeypatch):
+    """The venv's trees of hard links: a grader taking its tree removes the trees whose venv
+    is gone or has changed since they were made, the remains of a killed build and, after a
+    day, trees that do not name their venv; never a tree a running grader holds, nor another
+    venv's current tree."""
+    import fcntl
+
+    from autograder.grading import sandbox_venv
+
+    monkeypatch.setattr(sandbox_venv, "_held", {})
+    base = tmp_path / "cache"
+    venv = tmp_path / "venv"
+    site = venv / "lib" / f"python{sys.version_info[0]}.{sys.version_info[1]}" / "site-packages"
+    site.mkdir(parents=True)
+    (venv / "bin").mkdir()
+    (venv / "bin" / "python").write_text("#!/bin/sh\n")
+    (venv / "pyvenv.cfg").write_text("home = /usr/bin\n")
+    other = tmp_path / "other-venv"
+    (other / "bin").mkdir(parents=True)
+    monkeypatch.setattr(sandbox_venv, "_cache_base", lambda: base)
+    base.mkdir()
+    gone = _venv_tree(base, "venv-gone", str(tmp_path / "deleted-venv"))
+    changed = _venv_tree(base, "venv-changed", str(venv))  # not the name of its current state
+    held = _venv_tree(base, "venv-held", str(tmp_path / "deleted-too"))
+    current_other = _venv_tree(base, f"venv-{sandbox_venv._key(str(other))}", str(other))
+    unnamed_old = _venv_tree(base, "venv-unnamed-old", None, age=2 * 86400)
+    unnamed_new = _venv_tree(base, "venv-unnamed-new", None)
+    killed_build = _venv_tree(base, ".build-killed", None)
+    lock = os.open(held / ".in-use", os.O_RDONLY | os.O_CREAT)
+    fcntl.flock(lock, fcntl.LOCK_SH)  # a grader still running with it
+    try:
+        tree = Path(sandbox_venv.linked_venv.__wrapped__(str(venv), "/opt/venv"))
+        assert tree.parent == base and (tree / ".complete").is_file()
+        assert (tree / ".source").read_text() == os.path.realpath(venv)
+        assert (tree / "bin" / "python").read_text() == "#!/bin/sh\n"
+        for stale in (gone, changed, unnamed_old, killed_build):
+            assert not stale.exists(), stale
+        for kept in (held, current_other, unnamed_new, tree):
+            assert (kept / ".complete").is_file(), kept
+        assert not list(base.glob(".removing-*"))
+        # the tree this process holds is not removed by another grader's clean-up
+        assert sandbox_venv.remove_stale_trees(base) == []
+    finally:
+        os.close(lock)
+    # the grader is gone: its tree of a deleted venv goes at the next clean-up
+    assert sandbox_venv.remove_stale_trees(base, keep=tree) == [held]
+    # a venv that changes (an install) gets a new tree; the old one stays while this process
+    # holds it, and goes once it no longer does
+    (site / "new_package.py").write_text("")
+    os.utime(site, (time.time() + 5, time.time() + 5))
+    newer = Path(sandbox_venv.linked_venv.__wrapped__(str(venv), "/opt/venv"))
+    assert newer != tree and (tree / ".complete").is_file()
+    assert (newer / "lib").is_dir()
+    os.close(sandbox_venv._held.pop(str(tree)))
+    assert sandbox_venv.remove_stale_trees(base, keep=newer) == [tree]
+    assert (newer / ".complete").is_file()
+
+
 def test_reference_is_not_importable_but_extra_ro_is(needs_bwrap, layout):
     harness = layout["tmp"] / "harness" / "sandbox_harness_pkg"
     harness.mkdir(parents=True)
