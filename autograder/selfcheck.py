@@ -19,7 +19,6 @@ import re
 import textwrap
 from pathlib import Path
 
-from .checks.integrity import closed_form_notes
 from .course import UsageError, ensure_tools_on_path
 from .grading.cells import cell_role, nbgrader_meta
 from .grading.results import CellResult
@@ -149,6 +148,8 @@ def self_check(path: Path, timeout: int = 30, course: Path | None = None,
     task_of = {nbgrader_meta(c).get("grade_id"): tasks[i] for i, c in enumerate(executed.cells)}
     about = {gid: (task_of.get(gid, ""), _first_line(source))
              for gid, _, source in info.sources[nb_name].tests}
+    from .checks.integrity import closed_form_notes  # the checks: imported while the kernel ran
+
     notes = [n for n in (note, result.detail) if n]
     notes += closed_form_notes(result.flags)
     if "kernel-died" in result.flags:

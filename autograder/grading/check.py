@@ -1,7 +1,8 @@
 """``python -m autograder check``'s grading of one notebook: the visible tests, the public
 seed, the same :func:`~autograder.grading.notebook.grade_notebook` as ``grade``; the kernel
-starts while the assignment is read and its visible tests are planned (or read from the
-cache)."""
+starts as soon as the notebook and the assignment are read and the sandbox is tried; the plans
+of the visible tests are read from the cache (or planned) and the checks imported while it
+starts and runs."""
 
 from __future__ import annotations
 
@@ -28,45 +29,42 @@ def check_notebook(path: Path, course: Path, timeout: int = 30, sandbox: bool | 
 
     from ..course import require_assignment
     from . import sandbox as sb
-    from .plan_cache import visible_plans
 
     path = Path(path).resolve()
-    try:
-        student_nb = read_notebook_file(path)
-    except ValueError as exc:
-        raise UsageError(f"{path} is not a readable Jupyter notebook ({exc}); expected an "
-                         ".ipynb file saved by Jupyter") from None
-    assignment = _assignment_of(path, course, student_nb)
-    folder = require_assignment(Path(course), assignment)
-    names = source_notebooks(Path(course), assignment)
-    match = next((n for n in names if n.lower() in path.stem.lower()), None)
-    if match is None and len(names) == 1:
-        match = names[0]
-    if match is None:
-        raise UsageError(f"{path.name} is not a notebook of assignment {assignment} (expected "
-                         f"one of {', '.join(n + '.ipynb' for n in names)})")
-    note = ""
-    if sandbox is None:
-        sandbox = sb.sandbox_available() is None
-        if not sandbox:
-            note = ("bubblewrap is not installed, so your notebook ran without the sandbox the "
-                    "grader uses (fine for your own code)")
-    opts = GradeOptions(cell_timeout=timeout, notebook_timeout=max(300, 10 * timeout),
-                        sandbox=sandbox)
     with tempfile.TemporaryDirectory(prefix="rotations-check-") as tmp, \
-            ThreadPoolExecutor(1) as pool:
+            ThreadPoolExecutor(2) as pool:
+        # whether bubblewrap can make a sandbox here is tried while the notebook is read
+        probe = pool.submit(sb.sandbox_available) if sandbox is None else None
+        try:
+            student_nb = read_notebook_file(path)
+        except ValueError as exc:
+            raise UsageError(f"{path} is not a readable Jupyter notebook ({exc}); expected an "
+                             ".ipynb file saved by Jupyter") from None
+        assignment = _assignment_of(path, course, student_nb)
+        folder = require_assignment(Path(course), assignment)
+        match = _notebook_of(path, course, assignment)
+        note = ""
+        if probe is not None:
+            sandbox = probe.result() is None
+            if not sandbox:
+                note = ("bubblewrap is not installed, so your notebook ran without the sandbox "
+                        "the grader uses (fine for your own code)")
+        opts = GradeOptions(cell_timeout=timeout, notebook_timeout=max(300, 10 * timeout),
+                            sandbox=sandbox)
+        info = load_assignment(course, assignment, visible_only=True)
+        src = info.sources[match]
+        prepare_submission(student_nb, src)  # cells as the release defines them, as grade
         os.chmod(tmp, 0o755)
         lib = kernel_library(Path(tmp))
         scratch = Path(tmp) / "scratch"
-        # the kernel starts while the assignment is read and its visible tests are planned (or
-        # read from the cache); the learner reads the verdicts, not the outputs, so it renders
-        # no figure or LaTeX
-        kernel = pool.submit(start_student_kernel, folder, match, student_nb, scratch, opts, lib,
-                             ["text/plain"])
+        # the kernel starts before the grader reads the plans of the visible tests (from the
+        # cache) and imports the checks; the learner reads the verdicts, not the outputs, so it
+        # renders no figure or LaTeX
+        kernel = pool.submit(start_student_kernel, folder, match, student_nb, scratch, opts,
+                             lib, ["text/plain"])
         try:
-            info = load_assignment(course, assignment, visible_only=True)
-            src = info.sources[match]
-            prepare_submission(student_nb, src)  # cells as the release defines them, as grade
+            from .plan_cache import visible_plans
+
             plans = visible_plans(folder / f"{match}.ipynb", src.tests, lambda: solutions_for(
                 dataclasses.replace(info, notebooks=[match], sources={match: src}))[match])
             result = grade_notebook(info, match, "self-check", student_nb, scratch, opts, {},
@@ -75,6 +73,19 @@ def check_notebook(path: Path, course: Path, timeout: int = 30, sandbox: bool | 
             if kernel.exception() is None:
                 sb.stop_kernel(kernel.result()[0])  # (a second stop is harmless)
     return result, info, match, note
+
+
+def _notebook_of(path: Path, course: Path, assignment: str) -> str:
+    """The name of the assignment's notebook that the learner's file at ``path`` is a copy
+    of."""
+    names = source_notebooks(Path(course), assignment)
+    match = next((n for n in names if n.lower() in path.stem.lower()), None)
+    if match is None and len(names) == 1:
+        match = names[0]
+    if match is None:
+        raise UsageError(f"{path.name} is not a notebook of assignment {assignment} (expected "
+                         f"one of {', '.join(n + '.ipynb' for n in names)})")
+    return match
 
 
 def _assignment_of(path: Path, course: Path, nb) -> str:

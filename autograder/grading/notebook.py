@@ -13,7 +13,6 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..checks.integrity import closed_form_notes
 from .assemble import assemble
 from .cells import nbgrader_meta
 from .feedback import feedback_notebook, score_note, set_notes
@@ -133,7 +132,6 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
 
     ``plans`` (grade id -> plan) replaces planning against ``solution``; ``kernel`` (a future
     of :func:`start_student_kernel`, started by the caller) replaces starting the kernel."""
-    from ..checks.cases import grading_student
     from .judge import judge_cell, plan_cell
 
     start = time.perf_counter()
@@ -141,8 +139,11 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
     work = submitted_work(student_nb, src)
 
     def ctx():  # hidden cases for this student and this code, from the grader's seed
-        return (contextlib.nullcontext() if info.visible_only
-                else grading_student(opts.seed, student_id, work))
+        if info.visible_only:
+            return contextlib.nullcontext()
+        from ..checks.cases import grading_student
+
+        return grading_student(opts.seed, student_id, work)
 
     if plans is None:
         with ctx():
@@ -155,6 +156,8 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
             index = asm.origin.index(f"test:{gid}")
             outcomes = _payload_outcomes(run.cells.get(index), gid)
             verdicts[gid] = judge_cell(plans[gid], source, points, outcomes)
+    from ..checks.integrity import closed_form_notes
+
     flags = _flags(flags, run, asm, km, student_nb, src)
     status, detail = _run_status(run)
     feedback = feedback_notebook(asm, run, verdicts, src)
