@@ -13,7 +13,8 @@ import sympy as sp
 
 from autograder.checks.integrity import forbidden_in, static_flags
 from autograder.grading.assemble import assemble
-from autograder.grading.judge import judge_cell, plan_cell, split_hidden, student_names
+from autograder.grading.judge import judge_cell, plan_cell
+from autograder.grading.source import split_hidden, student_names
 from autograder.kernel.decode import DecodeError, Opaque, decode, parse_srepr
 from autograder.kernel.encode import encode
 from autograder.kernel.harness import answer_probe
