@@ -63,10 +63,12 @@ def check_notebook(path: Path, course: Path, timeout: int = 30, sandbox: bool | 
         kernel = pool.submit(start_student_kernel, folder, match, student_nb, scratch, opts,
                              lib, ["text/plain"])
         try:
+            from .judge import preload_checks
             from .plan_cache import visible_plans
 
             plans = visible_plans(folder / f"{match}.ipynb", src.tests, lambda: solutions_for(
                 dataclasses.replace(info, notebooks=[match], sources={match: src}))[match])
+            preload_checks()  # the judge needs them once the kernel is done: imported meanwhile
             result = grade_notebook(info, match, "self-check", student_nb, scratch, opts, {},
                                     lib, plans=plans, kernel=kernel)
         finally:

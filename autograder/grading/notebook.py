@@ -10,6 +10,7 @@ import os
 import re
 import shutil
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -131,7 +132,8 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
     """Grade one notebook of one student: its result, with the graded notebook.
 
     ``plans`` (grade id -> plan) replaces planning against ``solution``; ``kernel`` (a future
-    of :func:`start_student_kernel`, started by the caller) replaces starting the kernel."""
+    of :func:`start_student_kernel`, started by the caller) replaces starting the kernel, which
+    otherwise starts while the probes are planned."""
     from .judge import judge_cell, plan_cell
 
     start = time.perf_counter()
@@ -145,11 +147,24 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
 
         return grading_student(opts.seed, student_id, work)
 
-    if plans is None:
-        with ctx():
-            plans = {gid: plan_cell(gid, source, solution) for gid, _, source in src.tests}
-    asm = assemble(student_nb, src.nb, {gid: p.harness_source() for gid, p in plans.items()})
-    km, run, flags = _run_in_kernel(asm, info, nb_name, student_nb, scratch, opts, lib, kernel)
+    with ThreadPoolExecutor(1) as pool:  # its thread outlives the kernel (--die-with-parent)
+        if kernel is None:  # the kernel starts while the probes are planned
+            kernel = pool.submit(start_student_kernel, info.folder, nb_name, student_nb,
+                                 scratch, opts, lib)
+        try:
+            if plans is None:
+                with ctx():
+                    plans = {gid: plan_cell(gid, source, solution)
+                             for gid, _, source in src.tests}
+            asm = assemble(student_nb, src.nb,
+                           {gid: p.harness_source() for gid, p in plans.items()})
+        except BaseException:
+            if kernel.exception() is None:
+                from . import sandbox as sb
+
+                sb.stop_kernel(kernel.result()[0])
+            raise
+        km, run, flags = _run_in_kernel(asm, opts, kernel)
     verdicts = {}  # the kernel is gone: judge
     with ctx():
         for gid, points, source in src.tests:
@@ -170,16 +185,15 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
                           time.perf_counter() - start)
 
 
-def _run_in_kernel(asm, info: Assignment, nb_name: str, student_nb, scratch: Path,
-                   opts: GradeOptions, lib: Path, kernel):
-    """Run the assembled notebook's code cells in the student's kernel, bounded, and stop the
-    kernel: (the kernel manager, the run, the kernel's flags)."""
+def _run_in_kernel(asm, opts: GradeOptions, kernel):
+    """Run the assembled notebook's code cells in the student's kernel (``kernel``: a future
+    of :func:`start_student_kernel`), bounded, and stop the kernel: (the kernel manager, the
+    run, the kernel's flags)."""
     from . import sandbox as sb
     from .execute import run_cells
 
     limits = opts.limits or sb.Limits()
-    km, kc, flags = (kernel.result() if kernel is not None else
-                     start_student_kernel(info.folder, nb_name, student_nb, scratch, opts, lib))
+    km, kc, flags = kernel.result()
     try:
         code = {i: c.source for i, c in enumerate(asm.nb.cells) if c.cell_type == "code"}
         run = run_cells(km, kc, code, opts.cell_timeout, opts.notebook_timeout,

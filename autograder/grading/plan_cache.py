@@ -88,12 +88,11 @@ def visible_plans(source_path: Path, tests, solution) -> dict:
     """The plans (grade id -> ``CellPlan``) of ``tests`` (grade id, points, visible source) of
     the source notebook at ``source_path``: from the cache, else planned with ``solution()``
     (a function returning the model solution's namespace) and kept for the next check."""
-    from .judge import CellPlan, plan_cell, preload_checks
+    from .judge import CellPlan, plan_cell
 
     path = cache_dir() / f"{_key(source_path, tests)}.json"
     stored = _read(path)
     if isinstance(stored, dict) and set(stored) == {gid for gid, _, _ in tests}:
-        preload_checks()  # the judge needs them after the kernel: imported while it runs
         return {gid: CellPlan(gid, list(p["probes"]), list(p["starts"]))
                 for gid, p in stored.items()}
     namespace = solution()
