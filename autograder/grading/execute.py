@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 
 from ..kernel.harness import MIME
 
-__all__ = ["CellRun", "RunResult", "run_cells"]
+__all__ = ["KEEP_MIME", "CellRun", "RunResult", "run_cells"]
 
 #: Kept image bytes per notebook (base64 text), beyond which images are dropped.
 MAX_IMAGE_CHARS = 4_000_000
@@ -43,7 +43,8 @@ NOTEBOOK_TEXT_CHARS = 2_000_000
 NOTEBOOK_PAYLOAD_CHARS = 16_000_000
 #: Seconds an interrupted kernel has to become idle before it is killed.
 INTERRUPT_GRACE = 5.0
-_KEEP_MIME = ("text/plain", "image/png", "image/jpeg")
+#: The output kinds kept for feedback (all a grading kernel needs to compute).
+KEEP_MIME = ("text/plain", "image/png", "image/jpeg")
 
 
 @dataclass
@@ -132,7 +133,7 @@ class _Collector:
             kept = {}
             if isinstance(data.get("text/plain"), str):
                 kept["text/plain"] = self._text(data["text/plain"])
-            for mime in _KEEP_MIME[1:]:
+            for mime in KEEP_MIME[1:]:
                 img = data.get(mime)
                 if isinstance(img, str):
                     if len(img) <= self.notebook.images:

@@ -101,8 +101,13 @@ def start_student_kernel(folder: Path, nb_name: str, student_nb, scratch: Path,
                          opts: GradeOptions, lib: Path, display_types: list[str] | None = None):
     """Fill the student's scratch folder (the support files of the assignment's ``folder`` and
     the notebook) and start its kernel there: (KernelManager, client, flags).
-    ``display_types``: see :func:`autograder.grading.sandbox.start_kernel`."""
+    ``display_types``: see :func:`autograder.grading.sandbox.start_kernel`; by default the
+    output kinds the grader keeps (:data:`autograder.grading.execute.KEEP_MIME`), so that the
+    kernel computes no LaTeX, HTML or SVG that the feedback would drop."""
     from . import sandbox as sb
+    from .execute import KEEP_MIME
+
+    display_types = list(display_types or KEEP_MIME)
 
     scratch.mkdir(parents=True, exist_ok=True)
     for item in folder.iterdir():  # the assignment's support files, not its notebooks

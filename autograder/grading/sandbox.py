@@ -102,6 +102,10 @@ __all__ = ["CONNECTION_FILE", "HOME", "INSTALL_HINT", "KERNEL_TASKS", "SANDBOX_U
            "cgroup_support", "kernel_env", "sandbox_available", "start_kernel", "stop_kernel"]
 
 _SUN_PATH_MAX = 107  # longest path of a Unix socket (sockaddr_un.sun_path, 108 with the NUL)
+#: IPython draws LaTeX as PNG (sympy's outputs, after ``init_printing``) only with a LaTeX
+#: installation (dvipng), never with matplotlib's mathtext: that fallback imports matplotlib in
+#: every kernel that shows a formula, and cannot draw matrices anyway.
+LATEX_PNG = "--LaTeXTool.backends=dvipng"
 
 
 class SandboxedKernelManager(KernelManager):
@@ -180,7 +184,8 @@ def start_kernel(scratch: Path, limits: Limits, sandbox: bool = True, env: dict 
     bwrap, in ``scratch`` itself (see the module's docstring).  The kernel's stdout/stderr
     (and bwrap's messages) go to ``log`` if given, else to ours.  ``display_types``: the only
     MIME types the kernel's display formatters compute (IPython's ``active_types``; e.g.
-    ``["text/plain"]`` when no output is shown to anyone: no figure or LaTeX is rendered).  Raises
+    ``["text/plain"]`` when no output is shown to anyone: no figure or LaTeX is rendered);
+    LaTeX is drawn as PNG only by a LaTeX installation (:data:`LATEX_PNG`).  Raises
     :class:`SandboxUnavailable` when ``sandbox`` and bwrap cannot be used, and ``RuntimeError``
     when the kernel does not become ready within ``startup_timeout``.
     """
@@ -232,7 +237,7 @@ def start_kernel(scratch: Path, limits: Limits, sandbox: bool = True, env: dict 
     km = SandboxedKernelManager(launch_prefix=prefix, launcher_cfg=cfg, owner=owner,
                                 sandboxed=sandbox, limits=limits, python=python,
                                 kernel_args=[f"--DisplayFormatter.active_types={t}"
-                                             for t in display_types or ()],
+                                             for t in display_types or ()] + [LATEX_PNG],
                                 transport="ipc", ip=str(runtime / IPC_PREFIX),
                                 connection_file=str(runtime / CONNECTION_FILE))
     km._private_tmp = tmp
