@@ -10,10 +10,10 @@ import os
 import re
 import shutil
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..checks.integrity import closed_form_notes
 from .assemble import assemble
 from .cells import nbgrader_meta
 from .feedback import feedback_notebook, score_note, set_notes
@@ -101,8 +101,13 @@ def start_student_kernel(folder: Path, nb_name: str, student_nb, scratch: Path,
                          opts: GradeOptions, lib: Path, display_types: list[str] | None = None):
     """Fill the student's scratch folder (the support files of the assignment's ``folder`` and
     the notebook) and start its kernel there: (KernelManager, client, flags).
-    ``display_types``: see :func:`autograder.grading.sandbox.start_kernel`."""
+    ``display_types``: see :func:`autograder.grading.sandbox.start_kernel`; by default the
+    output kinds the grader keeps (:data:`autograder.grading.execute.KEEP_MIME`), so that the
+    kernel computes no LaTeX, HTML or SVG that the feedback would drop."""
     from . import sandbox as sb
+    from .execute import KEEP_MIME
+
+    display_types = list(display_types or KEEP_MIME)
 
     scratch.mkdir(parents=True, exist_ok=True)
     for item in folder.iterdir():  # the assignment's support files, not its notebooks
@@ -132,8 +137,8 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
     """Grade one notebook of one student: its result, with the graded notebook.
 
     ``plans`` (grade id -> plan) replaces planning against ``solution``; ``kernel`` (a future
-    of :func:`start_student_kernel`, started by the caller) replaces starting the kernel."""
-    from ..checks.cases import grading_student
+    of :func:`start_student_kernel`, started by the caller) replaces starting the kernel, which
+    otherwise starts while the probes are planned."""
     from .judge import judge_cell, plan_cell
 
     start = time.perf_counter()
@@ -141,20 +146,38 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
     work = submitted_work(student_nb, src)
 
     def ctx():  # hidden cases for this student and this code, from the grader's seed
-        return (contextlib.nullcontext() if info.visible_only
-                else grading_student(opts.seed, student_id, work))
+        if info.visible_only:
+            return contextlib.nullcontext()
+        from ..checks.cases import grading_student
 
-    if plans is None:
-        with ctx():
-            plans = {gid: plan_cell(gid, source, solution) for gid, _, source in src.tests}
-    asm = assemble(student_nb, src.nb, {gid: p.harness_source() for gid, p in plans.items()})
-    km, run, flags = _run_in_kernel(asm, info, nb_name, student_nb, scratch, opts, lib, kernel)
+        return grading_student(opts.seed, student_id, work)
+
+    with ThreadPoolExecutor(1) as pool:  # its thread outlives the kernel (--die-with-parent)
+        if kernel is None:  # the kernel starts while the probes are planned
+            kernel = pool.submit(start_student_kernel, info.folder, nb_name, student_nb,
+                                 scratch, opts, lib)
+        try:
+            if plans is None:
+                with ctx():
+                    plans = {gid: plan_cell(gid, source, solution)
+                             for gid, _, source in src.tests}
+            asm = assemble(student_nb, src.nb,
+                           {gid: p.harness_source() for gid, p in plans.items()})
+        except BaseException:
+            if kernel.exception() is None:
+                from . import sandbox as sb
+
+                sb.stop_kernel(kernel.result()[0])
+            raise
+        km, run, flags = _run_in_kernel(asm, opts, kernel)
     verdicts = {}  # the kernel is gone: judge
     with ctx():
         for gid, points, source in src.tests:
             index = asm.origin.index(f"test:{gid}")
             outcomes = _payload_outcomes(run.cells.get(index), gid)
             verdicts[gid] = judge_cell(plans[gid], source, points, outcomes)
+    from ..checks.integrity import closed_form_notes
+
     flags = _flags(flags, run, asm, km, student_nb, src)
     status, detail = _run_status(run)
     feedback = feedback_notebook(asm, run, verdicts, src)
@@ -167,16 +190,15 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
                           time.perf_counter() - start)
 
 
-def _run_in_kernel(asm, info: Assignment, nb_name: str, student_nb, scratch: Path,
-                   opts: GradeOptions, lib: Path, kernel):
-    """Run the assembled notebook's code cells in the student's kernel, bounded, and stop the
-    kernel: (the kernel manager, the run, the kernel's flags)."""
+def _run_in_kernel(asm, opts: GradeOptions, kernel):
+    """Run the assembled notebook's code cells in the student's kernel (``kernel``: a future
+    of :func:`start_student_kernel`), bounded, and stop the kernel: (the kernel manager, the
+    run, the kernel's flags)."""
     from . import sandbox as sb
     from .execute import run_cells
 
     limits = opts.limits or sb.Limits()
-    km, kc, flags = (kernel.result() if kernel is not None else
-                     start_student_kernel(info.folder, nb_name, student_nb, scratch, opts, lib))
+    km, kc, flags = kernel.result()
     try:
         code = {i: c.source for i, c in enumerate(asm.nb.cells) if c.cell_type == "code"}
         run = run_cells(km, kc, code, opts.cell_timeout, opts.notebook_timeout,
