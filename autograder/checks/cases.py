@@ -23,9 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-# HIDDEN_SEED_ENV and grading_student: the grader (grading.pipeline, grading.notebook,
-# nbgrader.preprocessors) imports them from this module too.
-from .seeds import HIDDEN_SEED_ENV, grading_student, rng  # noqa: F401
+from .seeds import rng
 
 __all__ = [
     "Case",

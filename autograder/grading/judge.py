@@ -10,7 +10,7 @@ with the same checks a learner runs in JupyterLab, each time behind another *bou
    inputs) and answered with the *model solution's* function or value (the source notebook run
    here, :func:`solution_namespace`), so the check takes the path of a right answer and asks
    for everything it would ask of one. Hidden cases are drawn for this student from the
-   private seed (:func:`autograder.checks.cases.grading_student`), which never leaves this process.
+   private seed (:func:`autograder.checks.seeds.grading_student`), which never leaves this process.
 2. The probes are sent into the student's sandboxed kernel, whose harness answers them with plain
    data (:mod:`autograder.kernel.harness`).
 3. **judge** (:func:`judge_cell`): the same statements run again; each request is answered with

@@ -148,7 +148,7 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
     def ctx():  # hidden cases for this student and this code, from the grader's seed
         if info.visible_only:
             return contextlib.nullcontext()
-        from ..checks.cases import grading_student
+        from ..checks.seeds import grading_student
 
         return grading_student(opts.seed, student_id, work)
 

@@ -68,7 +68,7 @@ def grade_submissions(course: Path, assignment: str, submissions: Path, out: Pat
     and started again with the same SUBMISSIONS and OUT grades only the students not yet
     recorded.
     """
-    from ..checks.cases import HIDDEN_SEED_ENV
+    from ..checks.seeds import HIDDEN_SEED_ENV
     from . import mathjax
     from .gradebook import ClassGradebook
 

@@ -156,7 +156,7 @@ class SandboxedJudge(NbGraderPreprocessor):
     def preprocess(self, nb, resources):
         from nbgrader.coursedir import CourseDirectory
 
-        from ..checks.cases import HIDDEN_SEED_ENV
+        from ..checks.seeds import HIDDEN_SEED_ENV
         from ..course import SOURCE_DIR
         from ..grading.gradebook import ClassGradebook
         from ..grading.notebook import GradeOptions

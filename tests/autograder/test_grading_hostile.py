@@ -404,7 +404,7 @@ def test_a_later_self_check_is_not_affected(graded, corpus, tmp_path):
 
 def test_hidden_inputs_differ_between_students(corpus):
     """The hidden cases are drawn per student: inputs one student prints help no one else."""
-    from autograder.checks.cases import grading_student
+    from autograder.checks.seeds import grading_student
     from autograder.grading.judge import plan_cell, solution_namespace
 
     source = nbformat.read(SOURCE, as_version=4)

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import pytest
 
-from autograder.checks.cases import HIDDEN_SEED_ENV as SEED_ENV
+from autograder.checks.seeds import HIDDEN_SEED_ENV as SEED_ENV
 from autograder.grading import sandbox as sb
 from autograder.grading import sandbox_budget, sandbox_bwrap
 from autograder.grading.sandbox import Limits, start_kernel, stop_kernel
