@@ -35,6 +35,10 @@ HIDDEN_TESTS_NOTE = (
 #: Message lines shown even beyond the first ``MESSAGE_LINES`` (the checks' diagnosis).
 KEY_LINE = re.compile(r"^\s*(Diagnosis|Problem|Hint)\b.*:", re.IGNORECASE)
 
+#: The lines of a passing cell's message that a learner must still read: a task passed on
+#: error carried forward (an earlier answer is wrong) and the checks' notes.
+PASSING_NOTE = re.compile(r"error carried forward|: note:")
+
 
 def _wrap(line: str, width: int) -> list[str]:
     return textwrap.wrap(line.rstrip(), width, subsequent_indent="  ",
@@ -105,7 +109,8 @@ def cell_errors(nb) -> list[str]:
 def format_report(path: Path, results: list[CellResult], seconds: float, note: str = "",
                   errors: list[str] | None = None,
                   about: dict[str, tuple[str, str]] | None = None) -> str:
-    """The text a learner reads: one line per test cell, messages indented, the score last.
+    """The text a learner reads: one line per test cell, messages indented (for a passing
+    cell only what it passed with: error carried forward, a note), the score last.
     ``about``: grade id -> (the heading of the task the cell tests, the cell's first line)."""
     about = about or {}
     width = max([len(r.grade_id) for r in results] + [8])
@@ -119,6 +124,9 @@ def format_report(path: Path, results: list[CellResult], seconds: float, note: s
             if first_line:
                 lines.append(f"        test: {first_line}")
             lines.extend("        " + text for text in message_lines(r.message or "no message"))
+        else:
+            lines.extend("        " + text for line in (r.message or "").splitlines()
+                         if PASSING_NOTE.search(line) for text in _wrap(line, 92))
     if errors:
         lines += ["", "Cells outside the tests that failed (fix these first):"]
         lines += [f"  {e}" for e in errors]

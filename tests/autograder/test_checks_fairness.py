@@ -378,6 +378,22 @@ def test_the_cli_excerpt_shows_the_expected_value_and_names_cells_by_task():
                            "'R_xyz = Rz * Ry'") and "cell 2" not in line
 
 
+def test_the_cli_shows_a_passing_cells_carried_forward_message():
+    from pathlib import Path
+
+    from autograder.checks._forward import carried_message
+    from autograder.grading.results import CellResult
+    from autograder.selfcheck import format_report
+
+    carried = carried_message("identify_convention", "matrix_from_euler", 1)
+    cells = [CellResult("test-convention", 2, 2,
+                        f"identify_convention: 12 cases passed\n{carried}"),
+             CellResult("test-euler", 2, 2, "matrix_from_euler: 40 cases passed")]
+    report = format_report(Path("03.ipynb"), cells, 1.0)
+    assert "fix task 1 first (error carried forward" in " ".join(report.split())
+    assert "cases passed" not in report  # a plain pass stays one line
+
+
 # ------------------------------------------------------------------ closed forms (04)
 @pytest.mark.parametrize("inverse", [np.linalg.inv, np.linalg.pinv,
                                      lambda H: np.linalg.solve(H, np.eye(4))])
