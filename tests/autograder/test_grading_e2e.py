@@ -302,8 +302,11 @@ def test_a_kernel_killed_by_student_code_keeps_the_points_before_it(graded, corp
 
 def test_code_deleting_files_around_it_harms_nobody_else(graded, total):
     out, rows, *_ = graded
-    # the vandal can only reach its own scratch folder: it is graded like the model answer
-    assert (rows["vandal"]["status"], score(rows["vandal"])) == ("graded", total)
+    # the vandal can only reach its own scratch folder: it scores like the model answer (its
+    # walk through the sandbox's read-only /usr may outlast its own cell's time on a busy
+    # machine: that cell is not a test, and costs nothing)
+    assert rows["vandal"]["status"] in ("graded", "timeout")
+    assert score(rows["vandal"]) == total
     for student in rows:
         assert (out / "feedback" / student / PILOT / f"{PILOT}.html").exists(), student
 
