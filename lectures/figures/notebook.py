@@ -32,8 +32,8 @@ def notebook_figures(mode=None) -> str:
       a PNG (ipympl stores one with the widget). Chosen by default in a live JupyterLab
       session when ipympl is installed.
     * ``"static"``: inline PNG images at twice the resolution (``retina``), crisp on high-dpi
-      screens, each drawn once at its own size (no tight-bbox crop, which draws it twice); the
-      default everywhere else (nbclient, CI, nbconvert).
+      screens, each drawn once at its own size (no tight-bbox crop, which draws it twice) and
+      encoded for speed; the default everywhere else (nbclient, CI, nbconvert).
 
     ``mode`` (or the environment variable ``ROTATIONS_FIGURES``) forces one of the two.
     """
@@ -67,6 +67,9 @@ def notebook_figures(mode=None) -> str:
     from matplotlib_inline.backend_inline import set_matplotlib_formats
 
     # the figures are laid out to fit their own canvas (they must, for ipympl): the inline
-    # backend's default bbox_inches="tight" would draw every figure twice to crop it
-    set_matplotlib_formats("retina", bbox_inches=None)
+    # backend's default bbox_inches="tight" would draw every figure twice to crop it. PNG
+    # with zlib's run-length strategy (compress_type 3): a figure's flat colours encode in
+    # about half the time of the default strategy, the same pixels, a somewhat larger file
+    set_matplotlib_formats("retina", bbox_inches=None,
+                           pil_kwargs={"compress_level": 6, "compress_type": 3})
     return "static"
