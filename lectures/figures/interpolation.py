@@ -98,12 +98,14 @@ def plot_orientation_paths(paths, index=None, titles=None, lim=1.15, panel_size=
                     linewidth=0.9, alpha=0.7, gid=f"trace:{name}")
         plot_frame(ax, R[i], label=label, linewidth=2.4)
         _orientation_only(ax)
+    # the legend in one row under two panels or more, in two under a single one
+    ncol = 4 if len(names) > 1 else 2
     _compact(fig, top=0.9)
-    fig.subplots_adjust(bottom=0.1)
+    fig.subplots_adjust(bottom=0.1 if ncol == 4 else 0.17)
     # the swatches in the frames' colours, as they are drawn (x, y, z: red, green, blue)
     frame_legend(fig, [("--", 1.2, 0.35, "start"), (":", 1.4, 0.35, "end"),
                   ("-", 2.4, 1.0, f"frame at ${label}$"),
-                  ("-", 0.9, 0.7, "paths of the axis tips")], ncol=4)
+                  ("-", 0.9, 0.7, "paths of the axis tips")], ncol=ncol)
     return fig
 
 
