@@ -15,10 +15,15 @@ recorded too (``time.process_time`` in IPython's ``pre_run_cell``/``post_run_cel
 up by a cell put before the lecture and read by one after it, neither counted), and the load
 average is printed with every lecture.
 
+With ``--against REV`` each lecture also runs as it is at the git revision ``REV`` (its
+``course/``, ``lectures/`` and ``rotations/`` exported to a temporary folder and put first on the
+kernel's path), right before the work tree's, and the work tree's CPU and cell time are printed
+as ratios against it: a change measured against the code it replaces under the same load.
+
 Goal: each lecture's cell time under 5 s on the course's 2-core machine.
 
     .venv/bin/python benchmarks/bench_lectures.py [00-rotation-matrices ...] [--slowest 4]
-        [--save DIR]
+        [--save DIR] [--against REV]
 """
 
 from __future__ import annotations
@@ -29,6 +34,8 @@ import os
 import re
 import subprocess
 import sys
+import tarfile
+import tempfile
 import time
 from pathlib import Path
 
@@ -65,9 +72,10 @@ _bench_on("post_run_cell", lambda *a: _bench_cpu.append(_bench_time.process_time
 CPU_REPORT = "import json as _bench_json; print(_bench_json.dumps(_bench_cpu))"
 
 
-def execute(nb) -> tuple[float, list[tuple[int, float, float, str]]]:
-    """Run ``nb`` in a fresh kernel; (wall seconds incl. kernel start,
-    [(cell, wall s, CPU s, first line)] for its code cells)."""
+def execute(nb, course: Path = COURSE, env: dict | None = None
+            ) -> tuple[float, list[tuple[int, float, float, str]]]:
+    """Run ``nb`` in a fresh kernel started in ``course`` (with the environment ``env``);
+    (wall seconds incl. kernel start, [(cell, wall s, CPU s, first line)] for its code cells)."""
     import json
 
     from nbclient import NotebookClient
@@ -77,9 +85,9 @@ def execute(nb) -> tuple[float, list[tuple[int, float, float, str]]]:
     run.cells = ([nbformat.v4.new_code_cell(CPU_SETUP)] + list(nb.cells)
                  + [nbformat.v4.new_code_cell(CPU_REPORT)])
     client = NotebookClient(run, timeout=300, kernel_name="python3", record_timing=True,
-                            resources={"metadata": {"path": str(COURSE)}})
+                            resources={"metadata": {"path": str(course)}})
     start = time.perf_counter()
-    client.execute()
+    client.execute(**({} if env is None else {"env": env}))
     wall = time.perf_counter() - start
     nb.cells = run.cells[1:-1]
     report = "".join(o.get("text", "") for o in run.cells[-1].outputs)
@@ -106,12 +114,37 @@ def heaviest_imports(n: int = 6) -> list[tuple[float, str]]:
     return sorted(rows, reverse=True)[:n]
 
 
+def export_revision(rev: str, into: Path) -> dict:
+    """The lectures and the packages they run as they are at ``rev``, written under ``into``;
+    the environment of a kernel that imports them (``into`` first on its path)."""
+    archive = subprocess.run(["git", "archive", rev, "course", "lectures", "rotations"],
+                             cwd=REPO, capture_output=True, check=True).stdout
+    with tempfile.TemporaryFile() as fh:
+        fh.write(archive)
+        fh.seek(0)
+        with tarfile.open(fileobj=fh) as tar:
+            tar.extractall(into, filter="data")
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(into)] + ([env["PYTHONPATH"]]
+                                                       if env.get("PYTHONPATH") else []))
+    return env
+
+
+def _row(name, cells, wall, floor):
+    seconds, cpu = sum(c[1] for c in cells), sum(c[2] for c in cells)
+    print(f"{name:32s} {seconds:8.2f} {cpu:6.2f} {seconds / floor:7.1f} {wall:7.2f} "
+          f"{os.getloadavg()[0]:5.1f}")
+    return seconds, cpu
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("lectures", nargs="*", help="lecture names (default: all of course/)")
     ap.add_argument("--slowest", type=int, default=4, help="slowest cells shown per lecture")
     ap.add_argument("--save", type=Path, default=None,
                     help="write each executed lecture there (to read its output, look at figures)")
+    ap.add_argument("--against", metavar="REV", default=None,
+                    help="also run each lecture as it is at this git revision, just before")
     args = ap.parse_args()
     # the venv's own font cache, as the Makefile's test target (a shared one may lack fonts)
     os.environ.setdefault("MPLCONFIGDIR", str(REPO / ".venv" / "mplconfig"))
@@ -130,22 +163,34 @@ def main() -> None:
     print()
     print(f"{'lecture':32s} {'cells s':>8s} {'CPU s':>6s} {'x peer':>7s} {'wall s':>7s} "
           f"{'load':>5s}  slowest cells (wall, CPU)")
-    total = total_cpu = 0.0
-    for name in names:
-        nb = nbformat.read(COURSE / f"{name}.ipynb", as_version=4)
-        wall, cells = execute(nb)
-        if args.save is not None:
-            args.save.mkdir(parents=True, exist_ok=True)
-            nbformat.write(nb, args.save / f"{name}.ipynb")
-        seconds = sum(c[1] for c in cells)
-        cpu = sum(c[2] for c in cells)
-        total += seconds
-        total_cpu += cpu
-        slow = sorted(cells, key=lambda c: -c[1])[: args.slowest]
-        print(f"{name:32s} {seconds:8.2f} {cpu:6.2f} {seconds / floor:7.1f} {wall:7.2f} "
-              f"{os.getloadavg()[0]:5.1f}")
-        for i, s, c, first in slow:
-            print(f"{'':34s} cell {i:3d} {s:6.2f} s {c:6.2f} s  {first}")
+    total = total_cpu = base_total = base_cpu = 0.0
+    with tempfile.TemporaryDirectory() as tmp:
+        base_env = None if args.against is None else export_revision(args.against, Path(tmp))
+        for name in names:
+            nb = nbformat.read(COURSE / f"{name}.ipynb", as_version=4)
+            base_file = Path(tmp) / "course" / f"{name}.ipynb"
+            if base_env is not None and base_file.exists():
+                base_wall, base_cells = execute(nbformat.read(base_file, as_version=4),
+                                                course=base_file.parent, env=base_env)
+                base_s, base_c = _row(f"{name[:24]} @{args.against[:7]}", base_cells,
+                                      base_wall, floor)
+                base_total += base_s
+                base_cpu += base_c
+            wall, cells = execute(nb)
+            if args.save is not None:
+                args.save.mkdir(parents=True, exist_ok=True)
+                nbformat.write(nb, args.save / f"{name}.ipynb")
+            seconds, cpu = _row(name, cells, wall, floor)
+            total += seconds
+            total_cpu += cpu
+            if base_env is not None and base_file.exists():
+                print(f"{'':34s} against {args.against[:7]}: cell time x{seconds / base_s:.2f}, "
+                      f"CPU x{cpu / base_c:.2f}")
+            slow = sorted(cells, key=lambda c: -c[1])[: args.slowest]
+            for i, s, c, first in slow:
+                print(f"{'':34s} cell {i:3d} {s:6.2f} s {c:6.2f} s  {first}")
+    if base_env is not None:
+        print(f"{'all @' + args.against[:7]:32s} {base_total:8.2f} {base_cpu:6.2f}")
     print(f"{'all':32s} {total:8.2f} {total_cpu:6.2f}")
 
 
