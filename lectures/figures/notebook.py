@@ -68,8 +68,8 @@ def notebook_figures(mode=None) -> str:
 
     # the figures are laid out to fit their own canvas (they must, for ipympl): the inline
     # backend's default bbox_inches="tight" would draw every figure twice to crop it. PNG
-    # with zlib's run-length strategy (compress_type 3): a figure's flat colours encode in
-    # about half the time of the default strategy, the same pixels, a somewhat larger file
+    # with zlib's run-length strategy (compress_type 3): a figure's flat colours encode faster
+    # than with the default strategy, to the same pixels, in a somewhat larger file
     set_matplotlib_formats("retina", bbox_inches=None,
                            pil_kwargs={"compress_level": 6, "compress_type": 3})
     return "static"
