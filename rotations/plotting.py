@@ -488,7 +488,7 @@ def plot_axis(ax, axis, angle=None, origin=(0.0, 0.0, 0.0), length=1.3, color="k
 
 
 def plot_frames(Rs, labels=None, titles=None, origins=None, lim=1.2, reference="A",
-                panel_size=None, ncols=None, **kwargs):
+                panel_size=None, ncols=None, views=None, **kwargs):
     r"""One panel per rotation, side by side: frame ``labels[i]`` with orientation ``Rs[i]``.
 
     Handy to compare, e.g., :math:`R_z(\alpha) R_x(\beta)` with :math:`R_x(\beta) R_z(\alpha)`.
@@ -505,6 +505,10 @@ def plot_frames(Rs, labels=None, titles=None, origins=None, lim=1.2, reference="
         Label of the reference frame drawn faintly in every panel (``None``: not drawn).
     ncols : int, optional
         Panels per row (default all in one row up to 3; four or more in rows of 2).
+    views : sequence of n (elev, azim) or None, optional
+        A panel's own view in degrees, for a frame that no shared view shows well; ``None``
+        (every panel by default): the panels share one view, the one :func:`clear_view` turns
+        them to so that no axis of their frames is seen end-on.
     **kwargs :
         Passed on to :func:`plot_frame` for the rotated frames.
 
@@ -533,7 +537,20 @@ def plot_frames(Rs, labels=None, titles=None, origins=None, lim=1.2, reference="
                            list(titles) + [""] * (cols * rows - n))
     for ax in axes[n:]:
         ax.set_visible(False)
-    clear_view(axes[:n], np.swapaxes(R, -1, -2))  # no axis of a frame drawn end-on
+    own = [None] * n if views is None else list(views)
+    if len(own) != n:
+        raise ValueError(f"{func}: expected {n} views (one per matrix, None to share), "
+                         f"got {len(own)}")
+    shared = [i for i in range(n) if own[i] is None]
+    if shared:  # one view for these panels (so they compare), no axis of a frame end-on
+        clear_view([axes[i] for i in shared], np.swapaxes(R[shared], -1, -2))
+    for ax, view in zip(axes[:n], own, strict=True):
+        if view is None:
+            continue
+        v = as_array(view, (2,), "a view", func)
+        if v.shape != (2,):
+            raise ValueError(f"{func}: a view is one pair (elev, azim), got shape {v.shape}")
+        ax.view_init(elev=float(v[0]), azim=float(v[1]))
     for ax, Ri, oi, li in zip(axes[:n], R, O, labels, strict=True):
         plot_frame(ax, Ri, oi, label=li, **kwargs)
         if reference is not None:  # after the frame: its labels give way to the frame's

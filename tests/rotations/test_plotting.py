@@ -249,6 +249,17 @@ def test_plot_frames_one_panel_per_matrix():
         rp.plot_frames(Rs, labels=["B"])
 
 
+def test_plot_frames_gives_a_panel_its_own_view():
+    Rs = np.stack([rot_z(0.5), rot_x(0.7), rot_y(0.3)])
+    fig = rp.plot_frames(Rs, views=[None, (60.0, -10.0), None])
+    shared = rp.clear_view([], np.concatenate([Rs[0].T, Rs[2].T]))
+    assert [(ax.elev, ax.azim) for ax in fig.axes] == [shared, (60.0, -10.0), shared]
+    with pytest.raises(ValueError, match="expected 3 views"):
+        rp.plot_frames(Rs, views=[None])
+    with pytest.raises(ValueError, match="one pair"):
+        rp.plot_frames(Rs, views=[None, [(60.0, -10.0)], None])
+
+
 def test_plot_trajectory_traces_axis_tips():
     Rs = rot_z(np.linspace(0.0, 1.0, 6))
     ax = rp.new_axes()
