@@ -99,8 +99,11 @@ def _layout_labels(ax, renderer):
     preferred screen direction (the arrow's own direction, so it reads as the arrow's name),
     stepping outwards, then on a ring of offsets around the anchor; the first box that clears
     the labels placed before it and every line and arrowhead of the panel wins (else the
-    nearest spot along the preferred direction). It runs before every draw whose view differs
-    from the last one laid out, so labels follow the view when a learner turns the figure.
+    nearest spot along the preferred direction). A label of a tip that a label placed before
+    it names already (two arrows ending at one point) first tries the spots under and over
+    that label: stacked, the two read as two names of one tip. It runs before every draw
+    whose view differs from the last one laid out, so labels follow the view when a learner
+    turns the figure.
     """
     entries = ax.__dict__.get("_rp_labels", [])
     if not entries:
@@ -123,7 +126,7 @@ def _layout_labels(ax, renderer):
         tip = anchor if entry["direction"] is None else anchor + entry["direction"]
         pts += [anchor, anchor + span * right, anchor + span * up, tip]
     screen = _to_screen(ax, np.array(pts), M).reshape(len(entries), 4, 2)
-    placed = []
+    placed, placed_at = [], []  # boxes of the labels placed (padded), and with their anchors
     for entry, (p0, p_right, p_up, p_tip) in zip(entries, screen, strict=True):
         text = entry["text"]
         if not text.get_visible():
@@ -136,6 +139,14 @@ def _layout_labels(ax, renderer):
         d = d / np.linalg.norm(d) if np.linalg.norm(d) > 1e-6 else np.array([0.0, 1.0])
         reach = 0.5 * (abs(w * d[0]) + abs(h * d[1])) + pad
         offsets = [d * (reach + step) for step in np.arange(0.0, 40.0, 3.0)]
+        # a tip named by a label already (two arrows ending at one point on screen, e.g. axes
+        # of two frames in different colours): this label goes under or over that one, not
+        # beside it on one line, where the two would read as one text
+        for q0, b in placed_at:
+            if np.linalg.norm(q0 - p0) < 0.5 * h:
+                middle = 0.5 * (b[0] + b[2])
+                offsets[:0] = [np.array([middle, b[1] - h / 2]) - p0,
+                               np.array([middle, b[3] + h / 2]) - p0]
         for k in (1.0, 1.6, 2.4):
             for sx, sy in ((0, 1), (0, -1), (1, 0), (-1, 0), (1, 1), (-1, 1), (1, -1), (-1, -1)):
                 offsets.append(np.array([sx * (0.5 * w + pad), sy * (0.5 * h + pad)]) * k
@@ -154,6 +165,7 @@ def _layout_labels(ax, renderer):
         c = p0 + chosen
         placed.append((c[0] - w / 2 - pad, c[1] - h / 2 - pad, c[0] + w / 2 + pad,
                        c[1] + h / 2 + pad))
+        placed_at.append((p0, placed[-1]))
         da, db = np.linalg.solve(J, chosen)
         text.set_position_3d(entry["anchor"] + da * right + db * up)
     ax.__dict__["_rp_layout_key"] = key

@@ -198,6 +198,18 @@ def test_two_frames_sharing_an_axis_get_one_label_for_it():
     assert sum(t.get_text().startswith("$z_") for t in ax.texts) == 2
 
 
+def test_two_labels_of_one_tip_stack_rather_than_share_a_line():
+    from tests.figure_checks import labels
+
+    ax = rp.new_axes()
+    rp.plot_frame(ax, rot_z(-np.pi / 2), label="1")       # y_1 ends where x_B does
+    rp.plot_frame(ax, None, label="B", alpha=0.35, linestyle="--", origin_label=False)
+    (y1,), (xb,) = ([lab for lab in labels(ax.figure) if lab.text == s]
+                    for s in ("$y_1$", "$x_B$"))
+    assert min(y1.y1, xb.y1) <= max(y1.y0, xb.y0)         # one above the other
+    assert abs((y1.x0 + y1.x1) - (xb.x0 + xb.x1)) / 2 < 0.25 * (y1.x1 - y1.x0)  # one column
+
+
 def test_plot_euler_sequence_rejects_bad_conventions_and_shapes():
     with pytest.raises(ValueError, match="unknown axis sequence"):
         figures.plot_euler_sequence([0, 0, 0], "xxy", "moving")
