@@ -530,7 +530,7 @@ def test_01_the_pairs_read_off_the_product_are_checked_symbolically():
 
 
 def test_check_tells_the_learner_what_the_grader_flags_about_closed_forms():
-    from autograder.selfcheck import closed_form_notes
+    from autograder.checks.integrity import closed_form_notes
 
     note, = closed_form_notes(["unsandboxed", "integrity: uses numpy.linalg.inv (not allowed in "
                                               "this assignment)"])
