@@ -207,32 +207,31 @@ def _sync_cells(s: Session, nb, model, wanted: dict[str, dict], fields: tuple[st
 def generated_layout(source_folder: Path, assignment: str) -> dict[str, dict]:
     """What nbgrader's ``generate_assignment`` records for the assignment, read back from a
     throwaway gradebook: notebook -> {"kernelspec", "grade", "solution", "task", "source"}."""
-    from ..nbgrader.api import WORK_SOURCE, nbgrader_api, nbgrader_config
-    from ..nbgrader.release import IGNORED
+    from ..nbgrader.release import ReleaseError, generated
 
-    with tempfile.TemporaryDirectory(prefix="autograder-gradebook-") as tmp:
-        work = Path(tmp)
-        shutil.copytree(source_folder, work / WORK_SOURCE / assignment, ignore=IGNORED)
-        (work / "exchange").mkdir()  # else nbgrader logs a CRITICAL "Unwritable directory"
-        api = nbgrader_api(nbgrader_config(work))
-        result = api.generate_assignment(assignment, force=True, create=True)
-        if not result.get("success"):
-            raise GradebookError(f"nbgrader generate_assignment failed for {assignment}:\n"
-                                 f"{result.get('log', '')}{result.get('error', '')}")
-        layout = {}
-        with nbapi.Gradebook(f"sqlite:///{work / 'gradebook.db'}") as gb:
-            for nb in gb.find_assignment(assignment).notebooks:
-                layout[nb.name] = {
-                    "kernelspec": nb.kernelspec,
-                    "grade": {c.name: {"max_score": c.max_score, "cell_type": c.cell_type}
-                              for c in nb.grade_cells},
-                    "solution": {c.name: {} for c in nb.solution_cells},
-                    "task": {c.name: {"max_score": c.max_score, "cell_type": c.cell_type}
-                             for c in nb.task_cells},
-                    "source": {c.name: {"cell_type": c.cell_type, "locked": c.locked,
-                                        "source": c.source, "checksum": c.checksum}
-                               for c in nb.source_cells},
-                }
+    try:
+        with generated(source_folder, assignment) as work:
+            return _layout(work / "gradebook.db", assignment)
+    except ReleaseError as exc:
+        raise GradebookError(str(exc)) from None
+
+
+def _layout(gradebook: Path, assignment: str) -> dict[str, dict]:
+    """The assignment's notebooks and cells as the gradebook file ``gradebook`` records them."""
+    layout = {}
+    with nbapi.Gradebook(f"sqlite:///{gradebook}") as gb:
+        for nb in gb.find_assignment(assignment).notebooks:
+            layout[nb.name] = {
+                "kernelspec": nb.kernelspec,
+                "grade": {c.name: {"max_score": c.max_score, "cell_type": c.cell_type}
+                          for c in nb.grade_cells},
+                "solution": {c.name: {} for c in nb.solution_cells},
+                "task": {c.name: {"max_score": c.max_score, "cell_type": c.cell_type}
+                         for c in nb.task_cells},
+                "source": {c.name: {"cell_type": c.cell_type, "locked": c.locked,
+                                    "source": c.source, "checksum": c.checksum}
+                           for c in nb.source_cells},
+            }
     return layout
 
 

@@ -10,9 +10,11 @@ The course's ``CanonicalReleaseMetadata`` step makes the result byte-for-byte re
 
 from __future__ import annotations
 
+import contextlib
 import filecmp
 import shutil
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 
 from ..course import RELEASE_DIR, SOURCE_DIR, UsageError, assignments, require_assignment
@@ -27,6 +29,31 @@ class ReleaseError(RuntimeError):
     """nbgrader could not release an assignment (its log says why)."""
 
 
+@contextlib.contextmanager
+def generated(source_folder: Path, assignment: str,
+              course: Path | None = None) -> Iterator[Path]:
+    """nbgrader's ``generate_assignment`` of the notebooks in ``source_folder`` as
+    ``assignment``, configured by ``course``'s ``nbgrader_config.py`` (default: the course
+    found by :func:`~autograder.course.find_course`), in a throwaway working course.
+
+    Yields the working course: ``release/<assignment>`` holds the released notebooks and
+    ``gradebook.db`` what nbgrader recorded of them.  It is removed on leaving the block.
+    Raises :class:`ReleaseError` with nbgrader's log when nbgrader fails.
+    """
+    with tempfile.TemporaryDirectory(prefix="autograder-generate-") as tmp:
+        work = Path(tmp)
+        shutil.copytree(source_folder, work / WORK_SOURCE / assignment, ignore=IGNORED)
+        (work / "exchange").mkdir()  # else nbgrader logs a CRITICAL "Unwritable directory"
+        api = nbgrader_api(nbgrader_config(work, course=course))
+        result = api.generate_assignment(assignment, force=True, create=True)
+        if not result.get("success") or not (work / WORK_RELEASE / assignment).is_dir():
+            raise ReleaseError(
+                f"nbgrader generate_assignment failed for {assignment!r}:\n"
+                f"{result.get('log', '')}{result.get('error', '')}"
+            )
+        yield work
+
+
 def generate_release(course: Path, assignment: str, dest: Path) -> Path:
     """Release ``solutions/<assignment>`` of ``course`` into the folder ``dest`` (replaced).
 
@@ -34,21 +61,11 @@ def generate_release(course: Path, assignment: str, dest: Path) -> Path:
     """
     src = require_assignment(course, assignment)
     dest = Path(dest)
-    with tempfile.TemporaryDirectory(prefix="autograder-release-") as tmp:
-        work = Path(tmp)
-        shutil.copytree(src, work / WORK_SOURCE / assignment, ignore=IGNORED)
-        api = nbgrader_api(nbgrader_config(work, course=course))
-        result = api.generate_assignment(assignment, force=True, create=True)
-        released = work / WORK_RELEASE / assignment
-        if not result.get("success") or not released.is_dir():
-            raise ReleaseError(
-                f"nbgrader generate_assignment failed for {assignment!r}:\n"
-                f"{result.get('log', '')}{result.get('error', '')}"
-            )
+    with generated(src, assignment, course=course) as work:
         if dest.exists():
             shutil.rmtree(dest)
         dest.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copytree(released, dest)
+        shutil.copytree(work / WORK_RELEASE / assignment, dest)
     return dest
 
 
