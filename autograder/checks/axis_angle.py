@@ -23,8 +23,8 @@ import numpy as np
 
 import rotations as _ref
 
-from . import _short, diagnose
 from . import cases as _cases
+from . import diagnose, short_answers
 from ._core import Verdict, form_verdict, judge_array, learner_facing, run_check
 from .answers import judge_choice, judge_number
 from .quaternion import _check_axis_angle_extraction, _named_singular_pattern
@@ -241,7 +241,7 @@ HALF_TURN_AXIS = np.array([2.0, -1.0, 2.0]) / 3.0
 def check_angle_from_trace(answer, hidden: bool = False) -> None:
     """The angle (radians) of a rotation whose matrix has trace 0: tr R = 1 + 2 cos(alpha),
     so alpha = arccos(-1/2) = 2 pi / 3."""
-    judge_number(answer, 2 * np.pi / 3, "my_angle", wrong=_short.wrong(
+    judge_number(answer, 2 * np.pi / 3, "my_angle", wrong=short_answers.wrong(
         ("that is the angle in degrees; the course works in radians (np.radians).", 120.0),
         ("you used arccos(tr R / 2); the trace is 1 + 2 cos(alpha), so cos(alpha) = "
          "(tr R - 1) / 2.", np.pi / 2),
@@ -260,7 +260,7 @@ def check_angle_from_trace(answer, hidden: bool = False) -> None:
 def check_half_turn_axis(answer, hidden: bool = False) -> None:
     """The unit axis (with a_x > 0) of the half turn R = 2 a a^T - I about (2, -1, 2) / 3."""
     a = HALF_TURN_AXIS
-    judge_number(answer, a, "my_axis", wrong=_short.wrong(
+    judge_number(answer, a, "my_axis", wrong=short_answers.wrong(
         ("this is -a: at 180 degrees a and -a are the same rotation, but the question asks "
          "for the sign with a_x > 0.", -a),
         ("a column of (R + I) / 2 = a a^T is a_i * a, not a unit vector: divide it by its "
@@ -282,7 +282,7 @@ def check_axis_digits_near_zero(answer, hidden: bool = False) -> None:
         "b": "about 10, in its length: the error grows like eps / delta^2",
         "c": "none: the axis comes from the off-diagonal entries, which are accurate",
         "d": "about 10, in its direction: the error grows like eps / delta^2",
-    }, "my_choice", why=_short.why({
+    }, "my_choice", why=short_answers.why({
         "a": "eps / delta is the error of the ANGLE from arccos. The axis divides by "
              "2 sin(alpha), and sin of that angle has a RELATIVE error eps / delta^2 "
              "(the angle itself is only delta): 1e-16 / 1e-10 = 1e-6, 10 digits gone.",

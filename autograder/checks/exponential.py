@@ -24,8 +24,8 @@ import numpy as np
 
 import rotations as _ref
 
-from . import _short, diagnose
 from . import cases as _cases
+from . import diagnose, short_answers
 from ._core import (
     CheckFailed,
     Verdict,
@@ -641,7 +641,7 @@ def check_log_pi_count(answer, hidden: bool = False) -> None:
 @learner_facing
 def check_log_rz90(answer, hidden: bool = False) -> None:
     """The exponential coordinates w = w_hat theta of R_z(90 degrees): (0, 0, pi/2)."""
-    judge_number(answer, [0.0, 0.0, np.pi / 2], "my_w", wrong=_short.wrong(
+    judge_number(answer, [0.0, 0.0, np.pi / 2], "my_w", wrong=short_answers.wrong(
         ("the axis of R_z is z, the third component: w = w_hat theta = (0, 0, pi/2).",
          [np.pi / 2, 0.0, 0.0]),
         ("the axis of R_z is z, the third component: w = w_hat theta = (0, 0, pi/2).",
@@ -661,7 +661,7 @@ def check_log_singularity(answer, hidden: bool = False) -> None:
         "a": "at theta = 0 and at theta = pi",
         "b": "only at theta = pi",
         "c": "only at theta = 0",
-    }, "my_choice", why=_short.why({
+    }, "my_choice", why=short_answers.why({
         "a": "at theta = 0 only the SPLIT into axis and angle breaks (any axis times 0); the "
              "log itself is w = 0, and near 0 it is smooth: w = vee(R - R^T)/2 to first order.",
         "c": "at theta = 0 the log is w = 0 and smooth nearby; at theta = pi it has two "
@@ -672,7 +672,7 @@ def check_log_singularity(answer, hidden: bool = False) -> None:
 @learner_facing
 def check_spatial_velocity(answer, hidden: bool = False) -> None:
     """omega_s = R omega_b for R = R_z(90 degrees), omega_b = (1, 0, 0): (0, 1, 0)."""
-    judge_number(answer, [0.0, 1.0, 0.0], "my_omega_s", wrong=_short.wrong(
+    judge_number(answer, [0.0, 1.0, 0.0], "my_omega_s", wrong=short_answers.wrong(
         ("z is the axis of the orientation R = R_z(90 degrees), not of the turn: the body "
          "turns about its own x axis, which in {s} is the first column of R.",
          [0.0, 0.0, 1.0]),

@@ -13,8 +13,8 @@ import numpy as np
 
 import rotations as _ref
 
-from . import _short, diagnose
 from . import cases as _cases
+from . import diagnose, short_answers
 from ._core import (
     CheckFailed,
     Verdict,
@@ -640,7 +640,7 @@ def check_scalar_first_reading(answer, hidden: bool = False) -> None:
 def check_quaternion_90_about_y(answer, hidden: bool = False) -> None:
     """q = (x, y, z, w) of a turn by 90 degrees about y, with w > 0: (0, s, 0, s), s = 1/sqrt 2."""
     s = np.sqrt(0.5)
-    judge_number(answer, [0.0, s, 0.0, s], "my_q", wrong=_short.wrong(
+    judge_number(answer, [0.0, s, 0.0, s], "my_q", wrong=short_answers.wrong(
         ("you wrote it scalar FIRST, (w, x, y, z): the scalar-first trap of section 1. This "
          "course stores (x, y, z, w), scalar last: read as (x, y, z, w) your numbers are a "
          "half turn about (1, 0, 1).", [s, 0.0, s, 0.0]),
@@ -669,7 +669,7 @@ def check_long_way_angle(answer, hidden: bool = False) -> None:
     the frames turn by 2 Omega = 253.74 deg, the long way; flipping q1 gives 360 - 253.74.
     """
     omega = np.degrees(np.arccos(-0.6))
-    judge_number(answer, 2 * omega, "my_turn", unit=" degrees", wrong=_short.wrong(
+    judge_number(answer, 2 * omega, "my_turn", unit=" degrees", wrong=short_answers.wrong(
         ("that is the turn the SHORT way (slerp to -q1); the question asks for the arc to q1 "
          "itself, q0 . q1 = -0.6 < 0.", 360 - 2 * omega),
         ("that is the angle Omega of the arc on the unit sphere S^3; the frames turn by "
@@ -690,7 +690,7 @@ def check_quaternion_rate(answer, hidden: bool = False) -> None:
         "a": "q_dot = 1/2 (omega_s, 0) (x) q",
         "b": "q_dot = 1/2 q (x) (omega_s, 0)",
         "c": "q_dot = (omega_s, 0) (x) q",
-    }, "my_choice", why=_short.why({
+    }, "my_choice", why=short_answers.why({
         "b": "q (x) (omega, 0) is the rate for the BODY angular velocity omega_b (in the "
              "moving frame); for omega_s, expressed in the fixed frame, the pure quaternion "
              "multiplies from the left.",

@@ -19,8 +19,8 @@ import numpy as np
 
 import rotations as _ref
 
-from . import _short, diagnose
 from . import cases as _cases
+from . import diagnose, short_answers
 from ._core import (
     CheckFailed,
     call_student,
@@ -341,7 +341,7 @@ def check_rodrigues_by_hand(answer, hidden: bool = False) -> None:
     v, k = np.array([1.0, 2.0, 3.0]), np.array([0.0, 0.0, 1.0])
     in_radians_90 = (v * np.cos(90) + np.cross(k, v) * np.sin(90)
                      + k * (k @ v) * (1 - np.cos(90)))
-    judge_number(answer, [-2.0, 1.0, 3.0], "my_v_rot", wrong=_short.wrong(
+    judge_number(answer, [-2.0, 1.0, 3.0], "my_v_rot", wrong=short_answers.wrong(
         ("np.cos and np.sin take radians: np.cos(90) is the cosine of 90 rad. Here "
          "cos(90 degrees) = 0 and sin(90 degrees) = 1 (or use np.pi / 2).", in_radians_90),
         ("you dropped the parallel part k (k . v)(1 - cos theta) = (0, 0, 3): the component "
@@ -360,7 +360,7 @@ def check_rotated_axes(answer, hidden: bool = False) -> None:
         "a": "the columns of A_B R",
         "b": "the rows of A_B R",
         "c": "neither: Rodrigues' formula avoids the rotation matrix",
-    }, "my_choice", why=_short.why({
+    }, "my_choice", why=short_answers.why({
         "b": "R e_i is the i-th COLUMN of R; the rows are the axes of {A} seen from {B} "
              "(the columns of R^T).",
         "c": "R e_i is the i-th column of R: rotating the three axes computes the whole "
