@@ -20,6 +20,8 @@ from pathlib import Path
 
 import pytest
 
+from tests.support import in_ci
+
 from .labdriver import (
     CHROMIUM_ARGS,
     HOW_TO_ENABLE,
@@ -27,7 +29,6 @@ from .labdriver import (
     LabPage,
     copy_course,
     find_chromium,
-    in_ci,
 )
 
 REPO = Path(__file__).resolve().parents[2]

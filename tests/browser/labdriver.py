@@ -69,11 +69,6 @@ LAB_SETTINGS = {
 }
 
 
-def in_ci() -> bool:
-    """True when the environment variable CI is set (to anything but '', '0', 'false', 'no')."""
-    return os.environ.get("CI", "").strip().lower() not in ("", "0", "false", "no")
-
-
 def find_chromium() -> tuple[str | None, str]:
     """The Chromium to drive and where it was found, or (None, why none was found).
 

@@ -15,8 +15,10 @@ import sys
 
 import pytest
 
+from tests.support import in_ci
+
 from .conftest import REPO
-from .labdriver import CHROMIUM_ENV, Cell, find_chromium, in_ci
+from .labdriver import CHROMIUM_ENV, Cell, find_chromium
 
 
 def _run_browser_suite(**env_changes: str | None) -> subprocess.CompletedProcess:

@@ -25,6 +25,7 @@ from pathlib import Path
 import pytest
 
 from classroom.hub import Classroom, ClassroomError, free_ports, what_is_missing
+from tests.support import in_ci
 
 REPO = Path(__file__).resolve().parents[2]
 ARTIFACTS = REPO / "artifacts" / "browser"
@@ -32,10 +33,6 @@ VENV = Path(os.environ.get("ROTATIONS_HUB_VENV", "/var/cache/rotation-course-hub
 HOW_TO_ENABLE = ("run the tests as root on Linux with useradd/runuser (passwd, util-linux), "
                  "node and npm (apt-get install nodejs npm) and the system's python3 with venv "
                  "(apt-get install python3-venv)")
-
-
-def in_ci() -> bool:
-    return os.environ.get("CI", "").strip().lower() not in ("", "0", "false", "no")
 
 
 def unavailable(why: str) -> None:

@@ -29,8 +29,9 @@ import pytest
 
 from tests.autograder.grading_corpus import SOLUTION_BLOCK, Corpus, nbgrader_meta
 from tests.browser.labdriver import CHROMIUM_ARGS, HOW_TO_ENABLE, LabPage, find_chromium
+from tests.support import in_ci
 
-from .conftest import ARTIFACTS, REPO, in_ci
+from .conftest import ARTIFACTS, REPO
 from .hubdriver import HubUserServer, log_in
 
 pytestmark = pytest.mark.browser
