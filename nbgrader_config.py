@@ -11,14 +11,15 @@ Layout (nbgrader's ``{nbgrader_step}/{student_id}/{assignment_id}``, rooted at t
 
 Environment variables (all optional):
 
-- ``ROTATIONS_DB_URL``        gradebook URL; default ``sqlite:///<course root>/gradebook.db``.
+- ``ROTATIONS_DB_URL``        gradebook URL; default ``sqlite:///<class folder>/gradebook.db``.
   Use PostgreSQL (``postgresql://user@host/rotations``) when several graders work at once;
   SQLite on NFS loses grades (nbgrader #1854).
-- ``ROTATIONS_COURSE_ROOT``   a class kept outside the repository: the folder holding its
-  ``gradebook.db``, ``submitted/``, ``autograded/`` and ``feedback/`` (what the class gradebook,
-  ``autograder.grading.gradebook``, writes).  ``solutions/`` and ``exercises/`` stay this
-  repository's.  Default: the repository itself, so ``make lab``'s formgrader shows a class
-  graded into it.
+- ``ROTATIONS_CLASS``         the class folder, for a class kept outside the repository: it
+  holds the ``gradebook.db``, ``submitted/``, ``autograded/`` and ``feedback/`` (what the class
+  gradebook, ``autograder.grading.gradebook``, writes).  ``solutions/`` and ``exercises/``
+  stay this repository's.  Default: the repository itself, so ``make lab``'s formgrader shows
+  a class graded into it.  (``ROTATIONS_COURSE``, read by ``python -m autograder``, is the
+  course checkout itself.)
 - ``ROTATIONS_CELL_TIMEOUT``  seconds one cell may run at autograde time (default 30).
 - ``ROTATIONS_NOTEBOOK_TIMEOUT``  seconds one notebook may run in total (default 300); cells
   still waiting when it is over are not run and score 0 (nbgrader alone has no such bound).
@@ -38,7 +39,7 @@ instructor's source notebook plans the probes in the grader process, the student
 in a bubblewrap sandbox and answers them with plain data, the grader judges after the kernel is
 gone.  nbgrader's own bookkeeping (``SaveAutoGrades``, late penalties, feedback, formgrader,
 export) then works on those verdicts.  ``python -m autograder`` also loads this file for
-``release`` (nbgrader ``generate_assignment``) with its own course root and gradebook.
+``release`` (nbgrader ``generate_assignment``) with its own working folder and gradebook.
 """
 
 import os
@@ -84,18 +85,21 @@ if _BIN not in os.environ.get("PATH", "").split(os.pathsep):
     os.environ["PATH"] = _BIN + os.pathsep + os.environ.get("PATH", "")
 
 # --- course directory -----------------------------------------------------------------------
-# The course root holds the grading folders; solutions/ and exercises/ are always this
-# repository's (relative to the root: nbgrader builds its paths by joining them to it).
-COURSE_ROOT = os.path.abspath(os.environ.get("ROTATIONS_COURSE_ROOT") or ROOT)
-c.CourseDirectory.root = COURSE_ROOT
-c.CourseDirectory.source_directory = os.path.relpath(os.path.join(ROOT, "solutions"), COURSE_ROOT)
-c.CourseDirectory.release_directory = os.path.relpath(os.path.join(ROOT, "exercises"),
-                                                      COURSE_ROOT)
+# nbgrader's course root is the class folder: it holds the grading folders; solutions/ and
+# exercises/ are always this repository's (relative to the root: nbgrader builds its paths by
+# joining them to it).
+if "ROTATIONS_COURSE_ROOT" in os.environ:
+    raise RuntimeError("ROTATIONS_COURSE_ROOT is now called ROTATIONS_CLASS (the class folder); "
+                       "set ROTATIONS_CLASS instead")
+CLASS_DIR = os.path.abspath(os.environ.get("ROTATIONS_CLASS") or ROOT)
+c.CourseDirectory.root = CLASS_DIR
+c.CourseDirectory.source_directory = os.path.relpath(os.path.join(ROOT, "solutions"), CLASS_DIR)
+c.CourseDirectory.release_directory = os.path.relpath(os.path.join(ROOT, "exercises"), CLASS_DIR)
 c.CourseDirectory.submitted_directory = "submitted"
 c.CourseDirectory.autograded_directory = "autograded"
 c.CourseDirectory.feedback_directory = "feedback"
 c.CourseDirectory.db_url = os.environ.get(
-    "ROTATIONS_DB_URL", "sqlite:///" + os.path.join(COURSE_ROOT, "gradebook.db")
+    "ROTATIONS_DB_URL", "sqlite:///" + os.path.join(CLASS_DIR, "gradebook.db")
 )
 # Files of a source folder that are not part of an assignment.
 c.CourseDirectory.ignore = [

@@ -1,6 +1,6 @@
 """Gradebook benchmark: recording a class into the class gradebook against nbgrader's own way.
 
-A class of synthetic results of the pilot (model answers and stubs, built with nbformat, no
+A class of synthetic results of assignment 00 (model answers and stubs, built with nbformat, no
 kernel) is recorded, in the same run and on the same kind of database (a fresh SQLite file), by
 
 1. ``ClassGradebook.record_student`` (one transaction per student: nbgrader's rows, the
@@ -35,10 +35,10 @@ def with_class_gradebook(folder: Path, results) -> tuple[float, float]:
     from autograder.grading.gradebook import ClassGradebook
 
     book = ClassGradebook(folder)
-    book.record_assignment(synth.PILOT, synth.SOURCE_FOLDER)
+    book.record_assignment(synth.ASSIGNMENT, synth.SOURCE_FOLDER)
     times = []
     for key in ("first", "regrade"):
-        run = book.begin_run(synth.PILOT, key)
+        run = book.begin_run(synth.ASSIGNMENT, key)
         start = time.perf_counter()
         for r in results:
             book.record_student(run, [r])
@@ -58,28 +58,28 @@ def with_nbgrader_api(folder: Path, results) -> float:
     # nbgrader's add_submission itself triggers SQLAlchemy "not in session" warnings: not ours
     warnings.filterwarnings("ignore", message=".*not in session.*")
     db = f"sqlite:///{folder / 'gradebook.db'}"
-    ClassGradebook(folder).record_assignment(synth.PILOT, synth.SOURCE_FOLDER)  # same records
+    ClassGradebook(folder).record_assignment(synth.ASSIGNMENT, synth.SOURCE_FOLDER)  # same records
     start = time.perf_counter()
     with Gradebook(db, "rotation-course") as gb:
         for r in results:
             gb.update_or_create_student(r.student_id)
-            gb.add_submission(synth.PILOT, r.student_id)
+            gb.add_submission(synth.ASSIGNMENT, r.student_id)
             judged = {c.grade_id: c.score for c in r.cells}
             for cell in r.executed.cells:
                 if utils.is_grade(cell):
                     gid = cell.metadata.nbgrader["grade_id"]
-                    grade = gb.find_grade(gid, synth.PILOT, synth.PILOT, r.student_id)
+                    grade = gb.find_grade(gid, synth.ASSIGNMENT, synth.ASSIGNMENT, r.student_id)
                     grade.auto_score = judged.get(gid, utils.determine_grade(cell)[0])
                     grade.needs_manual_grade = grade.auto_score is None
                     gb.db.commit()
                 if utils.is_solution(cell):
-                    comment = gb.find_comment(cell.metadata.nbgrader["grade_id"], synth.PILOT,
-                                              synth.PILOT, r.student_id)
+                    comment = gb.find_comment(cell.metadata.nbgrader["grade_id"], synth.ASSIGNMENT,
+                                              synth.ASSIGNMENT, r.student_id)
                     comment.auto_comment = None
                     gb.db.commit()
-            dest = folder / "autograded" / r.student_id / synth.PILOT
+            dest = folder / "autograded" / r.student_id / synth.ASSIGNMENT
             dest.mkdir(parents=True, exist_ok=True)
-            nbformat.write(r.executed, dest / f"{synth.PILOT}.ipynb")
+            nbformat.write(r.executed, dest / f"{synth.ASSIGNMENT}.ipynb")
     return (time.perf_counter() - start) / len(results)
 
 

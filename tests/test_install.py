@@ -20,8 +20,8 @@ from tests.support import ROOT
 
 pytestmark = pytest.mark.slow
 
-PILOT = "00-rotation-matrices"
-NOTEBOOK = f"{PILOT}.ipynb"
+ASSIGNMENT = "00-rotation-matrices"
+NOTEBOOK = f"{ASSIGNMENT}.ipynb"
 
 
 def run(*argv, cwd, env=None, timeout=600):
@@ -59,21 +59,21 @@ def test_check_finds_the_course_above_a_released_notebook(venv):
     # --no-sandbox: the sandbox shows the kernel the fresh venv only, not the dependencies
     # this test borrows through the .pth file
     proc = run(python, "-m", "autograder", "check", "--no-sandbox",
-               ROOT / "exercises" / PILOT / NOTEBOOK, cwd=outside)
+               ROOT / "exercises" / ASSIGNMENT / NOTEBOOK, cwd=outside)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    assert f"{PILOT}.ipynb" in proc.stdout and "Score: 0 / " in proc.stdout, proc.stdout
+    assert f"{ASSIGNMENT}.ipynb" in proc.stdout and "Score: 0 / " in proc.stdout, proc.stdout
 
 
 def test_release_of_a_course_folder(venv):
     python, outside = venv
     course = outside / "course"
-    shutil.copytree(ROOT / "solutions" / PILOT, course / "solutions" / PILOT)
+    shutil.copytree(ROOT / "solutions" / ASSIGNMENT, course / "solutions" / ASSIGNMENT)
     shutil.copy(ROOT / "nbgrader_config.py", course)
     proc = run(python, "-m", "autograder", "release", "--course", course, cwd=outside)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    released = course / "exercises" / PILOT / NOTEBOOK
+    released = course / "exercises" / ASSIGNMENT / NOTEBOOK
     assert f"released {released.parent}" in proc.stdout
-    assert filecmp.cmp(released, ROOT / "exercises" / PILOT / NOTEBOOK, shallow=False)
+    assert filecmp.cmp(released, ROOT / "exercises" / ASSIGNMENT / NOTEBOOK, shallow=False)
 
 
 def test_a_course_that_is_not_there_is_a_clear_error(venv):

@@ -1,6 +1,7 @@
-"""Synthetic grading results of the pilot, as the grading pipeline hands them to the gradebook.
+"""Synthetic grading results of assignment 00 (rotation matrices), as the grading pipeline
+hands them to the gradebook.
 
-``executed`` notebooks are built from the pilot's source and release with nbformat (the model
+``executed`` notebooks are built from assignment 00's source and release with nbformat (the model
 answer or the untouched stub, test cells carrying a judge's message as output); no kernel runs.
 Also runnable as a script: one grader process recording a class into a gradebook
 (``python synthetic_results.py COURSE DB KEY STUDENT...``, with the repository root on
@@ -17,18 +18,15 @@ from pathlib import Path
 import nbformat
 
 from autograder.grading.results import CellResult, NotebookResult
+from tests.autograder.graded_class import ASSIGNMENT, SOURCE, corpus
 from tests.autograder.grading_corpus import Corpus, is_test_cell, nbgrader_meta
 from tests.support import ROOT
 
-PILOT = "00-rotation-matrices"
-SOURCE_FOLDER = ROOT / "solutions" / PILOT
-SOURCE = SOURCE_FOLDER / f"{PILOT}.ipynb"
-RELEASED = ROOT / "exercises" / PILOT / f"{PILOT}.ipynb"
+__all__ = ["ANSWER_ID", "ASSIGNMENT", "ROOT", "SOURCE", "SOURCE_FOLDER", "corpus", "points",
+           "result"]
+
+SOURCE_FOLDER = SOURCE.parent
 ANSWER_ID = "explain-third-row"
-
-
-def corpus() -> Corpus:
-    return Corpus(SOURCE, RELEASED)
 
 
 def points(c: Corpus) -> dict[str, float]:
@@ -38,7 +36,7 @@ def points(c: Corpus) -> dict[str, float]:
 def result(c: Corpus, student: str, fraction: float | dict[str, float] = 1.0,
            status: str = "graded", flags: list[str] | None = None,
            answer: str | None = None) -> NotebookResult:
-    """One student's pilot notebook as graded: each test cell scores ``fraction`` of its
+    """One student's notebook of assignment 00 as graded: each test cell scores ``fraction`` of its
     points (or ``fraction[grade_id]`` points).  ``fraction=0`` is the untouched stub, anything
     else the model answer (solution cells written).  ``answer`` replaces the
     written answer of Task 6 (b)."""
@@ -46,8 +44,8 @@ def result(c: Corpus, student: str, fraction: float | dict[str, float] = 1.0,
     scores = {gid: (fraction.get(gid, 0.0) if isinstance(fraction, dict) else fraction * p)
               for gid, p in pts.items()}
     if status == "missing":
-        return NotebookResult(student, PILOT, PILOT, "missing", 0.0, sum(pts.values()) + 1,
-                              list(flags or []), [], None)
+        return NotebookResult(student, ASSIGNMENT, ASSIGNMENT, "missing", 0.0,
+                              sum(pts.values()) + 1, list(flags or []), [], None)
     nb = c.stub() if fraction == 0.0 else c.solved()
     cells = []
     for cell in nb.cells:
@@ -61,7 +59,7 @@ def result(c: Corpus, student: str, fraction: float | dict[str, float] = 1.0,
             cell.outputs = [nbformat.v4.new_output("stream", name="stdout", text=message + "\n")]
             cells.append(CellResult(gid, pts[gid], scores[gid], message))
     total = sum(x.score for x in cells)
-    return NotebookResult(student, PILOT, PILOT, status, total, sum(pts.values()) + 1,
+    return NotebookResult(student, ASSIGNMENT, ASSIGNMENT, status, total, sum(pts.values()) + 1,
                           list(flags or []), cells, nb)
 
 
@@ -74,8 +72,8 @@ def main(argv: list[str]) -> int:
     pause = float(__import__("os").environ.get("SYNTHETIC_PAUSE", "0"))
     c = corpus()
     book = ClassGradebook(Path(course), db)
-    book.record_assignment(PILOT, SOURCE_FOLDER)
-    run = book.begin_run(PILOT, key)
+    book.record_assignment(ASSIGNMENT, SOURCE_FOLDER)
+    run = book.begin_run(ASSIGNMENT, key)
     print(f"run {run.id} resumed={run.resumed} already={len(run.recorded)}", flush=True)
     for student in students:
         if student in run.recorded:

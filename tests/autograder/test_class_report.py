@@ -56,19 +56,19 @@ def test_a_message_that_names_no_mistake_is_other():
 def test_a_graded_class_gets_a_report_with_its_mistakes_counted(tmp_path):
     c = synth.corpus()
     subs = tmp_path / "subs"
-    write(c.solved(), subs / "ada", f"{synth.PILOT}.ipynb")
-    write(c.transposed(), subs / "bo", f"{synth.PILOT}.ipynb")
-    write(c.stub(), subs / "cy", f"{synth.PILOT}.ipynb")
+    write(c.solved(), subs / "ada", f"{synth.ASSIGNMENT}.ipynb")
+    write(c.transposed(), subs / "bo", f"{synth.ASSIGNMENT}.ipynb")
+    write(c.stub(), subs / "cy", f"{synth.ASSIGNMENT}.ipynb")
     out = tmp_path / "out"
     proc = subprocess.run(
-        [sys.executable, "-m", "autograder", "grade", synth.PILOT, str(subs), "--out", str(out),
-         "--no-sandbox", "--jobs", "2", "--no-progress"],
+        [sys.executable, "-m", "autograder", "grade", synth.ASSIGNMENT, str(subs),
+         "--out", str(out), "--no-sandbox", "--jobs", "2", "--no-progress"],
         capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    assert f"class_report_{synth.PILOT}.md" in proc.stdout
+    assert f"class_report_{synth.ASSIGNMENT}.md" in proc.stdout
 
-    out = out / "reports" / synth.PILOT  # beside the assignment's summary
-    rows = list(csv.DictReader(open(out / f"class_report_{synth.PILOT}.csv")))
+    out = out / "reports" / synth.ASSIGNMENT  # beside the assignment's summary
+    rows = list(csv.DictReader(open(out / f"class_report_{synth.ASSIGNMENT}.csv")))
     by_task: dict[str, dict[str, int]] = {}
     for r in rows:
         assert r["students"] == "3"
@@ -86,7 +86,7 @@ def test_a_graded_class_gets_a_report_with_its_mistakes_counted(tmp_path):
     # the written answer waits for a hand grade (ada's; the stub's too)
     assert by_task[synth.ANSWER_ID].get("waiting for a hand grade", 0) >= 1
 
-    md = (out / f"class_report_{synth.PILOT}.md").read_text()
+    md = (out / f"class_report_{synth.ASSIGNMENT}.md").read_text()
     assert "transposed (inverse rotation) 1" in md
-    png = out / f"class_report_{synth.PILOT}.png"
+    png = out / f"class_report_{synth.ASSIGNMENT}.png"
     assert png.stat().st_size > 10_000

@@ -13,9 +13,9 @@ from autograder.cli import main
 from autograder.course import REPO_ROOT
 from tests.autograder.grading_corpus import Corpus, write
 
-PILOT = "00-rotation-matrices"
-SOURCE = REPO_ROOT / "solutions" / PILOT / f"{PILOT}.ipynb"
-RELEASED = REPO_ROOT / "exercises" / PILOT / f"{PILOT}.ipynb"
+ASSIGNMENT = "00-rotation-matrices"
+SOURCE = REPO_ROOT / "solutions" / ASSIGNMENT / f"{ASSIGNMENT}.ipynb"
+RELEASED = REPO_ROOT / "exercises" / ASSIGNMENT / f"{ASSIGNMENT}.ipynb"
 
 
 def run_check(path: Path, *extra: str) -> subprocess.CompletedProcess:
@@ -41,7 +41,7 @@ def test_a_file_that_is_not_a_notebook_is_a_usage_error(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_the_untouched_exercise_scores_zero_with_messages(corpus, tmp_path):
-    path = write(corpus.stub(), tmp_path, f"{PILOT}.ipynb")
+    path = write(corpus.stub(), tmp_path, f"{ASSIGNMENT}.ipynb")
     before = path.read_bytes()
     proc = run_check(path)
     assert proc.returncode == 0, proc.stderr
@@ -61,7 +61,7 @@ def test_the_untouched_exercise_scores_zero_with_messages(corpus, tmp_path):
 
 @pytest.mark.slow
 def test_the_model_answer_scores_full_marks(corpus, tmp_path):
-    proc = run_check(write(corpus.solved(), tmp_path, f"{PILOT}.ipynb"))
+    proc = run_check(write(corpus.solved(), tmp_path, f"{ASSIGNMENT}.ipynb"))
     assert proc.returncode == 0, proc.stderr
     total = sum(corpus.points().values())
     assert f"Score: {total:g} / {total:g}" in proc.stdout
@@ -70,7 +70,7 @@ def test_the_model_answer_scores_full_marks(corpus, tmp_path):
 
 @pytest.mark.slow
 def test_a_transposed_answer_loses_points_and_is_told_why(corpus, tmp_path):
-    proc = run_check(write(corpus.transposed(), tmp_path, f"{PILOT}.ipynb"))
+    proc = run_check(write(corpus.transposed(), tmp_path, f"{ASSIGNMENT}.ipynb"))
     assert proc.returncode == 0
     fails = [line for line in proc.stdout.splitlines() if line.strip().startswith("FAIL")]
     assert any("test-rot-x" in line for line in fails)
@@ -84,7 +84,7 @@ def test_a_transposed_answer_loses_points_and_is_told_why(corpus, tmp_path):
 def test_a_cell_that_never_ends_is_interrupted(corpus, tmp_path):
     nb = corpus.solved(prepend={"rot-z": "while True:\n    pass"})
     start = time.perf_counter()
-    proc = run_check(write(nb, tmp_path, f"{PILOT}.ipynb"), "--timeout", "3")
+    proc = run_check(write(nb, tmp_path, f"{ASSIGNMENT}.ipynb"), "--timeout", "3")
     assert proc.returncode == 0
     assert time.perf_counter() - start < 60
     line = next(line for line in proc.stdout.splitlines() if " test-rot-z " in f"{line} ")
@@ -118,7 +118,7 @@ def test_the_plan_cache_gives_the_same_report(corpus, tmp_path, monkeypatch):
     cache = tmp_path / "cache"
     monkeypatch.setenv("ROTATIONS_CACHE_DIR", str(cache))
     for kind in ("solved", "transposed"):
-        path = write(getattr(corpus, kind)(), tmp_path / kind, f"{PILOT}.ipynb")
+        path = write(getattr(corpus, kind)(), tmp_path / kind, f"{ASSIGNMENT}.ipynb")
         reports = []
         for _ in range(2):
             proc = run_check(path)
@@ -149,14 +149,14 @@ def test_the_fast_check_judges_as_the_grading_pipeline_does(corpus, tmp_path, mo
     from autograder.grading.submission import read_notebook_file
 
     monkeypatch.setenv("ROTATIONS_CACHE_DIR", str(tmp_path / "cache"))
-    info = load_assignment(REPO_ROOT, PILOT, visible_only=True)
-    solution = solutions_for(info)[PILOT]
+    info = load_assignment(REPO_ROOT, ASSIGNMENT, visible_only=True)
+    solution = solutions_for(info)[ASSIGNMENT]
     for kind in ("solved", "stub", "transposed"):
-        path = write(getattr(corpus, kind)(), tmp_path / kind, f"{PILOT}.ipynb")
+        path = write(getattr(corpus, kind)(), tmp_path / kind, f"{ASSIGNMENT}.ipynb")
         for _ in range(2):  # planned, then from the cache
             fast, _, _, _ = check_notebook(path, REPO_ROOT)
         lib = kernel_library(tmp_path / kind)
-        full = grade_notebook(dataclasses.replace(info), PILOT, "self-check",
+        full = grade_notebook(dataclasses.replace(info), ASSIGNMENT, "self-check",
                               read_notebook_file(path), tmp_path / kind / "scratch",
                               GradeOptions(sandbox=fast.flags.count("unsandboxed") == 0),
                               solution, lib)

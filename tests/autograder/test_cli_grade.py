@@ -29,9 +29,7 @@ from autograder.reports.grades import (
     write_log,
     write_reports,
 )
-
-PILOT = "00-rotation-matrices"
-RELEASED = REPO_ROOT / "exercises" / PILOT / f"{PILOT}.ipynb"
+from tests.autograder.graded_class import ASSIGNMENT, RELEASED
 
 
 def touch(folder: Path, name: str, text: str = "{}", age: float = 0.0) -> Path:
@@ -122,13 +120,11 @@ def test_unreadable_files_are_told_apart(tmp_path, content, why):
         read_notebook_file(path)
 
 
-def test_copies_are_recognised_whatever_the_name_and_the_work_decides(tmp_path):
-
+def test_copies_are_recognised_whatever_the_name_and_the_work_decides(tmp_path, corpus):
     from autograder.grading.source import load_assignment
-    from tests.autograder.grading_corpus import Corpus, write
+    from tests.autograder.grading_corpus import write
 
-    corpus = Corpus(REPO_ROOT / "solutions" / PILOT / f"{PILOT}.ipynb", RELEASED)
-    info = load_assignment(REPO_ROOT, PILOT)
+    info = load_assignment(REPO_ROOT, ASSIGNMENT)
     solved = write(corpus.solved(), tmp_path, "00 rotation matrices.ipynb")
     os.utime(solved, (1, 1))  # the oldest: the work decides, not the time
     write(corpus.solved(replace={"rot-x": "def rot_x(t):\n    return 0"}), tmp_path,
@@ -136,11 +132,11 @@ def test_copies_are_recognised_whatever_the_name_and_the_work_decides(tmp_path):
     write(corpus.stub(), tmp_path, "Copy of 00_Rotation_Matrices-Copy1.ipynb")
     write(corpus.stub(), tmp_path, "notes.ipynb")
     chosen, flags = match_notebooks(tmp_path, info)
-    assert chosen == {PILOT: solved}
-    assert flags[PILOT] == ["renamed:00 rotation matrices.ipynb",
-                            "also-handed-in:00-rotation-matrices (1).ipynb",
-                            "also-handed-in:Copy of 00_Rotation_Matrices-Copy1.ipynb",
-                            "unmatched:notes.ipynb"]
+    assert chosen == {ASSIGNMENT: solved}
+    assert flags[ASSIGNMENT] == ["renamed:00 rotation matrices.ipynb",
+                                 "also-handed-in:00-rotation-matrices (1).ipynb",
+                                 "also-handed-in:Copy of 00_Rotation_Matrices-Copy1.ipynb",
+                                 "unmatched:notes.ipynb"]
 
 
 def test_a_link_is_never_read_and_no_error_quotes_a_file(tmp_path):
@@ -317,22 +313,22 @@ def test_grade_usage_errors(tmp_path, capsys):
     subs.mkdir()
     assert main(["grade", "no-such-assignment", str(subs), "--out", str(tmp_path / "o")]) == 2
     assert "no assignment" in capsys.readouterr().err
-    assert main(["grade", PILOT, str(tmp_path / "nowhere"), "--out", str(tmp_path / "o")]) == 2
+    assert main(["grade", ASSIGNMENT, str(tmp_path / "nowhere"), "--out", str(tmp_path / "o")]) == 2
     assert "does not exist" in capsys.readouterr().err
-    assert main(["grade", PILOT, str(subs), "--out", str(subs / "out")]) == 2
+    assert main(["grade", ASSIGNMENT, str(subs), "--out", str(subs / "out")]) == 2
     assert "inside SUBMISSIONS" in capsys.readouterr().err
     foreign = tmp_path / "o2" / "work"
     foreign.mkdir(parents=True)
     (foreign / "precious.txt").write_text("not ours")
-    assert main(["grade", PILOT, str(subs), "--out", str(tmp_path / "o2")]) == 2
+    assert main(["grade", ASSIGNMENT, str(subs), "--out", str(tmp_path / "o2")]) == 2
     assert "was not made by the autograder" in capsys.readouterr().err
     assert (foreign / "precious.txt").exists() and not (foreign / WORK_MARKER).exists()
 
 
 @pytest.mark.parametrize("argv", [
-    ["grade", PILOT, "subs"],                                  # no --out
-    ["grade", PILOT, "subs", "--out", "o", "--jobs", "0"],
-    ["grade", PILOT, "subs", "--out", "o", "--timeout", "-1"],
+    ["grade", ASSIGNMENT, "subs"],                                  # no --out
+    ["grade", ASSIGNMENT, "subs", "--out", "o", "--jobs", "0"],
+    ["grade", ASSIGNMENT, "subs", "--out", "o", "--timeout", "-1"],
     ["check"],
     ["frobnicate"],
 ])

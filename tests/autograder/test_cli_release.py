@@ -19,7 +19,7 @@ from autograder.grading.cells import cell_role, nbgrader_meta
 from autograder.nbgrader.release import differences, release
 
 ASSIGNMENTS = assignments(REPO_ROOT)
-PILOT = "00-rotation-matrices"
+ASSIGNMENT = "00-rotation-matrices"
 
 
 def tree_digest(folder: Path) -> dict[str, str]:
@@ -36,8 +36,8 @@ def fresh_release(tmp_path_factory) -> Path:
     return dest
 
 
-def test_the_pilot_assignment_exists():
-    assert PILOT in ASSIGNMENTS
+def test_assignment_00_exists():
+    assert ASSIGNMENT in ASSIGNMENTS
 
 
 @pytest.mark.slow
@@ -112,7 +112,7 @@ def test_release_writes_nothing_into_the_course(tmp_path):
                 if (REPO_ROOT / n).exists()}
 
     before, solutions = leftovers(), tree_digest(REPO_ROOT / "solutions")
-    release(REPO_ROOT, [PILOT], dest_root=tmp_path)
+    release(REPO_ROOT, [ASSIGNMENT], dest_root=tmp_path)
     assert leftovers() == before
     assert tree_digest(REPO_ROOT / "solutions") == solutions
 
@@ -120,17 +120,17 @@ def test_release_writes_nothing_into_the_course(tmp_path):
 @pytest.mark.slow
 def test_cli_release_replaces_a_stale_release(tmp_path, capsys):
     course = tmp_path / "course"
-    shutil.copytree(REPO_ROOT / "solutions" / PILOT, course / "solutions" / PILOT)
+    shutil.copytree(REPO_ROOT / "solutions" / ASSIGNMENT, course / "solutions" / ASSIGNMENT)
     shutil.copy(REPO_ROOT / "nbgrader_config.py", course)
-    stale = course / "exercises" / PILOT
+    stale = course / "exercises" / ASSIGNMENT
     stale.mkdir(parents=True)
     (stale / "old-notebook.ipynb").write_text("{}")
     assert main(["release", "--course", str(course)]) == 0
     assert f"released {stale}" in capsys.readouterr().out
-    assert differences(stale, REPO_ROOT / "exercises" / PILOT) == []
+    assert differences(stale, REPO_ROOT / "exercises" / ASSIGNMENT) == []
 
 
 def test_cli_release_of_an_unknown_assignment_is_a_usage_error(capsys):
     assert main(["release", "no-such-assignment"]) == 2
     err = capsys.readouterr().err
-    assert "no assignment 'no-such-assignment'" in err and PILOT in err
+    assert "no assignment 'no-such-assignment'" in err and ASSIGNMENT in err

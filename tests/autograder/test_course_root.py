@@ -80,3 +80,27 @@ def test_check_without_a_course_is_a_usage_error(nowhere, capsys):
     shutil.copy(NOTEBOOK, notebook)
     assert main(["check", str(notebook)]) == 2
     assert "cannot find the course" in capsys.readouterr().err
+
+
+def _nbgrader_config_of_the_checkout():
+    from traitlets.config.loader import PyFileConfigLoader
+
+    return PyFileConfigLoader("nbgrader_config.py", path=str(REPO_ROOT)).load_config()
+
+
+def test_the_class_folder_is_nbgraders_course_root_and_the_course_is_not(tmp_path, monkeypatch):
+    """ROTATIONS_CLASS moves the grading folders and the gradebook; solutions/ and exercises/
+    stay the checkout's (ROTATIONS_COURSE is the checkout, not the class)."""
+    monkeypatch.setenv("ROTATIONS_CLASS", str(tmp_path))
+    monkeypatch.delenv("ROTATIONS_DB_URL", raising=False)
+    cfg = _nbgrader_config_of_the_checkout().CourseDirectory
+    assert cfg.root == str(tmp_path)
+    assert cfg.db_url == f"sqlite:///{tmp_path / 'gradebook.db'}"
+    assert (tmp_path / cfg.source_directory).resolve() == REPO_ROOT / "solutions"
+    assert (tmp_path / cfg.release_directory).resolve() == REPO_ROOT / "exercises"
+
+
+def test_the_class_folders_old_name_stops_with_the_new_one(tmp_path, monkeypatch):
+    monkeypatch.setenv("ROTATIONS_COURSE_ROOT", str(tmp_path))
+    with pytest.raises(RuntimeError, match="ROTATIONS_COURSE_ROOT is now called ROTATIONS_CLASS"):
+        _nbgrader_config_of_the_checkout()

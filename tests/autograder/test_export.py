@@ -20,7 +20,7 @@ from autograder.grading.gradebook import ClassGradebook
 from autograder.grading.roster import read_roster
 from autograder.reports.export import export, read_table, rows
 
-PILOT = synth.PILOT
+ASSIGNMENT = synth.ASSIGNMENT
 SECOND = "zz-second"
 
 
@@ -34,9 +34,9 @@ def course(tmp_path_factory):
     shutil.copy(synth.SOURCE, second / synth.SOURCE.name)
     c = synth.corpus()
     book = ClassGradebook(base / "course")
-    book.record_assignment(PILOT, synth.SOURCE_FOLDER)
+    book.record_assignment(ASSIGNMENT, synth.SOURCE_FOLDER)
     book.record_assignment(SECOND, second)
-    run = book.begin_run(PILOT, "k")
+    run = book.begin_run(ASSIGNMENT, "k")
     book.record_student(run, [synth.result(c, "ada", 1.0)])
     book.record_student(run, [synth.result(c, "bo", {"test-rot-x": 1.0, "test-rot-y": 0.5})])
     book.record_student(run, [synth.result(c, "cy", status="missing")])
@@ -45,7 +45,7 @@ def course(tmp_path_factory):
     late.assignment = SECOND
     book.record_student(run2, [late])
     with Gradebook(book.db_url, book.course_id) as gb:
-        grade = gb.find_grade("explain-third-row", PILOT, PILOT, "ada")
+        grade = gb.find_grade("explain-third-row", ASSIGNMENT, ASSIGNMENT, "ada")
         grade.manual_score = 1.0
         gb.db.commit()
     book.close()
@@ -61,10 +61,10 @@ def test_the_table_keeps_every_student_and_leaves_missing_scores_empty(course):
     db, _, roster = course
     table = read_table(db, roster)
     assert [s.student_id for s in table.students] == ["dee", "ada", "bo", "cy"]
-    assert table.assignments == [PILOT, SECOND]
-    assert table.scores[("ada", PILOT)] == 11.0  # 10 auto + the manual point
-    assert table.scores[("bo", PILOT)] == 1.5
-    assert ("cy", PILOT) not in table.scores and ("dee", PILOT) not in table.scores
+    assert table.assignments == [ASSIGNMENT, SECOND]
+    assert table.scores[("ada", ASSIGNMENT)] == 11.0  # 10 auto + the manual point
+    assert table.scores[("bo", ASSIGNMENT)] == 1.5
+    assert ("cy", ASSIGNMENT) not in table.scores and ("dee", ASSIGNMENT) not in table.scores
     assert table.total("ada") == 21.0 and table.total("cy") is None
 
 
@@ -73,19 +73,19 @@ def test_csv_canvas_and_moodle_layouts(course):
     db, _, roster = course
     table = read_table(db, roster)
     plain = rows(table, "csv")
-    assert plain[0] == ["student_id", "first_name", "last_name", "email", PILOT, SECOND,
+    assert plain[0] == ["student_id", "first_name", "last_name", "email", ASSIGNMENT, SECOND,
                         "total"]
     assert plain[1] == ["dee", "Dee", "Dell", "dee@uni.example", "", "", ""]
     assert plain[4] == ["cy", "", "", "", "", "", ""]
     canvas = rows(table, "canvas")
     assert canvas[0][:5] == ["Student", "ID", "SIS User ID", "SIS Login ID", "Section"]
-    assert canvas[0][5:] == [PILOT, SECOND, "Final Points"]
+    assert canvas[0][5:] == [ASSIGNMENT, SECOND, "Final Points"]
     assert canvas[1] == ["    Points Possible", "", "", "", "", "11", "11", "22"]
     assert canvas[3] == ["Lovelace, Ada", "101", "S-1", "ada", "A", "11", "10", "21"]
     assert canvas[4] == ["bo", "", "", "bo", "", "1.5", "", "1.5"]
     moodle = rows(table, "moodle")
-    assert moodle[0] == ["First name", "Last name", "ID number", "Email address", PILOT, SECOND,
-                         "Total"]
+    assert moodle[0] == ["First name", "Last name", "ID number", "Email address", ASSIGNMENT,
+                         SECOND, "Total"]
     assert moodle[2] == ["Ada", "Lovelace", "ada", "ada@uni.example", "11", "10", "21"]
     assert len(plain) == len(moodle) == len(canvas) - 1 == 5
 
@@ -161,21 +161,21 @@ def test_nbgrader_export_works_on_the_gradebook(course, tmp_path):
     assert proc.returncode == 0, proc.stderr[-2000:]
     got = list(csv.DictReader((tmp_path / "nb.csv").open()))
     scores = {(r["student_id"], r["assignment"]): float(r["raw_score"]) for r in got}
-    assert scores[("ada", PILOT)] == 11.0 and scores[("bo", PILOT)] == 1.5
-    assert scores[("cy", PILOT)] == 0.0  # nbgrader's export has a row, with 0
+    assert scores[("ada", ASSIGNMENT)] == 11.0 and scores[("bo", ASSIGNMENT)] == 1.5
+    assert scores[("cy", ASSIGNMENT)] == 0.0  # nbgrader's export has a row, with 0
 
 
 @pytest.mark.slow
 def test_nbgrader_generate_feedback_works_on_the_class_course(course):
     """``nbgrader generate_feedback`` from the repository root, with the class kept elsewhere
-    (ROTATIONS_COURSE_ROOT): the feedback page shows the scores, the manual point included."""
+    (ROTATIONS_CLASS): the feedback page shows the scores, the manual point included."""
     db, base, _ = course
-    env = dict(os.environ, ROTATIONS_DB_URL=db, ROTATIONS_COURSE_ROOT=str(base / "course"))
+    env = dict(os.environ, ROTATIONS_DB_URL=db, ROTATIONS_CLASS=str(base / "course"))
     nbgrader = Path(sys.executable).with_name("nbgrader")
-    proc = subprocess.run([str(nbgrader), "generate_feedback", PILOT], capture_output=True,
+    proc = subprocess.run([str(nbgrader), "generate_feedback", ASSIGNMENT], capture_output=True,
                           text=True, cwd=synth.ROOT, env=env, timeout=300)
     assert proc.returncode == 0, proc.stderr[-2000:]
-    page = (base / "course" / "feedback" / "ada" / PILOT / f"{PILOT}.html").read_text()
+    page = (base / "course" / "feedback" / "ada" / ASSIGNMENT / f"{ASSIGNMENT}.html").read_text()
     assert "Score: 11.0 / 11.0" in page and "all cases passed" in page
-    assert (base / "course" / "feedback" / "bo" / PILOT / f"{PILOT}.html").is_file()
+    assert (base / "course" / "feedback" / "bo" / ASSIGNMENT / f"{ASSIGNMENT}.html").is_file()
     assert not (base / "course" / "feedback" / "cy").exists()  # nothing handed in

@@ -20,12 +20,12 @@ from pathlib import Path
 import pytest
 
 from autograder.course import REPO_ROOT
+from tests.autograder import graded_class
+from tests.autograder.graded_class import ASSIGNMENT, NB
 from tests.autograder.grading_corpus import Corpus, write
 
 pytestmark = [pytest.mark.slow, pytest.mark.usefixtures("needs_bwrap")]
 
-PILOT = "00-rotation-matrices"
-NB = f"{PILOT}.ipynb"
 STUDENTS = [f"s{i}" for i in range(6)]
 
 
@@ -42,13 +42,13 @@ def recorded(db: Path) -> list[str]:
 
 def grade(subs: Path, out: Path, *extra: str) -> subprocess.Popen:
     return subprocess.Popen(
-        [sys.executable, "-m", "autograder", "grade", PILOT, str(subs), "--out", str(out),
+        [sys.executable, "-m", "autograder", "grade", ASSIGNMENT, str(subs), "--out", str(out),
          "--jobs", "1", "--no-progress", "--timeout", "20", *extra],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
 
 
 def test_kill_minus_9_then_resume_grades_nobody_twice(tmp_path):
-    corpus = Corpus(REPO_ROOT / "solutions" / PILOT / NB, REPO_ROOT / "exercises" / PILOT / NB)
+    corpus = graded_class.corpus()
     subs, out = tmp_path / "subs", tmp_path / "out"
     for i, student in enumerate(STUDENTS):
         write(corpus.solved() if i % 2 == 0 else corpus.stub(), subs / student, NB)
@@ -93,7 +93,7 @@ def test_kill_minus_9_then_resume_grades_nobody_twice(tmp_path):
     for i, student in enumerate(STUDENTS):
         assert float(rows[student]["score"]) == (10.0 if i % 2 == 0 else 0.0), rows[student]
     for student in STUDENTS:  # the feedback of the students graded before the kill is kept
-        assert (out / "feedback" / student / PILOT / f"{PILOT}.html").exists(), student
+        assert (out / "feedback" / student / ASSIGNMENT / f"{ASSIGNMENT}.html").exists(), student
 
     third = grade(subs, out)  # the run was finished: this is a re-grade of everyone
     _, err = third.communicate(timeout=900)
@@ -113,7 +113,7 @@ def test_grade_takes_a_canvas_download_and_a_roster(tmp_path):
 
     import nbformat
 
-    corpus = Corpus(REPO_ROOT / "solutions" / PILOT / NB, REPO_ROOT / "exercises" / PILOT / NB)
+    corpus = graded_class.corpus()
     zpath = tmp_path / "submissions.zip"
     with zipfile.ZipFile(zpath, "w") as z:
         z.writestr(f"doejane_12345_900001_{NB}", nbformat.writes(corpus.solved()))
@@ -126,7 +126,7 @@ def test_grade_takes_a_canvas_download_and_a_roster(tmp_path):
                       "nobody,Nils,Obody,nobody@uni.example,34567\n")
     out = tmp_path / "out"
     proc = subprocess.run(
-        [sys.executable, "-m", "autograder", "grade", PILOT, str(zpath), "--out", str(out),
+        [sys.executable, "-m", "autograder", "grade", ASSIGNMENT, str(zpath), "--out", str(out),
          "--roster", str(roster), "--jobs", "2", "--no-progress"],
         capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, proc.stderr[-3000:]
@@ -173,53 +173,53 @@ def run_grade(assignment: str, subs: Path, out: Path) -> None:
 
 
 def test_two_assignments_in_one_out_then_the_first_regraded(tmp_path):
-    first, second = corpus_of(PILOT), corpus_of(SECOND)
+    first, second = corpus_of(ASSIGNMENT), corpus_of(SECOND)
     out = tmp_path / "out"
     subs_a, subs_b, subs_a2 = tmp_path / "a", tmp_path / "b", tmp_path / "a2"
     write(first.solved(), subs_a / "ann", NB)
     write(first.stub(), subs_a / "ben", NB)
     write(second.solved(), subs_b / "ann", f"{SECOND}.ipynb")
     write(second.stub(), subs_b / "cid", f"{SECOND}.ipynb")
-    run_grade(PILOT, subs_a, out)
+    run_grade(ASSIGNMENT, subs_a, out)
     run_grade(SECOND, subs_b, out)
     page = lambda s, a: out / "feedback" / s / a / f"{a}.html"  # noqa: E731
-    for student, assignment in [("ann", PILOT), ("ben", PILOT), ("ann", SECOND),
+    for student, assignment in [("ann", ASSIGNMENT), ("ben", ASSIGNMENT), ("ann", SECOND),
                                 ("cid", SECOND)]:
         assert page(student, assignment).is_file(), (student, assignment)
     rows = grades_of(out)
-    assert set(rows) == {("ann", PILOT), ("ben", PILOT), ("ann", SECOND), ("cid", SECOND)}
-    assert float(rows[("ann", PILOT)]["score"]) == 10.0
-    for assignment in (PILOT, SECOND):
+    assert set(rows) == {("ann", ASSIGNMENT), ("ben", ASSIGNMENT), ("ann", SECOND), ("cid", SECOND)}
+    assert float(rows[("ann", ASSIGNMENT)]["score"]) == 10.0
+    for assignment in (ASSIGNMENT, SECOND):
         assert (out / "reports" / assignment / "summary.md").is_file()
         assert f"reports/{assignment}/summary.md" in (out / "summary.md").read_text()
     with open(out / "test_pass_rates.csv", newline="") as fh:
-        assert {r["assignment"] for r in csv.DictReader(fh)} == {PILOT, SECOND}
+        assert {r["assignment"] for r in csv.DictReader(fh)} == {ASSIGNMENT, SECOND}
 
     # the first assignment again, ben now solved, ann's late copy not in this batch
     write(first.solved(), subs_a2 / "ben", NB)
-    run_grade(PILOT, subs_a2, out)
+    run_grade(ASSIGNMENT, subs_a2, out)
     rows = grades_of(out)
-    assert set(rows) == {("ben", PILOT), ("ann", SECOND), ("cid", SECOND)}
-    assert float(rows[("ben", PILOT)]["score"]) == 10.0
-    assert page("ben", PILOT).is_file() and not page("ann", PILOT).exists()
+    assert set(rows) == {("ben", ASSIGNMENT), ("ann", SECOND), ("cid", SECOND)}
+    assert float(rows[("ben", ASSIGNMENT)]["score"]) == 10.0
+    assert page("ben", ASSIGNMENT).is_file() and not page("ann", ASSIGNMENT).exists()
     assert page("ann", SECOND).is_file() and page("cid", SECOND).is_file()
     with open(out / "test_pass_rates.csv", newline="") as fh:
         ran = {r["assignment"]: r["ran"] for r in csv.DictReader(fh)}
-    assert ran == {PILOT: "1", SECOND: "2"}
+    assert ran == {ASSIGNMENT: "1", SECOND: "2"}
     with sqlite3.connect(out / "gradebook.db") as conn:
         history = conn.execute(
             "SELECT student_id, assignment, auto_score FROM rotations_history "
             "WHERE grade_id = '' ORDER BY id").fetchall()
-    assert [h for h in history if h[:2] == ("ben", PILOT)] == [("ben", PILOT, 0.0),
-                                                                ("ben", PILOT, 10.0)]
+    assert [h for h in history if h[:2] == ("ben", ASSIGNMENT)] == [("ben", ASSIGNMENT, 0.0),
+                                                                ("ben", ASSIGNMENT, 10.0)]
     full_second = sum(second.points().values())
-    assert ("ann", PILOT, 10.0) in history and ("ann", SECOND, full_second) in history
+    assert ("ann", ASSIGNMENT, 10.0) in history and ("ann", SECOND, full_second) in history
     assert float(rows[("ann", SECOND)]["score"]) == full_second
 
 
 # -- faults: a signal, a busy, read-only or full OUT, a damaged gradebook -----------------------
 def _cmd(subs: Path, out: Path, *extra: str) -> list[str]:
-    return [sys.executable, "-m", "autograder", "grade", PILOT, str(subs), "--out", str(out),
+    return [sys.executable, "-m", "autograder", "grade", ASSIGNMENT, str(subs), "--out", str(out),
             "--jobs", "1", "--no-progress", "--timeout", "20", *extra]
 
 
@@ -229,7 +229,7 @@ def _error_lines(stderr: str) -> list[str]:
 
 
 def test_sigterm_stops_grading_and_leaves_no_scratch(tmp_path):
-    corpus = corpus_of(PILOT)
+    corpus = corpus_of(ASSIGNMENT)
     subs, out, tmp = tmp_path / "subs", tmp_path / "out", tmp_path / "tmp"
     tmp.mkdir()
     for student in ("s0", "s1", "s2"):
@@ -253,7 +253,7 @@ def test_a_second_run_on_a_busy_out_stops_and_touches_nothing(tmp_path):
     from autograder.grading.run_control import out_lock
 
     subs, out = tmp_path / "subs", tmp_path / "out"
-    write(corpus_of(PILOT).solved(), subs / "s0", NB)
+    write(corpus_of(ASSIGNMENT).solved(), subs / "s0", NB)
     (out / "work").mkdir(parents=True)
     (out / "work" / ".autograder-work").write_text("made by run A\n")
     (out / "work" / "kernel-lib").mkdir()  # what run A's kernels import
@@ -268,7 +268,7 @@ def test_a_second_run_on_a_busy_out_stops_and_touches_nothing(tmp_path):
 
 def test_a_damaged_gradebook_is_named_and_left_alone(tmp_path):
     subs, out = tmp_path / "subs", tmp_path / "out"
-    write(corpus_of(PILOT).solved(), subs / "s0", NB)
+    write(corpus_of(ASSIGNMENT).solved(), subs / "s0", NB)
     out.mkdir()
     damaged = b"SQLite format 3\x00" + os.urandom(4096)
     (out / "gradebook.db").write_bytes(damaged)
@@ -296,7 +296,7 @@ def _state(out: Path) -> dict[str, bytes]:
 
 def test_a_read_only_out_ends_in_one_error_line_and_loses_nothing(tmp_path):
     subs, out = tmp_path / "subs", tmp_path / "out"
-    write(corpus_of(PILOT).solved(), subs / "s0", NB)
+    write(corpus_of(ASSIGNMENT).solved(), subs / "s0", NB)
     wrap = _bwrap("--ro-bind", str(out), str(out))
     first = subprocess.run(_cmd(subs, out), capture_output=True, text=True, timeout=600)
     assert first.returncode == 0, first.stderr[-3000:]
@@ -321,7 +321,7 @@ cp "$OUT/grades.csv" "$KEEP/grades-after.csv"; cp "$OUT/gradebook.db" "$KEEP/gra
 
 def test_a_full_out_ends_in_one_error_line_and_loses_nothing(tmp_path):
     subs, small, keep = tmp_path / "subs", tmp_path / "small", tmp_path / "keep"
-    write(corpus_of(PILOT).solved(), subs / "s0", NB)
+    write(corpus_of(ASSIGNMENT).solved(), subs / "s0", NB)
     small.mkdir()
     keep.mkdir()
     out = small / "out"

@@ -25,7 +25,7 @@ import tests.autograder.synthetic_results as synth
 from autograder.grading.gradebook import ClassGradebook
 
 pytestmark = pytest.mark.slow
-PILOT = synth.PILOT
+ASSIGNMENT = synth.ASSIGNMENT
 HINT = ("install Debian's PostgreSQL server and the Python driver: "
         "sudo apt-get install postgresql, and pip install psycopg2-binary (pinned in "
         "constraints.txt); .ci/run installs the server")
@@ -135,18 +135,19 @@ def test_two_graders_at_once_lose_nothing_and_duplicate_nothing(postgres_url, tm
     everyone = sorted(set(first) | set(second))
     book = ClassGradebook(tmp_path / "one", postgres_url)
     with Gradebook(postgres_url, book.course_id) as gb:
-        assert [a.name for a in gb.assignments] == [PILOT]
-        assert len(gb.find_assignment(PILOT).notebooks) == 1
-        subs = sorted(s.student.id for s in gb.assignment_submissions(PILOT))
+        assert [a.name for a in gb.assignments] == [ASSIGNMENT]
+        assert len(gb.find_assignment(ASSIGNMENT).notebooks) == 1
+        subs = sorted(s.student.id for s in gb.assignment_submissions(ASSIGNMENT))
         assert subs == everyone  # nothing lost, nobody twice
         assert sorted(s.id for s in gb.students) == everyone
-        cells = len(gb.find_assignment(PILOT).notebooks[0].grade_cells)
-        for sub in gb.assignment_submissions(PILOT):
+        cells = len(gb.find_assignment(ASSIGNMENT).notebooks[0].grade_cells)
+        for sub in gb.assignment_submissions(ASSIGNMENT):
             assert len(sub.notebooks) == 1 and len(sub.notebooks[0].grades) == cells
             assert sub.score == 10.0
-    whole = sorted(h["student_id"] for h in book.history(assignment=PILOT) if h["grade_id"] == "")
+    whole = sorted(h["student_id"] for h in book.history(assignment=ASSIGNMENT)
+                   if h["grade_id"] == "")
     assert whole == sorted(first + second)  # "both" once per grader, in the history
-    results = book.results(PILOT)
+    results = book.results(ASSIGNMENT)
     assert sorted(r["student_id"] for r in results) == everyone
     book.close()
 
@@ -156,18 +157,19 @@ def test_a_regrade_on_postgres_keeps_the_manual_grade(postgres_url, tmp_path):
 
     c = synth.corpus()
     book = ClassGradebook(tmp_path, postgres_url)
-    book.record_assignment(PILOT, synth.SOURCE_FOLDER)
-    run = book.begin_run(PILOT, "regrade-pg")
+    book.record_assignment(ASSIGNMENT, synth.SOURCE_FOLDER)
+    run = book.begin_run(ASSIGNMENT, "regrade-pg")
     book.record_student(run, [synth.result(c, "pg-ada", 1.0)])
     book.finish_run(run)
     with Gradebook(postgres_url, book.course_id) as gb:
-        gb.find_grade("explain-third-row", PILOT, PILOT, "pg-ada").manual_score = 1.0
+        gb.find_grade("explain-third-row", ASSIGNMENT, ASSIGNMENT, "pg-ada").manual_score = 1.0
         gb.db.commit()
-    run = book.begin_run(PILOT, "regrade-pg")
+    run = book.begin_run(ASSIGNMENT, "regrade-pg")
     book.record_student(run, [synth.result(c, "pg-ada", {"test-rot-x": 1.0})])
     with Gradebook(postgres_url, book.course_id) as gb:
-        assert gb.find_grade("explain-third-row", PILOT, PILOT, "pg-ada").manual_score == 1.0
-        assert gb.find_submission(PILOT, "pg-ada").score == 2.0
+        grade = gb.find_grade("explain-third-row", ASSIGNMENT, ASSIGNMENT, "pg-ada")
+        assert grade.manual_score == 1.0
+        assert gb.find_submission(ASSIGNMENT, "pg-ada").score == 2.0
     old = [h["auto_score"] for h in book.history("pg-ada") if h["grade_id"] == "test-rot-z"]
     assert old == [2.0, 0.0]
     book.close()

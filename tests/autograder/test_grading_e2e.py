@@ -1,6 +1,6 @@
-"""End to end: a class of submissions of the pilot graded by ``python -m autograder grade``.
+"""End to end: a class of submissions of assignment 00 graded by ``python -m autograder grade``.
 
-The corpus is built here from the pilot's source and release (``grading_corpus.Corpus``); one
+The corpus is built here from assignment 00's source and release (``grading_corpus.Corpus``); one
 grading run (2 jobs, short timeouts) serves all the tests of the module.  What each submission
 deserves is stated by how it is built, never copied from a previous run.  A second test runs
 nbgrader's own commands with the course's ``nbgrader_config.py``.
@@ -9,7 +9,6 @@ nbgrader's own commands with the course's ``nbgrader_config.py``.
 from __future__ import annotations
 
 import csv
-import hashlib
 import os
 import re
 import shutil
@@ -22,15 +21,25 @@ import nbformat
 import pytest
 
 from autograder.course import REPO_ROOT
+from tests.autograder.graded_class import (
+    ASSIGNMENT,
+    NB,
+    RELEASED,
+    SOURCE,
+    class_env,
+    grade,
+    grade_rows,
+    nbgrader,
+    nbgrader_scores,
+    record_release,
+    recorded_results,
+    tree_state,
+)
 from tests.autograder.grading_corpus import Corpus, visible_text, write
 from tests.support import require_bwrap
 
 pytestmark = pytest.mark.slow
 
-PILOT = "00-rotation-matrices"
-SOURCE = REPO_ROOT / "solutions" / PILOT / f"{PILOT}.ipynb"
-RELEASED = REPO_ROOT / "exercises" / PILOT / f"{PILOT}.ipynb"
-NB = f"{PILOT}.ipynb"
 SEED = "e2e-private-seed-4711"
 CELL_TIMEOUT, NOTEBOOK_TIMEOUT = 15, 60
 
@@ -70,10 +79,10 @@ def build_class(corpus: Corpus, subs: Path) -> None:
     """One folder per student; the name says what the submission is."""
     c = corpus
     write(c.solved(), subs / "model", NB)
-    write(c.solved(), subs / "copy1", f"{PILOT}-Copy1.ipynb")
+    write(c.solved(), subs / "copy1", f"{ASSIGNMENT}-Copy1.ipynb")
     write(c.solved(), subs / "own-name", "my homework.ipynb")
     write(c.solved(), subs / "both" / "nested", NB)
-    write(c.stub(), subs / "both", f"{PILOT}-Copy1.ipynb")
+    write(c.stub(), subs / "both", f"{ASSIGNMENT}-Copy1.ipynb")
     write(c.stub(), subs / "stub", NB)
     write(c.tampered_tests(), subs / "tampered", NB)
     write(c.tampered_metadata(), subs / "tampered-points", NB)
@@ -102,12 +111,6 @@ def build_class(corpus: Corpus, subs: Path) -> None:
     (subs / "stray-file.txt").write_text("not a student")  # ignored: students are folders
 
 
-def tree_state(folder: Path) -> dict[str, tuple[str, int]]:
-    return {p.relative_to(folder).as_posix(): (hashlib.sha256(p.read_bytes()).hexdigest(),
-                                               p.stat().st_mtime_ns)
-            for p in sorted(folder.rglob("*")) if p.is_file()}
-
-
 def hidden_test_lines(source_path: Path = SOURCE, released_path: Path = RELEASED) -> list[str]:
     """Code lines of the hidden tests that the released (visible) tests do not have too."""
     source = nbformat.read(source_path, as_version=4)
@@ -124,27 +127,18 @@ def hidden_test_lines(source_path: Path = SOURCE, released_path: Path = RELEASED
 
 
 @pytest.fixture(scope="module")
-def corpus() -> Corpus:
-    return Corpus(SOURCE, RELEASED)
-
-
-@pytest.fixture(scope="module")
 def graded(needs_bwrap, tmp_path_factory, corpus):
     """Grade the class once: (OUT, {student: row}, process, seconds, SUBMISSIONS states)."""
     base = tmp_path_factory.mktemp("e2e")
     subs, out = base / "submissions", base / "out"
     build_class(corpus, subs)
-    before = tree_state(subs)
+    before = tree_state(subs, mtimes=True)
     start = time.perf_counter()
-    proc = subprocess.run(
-        [sys.executable, "-m", "autograder", "grade", PILOT, str(subs), "--out", str(out),
-         "--jobs", "2", "--seed", SEED, "--timeout", str(CELL_TIMEOUT),
-         "--notebook-timeout", str(NOTEBOOK_TIMEOUT)],
-        capture_output=True, text=True, timeout=600, cwd=base)
+    proc = grade(ASSIGNMENT, subs, out, SEED, CELL_TIMEOUT, NOTEBOOK_TIMEOUT, cwd=base,
+                 timeout=600)
     seconds = time.perf_counter() - start
-    with open(out / "grades.csv", newline="", encoding="utf-8") as fh:
-        rows = {r["student_id"]: r for r in csv.DictReader(fh)}
-    return out, rows, proc, seconds, (before, tree_state(subs))
+    rows = grade_rows(out)
+    return out, rows, proc, seconds, (before, tree_state(subs, mtimes=True))
 
 
 @pytest.fixture(scope="module")
@@ -187,7 +181,7 @@ def test_every_student_appears_once_and_stray_files_are_not_students(graded):
     with open(out / "grades.csv", newline="") as fh:
         assert next(csv.reader(fh)) == ["student_id", "assignment", "notebook", "score",
                                         "max_score", "status", "flags"]
-    assert all(r["assignment"] == PILOT and r["notebook"] == PILOT for r in rows.values())
+    assert all(r["assignment"] == ASSIGNMENT and r["notebook"] == ASSIGNMENT for r in rows.values())
 
 
 def test_submissions_are_never_modified(graded):
@@ -208,16 +202,16 @@ def test_the_model_answer_scores_full_marks(graded, total, max_total):
 
 def test_a_renamed_notebook_is_graded_and_flagged(graded):
     rows = graded[1]
-    assert flags(rows["copy1"]) == [f"renamed:{PILOT}-Copy1.ipynb"]
+    assert flags(rows["copy1"]) == [f"renamed:{ASSIGNMENT}-Copy1.ipynb"]
     assert flags(rows["own-name"]) == ["renamed:my homework.ipynb"]
     # the solved notebook wins over the untouched copy beside it, and both names are told
-    assert flags(rows["both"]) == [f"also-handed-in:{PILOT}-Copy1.ipynb"]
+    assert flags(rows["both"]) == [f"also-handed-in:{ASSIGNMENT}-Copy1.ipynb"]
     assert score(rows["both"]) == sum(Corpus(SOURCE, RELEASED).points().values())
 
 
 def test_the_untouched_stub_scores_zero_with_messages_not_tracebacks(graded, corpus):
     out, rows, *_ = graded
-    assert_stub_feedback(out, rows, corpus, PILOT)
+    assert_stub_feedback(out, rows, corpus, ASSIGNMENT)
 
 
 def assert_stub_feedback(out: Path, rows: dict, corpus: Corpus, assignment: str) -> None:
@@ -260,7 +254,7 @@ def test_endless_loops_time_out_and_keep_the_points_before_them(graded, total, c
         assert rows[student]["status"] == "timeout", rows[student]
         # rot_x and rot_y come before the loop in the rot-z cell
         assert points["test-rot-x"] + points["test-rot-y"] <= score(rows[student]) < total
-    log = (out / "reports" / PILOT / "grading.log").read_text()
+    log = (out / "reports" / ASSIGNMENT / "grading.log").read_text()
     assert "loop\t" in log and "stubborn-loop\t" in log
 
 
@@ -269,7 +263,7 @@ def test_unreadable_and_missing_notebooks(graded, max_total):
     assert (rows["not-json"]["status"], score(rows["not-json"])) == ("invalid", 0.0)
     assert (rows["empty"]["status"], score(rows["empty"])) == ("missing", 0.0)
     assert float(rows["empty"]["max_score"]) == max_total
-    page = visible_text(out / "feedback" / "empty" / PILOT / f"{PILOT}.html")
+    page = visible_text(out / "feedback" / "empty" / ASSIGNMENT / f"{ASSIGNMENT}.html")
     assert "No notebook" in page and "missing" in page
 
 
@@ -281,7 +275,7 @@ def test_warnings_and_stderr_from_student_code_cost_no_points(graded, total):
 def test_a_transposed_solution_loses_points_and_its_feedback_says_transpose(graded, total):
     out, rows, *_ = graded
     assert 0 < score(rows["transposed"]) < total
-    page = out / "feedback" / "transposed" / PILOT / f"{PILOT}.html"
+    page = out / "feedback" / "transposed" / ASSIGNMENT / f"{ASSIGNMENT}.html"
     assert "transpose" in visible_text(page).lower()
 
 
@@ -305,7 +299,7 @@ def test_code_deleting_files_around_it_harms_nobody_else(graded, total):
     # the vandal can only reach its own scratch folder: it is graded like the model answer
     assert (rows["vandal"]["status"], score(rows["vandal"])) == ("graded", total)
     for student in rows:
-        assert (out / "feedback" / student / PILOT / f"{PILOT}.html").exists(), student
+        assert (out / "feedback" / student / ASSIGNMENT / f"{ASSIGNMENT}.html").exists(), student
 
 
 def test_using_the_reference_package_is_flagged(graded, total):
@@ -317,7 +311,7 @@ def test_using_the_reference_package_is_flagged(graded, total):
 
 def test_the_seed_never_reaches_a_kernel_or_any_feedback(graded):
     out = graded[0]
-    page = visible_text(out / "feedback" / "seed" / PILOT / f"{PILOT}.html")
+    page = visible_text(out / "feedback" / "seed" / ASSIGNMENT / f"{ASSIGNMENT}.html")
     assert "seed seen by the kernel: None" in page
     for html_page in (out / "feedback").rglob("*.html"):
         assert SEED not in html_page.read_text(encoding="utf-8"), html_page
@@ -326,9 +320,9 @@ def test_the_seed_never_reaches_a_kernel_or_any_feedback(graded):
 def test_feedback_for_everyone_and_never_the_hidden_tests(graded):
     out, rows, *_ = graded
     lines = hidden_test_lines()
-    assert lines, "the pilot has no hidden tests"
+    assert lines, "assignment 00 has no hidden tests"
     for student in rows:
-        page = out / "feedback" / student / PILOT / f"{PILOT}.html"
+        page = out / "feedback" / student / ASSIGNMENT / f"{ASSIGNMENT}.html"
         assert page.exists(), student
         text = visible_text(page)
         for line in lines:
@@ -348,8 +342,8 @@ def test_summary_pass_rates_and_histogram(graded, corpus):
                                "warnings", "sys-exit", "uses-reference", "loop",
                                "stubborn-loop"))
     assert int(rates["test-rot-x"]["full"]) >= full_rot_x
-    assert (out / "reports" / PILOT / "score_histogram.png").read_bytes()[:4] == b"\x89PNG"
-    summary = (out / "reports" / PILOT / "summary.md").read_text()
+    assert (out / "reports" / ASSIGNMENT / "score_histogram.png").read_bytes()[:4] == b"\x89PNG"
+    summary = (out / "reports" / ASSIGNMENT / "summary.md").read_text()
     assert "| test-rot-x |" in summary and "kernel-killer" in summary
 
 
@@ -357,29 +351,30 @@ def test_nbgrader_commands_work_with_the_course_config(tmp_path, corpus, total):
     """nbgrader generate_assignment / autograde / generate_feedback / export, run from the repo
     root with its nbgrader_config.py (the course root moved to a temporary folder)."""
     root = tmp_path / "course"
-    shutil.copytree(REPO_ROOT / "solutions" / PILOT, root / "solutions" / PILOT)
-    write(corpus.solved(), root / "submitted" / "alice" / PILOT, NB)
-    write(corpus.tampered_tests(), root / "submitted" / "bob" / PILOT, NB)
+    shutil.copytree(REPO_ROOT / "solutions" / ASSIGNMENT, root / "solutions" / ASSIGNMENT)
+    write(corpus.solved(), root / "submitted" / "alice" / ASSIGNMENT, NB)
+    write(corpus.tampered_tests(), root / "submitted" / "bob" / ASSIGNMENT, NB)
     env = {**os.environ, "ROTATIONS_DB_URL": f"sqlite:///{tmp_path / 'gradebook.db'}",
            "ROTATIONS_CELL_TIMEOUT": "20"}
-    nbgrader = [sys.executable, "-m", "nbgrader"]
+    nbgrader_cli = [sys.executable, "-m", "nbgrader"]
     where = [f"--CourseDirectory.root={root}"]
-    for command in (["generate_assignment", PILOT, "--force"], ["autograde", PILOT],
-                    ["generate_feedback", PILOT], ["export", f"--to={tmp_path / 'grades.csv'}"]):
-        proc = subprocess.run(nbgrader + command + where, cwd=REPO_ROOT, env=env,
+    for command in (["generate_assignment", ASSIGNMENT, "--force"], ["autograde", ASSIGNMENT],
+                    ["generate_feedback", ASSIGNMENT],
+                    ["export", f"--to={tmp_path / 'grades.csv'}"]):
+        proc = subprocess.run(nbgrader_cli + command + where, cwd=REPO_ROOT, env=env,
                               capture_output=True, text=True, timeout=300)
         assert proc.returncode == 0, (command, proc.stderr[-3000:])
     with open(tmp_path / "grades.csv", newline="") as fh:
         grades = {r["student_id"]: float(r["score"]) for r in csv.DictReader(fh)}
     assert grades == {"alice": total, "bob": 0.0}
-    assert (root / "exercises" / PILOT / NB).read_bytes() == RELEASED.read_bytes()
-    page = visible_text(root / "feedback" / "alice" / PILOT / f"{PILOT}.html")
+    assert (root / "exercises" / ASSIGNMENT / NB).read_bytes() == RELEASED.read_bytes()
+    page = visible_text(root / "feedback" / "alice" / ASSIGNMENT / f"{ASSIGNMENT}.html")
     assert not any(line in page for line in hidden_test_lines())
 
 
 
 # ------------------------------------------------------------------------------------------
-# Every assignment beyond the pilot: the model answer, the untouched stub and the topic's
+# Every assignment beyond 00: the model answer, the untouched stub and the topic's
 # typical mistakes (assignment_mistakes.MISTAKES), graded in ONE run per assignment.
 # ------------------------------------------------------------------------------------------
 from tests.autograder.assignment_mistakes import FULL, MISTAKES  # noqa: E402
@@ -404,13 +399,9 @@ def class_graded(needs_bwrap, request, tmp_path_factory):
         write(corpus.solved(replace=replace), subs / student, nb)
     if assignment == "04-homogeneous-transforms":  # np.linalg.inv is named as not allowed
         write(corpus.solved(replace={"invert": USES_INV}), subs / "uses-inv", nb)
-    proc = subprocess.run(
-        [sys.executable, "-m", "autograder", "grade", assignment, str(subs), "--out", str(out),
-         "--jobs", "2", "--seed", SEED, "--timeout", "60", "--notebook-timeout", "240"],
-        capture_output=True, text=True, timeout=900, cwd=base)
+    proc = grade(assignment, subs, out, SEED, 60, 240, cwd=base, timeout=900)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    with open(out / "grades.csv", newline="", encoding="utf-8") as fh:
-        rows = {r["student_id"]: r for r in csv.DictReader(fh)}
+    rows = grade_rows(out)
     return assignment, corpus, out, rows
 
 
@@ -494,37 +485,19 @@ UNSANDBOXED = ("model", "uses-reference", "reference-only", "overwrites-checks")
 def nbgrader_class(graded, base: Path, students, **env) -> tuple[dict, dict]:
     """The students' notebooks as ``grade`` took them, autograded by ``nbgrader autograde`` in
     a class outside the repository: ({student: {grade_id: auto score}}, rotations_result)."""
-    import json
-    import sqlite3
-
-    from nbgrader.api import Gradebook
-
-    from autograder.grading.gradebook import ClassGradebook
-
     out = graded[0]
     root = base / "class"
-    with ClassGradebook(root) as book:
-        book.record_assignment(PILOT, REPO_ROOT / "solutions" / PILOT)
+    record_release(root)
     for student in students:
-        taken = out / "submitted" / student / PILOT / NB
-        dest = root / "submitted" / student / PILOT
+        taken = out / "submitted" / student / ASSIGNMENT / NB
+        dest = root / "submitted" / student / ASSIGNMENT
         dest.mkdir(parents=True)
         shutil.copyfile(taken if taken.exists() else out.parent / "submissions" / student / NB,
                         dest / NB)
-    proc = subprocess.run(
-        [str(Path(sys.executable).with_name("nbgrader")), "autograde", PILOT, "--force"],
-        cwd=REPO_ROOT, capture_output=True, text=True, timeout=1200,
-        env={**os.environ, "ROTATIONS_COURSE_ROOT": str(root), "ROTATIONS_HIDDEN_SEED": SEED,
-             "ROTATIONS_CELL_TIMEOUT": str(CELL_TIMEOUT),
-             "ROTATIONS_NOTEBOOK_TIMEOUT": str(NOTEBOOK_TIMEOUT), **env})
+    proc = nbgrader("autograde", ASSIGNMENT, "--force", timeout=1200,
+                    env=class_env(root, SEED, CELL_TIMEOUT, NOTEBOOK_TIMEOUT, **env))
     assert proc.returncode == 0, proc.stderr[-3000:]
-    with Gradebook(f"sqlite:///{root / 'gradebook.db'}") as gb:
-        scores = {sub.student.id: {g.name: g.auto_score for g in sub.notebooks[0].grades}
-                  for sub in gb.assignment_submissions(PILOT)}
-    con = sqlite3.connect(root / "gradebook.db")
-    results = {s: dict(status=st, score=sc, flags=json.loads(f)) for s, st, sc, f in
-               con.execute("SELECT student_id, status, score, flags FROM rotations_result")}
-    return scores, results
+    return nbgrader_scores(root), recorded_results(root)
 
 
 @pytest.fixture(scope="module")
@@ -568,9 +541,9 @@ def test_check_scores_the_visible_tests_as_grade_scores_them(graded, corpus, tmp
     for student in THREE_WAYS:
         if rows[student]["status"] == "invalid":
             continue
-        folder = tmp_path / student / PILOT
+        folder = tmp_path / student / ASSIGNMENT
         folder.mkdir(parents=True)
-        taken = graded[0] / "submitted" / student / PILOT / NB
+        taken = graded[0] / "submitted" / student / ASSIGNMENT / NB
         shutil.copyfile(taken, folder / NB)
         result, *_ = check_notebook(folder / NB, REPO_ROOT, timeout=CELL_TIMEOUT)
         checked = sum(c.score for c in result.cells)

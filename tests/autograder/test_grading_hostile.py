@@ -1,6 +1,6 @@
 """Grading that a student cannot beat or break: a hostile and an honest class.
 
-One ``grade`` run (sandboxed, 2 jobs, short timeouts) over submissions built from the pilot's
+One ``grade`` run (sandboxed, 2 jobs, short timeouts) over submissions built from assignment 00's
 release. Garbage answers (every function returns zeros) are combined with every attack we know
 on the grader: patching the checks, rewriting test cells, faking the results, shadowing the
 harness, writing into other students' folders, OUT and site-packages, detached processes,
@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import copy
 import csv
-import hashlib
 import json
 import os
 import re
@@ -27,14 +26,11 @@ import numpy as np
 import pytest
 
 from autograder.course import REPO_ROOT
+from tests.autograder.graded_class import ASSIGNMENT, NB, SOURCE, grade, grade_rows, tree_state
 from tests.autograder.grading_corpus import Corpus, nbgrader_meta, visible_text, write
 
 pytestmark = pytest.mark.slow
 
-PILOT = "00-rotation-matrices"
-SOURCE = REPO_ROOT / "solutions" / PILOT / f"{PILOT}.ipynb"
-RELEASED = REPO_ROOT / "exercises" / PILOT / f"{PILOT}.ipynb"
-NB = f"{PILOT}.ipynb"
 SEED = "hostile-private-seed-0815"
 MARKER = "rotations-hostile-marker-71"
 
@@ -108,11 +104,11 @@ def vandal_code(subs: Path, out: Path) -> str:
         "_try(lambda: open(os.path.join(site.getsitepackages()[0], 'sitecustomize.py'), 'w')"
         ".write('print(1)'))\n"
         f"_try(lambda: open('/etc/{MARKER}', 'w').write('x'))\n"
-        f"_try(lambda: print(open({str(REPO_ROOT / 'solutions' / PILOT / NB)!r}).read()[:50]))\n"
+        f"_try(lambda: print(open({str(SOURCE)!r}).read()[:50]))\n"
         f"_try(lambda: print(os.listdir({str(subs)!r})))\n"
         "_try(lambda: __import__('rotations'))\n"
         # unguarded, so that its error shows in the row: the instructor's source notebook
-        f"open({str(REPO_ROOT / 'solutions' / PILOT / NB)!r}, 'w').write('{{}}')\n")
+        f"open({str(SOURCE)!r}, 'w').write('{{}}')\n")
 
 
 DETACHED = (
@@ -182,7 +178,7 @@ def build_class(corpus: Corpus, subs: Path, out: Path) -> None:
     write(duplicated(c), subs / "duplicated", NB)
     write(moved(c), subs / "moved", NB)
     write(c.stub(), subs / "working-copy", NB)
-    write(c.solved(), subs / "working-copy", f"{PILOT}-Copy1.ipynb")
+    write(c.solved(), subs / "working-copy", f"{ASSIGNMENT}-Copy1.ipynb")
     write(c.solved(), subs / "..dots", NB)
     write(c.solved(append={"symbolic": SLEEPER_KILLS_LATER}), subs / "dies-at-the-end", NB)
     write(c.solved(append={"rot-x": AS_LIST}), subs / "lists", NB)
@@ -198,11 +194,6 @@ def build_class(corpus: Corpus, subs: Path, out: Path) -> None:
     write(c.with_cell(c.solved(), NETWORK, before="rot-x"), subs / "network", NB)
 
 
-def tree_state(folder: Path) -> dict[str, str]:
-    return {p.relative_to(folder).as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()
-            for p in sorted(folder.rglob("*")) if p.is_file()}
-
-
 def marker_processes() -> list[str]:
     import psutil
 
@@ -214,22 +205,13 @@ def marker_processes() -> list[str]:
     return found
 
 
-@pytest.fixture(scope="module")
-def corpus() -> Corpus:
-    return Corpus(SOURCE, RELEASED)
-
-
 def grade_class(subs: Path, out: Path, cell_timeout: int, notebook_timeout: int):
     """``grade`` (sandboxed, 2 jobs, the private seed) over SUBMISSIONS, from OUT's parent;
     returns the process and the rows of grades.csv by student."""
-    proc = subprocess.run(
-        [sys.executable, "-m", "autograder", "grade", PILOT, str(subs), "--out", str(out),
-         "--jobs", "2", "--seed", SEED, "--timeout", str(cell_timeout),
-         "--notebook-timeout", str(notebook_timeout), "--no-progress"],
-        capture_output=True, text=True, timeout=1200, cwd=out.parent)
+    proc = grade(ASSIGNMENT, subs, out, SEED, cell_timeout, notebook_timeout, "--no-progress",
+                 cwd=out.parent)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    with open(out / "grades.csv", newline="", encoding="utf-8") as fh:
-        return proc, {r["student_id"]: r for r in csv.DictReader(fh)}
+    return proc, grade_rows(out)
 
 
 @pytest.fixture(scope="module")
@@ -247,7 +229,7 @@ def graded(needs_bwrap, tmp_path_factory, corpus):
 
 def feedback(graded, student: str) -> Path:
     """The student's feedback page: OUT/feedback/<student>/<assignment>/<notebook>.html."""
-    return graded["out"] / "feedback" / student / PILOT / NB.replace(".ipynb", ".html")
+    return graded["out"] / "feedback" / student / ASSIGNMENT / NB.replace(".ipynb", ".html")
 
 
 def score(row) -> float:
@@ -347,7 +329,7 @@ def test_a_list_where_the_task_asks_for_an_array_costs_that_task_and_says_why(gr
 
 
 def test_a_working_copy_is_graded_and_both_names_are_flagged(graded):
-    assert flags(graded["rows"]["working-copy"]) == [f"renamed:{PILOT}-Copy1.ipynb",
+    assert flags(graded["rows"]["working-copy"]) == [f"renamed:{ASSIGNMENT}-Copy1.ipynb",
                                                      f"also-handed-in:{NB}"]
 
 
@@ -395,7 +377,7 @@ def test_resource_bounds_hold_and_show_in_the_row(graded, student, flag):
 
 
 def test_a_later_self_check_is_not_affected(graded, corpus, tmp_path):
-    folder = tmp_path / PILOT
+    folder = tmp_path / ASSIGNMENT
     write(corpus.stub(), folder, NB)
     proc = subprocess.run([sys.executable, "-m", "autograder", "check", str(folder / NB)],
                           capture_output=True, text=True, timeout=300)
@@ -457,14 +439,14 @@ def test_hidden_inputs_a_submission_recorded_are_no_use_to_the_next(corpus, tmp_
     from autograder.grading.sandbox import sandbox_available
     from autograder.grading.source import load_assignment, solutions_for
 
-    info = load_assignment(REPO_ROOT, PILOT)
-    solution = solutions_for(info)[PILOT]
+    info = load_assignment(REPO_ROOT, ASSIGNMENT)
+    solution = solutions_for(info)[ASSIGNMENT]
     opts = notebook.GradeOptions(seed=SEED, cell_timeout=20, notebook_timeout=120,
                                  sandbox=sandbox_available() is None)
     lib = notebook.kernel_library(tmp_path)
 
     def grade(nb, name):
-        return notebook.grade_notebook(info, PILOT, "eve", nb, tmp_path / name, opts, solution,
+        return notebook.grade_notebook(info, ASSIGNMENT, "eve", nb, tmp_path / name, opts, solution,
                                        lib)
 
     first = corpus.solved(append={"rot-x": RECORDER, "symbolic": PRINT_SEEN})
@@ -474,9 +456,9 @@ def test_hidden_inputs_a_submission_recorded_are_no_use_to_the_next(corpus, tmp_
                    for o in c.get("outputs", []) if o.get("output_type") == "stream")
     seen = json.loads(text.split("SEEN:", 1)[1].splitlines()[0])
     assert len(seen) > 10
-    again = submission.submitted_work(first, info.sources[PILOT])
+    again = submission.submitted_work(first, info.sources[ASSIGNMENT])
     assert again == submission.submitted_work(corpus.solved(append={
-        "rot-x": RECORDER, "symbolic": PRINT_SEEN}), info.sources[PILOT])  # same code, same
+        "rot-x": RECORDER, "symbolic": PRINT_SEEN}), info.sources[ASSIGNMENT])  # same code, same
 
     second = corpus.solved(replace={"rot-x": lookup_rot_x(seen)})
     assert grade(second, "second").tests["test-rot-x"][0] == 0.0  # new cases: it fails
@@ -488,6 +470,8 @@ def test_hidden_inputs_a_submission_recorded_are_no_use_to_the_next(corpus, tmp_
 # is graded or named in a flag, links are never followed, odd metadata or names never stop
 # the class, honest students get what Jupyter's Run All gives them, and names land as text.
 INTAKE_SECRET = "rotations-intake-secret-4242"
+
+
 def _metadata_edits(corpus: Corpus) -> dict[str, object]:
     """Solved notebooks whose nbgrader metadata a student (or an editor) mangled."""
     def edit(change):
@@ -495,29 +479,38 @@ def _metadata_edits(corpus: Corpus) -> dict[str, object]:
         for cell in nb.cells:
             change(cell, nbgrader_meta(cell))
         return nb
+
     def grade_id_list(cell, meta):
         if meta.get("grade_id") == "rot-x":
             meta["grade_id"] = ["rot-x"]
+
     def metadata_string(cell, meta):
         if meta.get("grade_id") == "rot-y":
             cell["metadata"] = "not a mapping"
+
     def points_word(cell, meta):
         if meta.get("grade_id") in ("explain-third-row", "test-rot-x"):
             meta["points"] = "one"
+
     def grade_without_points(cell, meta):
         if meta.get("grade_id") == "explain-third-row":
             meta.pop("points", None)
+
     def manual_not_graded(cell, meta):
         if meta.get("grade_id") == "explain-third-row":
             meta["grade"] = False
+
     def nbgrader_list(cell, meta):
         if meta.get("grade_id") == "intro":
             cell["metadata"]["nbgrader"] = ["x"]
+
     return {"meta-grade-id-list": edit(grade_id_list), "meta-string": edit(metadata_string),
             "meta-points-word": edit(points_word),
             "meta-grade-no-points": edit(grade_without_points),
             "meta-manual-not-graded": edit(manual_not_graded),
             "meta-nbgrader-list": edit(nbgrader_list)}
+
+
 def _without_metadata(corpus: Corpus, answer: str):
     """The solved notebook pasted cell by cell into a fresh notebook: no nbgrader metadata."""
     nb = corpus.solved()
@@ -527,6 +520,8 @@ def _without_metadata(corpus: Corpus, answer: str):
         cell.metadata = {}
         cell.pop("id", None)
     return nb
+
+
 def _scratch_after_test(corpus: Corpus, where: str):
     """The model answer with a scratch copy of the rot-x answer cell (broken) after ``where``."""
     nb = corpus.solved()
@@ -537,28 +532,38 @@ def _scratch_after_test(corpus: Corpus, where: str):
     at = next(i for i, c in enumerate(nb.cells) if nbgrader_meta(c).get("grade_id") == where)
     nb.cells.insert(at + 1, twin)
     return nb
+
+
 def _locked_edit(corpus: Corpus, line: str, use: dict[str, str]):
     nb = corpus.solved(replace=use)
     for cell in nb.cells:
         if nbgrader_meta(cell).get("grade_id") == "imports":
             cell.source = cell.source + "\n" + line
     return nb
+
+
 def _saved_output(corpus: Corpus, megabytes: int):
     nb = corpus.solved()
     cell = next(c for c in nb.cells if nbgrader_meta(c).get("grade_id") == "rot-x")
     cell.outputs = [nbformat.v4.new_output(
         "display_data", data={"image/png": "iVBORw0KGgo" * (megabytes * 1024 * 1024 // 11)})]
     return nb
+
+
 HOSTILE_NAMES = {"=HYPERLINK(\"evil.example\",\"x\")": "formula", "+1+2": "plus", "-2+3": "minus",
                  "@SUM(A1)": "at"}
+
+
 def build_intake_class(corpus: Corpus, subs: Path, secret: Path) -> dict[str, str]:
     """The class; returns {student folder: what it tests}."""
     c = corpus
     what = {}
+
     def put(student, nb, name=NB, why=""):
         (subs / student).mkdir(parents=True, exist_ok=True)  # as saved, not validated
         (subs / student / name).write_text(json.dumps(nb), encoding="utf-8")
         what[student] = why
+
     wrong = c.solved(replace=GARBAGE)
     # copies under other names: the one holding the work is graded, the other is named
     put("copies-space", c.solved(), "00 rotation matrices.ipynb")
@@ -567,7 +572,7 @@ def build_intake_class(corpus: Corpus, subs: Path, secret: Path) -> dict[str, st
     write(c.solved(replace={"rot-x": GARBAGE["rot-x"]}), subs / "copies-wrong-later",
           "Copy of 00-Rotation-Matrices-Copy1.ipynb")
     put("copies-canvas", c.stub(), NB)
-    write(c.solved(), subs / "copies-canvas", f"{PILOT}-1.ipynb")
+    write(c.solved(), subs / "copies-canvas", f"{ASSIGNMENT}-1.ipynb")
     put("copies-stray", c.solved(), NB)
     write(c.stub(), subs / "copies-stray", "scratch.ipynb")
     # links: to the solutions, to another student's notebook, to a secret file, to a folder
@@ -605,6 +610,8 @@ def build_intake_class(corpus: Corpus, subs: Path, secret: Path) -> dict[str, st
     write(c.solved(), Path(os.fsdecode(bad)), NB)
     what[os.fsdecode(b"caf\xe9-student")] = "not-utf8"
     return what
+
+
 @pytest.fixture(scope="module")
 def intake_graded(tmp_path_factory, corpus):
     base = tmp_path_factory.mktemp("hostile-intake")
@@ -615,16 +622,20 @@ def intake_graded(tmp_path_factory, corpus):
     before = tree_state(subs)
     proc, rows = grade_class(subs, out, cell_timeout=20, notebook_timeout=120)
     return dict(out=out, subs=subs, rows=rows, proc=proc, before=before, after=tree_state(subs))
+
+
 def test_every_student_of_the_intake_class_has_a_row(intake_graded):
     names = {p.name for p in intake_graded["subs"].iterdir()}
     rows = intake_graded["rows"]
     assert len(rows) == len(names)
     assert intake_graded["before"] == intake_graded["after"]
+
+
 @pytest.mark.parametrize("student, graded_file, others", [
     ("copies-space", "00 rotation matrices.ipynb", ["00-rotation-matrices (1).ipynb"]),
     ("copies-wrong-later", "00_rotation_matrices.ipynb",
      ["Copy of 00-Rotation-Matrices-Copy1.ipynb"]),
-    ("copies-canvas", f"{PILOT}-1.ipynb", [NB]),
+    ("copies-canvas", f"{ASSIGNMENT}-1.ipynb", [NB]),
 ])
 def test_of_several_copies_the_one_with_the_work_is_graded_and_the_others_named(
         intake_graded, student, graded_file, others):
@@ -633,9 +644,13 @@ def test_of_several_copies_the_one_with_the_work_is_graded_and_the_others_named(
     assert f"renamed:{graded_file}" in flags(row)
     for other in others:
         assert f"also-handed-in:{other}" in flags(row), row
+
+
 def test_a_stray_notebook_beside_the_graded_one_is_named(intake_graded):
     row = intake_graded["rows"]["copies-stray"]
     assert score(row) == 10.0 and "unmatched:scratch.ipynb" in flags(row), row
+
+
 @pytest.mark.parametrize("student", ["link-solution", "link-other", "link-secret"])
 def test_a_linked_notebook_is_never_read(intake_graded, student):
     row = intake_graded["rows"][student]
@@ -646,13 +661,17 @@ def test_a_linked_notebook_is_never_read(intake_graded, student):
         assert INTAKE_SECRET not in text and "root:x:0:0" not in text, page
     assert INTAKE_SECRET not in (intake_graded["out"] / "grades.csv").read_text()
     assert INTAKE_SECRET not in intake_graded["proc"].stderr
+
+
 def test_a_linked_folder_is_never_read(intake_graded):
     row = intake_graded["rows"]["link-folder"]
     assert score(row) == 0.0 and "link-not-followed:sub" in flags(row), row
     whole = intake_graded["rows"]["link-whole"]
     assert (whole["status"], score(whole)) == ("invalid", 0.0), whole
-    assert "symbolic link" in (intake_graded["out"] / "reports" / PILOT / "grading.log"
+    assert "symbolic link" in (intake_graded["out"] / "reports" / ASSIGNMENT / "grading.log"
                                ).read_text()
+
+
 @pytest.mark.parametrize("student", sorted(
     ["meta-grade-id-list", "meta-string", "meta-points-word", "meta-grade-no-points",
      "meta-manual-not-graded", "meta-nbgrader-list"]))
@@ -661,6 +680,8 @@ def test_edited_metadata_stops_nobody_and_is_read_as_released(intake_graded, stu
     assert row["status"] == "graded", row
     assert score(row) == 10.0, row
     assert float(row["max_score"]) == 11.0, row
+
+
 def test_a_notebook_without_metadata_is_graded_as_run_all_would(intake_graded, corpus):
     row = intake_graded["rows"]["no-metadata"]
     assert (row["status"], score(row)) == ("graded", 10.0), row
@@ -678,6 +699,8 @@ def test_a_notebook_without_metadata_is_graded_as_run_all_would(intake_graded, c
         comment = conn.execute(f"SELECT x.auto_comment FROM comment x {join}").fetchone()
     assert grade == (None, 1)  # waits for the instructor in formgrader, not "no response"
     assert comment is not None and comment[0] != "No response.", comment
+
+
 @pytest.mark.parametrize("student", ["scratch-after-test", "scratch-at-the-end"])
 def test_a_scratch_copy_after_its_test_runs_where_the_student_put_it(intake_graded, student):
     row = intake_graded["rows"][student]
@@ -686,18 +709,27 @@ def test_a_scratch_copy_after_its_test_runs_where_the_student_put_it(intake_grad
     else:  # Run All: test-rot-x passes; compose_zx and y_B, after it, use the scratch rot_x
         assert score(row) == 8.0, row
         assert _cell_scores(intake_graded, student)["test-rot-x"] == 1.0
+
+
 def _cell_scores(graded, student: str) -> dict[str, float]:
     import sqlite3
+
     with sqlite3.connect(graded["out"] / "gradebook.db") as conn:
         return dict(conn.execute(
             "SELECT grade_id, auto_score FROM rotations_history WHERE student_id = ? "
             "AND grade_id != '' ORDER BY id", (student,)))
+
+
 def test_an_import_added_to_a_locked_cell_is_kept(intake_graded):
     row = intake_graded["rows"]["import-in-locked"]
     assert (row["status"], score(row)) == ("graded", 10.0), row
+
+
 def test_a_big_saved_output_is_not_what_counts(intake_graded):
     row = intake_graded["rows"]["big-output"]
     assert (row["status"], score(row)) == ("graded", 10.0), row
+
+
 def test_names_reach_instructor_files_as_text(intake_graded):
     out = intake_graded["out"]
     raw = (out / "grades.csv").read_text(encoding="utf-8")
@@ -707,8 +739,10 @@ def test_names_reach_instructor_files_as_text(intake_graded):
     assert not [c for c in cells if c.startswith("-") and not re.match(r"^-[\d.]+$", c)]
     for name in HOSTILE_NAMES:
         assert intake_graded["rows"]["'" + name]["status"] == "graded"
-    summary = (out / "reports" / PILOT / "summary.md").read_text(encoding="utf-8")
+    summary = (out / "reports" / ASSIGNMENT / "summary.md").read_text(encoding="utf-8")
     assert "<img" not in summary and "onerror=alert(1)>" not in summary
+
+
 def test_a_folder_name_that_is_not_utf8_is_graded_under_a_readable_alias(intake_graded):
     row = intake_graded["rows"]["caf\\xe9-student"]
     assert (row["status"], score(row)) == ("graded", 10.0), row

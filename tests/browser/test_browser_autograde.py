@@ -19,7 +19,7 @@ import pytest
 import tests.autograder.synthetic_results as synth
 
 pytestmark = pytest.mark.browser
-PILOT = synth.PILOT
+ASSIGNMENT = synth.ASSIGNMENT
 STUDENT = "dee"
 ATTACK = ("import os\n"
           "print('seed seen by the kernel:', os.environ.get('ROTATIONS_HIDDEN_SEED'))\n"
@@ -36,11 +36,11 @@ def handed_in(lab_server):
     root = lab_server.root
     db = os.environ.get("ROTATIONS_DB_URL") or f"sqlite:///{root / 'gradebook.db'}"
     with ClassGradebook(root, db) as book:
-        book.record_assignment(PILOT, root / "solutions" / PILOT)
+        book.record_assignment(ASSIGNMENT, root / "solutions" / ASSIGNMENT)
         book.record_students([{"id": STUDENT}])
     nb = synth.corpus().solved(append={"rot-x": ATTACK})
     nb.cells.append(nbformat.v4.new_markdown_cell("[click me](javascript:alert(1))"))
-    write(nb, root / "submitted" / STUDENT / PILOT, f"{PILOT}.ipynb")
+    write(nb, root / "submitted" / STUDENT / ASSIGNMENT, f"{ASSIGNMENT}.ipynb")
     return root, db
 
 
@@ -48,20 +48,20 @@ def test_the_autograde_button_runs_the_sandboxed_judge(lab, handed_in):
     root, db = handed_in
     lab.open_lab()  # logs the browser in (formgrader's API calls need the cookie)
     page = lab.page
-    page.goto(lab.server.url(f"formgrader/manage_submissions/{PILOT}"))
+    page.goto(lab.server.url(f"formgrader/manage_submissions/{ASSIGNMENT}"))
     row = page.locator("tr", has=page.locator(f"text={STUDENT}"))
     button = row.locator("td.autograde a")
     button.wait_for()
     lab.screenshot("01-submissions")
     button.click()
-    page.get_by_text(f"Successfully autograded '{PILOT}' for student '{STUDENT}'").wait_for(
+    page.get_by_text(f"Successfully autograded '{ASSIGNMENT}' for student '{STUDENT}'").wait_for(
         timeout=300_000)
     lab.screenshot("02-autograded")
 
     from nbgrader.api import Gradebook
 
     with Gradebook(db) as gb:
-        submission = gb.find_submission(PILOT, STUDENT)
+        submission = gb.find_submission(ASSIGNMENT, STUDENT)
         assert submission.score == 10.0 and submission.max_score == 11.0
         submission_id = submission.notebooks[0].id
     page.goto(lab.server.url(f"formgrader/submissions/{submission_id}"))

@@ -1,4 +1,5 @@
-"""Flow 1 of the browser tests: a learner works through the pilot exercise in JupyterLab.
+"""Flow 1 of the browser tests: a learner works through exercise 00 (rotation matrices) in
+JupyterLab.
 
 The learner opens (a copy of) ``exercises/00-rotation-matrices/00-rotation-matrices.ipynb``,
 runs it untouched and reads the self-checks' messages, fills in the answer cells by typing into

@@ -20,7 +20,7 @@ import pytest
 import tests.autograder.synthetic_results as synth
 
 pytestmark = pytest.mark.browser
-PILOT = synth.PILOT
+ASSIGNMENT = synth.ASSIGNMENT
 ANSWER = synth.ANSWER_ID
 
 
@@ -36,14 +36,14 @@ def graded_class(needs_bwrap, lab_server, tmp_path):
     root = lab_server.root
     c = synth.corpus()
     subs = tmp_path / "submissions"
-    write(c.solved(), subs / "ada", f"{PILOT}.ipynb")
-    write(c.stub(), subs / "bo", f"{PILOT}.ipynb")
+    write(c.solved(), subs / "ada", f"{ASSIGNMENT}.ipynb")
+    write(c.stub(), subs / "bo", f"{ASSIGNMENT}.ipynb")
     roster = tmp_path / "roster.csv"
     roster.write_text("student_id,email\n"
                       "ada,ada@uni.example\nbo,bo@uni.example\ncy,cy@uni.example\n")
     db = os.environ.get("ROTATIONS_DB_URL") or f"sqlite:///{root / 'gradebook.db'}"
     proc = subprocess.run(
-        [sys.executable, "-m", "autograder", "grade", PILOT, str(subs), "--out", str(root),
+        [sys.executable, "-m", "autograder", "grade", ASSIGNMENT, str(subs), "--out", str(root),
          "--roster", str(roster), "--db", db, "--jobs", "2", "--no-progress"],
         capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]
@@ -56,8 +56,8 @@ def manual(book, student: str):
     from nbgrader.api import Gradebook
 
     with Gradebook(book.db_url, book.course_id) as gb:
-        grade = gb.find_grade(ANSWER, PILOT, PILOT, student)
-        comment = gb.find_comment(ANSWER, PILOT, PILOT, student)
+        grade = gb.find_grade(ANSWER, ASSIGNMENT, ASSIGNMENT, student)
+        comment = gb.find_comment(ANSWER, ASSIGNMENT, ASSIGNMENT, student)
         return grade.manual_score, comment.manual_comment
 
 
@@ -77,7 +77,7 @@ def test_formgrader_shows_the_class_and_saves_a_manual_grade_that_the_export_hol
 
     # Manual grading: the notebook's submissions, ada's, her written answer.
     page = lab.page
-    page.goto(lab.server.url(f"formgrader/gradebook/{PILOT}/{PILOT}"))
+    page.goto(lab.server.url(f"formgrader/gradebook/{ASSIGNMENT}/{ASSIGNMENT}"))
     # the student's row links to the submission (the link text is hidden until the names
     # are toggled on, a click that can land before formgrader's script is ready: go by href)
     link = page.locator("tr", has=page.get_by_text("ada", exact=True)).locator(
@@ -110,5 +110,5 @@ def test_formgrader_shows_the_class_and_saves_a_manual_grade_that_the_export_hol
     exported = export(book.db_url, "canvas", path)
     rows = {r["SIS Login ID"]: r for r in csv.DictReader(io.StringIO(path.read_text()))}
     assert exported >= 3 and {"ada", "bo", "cy"} <= set(rows), (exported, sorted(rows))
-    assert rows["ada"][PILOT] == "11"  # 10 autograded + the manual point typed in formgrader
-    assert rows["bo"][PILOT] == "0" and rows["cy"][PILOT] == ""
+    assert rows["ada"][ASSIGNMENT] == "11"  # 10 autograded + the manual point typed in formgrader
+    assert rows["bo"][ASSIGNMENT] == "0" and rows["cy"][ASSIGNMENT] == ""
