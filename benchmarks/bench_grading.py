@@ -1,7 +1,7 @@
 """Grading benchmark: ``python -m autograder grade --jobs 2`` (sandboxed) against nbgrader's
 stock autograde, and a learner's ``python -m autograder check``.
 
-A class of submissions of the pilot assignment (default 40: model answers, untouched stubs,
+A class of submissions of assignment 00 (default 40: model answers, untouched stubs,
 transposed rotations) is graded, in the same run, by
 
 1. ``python -m autograder grade 00-rotation-matrices SUBS --out OUT --jobs 2`` (feedback,
@@ -18,7 +18,7 @@ and the sandbox's own cost per kernel start (:func:`sandbox_start_cost`).
 Goal: (1) takes at most 0.2 of (2).  The scores of both are compared and every difference is
 printed (stock nbgrader scores a test cell 0 when anything in it writes to stderr).
 
-3. ``python -m autograder check`` of a solved copy of the pilot, as a learner runs it after
+3. ``python -m autograder check`` of a solved copy of assignment 00, as a learner runs it after
    every change: the first check (the plans of the visible tests not yet in the cache folder)
    and the median of the next ``--checks``; wall seconds and the CPU seconds of the command
    and its kernel.  Goal: at most 2 s on a quiet machine (the load average is printed).
@@ -42,22 +42,20 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO / "tests" / "autograder"))
-from grading_corpus import Corpus, write  # noqa: E402
+sys.path.insert(0, str(REPO))
+from tests.autograder.graded_class import ASSIGNMENT, NB, corpus  # noqa: E402
+from tests.autograder.grading_corpus import write  # noqa: E402
 
-PILOT = "00-rotation-matrices"
-SOURCE = REPO / "solutions" / PILOT / f"{PILOT}.ipynb"
-RELEASED = REPO / "exercises" / PILOT / f"{PILOT}.ipynb"
 FLOOR_IMPORTS = "import numpy, sympy, autograder.checks, rotations, rotations.symbolic"
 
 
 def build_class(n: int, subs: Path) -> None:
     """``n`` students: 3 in 5 hand in the model answer, 1 in 5 the stub, 1 in 5 transposed."""
-    corpus = Corpus(SOURCE, RELEASED)
-    kinds = [corpus.solved(), corpus.solved(), corpus.solved(), corpus.stub(),
-             corpus.transposed()]
+    corpus_00 = corpus()
+    kinds = [corpus_00.solved(), corpus_00.solved(), corpus_00.solved(), corpus_00.stub(),
+             corpus_00.transposed()]
     for i in range(n):
-        write(kinds[i % len(kinds)], subs / f"student{i:03d}", f"{PILOT}.ipynb")
+        write(kinds[i % len(kinds)], subs / f"student{i:03d}", NB)
 
 
 def run(cmd: list[str], **kw) -> float:
@@ -145,22 +143,22 @@ def timed_check(notebook: Path, env: dict, meter: CpuMeter) -> tuple[float, floa
 
 def check_latency(tmp: Path, env: dict, n: int) -> dict[str, float]:
     """The learner's wait for ``check`` on a solved notebook: first and repeated checks."""
-    folder = tmp / "learner" / PILOT
-    write(Corpus(SOURCE, RELEASED).solved(), folder, f"{PILOT}.ipynb")
+    folder = tmp / "learner" / ASSIGNMENT
+    write(corpus().solved(), folder, NB)
     env = {**env, "ROTATIONS_CACHE_DIR": str(tmp / "plan-cache")}
     meter = CpuMeter()
     try:
-        first, first_cpu = timed_check(folder / f"{PILOT}.ipynb", env, meter)
+        first, first_cpu = timed_check(folder / NB, env, meter)
         runs, loads = [], []
         for _ in range(n):
-            runs.append(timed_check(folder / f"{PILOT}.ipynb", env, meter))
+            runs.append(timed_check(folder / NB, env, meter))
             loads.append(os.getloadavg()[0])
     finally:
         meter.close()
     result = {"first": first, "first_cpu": first_cpu,
               "median": statistics.median(w for w, _ in runs),
               "median_cpu": statistics.median(c for _, c in runs)}
-    print(f"python -m autograder check (solved {PILOT}): first {first:.2f} s wall "
+    print(f"python -m autograder check (solved {ASSIGNMENT}): first {first:.2f} s wall "
           f"({first_cpu:.2f} s CPU), then median of {n}: {result['median']:.2f} s wall, "
           f"{result['median_cpu']:.2f} s CPU ({meter.what}); load average "
           f"{min(loads):.2f}-{max(loads):.2f} (goal <= 2 s on a quiet machine)")
@@ -251,7 +249,7 @@ def main() -> int:
     args = ap.parse_args()
     bindir = os.path.dirname(sys.executable)
     env = {**os.environ, "PATH": bindir + os.pathsep + os.environ.get("PATH", "")}
-    print(f"{args.students} submissions of {PILOT}; {os.cpu_count()} cores; "
+    print(f"{args.students} submissions of {ASSIGNMENT}; {os.cpu_count()} cores; "
           f"load average {os.getloadavg()[0]:.2f}")
 
     with tempfile.TemporaryDirectory(prefix="bench-grading-") as tmp:
@@ -263,7 +261,7 @@ def main() -> int:
         build_class(args.students, subs)
 
         # 1. the course's grader
-        ours = run([sys.executable, "-m", "autograder", "grade", PILOT, str(subs),
+        ours = run([sys.executable, "-m", "autograder", "grade", ASSIGNMENT, str(subs),
                     "--out", str(tmp / "out"), "--jobs", str(args.jobs), "--no-progress"],
                    cwd=REPO, env=env)
         our_scores = read_scores(tmp / "out" / "grades.csv")
@@ -272,19 +270,19 @@ def main() -> int:
 
         # 2. stock nbgrader, serial, from a folder holding only its own nbgrader_config.py
         course = tmp / "course"
-        shutil.copytree(REPO / "solutions" / PILOT, course / "solutions" / PILOT)
+        shutil.copytree(REPO / "solutions" / ASSIGNMENT, course / "solutions" / ASSIGNMENT)
         for folder in sorted(subs.iterdir()):
-            shutil.copytree(folder, course / "submitted" / folder.name / PILOT)
+            shutil.copytree(folder, course / "submitted" / folder.name / ASSIGNMENT)
         (course / "nbgrader_config.py").write_text(STOCK_CONFIG.format(
             root=str(course), db=f"sqlite:///{tmp / 'gradebook.db'}"))
         nbg_env = {k: v for k, v in env.items() if not k.startswith("ROTATIONS_")}
         nbgrader = [sys.executable, "-m", "nbgrader"]
-        release = run(nbgrader + ["generate_assignment", PILOT, "--force"], cwd=course,
+        release = run(nbgrader + ["generate_assignment", ASSIGNMENT, "--force"], cwd=course,
                       env=nbg_env)
         serial = 0.0
         for folder in sorted(subs.iterdir()):
-            serial += run(nbgrader + ["autograde", PILOT, f"--student={folder.name}", "--force"],
-                          cwd=course, env=nbg_env)
+            serial += run(nbgrader + ["autograde", ASSIGNMENT, f"--student={folder.name}",
+                                      "--force"], cwd=course, env=nbg_env)
         run(nbgrader + ["export", f"--to={tmp / 'nbgrader.csv'}"], cwd=course, env=nbg_env)
         nb_scores = read_scores(tmp / "nbgrader.csv")
         baseline = release + serial
@@ -295,7 +293,7 @@ def main() -> int:
               f"(goal <= 0.2: {'met' if ours <= 0.2 * baseline else 'NOT met'})")
 
         if args.single:
-            single = run(nbgrader + ["autograde", PILOT, "--force"], cwd=course, env=nbg_env)
+            single = run(nbgrader + ["autograde", ASSIGNMENT, "--force"], cwd=course, env=nbg_env)
             print(f"nbgrader autograde (one command, all students): {single:7.1f} s; "
                   f"ratio {ours / (release + single):.2f}")
 

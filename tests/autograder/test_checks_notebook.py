@@ -1,4 +1,4 @@
-"""The pilot assignment's source notebook: well formed for nbgrader, and it grades itself.
+"""Assignment 00's source notebook: well formed for nbgrader, and it grades itself.
 
 The solution must pass every test cell with nothing on stderr (nbgrader scores a cell 0 for
 any stderr output); the released stub must fail every test cell with a message, not a bare
@@ -15,7 +15,7 @@ import pytest
 from autograder.grading.cells import cell_role, nbgrader_meta
 
 ROOT = Path(__file__).resolve().parents[2]
-PILOT = ROOT / "solutions" / "00-rotation-matrices" / "00-rotation-matrices.ipynb"
+SOURCE_00 = ROOT / "solutions" / "00-rotation-matrices" / "00-rotation-matrices.ipynb"
 
 
 
@@ -25,7 +25,7 @@ ASSIGNMENTS = sorted(p.name for p in (ROOT / "solutions").iterdir()
 
 @pytest.fixture(scope="module")
 def source():
-    return nbformat.read(PILOT, as_version=4)
+    return nbformat.read(SOURCE_00, as_version=4)
 
 
 def _read(assignment):
@@ -50,7 +50,7 @@ SOURCES = sorted(p for p in (ROOT / "solutions").glob("*/*.ipynb")
 
 @pytest.mark.parametrize("path", SOURCES, ids=lambda p: p.stem)
 def test_structure_of_every_source_notebook(path):
-    """Every assignment in the pilot's form: about 10 points in 3 to 9 graded cells, each
+    """Every assignment in assignment 00's form: about 10 points in 3 to 9 graded cells, each
     with a visible check call and a hidden block, solutions that use no reference code."""
     source = nbformat.read(path, as_version=4)
     assert_well_formed(source)
@@ -100,7 +100,7 @@ ANGLES_TO_TRANSFORMS = ["01-fixed-angles", "02-euler-angles", "03-conventions",
 @pytest.mark.parametrize("assignment", ANGLES_TO_TRANSFORMS)
 def test_each_assignment_has_the_parts_the_course_promises(assignment):
     """3-6 tasks of about 10 points, a sympy task graded by the symbolic checks, the earlier
-    functions given in a locked cell, checks called in the pilot's form, integrity checked."""
+    functions given in a locked cell, checks called in assignment 00's form, integrity checked."""
     source = _read(assignment)
     tests = [c for c in source.cells if nbgrader_meta(c).get("grade")]
     tasks = [c for c in source.cells if c.cell_type == "markdown"
