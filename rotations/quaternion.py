@@ -169,12 +169,13 @@ def _quaternion_column_block(R: np.ndarray, q: np.ndarray) -> None:
     k33 = 1.0 + trace
     k01, k02, k12 = r01 + r10, r02 + r20, r12 + r21
     k03, k13, k23 = r21 - r12, r02 - r20, r10 - r01
-    # per matrix, the column of K through the largest diagonal entry
-    best = np.argmax(np.stack([k00, k11, k22, k33], axis=-1), axis=-1)
-    np.choose(best, [k00, k01, k02, k03], out=q[:, 0])
-    np.choose(best, [k01, k11, k12, k13], out=q[:, 1])
-    np.choose(best, [k02, k12, k22, k23], out=q[:, 2])
-    np.choose(best, [k03, k13, k23, k33], out=q[:, 3])
+    K = np.array([[k00, k01, k02, k03],
+                  [k01, k11, k12, k13],
+                  [k02, k12, k22, k23],
+                  [k03, k13, k23, k33]])  # K[i, j, m]: entry (i, j) of K for matrix m
+    # per matrix m, the column of K through its largest diagonal entry
+    best = np.argmax(np.diagonal(K), axis=-1)  # np.diagonal(K)[m] = K[:, :, m].diagonal()
+    q[:] = K[:, best, np.arange(len(best))].T
     q *= _canonical_sign(q)[:, None]
 
 
