@@ -42,3 +42,10 @@ def _blockwise(
     for start in range(0, flat.shape[0], block):
         formula(flat[start : start + block], out[start : start + block])
     return out.reshape(batch + tuple(out_item_shape))
+
+
+def _entries(M: np.ndarray) -> np.ndarray:
+    """The entries of a block of matrices M (n, r, c) as an array E (r, c, n) with
+    E[i, j] = M[:, i, j], each a contiguous array: arithmetic on contiguous arrays is several
+    times faster than on the strided views M[:, i, j]."""
+    return np.ascontiguousarray(M.transpose(1, 2, 0))

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._batch import _blockwise
+from ._batch import _blockwise, _entries
 
 #: Default tolerance on ``max |R^T R - I|`` when a function is handed a rotation matrix.
 ROTATION_TOL = 1e-6
@@ -69,20 +69,25 @@ def as_array(
 
 def orthogonality_error(R: np.ndarray) -> np.ndarray:
     """``max |R^T R - I|`` over the entries of each matrix of the batch ``R`` (..., 3, 3)."""
-    # the six distinct entries of the symmetric R^T R, dot products of the columns
     return _blockwise(_orthogonality_error_block, R, 2, ())
 
 
 def _orthogonality_error_block(b: np.ndarray, out: np.ndarray) -> None:
-    c0, c1, c2 = b[:, :, 0], b[:, :, 1], b[:, :, 2]
+    out[:] = _orthogonality_error_of(_entries(b))
+
+
+def _orthogonality_error_of(e: np.ndarray) -> np.ndarray:
+    """max |R^T R - I| of the matrices whose entries are e (3, 3, n) (``_entries``)."""
+    c0, c1, c2 = e[:, 0], e[:, 1], e[:, 2]  # the columns, (3, n) each
+    # the six distinct entries of the symmetric R^T R, dot products of the columns
     err = np.abs(_dot(c0, c0) - 1.0)
     for g in (_dot(c1, c1) - 1.0, _dot(c2, c2) - 1.0, _dot(c0, c1), _dot(c0, c2), _dot(c1, c2)):
         np.maximum(err, np.abs(g), out=err)
-    out[:] = err
+    return err
 
 
 def _dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    return u[:, 0] * v[:, 0] + u[:, 1] * v[:, 1] + u[:, 2] * v[:, 2]
+    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
 
 
 def determinant3(R: np.ndarray) -> np.ndarray:
@@ -91,10 +96,15 @@ def determinant3(R: np.ndarray) -> np.ndarray:
 
 
 def _determinant_block(b: np.ndarray, out: np.ndarray) -> None:
-    out[:] = (
-        b[:, 0, 0] * (b[:, 1, 1] * b[:, 2, 2] - b[:, 1, 2] * b[:, 2, 1])
-        - b[:, 0, 1] * (b[:, 1, 0] * b[:, 2, 2] - b[:, 1, 2] * b[:, 2, 0])
-        + b[:, 0, 2] * (b[:, 1, 0] * b[:, 2, 1] - b[:, 1, 1] * b[:, 2, 0])
+    out[:] = _determinant_of(_entries(b))
+
+
+def _determinant_of(e: np.ndarray) -> np.ndarray:
+    """det of the matrices whose entries are e (3, 3, n) (``_entries``)."""
+    return (
+        e[0, 0] * (e[1, 1] * e[2, 2] - e[1, 2] * e[2, 1])
+        - e[0, 1] * (e[1, 0] * e[2, 2] - e[1, 2] * e[2, 0])
+        + e[0, 2] * (e[1, 0] * e[2, 1] - e[1, 1] * e[2, 0])
     )
 
 
@@ -105,8 +115,9 @@ def rotation_defects(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _defects_block(b: np.ndarray, out: np.ndarray) -> None:
-    _orthogonality_error_block(b, out[:, 0])
-    _determinant_block(b, out[:, 1])
+    e = _entries(b)
+    out[:, 0] = _orthogonality_error_of(e)
+    out[:, 1] = _determinant_of(e)
 
 
 def as_rotation_matrix(R, func: str, name: str = "R", tol: float = ROTATION_TOL) -> np.ndarray:

@@ -36,7 +36,7 @@ import numpy as np
 from ._batch import _blockwise
 from ._validation import as_array, as_rotation_matrix, as_transform, norm
 from .axis_angle import _rodrigues_matrix
-from .quaternion import _quaternion_column_block
+from .quaternion import _scaled_quaternions
 
 __all__ = ["skew", "unskew", "exp_so3", "log_so3", "exp_se3", "log_se3"]
 
@@ -240,13 +240,12 @@ def _log_so3_block(R, w):
     Both are the same for any positive multiple of q, so the column of K = 4 q q^T it is read
     from needs no normalising.
     """
-    q = np.empty((R.shape[0], 4))
-    _quaternion_column_block(R, q)
-    v, cos_half = q[:, :3], q[:, 3]
-    sin_half = norm(v)  # without squaring v: a turn by 1e-200 stays one
+    q = _scaled_quaternions(R)  # rows (x, y, z, w)
+    v, cos_half = q[:3], q[3]
+    sin_half = norm(v.T)  # without squaring v: a turn by 1e-200 stays one
     theta = 2.0 * np.arctan2(sin_half, cos_half)
     theta /= np.where(sin_half == 0.0, 1.0, sin_half)
-    np.multiply(v, theta[:, None], out=w)
+    np.multiply(v, theta, out=w.T)
 
 
 def log_so3(R) -> np.ndarray:

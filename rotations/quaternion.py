@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._batch import _batch_shape, _blockwise
+from ._batch import _batch_shape, _blockwise, _entries
 from ._validation import (
     as_array,
     as_float_array,
@@ -150,17 +150,15 @@ def _quaternion_from_checked_matrix(R: np.ndarray) -> np.ndarray:
 
 def _quaternion_from_matrix_block(R: np.ndarray, q: np.ndarray) -> None:
     """Shepperd/Markley for a block of matrices R (n, 3, 3), written into q (n, 4)."""
-    _quaternion_column_block(R, q)
-    q *= (1.0 / np.sqrt(_dot4(q, q)))[:, None]
+    scaled = _scaled_quaternions(R)  # rows (x, y, z, w)
+    np.multiply(scaled, 1.0 / np.sqrt(_dot4(scaled.T, scaled.T)), out=q.T)
 
 
-def _quaternion_column_block(R: np.ndarray, q: np.ndarray) -> None:
+def _scaled_quaternions(R: np.ndarray) -> np.ndarray:
     """The column of K = 4 q q^T through its largest diagonal entry, for a block of matrices R
-    (n, 3, 3), with the canonical sign, written into q (n, 4): 4 |q_k| times the canonical
-    unit quaternion q of R (q_k its largest component, |q_k| >= 1/2)."""
-    r00, r01, r02 = R[:, 0, 0], R[:, 0, 1], R[:, 0, 2]
-    r10, r11, r12 = R[:, 1, 0], R[:, 1, 1], R[:, 1, 2]
-    r20, r21, r22 = R[:, 2, 0], R[:, 2, 1], R[:, 2, 2]
+    (n, 3, 3), with the canonical sign, as rows (x, y, z, w) of shape (4, n): 4 |q_k| times the
+    canonical unit quaternion q of R (q_k its largest component, |q_k| >= 1/2)."""
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = _entries(R)
     trace = r00 + r11 + r22
     # the ten distinct entries of K = 4 q q^T
     k00 = 1.0 + 2.0 * r00 - trace
@@ -173,10 +171,13 @@ def _quaternion_column_block(R: np.ndarray, q: np.ndarray) -> None:
                   [k01, k11, k12, k13],
                   [k02, k12, k22, k23],
                   [k03, k13, k23, k33]])  # K[i, j, m]: entry (i, j) of K for matrix m
-    # per matrix m, the column of K through its largest diagonal entry
-    best = np.argmax(np.diagonal(K), axis=-1)  # np.diagonal(K)[m] = K[:, :, m].diagonal()
-    q[:] = K[:, best, np.arange(len(best))].T
-    q *= _canonical_sign(q)[:, None]
+    # per matrix m, the column of K through its largest diagonal entry (the first on a tie)
+    q, largest = K[:, 0], K[0, 0]
+    for j in (1, 2, 3):
+        q = np.where(K[j, j] > largest, K[:, j], q)
+        largest = np.maximum(largest, K[j, j])
+    q *= _canonical_sign(q.T)
+    return q
 
 
 def matrix_from_quaternion(q, scalar_first: bool = False) -> np.ndarray:
