@@ -18,8 +18,8 @@ import numpy as np
 
 import rotations as _ref
 
-from . import _short, diagnose
 from . import cases as _cases
+from . import diagnose, short_answers
 from ._core import (
     Verdict,
     form_verdict,
@@ -359,7 +359,7 @@ def check_scalar_first_reading(answer, hidden: bool = False) -> None:
 def check_quaternion_90_about_y(answer, hidden: bool = False) -> None:
     """q = (x, y, z, w) of a turn by 90 degrees about y, with w > 0: (0, s, 0, s), s = 1/sqrt 2."""
     s = np.sqrt(0.5)
-    judge_number(answer, [0.0, s, 0.0, s], "my_q", wrong=_short.wrong(
+    judge_number(answer, [0.0, s, 0.0, s], "my_q", wrong=short_answers.wrong(
         ("you wrote it scalar FIRST, (w, x, y, z): the scalar-first trap of section 1. This "
          "course stores (x, y, z, w), scalar last: read as (x, y, z, w) your numbers are a "
          "half turn about (1, 0, 1).", [s, 0.0, s, 0.0]),

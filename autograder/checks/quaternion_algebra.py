@@ -11,8 +11,8 @@ import numpy as np
 
 import rotations as _ref
 
-from . import _short, diagnose
 from . import cases as _cases
+from . import diagnose, short_answers
 from ._core import CheckFailed, judge_array, learner_facing, run_check, student_answer
 from .answers import judge_choice
 from .quaternion import _sym_hamilton
@@ -226,7 +226,7 @@ def check_quaternion_rate(answer, hidden: bool = False) -> None:
         "a": "q_dot = 1/2 (omega_s, 0) (x) q",
         "b": "q_dot = 1/2 q (x) (omega_s, 0)",
         "c": "q_dot = (omega_s, 0) (x) q",
-    }, "my_choice", why=_short.why({
+    }, "my_choice", why=short_answers.why({
         "b": "q (x) (omega, 0) is the rate for the BODY angular velocity omega_b (in the "
              "moving frame); for omega_s, expressed in the fixed frame, the pure quaternion "
              "multiplies from the left.",

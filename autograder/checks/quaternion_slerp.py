@@ -8,8 +8,8 @@ import numpy as np
 
 import rotations as _ref
 
-from . import _short, diagnose
 from . import cases as _cases
+from . import diagnose, short_answers
 from ._core import learner_facing, run_check
 from .answers import judge_number
 from .quaternion import _judge_rotation_quaternion
@@ -114,7 +114,7 @@ def check_long_way_angle(answer, hidden: bool = False) -> None:
     the frames turn by 2 Omega = 253.74 deg, the long way; flipping q1 gives 360 - 253.74.
     """
     omega = np.degrees(np.arccos(-0.6))
-    judge_number(answer, 2 * omega, "my_turn", unit=" degrees", wrong=_short.wrong(
+    judge_number(answer, 2 * omega, "my_turn", unit=" degrees", wrong=short_answers.wrong(
         ("that is the turn the SHORT way (slerp to -q1); the question asks for the arc to q1 "
          "itself, q0 . q1 = -0.6 < 0.", 360 - 2 * omega),
         ("that is the angle Omega of the arc on the unit sphere S^3; the frames turn by "
