@@ -31,6 +31,7 @@ from . import (
     quaternion_algebra,
     quaternion_slerp,
     rodrigues,
+    rodrigues_frames,
     rotation_matrix,
     rotation_matrix_composition,
     symbolic,
@@ -54,6 +55,7 @@ from .quaternion import *  # noqa: F403
 from .quaternion_algebra import *  # noqa: F403
 from .quaternion_slerp import *  # noqa: F403
 from .rodrigues import *  # noqa: F403
+from .rodrigues_frames import *  # noqa: F403
 from .rotation_matrix import *  # noqa: F403
 from .rotation_matrix_composition import *  # noqa: F403
 from .symbolic import *  # noqa: F403
@@ -62,7 +64,7 @@ __all__ = ["CheckFailed", "check_integrity", "practice"]
 for _module in (rotation_matrix, rotation_matrix_composition, euler, euler_conventions,
                 euler_extraction, euler_lock, euler_rates, homogeneous, homogeneous_inverse,
                 homogeneous_examples, quaternion, quaternion_algebra, quaternion_slerp,
-                axis_angle, rodrigues, exponential, exponential_se3, exponential_questions,
-                symbolic):
+                axis_angle, rodrigues, rodrigues_frames, exponential, exponential_se3,
+                exponential_questions, symbolic):
     __all__ += _module.__all__
 del _module
