@@ -4,7 +4,9 @@
 ``python -m autograder check`` on a released notebook and ``release --course`` work, and a
 command that cannot find the course says what to do. The dependencies are this environment's
 (a .pth file in the fresh venv points at them; ``--no-deps`` keeps the test short), so only the
-package itself is installed, from the checkout, as a wheel.
+package itself is installed, from a copy of the checkout, as a wheel (setuptools builds in the
+source folder: its ``build/`` and ``*.egg-info`` stay in the copy, and a stale ``build/lib``
+of an earlier install can never be what is tested).
 """
 
 import filecmp
@@ -39,8 +41,12 @@ def venv(tmp_path_factory):
     site = run(python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])",
                cwd=outside).stdout.strip()
     (Path(site) / "course_dependencies.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
+    source = outside / "source"
+    shutil.copytree(ROOT, source, symlinks=True, ignore=shutil.ignore_patterns(
+        ".git", ".venv", "build", "*.egg-info", "__pycache__", "node_modules", "site",
+        "artifacts"))
     proc = run(python, "-m", "pip", "install", "--no-deps", "--quiet",
-               "--disable-pip-version-check", ROOT, cwd=outside)
+               "--disable-pip-version-check", source, cwd=outside)
     assert proc.returncode == 0, proc.stderr[-3000:]
     return python, outside
 
