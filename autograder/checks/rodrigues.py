@@ -6,8 +6,9 @@ Rotate a vector v by the angle theta about the unit axis k without forming a mat
 
 and (:mod:`autograder.checks.rodrigues_frames`) the three axes of a frame, the columns of F.
 Why it holds: the part of v along k, k (k . v), does not move; the part across it,
-v - k (k . v), turns by theta in the plane normal to k, towards k x v. The formula needs a UNIT k: with |k| != 1 it also stretches v
-(the course's ``rodrigues`` normalises k, and raises ValueError for k = 0).
+v - k (k . v), turns by theta in the plane normal to k, towards k x v. The formula needs a
+UNIT k: with |k| != 1 it also stretches v (the course's ``rodrigues`` normalises k, and raises
+ValueError for k = 0).
 
 The matrix form is checked by :func:`autograder.checks.check_matrix_from_axis_angle`; the
 "check yourself" questions of lecture 07 are at the end.
