@@ -29,6 +29,7 @@ from . import (
     homogeneous_inverse,
     quaternion,
     quaternion_algebra,
+    quaternion_matrix,
     quaternion_slerp,
     rodrigues,
     rodrigues_frames,
@@ -53,6 +54,7 @@ from .integrity import check_integrity
 from .practice import practice
 from .quaternion import *  # noqa: F403
 from .quaternion_algebra import *  # noqa: F403
+from .quaternion_matrix import *  # noqa: F403
 from .quaternion_slerp import *  # noqa: F403
 from .rodrigues import *  # noqa: F403
 from .rodrigues_frames import *  # noqa: F403
@@ -63,8 +65,8 @@ from .symbolic import *  # noqa: F403
 __all__ = ["CheckFailed", "check_integrity", "practice"]
 for _module in (rotation_matrix, rotation_matrix_composition, euler, euler_conventions,
                 euler_extraction, euler_lock, euler_rates, homogeneous, homogeneous_inverse,
-                homogeneous_examples, quaternion, quaternion_algebra, quaternion_slerp,
-                axis_angle, rodrigues, rodrigues_frames, exponential, exponential_se3,
-                exponential_questions, symbolic):
+                homogeneous_examples, quaternion, quaternion_matrix, quaternion_algebra,
+                quaternion_slerp, axis_angle, rodrigues, rodrigues_frames, exponential,
+                exponential_se3, exponential_questions, symbolic):
     __all__ += _module.__all__
 del _module

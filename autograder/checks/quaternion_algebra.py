@@ -15,7 +15,6 @@ from . import cases as _cases
 from . import diagnose, short_answers
 from ._core import CheckFailed, judge_array, learner_facing, run_check, student_answer
 from .answers import judge_choice
-from .quaternion import _sym_hamilton
 
 __all__ = [
     "check_quaternion_inverse",
@@ -124,6 +123,21 @@ def check_quaternion_inverse(student_fn, hidden: bool = False, batch: bool = Fal
 
 
 # ------------------------------------------------------------------ the product, symbolically
+def _sym_hamilton(p, q, scalar_first: bool = False):
+    """The Hamilton product of two sympy 4-vectors (x, y, z, w), scalar last, as a column
+    Matrix. ``scalar_first=True``: the formula written for (w, x, y, z), applied to the same
+    entries (the scalar-first mistake), its result in that order."""
+    import sympy as sp
+
+    if scalar_first:
+        (pw, *u), (qw, *v) = p, q
+    else:
+        (*u, pw), (*v, qw) = p, q
+    u, v = sp.Matrix(u), sp.Matrix(v)
+    vec, scalar = pw * v + qw * u + u.cross(v), pw * qw - u.dot(v)
+    return sp.Matrix([scalar, *vec] if scalar_first else [*vec, scalar])
+
+
 def _sym_pq():
     import sympy as sp
 

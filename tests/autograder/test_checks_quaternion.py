@@ -192,8 +192,7 @@ def test_the_product_identity_names_each_mistake():
 
 
 def test_the_scalar_first_formula_is_named():
-    from autograder.checks.quaternion import _sym_hamilton
-    from autograder.checks.quaternion_algebra import _sym_pq
+    from autograder.checks.quaternion_algebra import _sym_hamilton, _sym_pq
 
     _, p, q = _sym_pq()
     assert "SCALAR-FIRST" in failure(check_quaternion_product_identity,

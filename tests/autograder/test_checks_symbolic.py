@@ -150,7 +150,7 @@ def test_02_euler_rate_matrix_and_its_determinant_with_error_carried_forward(cap
 
 def test_06_matrix_of_a_quaternion_from_the_sandwich(capsys):
     from autograder.checks import check_quaternion_matrix_derivation
-    from autograder.checks.quaternion import _sym_hamilton
+    from autograder.checks.quaternion_algebra import _sym_hamilton
 
     q = sp.symbols("x y z w", real=True)
     v = sp.Matrix(sp.symbols("v_x v_y v_z", real=True))
