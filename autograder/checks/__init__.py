@@ -27,6 +27,7 @@ from . import (
     homogeneous,
     homogeneous_examples,
     homogeneous_inverse,
+    homogeneous_worked_example,
     quaternion,
     quaternion_algebra,
     quaternion_matrix,
@@ -50,6 +51,7 @@ from .exponential_se3 import *  # noqa: F403
 from .homogeneous import *  # noqa: F403
 from .homogeneous_examples import *  # noqa: F403
 from .homogeneous_inverse import *  # noqa: F403
+from .homogeneous_worked_example import *  # noqa: F403
 from .integrity import check_integrity
 from .practice import practice
 from .quaternion import *  # noqa: F403
@@ -65,8 +67,8 @@ from .symbolic import *  # noqa: F403
 __all__ = ["CheckFailed", "check_integrity", "practice"]
 for _module in (rotation_matrix, rotation_matrix_composition, euler, euler_conventions,
                 euler_extraction, euler_lock, euler_rates, homogeneous, homogeneous_inverse,
-                homogeneous_examples, quaternion, quaternion_matrix, quaternion_algebra,
-                quaternion_slerp, axis_angle, rodrigues, rodrigues_frames, exponential,
-                exponential_se3, exponential_questions, symbolic):
+                homogeneous_examples, homogeneous_worked_example, quaternion, quaternion_matrix,
+                quaternion_algebra, quaternion_slerp, axis_angle, rodrigues, rodrigues_frames,
+                exponential, exponential_se3, exponential_questions, symbolic):
     __all__ += _module.__all__
 del _module

@@ -10,10 +10,10 @@ Typical mistakes diagnosed: the translation in the bottom row (points as rows wh
 columns); the product of a chain in reversed order, element-wise, or with the translations
 simply added (not rotated into the outer frame); points P (N, 3), one per row, multiplied as
 columns (R @ P) or by R instead of R^T, the translation not added, homogeneous coordinates
-returned. The inverse is :mod:`autograder.checks.homogeneous_inverse`; the robot arm, the
-notes' worked example and lecture 04's questions are
-:mod:`autograder.checks.homogeneous_examples`. The poses the three share (the notes' W_H_B,
-W_H_G and their printed B_H_G) and the cases live here.
+returned. The inverse is :mod:`autograder.checks.homogeneous_inverse`; the robot arm and
+lecture 04's questions are :mod:`autograder.checks.homogeneous_examples`, the notes' worked
+example :mod:`autograder.checks.homogeneous_worked_example`. The poses they share (the notes'
+W_H_B, W_H_G and their printed B_H_G) and the cases live here.
 """
 
 from __future__ import annotations
