@@ -2,7 +2,7 @@
 
 A check is :func:`run_check` with three ingredients:
 
-* ``cases``: the inputs (:mod:`autograder.checks.cases`);
+* ``cases``: the inputs (:mod:`autograder.checks.cases`, :mod:`autograder.checks.cases_matrices`);
 * ``reference``: the reference function of :mod:`rotations` giving the expected answer;
 * ``judge(case, value, expected)``: returns ``None`` when ``value`` is right, else a
   :class:`Verdict` (what is wrong, the size of the error, the diagnosis).

@@ -27,6 +27,7 @@ from . import cases as _cases
 from . import diagnose, short_answers
 from ._core import Verdict, form_verdict, judge_array, learner_facing, run_check
 from .answers import judge_choice, judge_number
+from .cases_matrices import rotation_matrix_cases, rounding_cases
 from .quaternion import _check_axis_angle_extraction, _named_singular_pattern
 
 __all__ = ["check_axis_angle_from_matrix", "check_equivalent_pairs",
@@ -99,8 +100,8 @@ def check_axis_angle_from_matrix(student_fn, hidden: bool = False, batch: bool =
     """
     _check_axis_angle_extraction(
         "axis_angle_from_matrix", student_fn,
-        _cases.rotation_matrix_cases("axis_angle_from_matrix", hidden, batch)
-        + _cases.rounding_cases("axis_angle_from_matrix", hidden),
+        rotation_matrix_cases("axis_angle_from_matrix", hidden, batch)
+        + rounding_cases("axis_angle_from_matrix", hidden),
         lambda R: np.asarray(R, dtype=float), _ref.axis_angle_from_matrix, check_ranges)
 
 
@@ -118,7 +119,7 @@ def _angle_pair_cases(hidden: bool):
     out = [C("R1 = R2 (the same orientation, a random rotation)", (R[0], R[0].copy()),
              kind="singular"),
            C("R1 = I, R2 = R(k, a) R(k, -a) (the same orientation up to rounding)",
-             (np.eye(3), np.asarray(_cases.rounding_cases("rotation_angle_between", hidden)[0]
+             (np.eye(3), np.asarray(rounding_cases("rotation_angle_between", hidden)[0]
                                     .args[0])), kind="singular"),
            C(f"R2 = R1 R(k, pi), k = {np.round(k[0], 4).tolist()} (half a turn apart)",
              (R[1], R[1] @ ref(k[0], np.pi)), kind="singular")]

@@ -34,6 +34,7 @@ from ._core import (
     run_check,
 )
 from ._forward import carried_message
+from .cases_matrices import rotation_matrix_cases, rounding_cases
 from .compare import MATRIX_ATOL, ROTATION_ATOL, matrix_error
 
 __all__ = ["check_exp_so3", "check_log_so3", "check_skew", "check_unskew"]
@@ -283,8 +284,8 @@ def check_log_so3(student_fn, hidden: bool = False, batch: bool = False,
 
     ref_exp = _ref.exp_so3
     run_check("log_so3", student_fn,
-              _cases.rotation_matrix_cases("log_so3", hidden, batch)
-              + _cases.rounding_cases("log_so3", hidden), ref, judge,
+              rotation_matrix_cases("log_so3", hidden, batch)
+              + rounding_cases("log_so3", hidden), ref, judge,
               extra_pattern=_named_singular_pattern, singular=diagnose.SINGULAR_LOG)
 
 

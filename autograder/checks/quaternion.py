@@ -31,6 +31,7 @@ from ._core import (
 )
 from ._forward import carried_message, valid_values
 from .answers import judge_choice, judge_number
+from .cases_matrices import rotation_matrix_cases
 from .compare import (
     MATRIX_ATOL,
     ROTATION_ATOL,
@@ -254,7 +255,7 @@ def check_quaternion_from_matrix(student_fn, hidden: bool = False, batch: bool =
         return None
 
     run_check("quaternion_from_matrix", student_fn,
-              _cases.rotation_matrix_cases("quaternion_from_matrix", hidden, batch), ref, judge,
+              rotation_matrix_cases("quaternion_from_matrix", hidden, batch), ref, judge,
               extra_pattern=pattern)
 
 

@@ -3,9 +3,10 @@ the SO(3) test, and lecture 00's question on coordinates in a turned frame. Comp
 elementary rotations are checked in :mod:`autograder.checks.rotation_matrix_composition`.
 
 Each ``check_*`` takes the student's function, calls it on the cases of
-:mod:`autograder.checks.cases` and compares with :mod:`rotations.rotation_matrix`. ``hidden=True``
-(hidden test cells) draws other, harder cases from the private seed ``ROTATIONS_HIDDEN_SEED``;
-``batch=True`` adds batch inputs (for the task that asks for a vectorised function).
+:mod:`autograder.checks.cases` (the SO(3) test on those of :mod:`autograder.checks.cases_matrices`)
+and compares with :mod:`rotations.rotation_matrix`. ``hidden=True`` (hidden test cells) draws
+other, harder cases from the private seed ``ROTATIONS_HIDDEN_SEED``; ``batch=True`` adds batch
+inputs (for the task that asks for a vectorised function).
 
 The expected matrices, in the notes' notation, with c = cos(theta), s = sin(theta)::
 
@@ -23,6 +24,7 @@ import rotations as _ref
 from . import cases as _cases
 from . import diagnose
 from ._core import Verdict, judge_array, learner_facing, run_check
+from .cases_matrices import non_rotation_cases, rotation_matrix_cases
 
 __all__ = [
     "check_coordinates_in_B",
@@ -135,13 +137,13 @@ def _is_rotation_cases(hidden: bool, batch: bool):
     C = _cases.Case
     gen = _cases.rng("is_rotation_matrix/noise", hidden)
     out = [C(f"{c.label} (a rotation: expected True)", c.args, kind=c.kind)
-           for c in _cases.rotation_matrix_cases("is_rotation_matrix", hidden,
-                                                 near_singular=False, n=4 if not hidden else 8)]
+           for c in rotation_matrix_cases("is_rotation_matrix", hidden,
+                                          near_singular=False, n=4 if not hidden else 8)]
     R = _cases.random_rotation_matrices(gen, 4)
     out.append(C("R = a rotation plus rounding noise of size 1e-9 (expected True: the default "
                  "tol is 1e-6)", (R[0] + 1e-9 * gen.normal(size=(3, 3)),), kind="special"))
     out += [C(f"R = {why} (expected False)", (M,), kind="special")
-            for M, why in _cases.non_rotation_cases("is_rotation_matrix", hidden)]
+            for M, why in non_rotation_cases("is_rotation_matrix", hidden)]
     out.append(C("R = a rotation plus noise of size 1e-4, tol = 1e-2 (expected True)",
                  (R[1] + 1e-4 * gen.normal(size=(3, 3)), 1e-2), kind="tol"))
     out.append(C("R = a rotation plus noise of size 1e-8, tol = 1e-12 (expected False)",

@@ -106,7 +106,7 @@ def test_matrix_from_axis_angle_mistakes():
 
 # ------------------------------------------------ assignment 05: new cases, checks, diagnoses
 from autograder.checks import check_equivalent_pairs, check_rotation_angle_between  # noqa: E402
-from autograder.checks.cases import rounding_cases  # noqa: E402
+from autograder.checks.cases_matrices import rounding_cases  # noqa: E402
 
 
 def test_rounding_cases_leave_the_arccos_domain_but_are_rotations():

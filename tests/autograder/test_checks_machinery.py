@@ -12,6 +12,7 @@ import pytest
 import rotations
 from autograder.checks import (
     cases,
+    cases_matrices,
     check_integrity,
     check_rot_x,
     check_rot_z,
@@ -76,9 +77,9 @@ def test_a_hidden_check_calls_the_student_on_other_inputs(monkeypatch):
 
 
 def test_rotation_cases_are_rotations_and_non_rotations_are_not():
-    for c in cases.rotation_matrix_cases("t", hidden=True, batch=True):
+    for c in cases_matrices.rotation_matrix_cases("t", hidden=True, batch=True):
         assert np.all(rotations.is_rotation_matrix(c.args[0], tol=1e-12))
-    for M, why in cases.non_rotation_cases("t", hidden=True):
+    for M, why in cases_matrices.non_rotation_cases("t", hidden=True):
         assert not rotations.is_rotation_matrix(M), why
 
 
