@@ -18,6 +18,7 @@ from . import (
     axis_angle,
     euler,
     euler_conventions,
+    euler_entries,
     euler_extraction,
     euler_lock,
     euler_rates,
@@ -40,6 +41,7 @@ from ._core import CheckFailed
 from .axis_angle import *  # noqa: F403
 from .euler import *  # noqa: F403
 from .euler_conventions import *  # noqa: F403
+from .euler_entries import *  # noqa: F403
 from .euler_extraction import *  # noqa: F403
 from .euler_lock import *  # noqa: F403
 from .euler_rates import *  # noqa: F403
@@ -62,9 +64,9 @@ from .symbolic import *  # noqa: F403
 
 __all__ = ["CheckFailed", "check_integrity", "practice"]
 for _module in (rotation_matrix, rotation_matrix_composition, euler, euler_conventions,
-                euler_extraction, euler_lock, euler_rates, homogeneous, homogeneous_inverse,
-                homogeneous_examples, quaternion, quaternion_algebra, quaternion_slerp,
-                axis_angle, rodrigues, rodrigues_frames, exponential, exponential_se3,
-                exponential_questions, symbolic):
+                euler_extraction, euler_entries, euler_lock, euler_rates, homogeneous,
+                homogeneous_inverse, homogeneous_examples, quaternion, quaternion_algebra,
+                quaternion_slerp, axis_angle, rodrigues, rodrigues_frames, exponential,
+                exponential_se3, exponential_questions, symbolic):
     __all__ += _module.__all__
 del _module

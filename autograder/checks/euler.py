@@ -16,7 +16,8 @@ reversed order, and names the one the student's function implements (with
 ``rotations.euler.describe_convention``).
 
 The other checks on angle sets: :mod:`autograder.checks.euler_extraction` (both solutions, the
-entries the angles are read from, the drone's attitude), :mod:`autograder.checks.euler_lock`
+drone's attitude), :mod:`autograder.checks.euler_entries` (the entries of the symbolic matrix the
+angles are read from), :mod:`autograder.checks.euler_lock`
 (gimbal lock), :mod:`autograder.checks.euler_conventions` (which convention, fixed = moving
 reversed) and :mod:`autograder.checks.euler_rates` (angular velocity).
 """
