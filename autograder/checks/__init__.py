@@ -23,6 +23,7 @@ from . import (
     euler_lock,
     euler_rates,
     exponential,
+    exponential_log,
     exponential_questions,
     exponential_se3,
     homogeneous,
@@ -46,6 +47,7 @@ from .euler_extraction import *  # noqa: F403
 from .euler_lock import *  # noqa: F403
 from .euler_rates import *  # noqa: F403
 from .exponential import *  # noqa: F403
+from .exponential_log import *  # noqa: F403
 from .exponential_questions import *  # noqa: F403
 from .exponential_se3 import *  # noqa: F403
 from .homogeneous import *  # noqa: F403
@@ -67,6 +69,6 @@ for _module in (rotation_matrix, rotation_matrix_composition, euler, euler_conve
                 euler_extraction, euler_entries, euler_lock, euler_rates, homogeneous,
                 homogeneous_inverse, homogeneous_examples, quaternion, quaternion_algebra,
                 quaternion_slerp, axis_angle, rodrigues, rodrigues_frames, exponential,
-                exponential_se3, exponential_questions, symbolic):
+                exponential_log, exponential_se3, exponential_questions, symbolic):
     __all__ += _module.__all__
 del _module
