@@ -18,10 +18,12 @@ from . import (
     axis_angle,
     euler,
     euler_conventions,
+    euler_entries,
     euler_extraction,
     euler_lock,
     euler_rates,
     exponential,
+    exponential_log,
     exponential_questions,
     exponential_se3,
     homogeneous,
@@ -42,10 +44,12 @@ from ._core import CheckFailed
 from .axis_angle import *  # noqa: F403
 from .euler import *  # noqa: F403
 from .euler_conventions import *  # noqa: F403
+from .euler_entries import *  # noqa: F403
 from .euler_extraction import *  # noqa: F403
 from .euler_lock import *  # noqa: F403
 from .euler_rates import *  # noqa: F403
 from .exponential import *  # noqa: F403
+from .exponential_log import *  # noqa: F403
 from .exponential_questions import *  # noqa: F403
 from .exponential_se3 import *  # noqa: F403
 from .homogeneous import *  # noqa: F403
@@ -66,9 +70,10 @@ from .symbolic import *  # noqa: F403
 
 __all__ = ["CheckFailed", "check_integrity", "practice"]
 for _module in (rotation_matrix, rotation_matrix_composition, euler, euler_conventions,
-                euler_extraction, euler_lock, euler_rates, homogeneous, homogeneous_inverse,
-                homogeneous_examples, homogeneous_worked_example, quaternion, quaternion_matrix,
-                quaternion_algebra, quaternion_slerp, axis_angle, rodrigues, rodrigues_frames,
-                exponential, exponential_se3, exponential_questions, symbolic):
+                euler_extraction, euler_entries, euler_lock, euler_rates, homogeneous,
+                homogeneous_inverse, homogeneous_examples, homogeneous_worked_example,
+                quaternion, quaternion_matrix, quaternion_algebra, quaternion_slerp, axis_angle,
+                rodrigues, rodrigues_frames, exponential, exponential_log, exponential_se3,
+                exponential_questions, symbolic):
     __all__ += _module.__all__
 del _module

@@ -18,6 +18,7 @@ from . import cases as _cases
 from . import diagnose
 from ._core import judge_array, learner_facing, run_check, student_answer, task_name
 from ._forward import carried_message, valid_values
+from .cases_matrices import rotation_matrix_cases
 from .compare import MATRIX_ATOL, matrix_error
 from .quaternion import _judge_rotation_quaternion
 from .quaternion_algebra import _sym_hamilton
@@ -167,5 +168,5 @@ def check_quaternion_from_matrix(student_fn, hidden: bool = False, batch: bool =
         return None
 
     run_check("quaternion_from_matrix", student_fn,
-              _cases.rotation_matrix_cases("quaternion_from_matrix", hidden, batch), ref, judge,
+              rotation_matrix_cases("quaternion_from_matrix", hidden, batch), ref, judge,
               extra_pattern=pattern)
