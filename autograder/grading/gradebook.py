@@ -12,7 +12,8 @@ it; a few tables of this module (``rotations_*``) sit beside them in the same da
 - ``rotations_history``: every score ever recorded, cell by cell and run by run: a re-grade
   replaces the autograded scores in nbgrader's tables, the previous ones stay here.
 
-The rules a re-grade follows are :mod:`.gradebook_nbgrader`'s; the tables :mod:`.gradebook_db`'s.
+The rules a re-grade follows are :mod:`.gradebook_nbgrader`'s; the tables :mod:`.gradebook_db`'s;
+what recording one student writes :mod:`.gradebook_record`'s.
 
 One student is one transaction: a kill leaves the gradebook with that student wholly recorded
 or not at all.  Writers serialize: on SQLite each transaction starts with ``BEGIN IMMEDIATE``
@@ -74,14 +75,8 @@ from .gradebook_db import (
     make_engine,
     utcnow,
 )
-from .gradebook_nbgrader import (
-    complete_submission,
-    ensure_student,
-    generated_layout,
-    write_assignment,
-    write_notebook_files,
-    write_scores,
-)
+from .gradebook_nbgrader import ensure_student, generated_layout, write_assignment
+from .gradebook_record import write_student, write_verdict
 from .results import NotebookResult
 
 
@@ -266,65 +261,9 @@ class ClassGradebook:
                     f"record_student takes one student's results of {run.assignment}; got "
                     f"{r.student_id}/{r.assignment} beside {student}/{run.assignment}")
         timestamp = timestamp or utcnow()
-        self._transaction(self._write_student, run, student, results, timestamp,
-                          submitted or {}, what=f"recording {student}",
+        self._transaction(write_student, self.course_root, run, student, results,
+                          timestamp, submitted or {}, what=f"recording {student}",
                           lock=lock_key(run.assignment, student))
-
-    def _write_student(self, s: Session, run: Run, student: str,
-                       results: list[NotebookResult], timestamp: datetime.datetime,
-                       submitted: dict[str, Path]) -> None:
-        now = utcnow()
-        asg = s.query(nbapi.Assignment).filter_by(name=run.assignment).one_or_none()
-        if asg is None:
-            raise GradebookError(f"assignment {run.assignment} is not in the gradebook: call "
-                                 "record_assignment(assignment, solutions/<assignment>) first")
-        known = {n.name for n in asg.notebooks}
-        for r in results:
-            if r.notebook not in known:
-                raise GradebookError(
-                    f"{student}: notebook {r.notebook} is not part of {run.assignment} "
-                    f"(its notebooks: {', '.join(sorted(known))})")
-        # the files under the student's lock, so that they and the rows are of one writer
-        write_notebook_files(self.course_root, run, student, results, submitted, timestamp)
-        ensure_student(s, student)
-        handed_in = [r for r in results if r.status != "missing"]
-        sub = (s.query(nbapi.SubmittedAssignment)
-               .filter_by(assignment_id=asg.id, student_id=student).one_or_none())
-        if handed_in:
-            if sub is None:
-                sub = nbapi.SubmittedAssignment(assignment=asg, student_id=student)
-                s.add(sub)
-            sub.timestamp = timestamp
-            complete_submission(s, sub)
-        for r in results:
-            nb = next((n for n in asg.notebooks if n.name == r.notebook), None)
-            if nb is None:
-                raise GradebookError(
-                    f"{student}: notebook {r.notebook} is not part of {run.assignment} "
-                    f"(its notebooks: {', '.join(sorted(n.name for n in asg.notebooks))})")
-            keep_previous = r.status == "missing" and sub is not None
-            cell_rows = [] if r.status == "missing" else write_scores(s, sub, nb, r)
-            flags = list(r.flags) + (["missing-in-this-run:previous-submission-kept"]
-                                     if keep_previous else [])
-            if not keep_previous:
-                s.execute(RESULTS.delete().where(RESULTS.c.student_id == student,
-                                                 RESULTS.c.assignment == run.assignment,
-                                                 RESULTS.c.notebook == r.notebook))
-                s.execute(RESULTS.insert().values(
-                    student_id=student, assignment=run.assignment, notebook=r.notebook,
-                    run_id=run.id, status=r.status,
-                    score=None if r.status == "missing" else float(r.score),
-                    max_score=float(r.max_score), flags=json.dumps(r.flags), recorded_at=now))
-            rows = [dict(grade_id="", status=r.status, auto_score=float(r.score),
-                         max_score=float(r.max_score), message="", flags=json.dumps(flags))]
-            rows += cell_rows
-            s.execute(HISTORY.insert(), [dict(row, run_id=run.id, recorded_at=now,
-                                              student_id=student, assignment=run.assignment,
-                                              notebook=r.notebook) for row in rows])
-        s.execute(RUN_STUDENTS.delete().where(RUN_STUDENTS.c.run_id == run.id,
-                                              RUN_STUDENTS.c.student_id == student))
-        s.execute(RUN_STUDENTS.insert().values(run_id=run.id, student_id=student,
-                                               recorded_at=now))
 
     def record_verdict(self, run: Run, result: NotebookResult) -> None:
         """Record the judge's verdict on one notebook that ``nbgrader autograde`` graded: the
@@ -333,31 +272,9 @@ class ClassGradebook:
         notebook row's message).  nbgrader's own tables and files are written by its converter
         (``SaveAutoGrades`` scores the autograded notebook, which carries these verdicts)."""
         now = utcnow()
-        r = result
-
-        def work(s: Session):
-            s.execute(RESULTS.delete().where(RESULTS.c.student_id == r.student_id,
-                                             RESULTS.c.assignment == r.assignment,
-                                             RESULTS.c.notebook == r.notebook))
-            s.execute(RESULTS.insert().values(
-                student_id=r.student_id, assignment=r.assignment, notebook=r.notebook,
-                run_id=run.id, status=r.status, score=float(r.score),
-                max_score=float(r.max_score), flags=json.dumps(r.flags), recorded_at=now))
-            rows = [dict(grade_id="", status=r.status, auto_score=float(r.score),
-                         max_score=float(r.max_score), message=r.detail,
-                         flags=json.dumps(r.flags))]
-            rows += [dict(grade_id=c.grade_id, status=r.status, auto_score=float(c.score),
-                          max_score=float(c.points), message=c.message, flags=None)
-                     for c in r.cells]
-            s.execute(HISTORY.insert(), [dict(row, run_id=run.id, recorded_at=now,
-                                              student_id=r.student_id, assignment=r.assignment,
-                                              notebook=r.notebook) for row in rows])
-            s.execute(RUN_STUDENTS.delete().where(RUN_STUDENTS.c.run_id == run.id,
-                                                  RUN_STUDENTS.c.student_id == r.student_id))
-            s.execute(RUN_STUDENTS.insert().values(run_id=run.id, student_id=r.student_id,
-                                                   recorded_at=now))
-        self._transaction(work, what=f"recording {r.student_id}",
-                          lock=lock_key(r.assignment, r.student_id))
+        self._transaction(write_verdict, run, result, now,
+                          what=f"recording {result.student_id}",
+                          lock=lock_key(result.assignment, result.student_id))
 
     # -- reading ---------------------------------------------------------------------------
     def history(self, student: str | None = None, assignment: str | None = None) -> list[dict]:
