@@ -16,6 +16,7 @@ rot_x: 13 cases passed
 
 from . import (
     axis_angle,
+    axis_angle_questions,
     euler,
     euler_conventions,
     euler_entries,
@@ -42,6 +43,7 @@ from . import (
 )
 from ._core import CheckFailed
 from .axis_angle import *  # noqa: F403
+from .axis_angle_questions import *  # noqa: F403
 from .euler import *  # noqa: F403
 from .euler_conventions import *  # noqa: F403
 from .euler_entries import *  # noqa: F403
@@ -73,7 +75,7 @@ for _module in (rotation_matrix, rotation_matrix_composition, euler, euler_conve
                 euler_extraction, euler_entries, euler_lock, euler_rates, homogeneous,
                 homogeneous_inverse, homogeneous_examples, homogeneous_worked_example,
                 quaternion, quaternion_matrix, quaternion_algebra, quaternion_slerp, axis_angle,
-                rodrigues, rodrigues_frames, exponential, exponential_log, exponential_se3,
-                exponential_questions, symbolic):
+                axis_angle_questions, rodrigues, rodrigues_frames, exponential, exponential_log,
+                exponential_se3, exponential_questions, symbolic):
     __all__ += _module.__all__
 del _module

@@ -13,8 +13,9 @@ outside [-1, 1] (where arccos gives NaN).
 
 ``check_rotation_angle_between`` grades the angle between two orientations, the angle of
 R1^T R2 (an orientation error, as a robot controller measures it); its hard cases are two
-orientations 1e-9 apart and exactly apart by pi. ``check_equivalent_pairs`` grades the choice
-question on which pairs (k, alpha) describe the same rotation.
+orientations 1e-9 apart and exactly apart by pi. The comparison of angle-axis extractions and
+the diagnosis of their singular inputs live here too (:mod:`autograder.checks.exponential_log`
+uses the latter); lecture 05's questions are in :mod:`autograder.checks.axis_angle_questions`.
 """
 
 from __future__ import annotations
@@ -24,15 +25,13 @@ import numpy as np
 import rotations as _ref
 
 from . import cases as _cases
-from . import diagnose, short_answers
+from . import diagnose
 from ._core import Verdict, form_verdict, judge_array, learner_facing, run_check
-from .answers import judge_choice, judge_number
 from .cases_matrices import rotation_matrix_cases, rounding_cases
-from .quaternion import _check_axis_angle_extraction, _named_singular_pattern
+from .compare import ROTATION_ATOL, axis_angle_rotation_error
 
-__all__ = ["check_axis_angle_from_matrix", "check_equivalent_pairs",
-           "check_matrix_from_axis_angle", "check_rodrigues_inverse",
-           "check_rotation_angle_between"]
+__all__ = ["check_axis_angle_from_matrix", "check_matrix_from_axis_angle",
+           "check_rodrigues_inverse", "check_rotation_angle_between"]
 
 
 @learner_facing
@@ -84,6 +83,75 @@ def check_matrix_from_axis_angle(student_fn, hidden: bool = False, batch: bool =
 
     run_check("matrix_from_axis_angle", student_fn,
               _cases.axis_angle_cases("matrix_from_axis_angle", hidden, batch), ref, judge)
+
+
+def _check_axis_angle_extraction(task, student_fn, cases, rotation_of, reference, check_ranges):
+    """Shared by axis_angle_from_quaternion and axis_angle_from_matrix."""
+
+    def judge(case, value, expected):
+        axis_e, angle_e = expected
+        if not isinstance(value, (tuple, list)) or len(value) != 2:
+            return Verdict(f"returned {type(value).__name__} {value!r:.60}; expected a pair "
+                           "(axis, angle): return axis, angle")
+        axis, angle = value
+        verdict = form_verdict(axis, np.asarray(axis_e), case, "a numpy array (the axis)")
+        if verdict is None:
+            verdict = form_verdict(np.asarray(angle, dtype=float) if isinstance(
+                angle, (list, tuple)) else angle, np.asarray(angle_e), case, "a number")
+        R = rotation_of(*case.args)
+        if verdict is not None:
+            if verdict.nan:
+                verdict.diagnosis = (diagnose.arccos_nan(axis, R) or diagnose.arccos_nan(angle, R)
+                                     or verdict.diagnosis)
+            return verdict
+        err = axis_angle_rotation_error(axis, angle, R)
+        if err > ROTATION_ATOL:
+            diagnosis = diagnose.axis_sign_lost(axis, axis_e, angle_e)
+            if diagnosis is None and axis_angle_rotation_error(
+                    axis, angle, np.swapaxes(R, -1, -2)) <= ROTATION_ATOL:
+                diagnosis = ("your (axis, angle) is the inverse rotation, R^T: the axis points "
+                             "the wrong way. With v = (r32 - r23, r13 - r31, r21 - r12) the "
+                             "axis is +v / |v|.")
+            elif diagnosis is None and axis_angle_rotation_error(
+                    axis, np.radians(angle), R) <= ROTATION_ATOL:
+                diagnosis = "your angle is in degrees; the task asks for radians."
+            return Verdict(f"wrong rotation: R(axis, angle) differs from the input rotation by "
+                           f"{err:.3g} (compared by the rotation they build).", diagnosis, err)
+        unit = diagnose.non_unit(axis, "axis")
+        if unit:
+            return Verdict("the axis is not a unit vector.", unit, 0.0)
+        if check_ranges:
+            t = np.asarray(angle, dtype=float)
+            if np.any(t < -1e-12) or np.any(t > np.pi + 1e-12):
+                return Verdict(f"the angle {float(np.ravel(t)[0]):.6g} is outside [0, pi].",
+                               "the task asks for the angle in [0, pi]: when it is negative, "
+                               "flip the axis and the angle, (k, t) -> (-k, -t); above pi use "
+                               "(-k, 2 pi - t).", 0.0)
+        return None
+
+    run_check(task, student_fn, cases, reference, judge, extra_pattern=_named_singular_pattern,
+              singular=diagnose.SINGULAR_AXIS_ANGLE)
+
+
+def _named_singular_pattern(failures, cases):
+    """The diagnosis of arccos leaving its domain or of the axis sign at pi, when one failure
+    has it: it is more precise than the general patterns (NaN at a singular input, ...)."""
+    arccos = [f for f in failures if (f.verdict.diagnosis or "").startswith(
+        diagnose.ARCCOS_NAN[:40])]
+    if arccos:
+        other_nan = [f for f in failures if f.nan and f not in arccos]
+        text = f"at the input '{arccos[0].case.label}': " + arccos[0].verdict.diagnosis
+        if other_nan:
+            text += (" Other inputs give NaN for another reason (e.g. "
+                     f"'{other_nan[0].case.label}'): where sin(alpha) = 0 (at 0 and pi, and "
+                     "next to them once arccos has rounded alpha to 0 or pi) a division by "
+                     "2 sin(alpha) is 0/0. At 0 any unit axis is right; at pi read the axis "
+                     "from R + I = 2 k k^T (its largest column, normalised).")
+        return text
+    for f in failures:
+        if f.verdict.diagnosis == diagnose.AXIS_SIGN_AT_PI:
+            return f"at the input '{f.case.label}': " + diagnose.AXIS_SIGN_AT_PI
+    return None
 
 
 @learner_facing
@@ -203,96 +271,3 @@ def check_rotation_angle_between(student_fn, hidden: bool = False) -> None:
 
 def _frobenius(R1, R2) -> float:
     return float(np.linalg.norm(np.asarray(R1, dtype=float) - np.asarray(R2, dtype=float)))
-
-
-_EQUIVALENT_OPTIONS = {
-    "a": "(-k, -alpha) and (k, alpha + 2 pi)",
-    "b": "(-k, alpha) and (k, -alpha)",
-    "c": "(k, alpha + pi) and (-k, alpha + pi)",
-    "d": "(2 k, alpha) and (k / 2, alpha)",
-}
-
-
-@learner_facing
-def check_equivalent_pairs(answer, hidden: bool = False) -> None:
-    """The choice question: which two pairs describe the same rotation as (k, alpha)?
-
-    Options: ``"a"``: (-k, -alpha) and (k, alpha + 2 pi) (right); ``"b"``: (-k, alpha) and
-    (k, -alpha) (the inverse rotation); ``"c"``: alpha + pi (a different rotation);
-    ``"d"``: rescaled axes (the task asks for unit axes).
-    """
-    judge_choice(answer, "a", _EQUIVALENT_OPTIONS, "same_rotation", why={
-        "b": "(-k, alpha) turns the other way round: it is the INVERSE rotation R^T, and so "
-             "is (k, -alpha). Flipping the axis AND the angle gives the same rotation.",
-        "c": "adding pi gives another rotation (R(k, alpha + pi) = R(k, alpha) R(k, pi)); a "
-             "whole turn, 2 pi, changes nothing.",
-        "d": "the formula R = I + sin(alpha) [k] + (1 - cos alpha) [k]^2 holds for a UNIT "
-             "axis k only: with 2 k the result is not even a rotation matrix.",
-    })
-
-
-# ----------------------------------------------------------------------------------------------
-# short answers: the "check yourself" questions of lecture 05 (course/05-axis-angle.ipynb)
-# ----------------------------------------------------------------------------------------------
-#: The half turn of the question check_half_turn_axis: about (2, -1, 2) / 3 (a_x > 0).
-HALF_TURN_AXIS = np.array([2.0, -1.0, 2.0]) / 3.0
-
-
-@learner_facing
-def check_angle_from_trace(answer, hidden: bool = False) -> None:
-    """The angle (radians) of a rotation whose matrix has trace 0: tr R = 1 + 2 cos(alpha),
-    so alpha = arccos(-1/2) = 2 pi / 3."""
-    judge_number(answer, 2 * np.pi / 3, "my_angle", wrong=short_answers.wrong(
-        ("that is the angle in degrees; the course works in radians (np.radians).", 120.0),
-        ("you used arccos(tr R / 2); the trace is 1 + 2 cos(alpha), so cos(alpha) = "
-         "(tr R - 1) / 2.", np.pi / 2),
-        ("(tr R - 1) / 2 = -1/2, so alpha = arccos(-1/2); you took arccos(+1/2).", np.pi / 3),
-        ("that is cos(alpha) = (tr R - 1) / 2; the angle is its arccos.", -0.5),
-        ("-2 pi / 3 about a has the same trace (cos is even): it is the turn by 2 pi / 3 "
-         "about -a. The trace alone cannot tell the sign, so the angle read from it is the "
-         "one in [0, pi] that arccos returns.", -2 * np.pi / 3),
-        ("4 pi / 3 has the same trace: 4 pi / 3 = 2 pi - 2 pi / 3, the turn by 2 pi / 3 "
-         "about -a. The angle read from the trace is the one in [0, pi] that arccos "
-         "returns.", 4 * np.pi / 3),
-    ))
-
-
-@learner_facing
-def check_half_turn_axis(answer, hidden: bool = False) -> None:
-    """The unit axis (with a_x > 0) of the half turn R = 2 a a^T - I about (2, -1, 2) / 3."""
-    a = HALF_TURN_AXIS
-    judge_number(answer, a, "my_axis", wrong=short_answers.wrong(
-        ("this is -a: at 180 degrees a and -a are the same rotation, but the question asks "
-         "for the sign with a_x > 0.", -a),
-        ("a column of (R + I) / 2 = a a^T is a_i * a, not a unit vector: divide it by its "
-         "norm.", a[0] * a),
-        ("a column of R + I = 2 a a^T is 2 a_i a: divide it by its norm.", 2 * a[0] * a),
-        ("that is the middle column of (R + I) / 2, a_y a with a_y < 0: a multiple of a, but "
-         "divide it by its norm, and flip it so that a_x > 0.", a[1] * a),
-        ("that is the middle column of R + I, 2 a_y a with a_y < 0: divide it by its norm, "
-         "and flip it so that a_x > 0.", 2 * a[1] * a),
-    ))
-
-
-@learner_facing
-def check_axis_digits_near_zero(answer, hidden: bool = False) -> None:
-    """How many digits the notes' axis loses at alpha = 1e-5, and where: about 10, in its
-    length (error eps / delta^2); its direction stays right."""
-    judge_choice(answer, "b", {
-        "a": "about 5, in its length: the error grows like eps / delta",
-        "b": "about 10, in its length: the error grows like eps / delta^2",
-        "c": "none: the axis comes from the off-diagonal entries, which are accurate",
-        "d": "about 10, in its direction: the error grows like eps / delta^2",
-    }, "my_choice", why=short_answers.why({
-        "a": "eps / delta is the error of the ANGLE from arccos. The axis divides by "
-             "2 sin(alpha), and sin of that angle has a RELATIVE error eps / delta^2 "
-             "(the angle itself is only delta): 1e-16 / 1e-10 = 1e-6, 10 digits gone.",
-        "c": "the off-diagonal entries are accurate, and so is the axis's direction; but they "
-             "are divided by 2 sin(alpha), with alpha from arccos near 1: the LENGTH has a "
-             "relative error eps / delta^2.",
-        "d": "dividing a vector by a wrong number cannot turn it: the direction is that of "
-             "the accurate off-diagonal differences; the eps / delta^2 of sin(alpha) goes "
-             "into the LENGTH.",
-    }))
-
-__all__ += ["check_angle_from_trace", "check_axis_digits_near_zero", "check_half_turn_axis"]

@@ -72,7 +72,7 @@ def check_log_so3(student_fn, hidden: bool = False, batch: bool = False,
                            "the task asks for |w| <= pi: the angle theta in [0, pi].", 0.0)
         return None
 
-    from .quaternion import _named_singular_pattern
+    from .axis_angle import _named_singular_pattern
 
     ref_exp = _ref.exp_so3
     run_check("log_so3", student_fn,

@@ -7,11 +7,11 @@ compared exactly. The notes' formulas (section 6), with s = sin(alpha/2), c = co
     q = (a_x s, a_y s, a_z s, c),  |q| = 1
 
 This module holds axis-angle to q, the comparison up to sign that the other quaternion checks
-share, the comparison of axis-angle extractions that :mod:`autograder.checks.axis_angle` uses,
-the scalar-first reading question and lecture 06's question on q of a turn about y. R(q) and q
-from R are checked in :mod:`autograder.checks.quaternion_matrix`, the algebra (product,
-inverse) in :mod:`autograder.checks.quaternion_algebra`, slerp in
-:mod:`autograder.checks.quaternion_slerp`.
+share, the scalar-first reading question and lecture 06's question on q of a turn about y.
+R(q) and q from R are checked in :mod:`autograder.checks.quaternion_matrix`, the algebra
+(product, inverse) in :mod:`autograder.checks.quaternion_algebra`, slerp in
+:mod:`autograder.checks.quaternion_slerp`; the comparison of angle-axis extractions is in
+:mod:`autograder.checks.axis_angle`.
 """
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ from . import cases as _cases
 from . import diagnose, short_answers
 from ._core import Verdict, form_verdict, learner_facing, run_check
 from .answers import judge_choice, judge_number
-from .compare import ROTATION_ATOL, axis_angle_rotation_error, quaternion_error
+from .compare import ROTATION_ATOL, quaternion_error
 
 __all__ = [
     "check_quaternion_from_axis_angle",
@@ -82,75 +82,6 @@ def check_quaternion_from_axis_angle(student_fn, hidden: bool = False,
 
     run_check("quaternion_from_axis_angle", student_fn,
               _cases.axis_angle_cases("quaternion_from_axis_angle", hidden, batch), ref, judge)
-
-
-def _check_axis_angle_extraction(task, student_fn, cases, rotation_of, reference, check_ranges):
-    """Shared by axis_angle_from_quaternion and axis_angle_from_matrix."""
-
-    def judge(case, value, expected):
-        axis_e, angle_e = expected
-        if not isinstance(value, (tuple, list)) or len(value) != 2:
-            return Verdict(f"returned {type(value).__name__} {value!r:.60}; expected a pair "
-                           "(axis, angle): return axis, angle")
-        axis, angle = value
-        verdict = form_verdict(axis, np.asarray(axis_e), case, "a numpy array (the axis)")
-        if verdict is None:
-            verdict = form_verdict(np.asarray(angle, dtype=float) if isinstance(
-                angle, (list, tuple)) else angle, np.asarray(angle_e), case, "a number")
-        R = rotation_of(*case.args)
-        if verdict is not None:
-            if verdict.nan:
-                verdict.diagnosis = (diagnose.arccos_nan(axis, R) or diagnose.arccos_nan(angle, R)
-                                     or verdict.diagnosis)
-            return verdict
-        err = axis_angle_rotation_error(axis, angle, R)
-        if err > ROTATION_ATOL:
-            diagnosis = diagnose.axis_sign_lost(axis, axis_e, angle_e)
-            if diagnosis is None and axis_angle_rotation_error(
-                    axis, angle, np.swapaxes(R, -1, -2)) <= ROTATION_ATOL:
-                diagnosis = ("your (axis, angle) is the inverse rotation, R^T: the axis points "
-                             "the wrong way. With v = (r32 - r23, r13 - r31, r21 - r12) the "
-                             "axis is +v / |v|.")
-            elif diagnosis is None and axis_angle_rotation_error(
-                    axis, np.radians(angle), R) <= ROTATION_ATOL:
-                diagnosis = "your angle is in degrees; the task asks for radians."
-            return Verdict(f"wrong rotation: R(axis, angle) differs from the input rotation by "
-                           f"{err:.3g} (compared by the rotation they build).", diagnosis, err)
-        unit = diagnose.non_unit(axis, "axis")
-        if unit:
-            return Verdict("the axis is not a unit vector.", unit, 0.0)
-        if check_ranges:
-            t = np.asarray(angle, dtype=float)
-            if np.any(t < -1e-12) or np.any(t > np.pi + 1e-12):
-                return Verdict(f"the angle {float(np.ravel(t)[0]):.6g} is outside [0, pi].",
-                               "the task asks for the angle in [0, pi]: when it is negative, "
-                               "flip the axis and the angle, (k, t) -> (-k, -t); above pi use "
-                               "(-k, 2 pi - t).", 0.0)
-        return None
-
-    run_check(task, student_fn, cases, reference, judge, extra_pattern=_named_singular_pattern,
-              singular=diagnose.SINGULAR_AXIS_ANGLE)
-
-
-def _named_singular_pattern(failures, cases):
-    """The diagnosis of arccos leaving its domain or of the axis sign at pi, when one failure
-    has it: it is more precise than the general patterns (NaN at a singular input, ...)."""
-    arccos = [f for f in failures if (f.verdict.diagnosis or "").startswith(
-        diagnose.ARCCOS_NAN[:40])]
-    if arccos:
-        other_nan = [f for f in failures if f.nan and f not in arccos]
-        text = f"at the input '{arccos[0].case.label}': " + arccos[0].verdict.diagnosis
-        if other_nan:
-            text += (" Other inputs give NaN for another reason (e.g. "
-                     f"'{other_nan[0].case.label}'): where sin(alpha) = 0 (at 0 and pi, and "
-                     "next to them once arccos has rounded alpha to 0 or pi) a division by "
-                     "2 sin(alpha) is 0/0. At 0 any unit axis is right; at pi read the axis "
-                     "from R + I = 2 k k^T (its largest column, normalised).")
-        return text
-    for f in failures:
-        if f.verdict.diagnosis == diagnose.AXIS_SIGN_AT_PI:
-            return f"at the input '{f.case.label}': " + diagnose.AXIS_SIGN_AT_PI
-    return None
 
 
 _READING_OPTIONS = {
