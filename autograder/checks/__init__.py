@@ -37,6 +37,7 @@ from . import (
     quaternion_slerp,
     rodrigues,
     rodrigues_frames,
+    rodrigues_questions,
     rotation_matrix,
     rotation_matrix_composition,
     symbolic,
@@ -66,6 +67,7 @@ from .quaternion_matrix import *  # noqa: F403
 from .quaternion_slerp import *  # noqa: F403
 from .rodrigues import *  # noqa: F403
 from .rodrigues_frames import *  # noqa: F403
+from .rodrigues_questions import *  # noqa: F403
 from .rotation_matrix import *  # noqa: F403
 from .rotation_matrix_composition import *  # noqa: F403
 from .symbolic import *  # noqa: F403
@@ -75,7 +77,7 @@ for _module in (rotation_matrix, rotation_matrix_composition, euler, euler_conve
                 euler_extraction, euler_entries, euler_lock, euler_rates, homogeneous,
                 homogeneous_inverse, homogeneous_examples, homogeneous_worked_example,
                 quaternion, quaternion_matrix, quaternion_algebra, quaternion_slerp, axis_angle,
-                axis_angle_questions, rodrigues, rodrigues_frames, exponential, exponential_log,
-                exponential_se3, exponential_questions, symbolic):
+                axis_angle_questions, rodrigues, rodrigues_frames, rodrigues_questions,
+                exponential, exponential_log, exponential_se3, exponential_questions, symbolic):
     __all__ += _module.__all__
 del _module
