@@ -15,31 +15,29 @@ forbidden=["numpy.linalg.inv"])``), reads the source of the named functions and 
 these rules find, one line ``AUTOGRADER-FLAG: <function>: <finding>`` each. While grading it
 does nothing: the grader reads the call's ``forbidden=[...]`` literal (:func:`forbidden_in`)
 and analyses the whole submission here instead.
+
+The rules themselves (what is forbidden, and the notes a flag makes) are in
+:mod:`autograder.checks.integrity_rules`; this module is the analyser that applies them.
 """
 
 from __future__ import annotations
 
 import ast
-import re
+
+from .integrity_rules import (
+    _COURSE_PATH,
+    _MODULE_TEXT,
+    DYNAMIC,
+    FLAG_PREFIX,
+    FORBIDDEN_MODULES,
+    FORBIDDEN_NAMES,
+    _not_allowed,
+    closed_form_notes,
+    not_allowed_names,
+)
 
 __all__ = ["FLAG_PREFIX", "FORBIDDEN_MODULES", "check_integrity", "closed_form_notes",
            "not_allowed_names", "static_flags"]
-
-#: Every line :func:`check_integrity` prints starts with this.
-FLAG_PREFIX = "AUTOGRADER-FLAG: "
-
-#: Top-level modules a solution must not import.
-FORBIDDEN_MODULES = {"rotations": "rotations (the course's reference package)",
-                     "autograder": "autograder (the course's grading code)",
-                     "importlib": "importlib (dynamic imports)"}
-#: Dotted names whose use is flagged (matched at the end of an attribute chain).
-FORBIDDEN_NAMES = {"scipy.spatial.transform": "scipy's Rotation (scipy.spatial.transform)",
-                   "Rotation.from_matrix": "scipy's Rotation", "Rotation.from_quat": "scipy's "
-                   "Rotation", "Rotation.from_euler": "scipy's Rotation",
-                   "Rotation.from_rotvec": "scipy's Rotation"}
-DYNAMIC = {"exec", "eval", "compile", "__import__", "globals", "breakpoint"}
-_COURSE_PATH = re.compile(r"(^|/)(solutions|rotations|autograder|gradebook\.db|\.\.)(/|$)")
-_MODULE_TEXT = re.compile(r"^\s*(rotations|autograder)(\.\w+)*\s*$")
 
 
 def _dotted(node) -> str | None:
@@ -344,31 +342,3 @@ def check_integrity(*functions, namespace: dict | None = None, names=(), forbidd
     if flags and raise_on_flag:
         raise AssertionError("\n".join(flags)) from None
     return flags
-
-
-#: A flag that names a function the assignment does not allow (its closed-form tasks), with or
-#: without the ``integrity: `` prefix of :func:`static_flags`.
-_NOT_ALLOWED = re.compile(r"(?:^|\s)uses (\S+) \(not allowed in this assignment\)$")
-
-
-def _not_allowed(name: str) -> str:
-    """The finding for ``name``, a function the assignment does not allow."""
-    return f"uses {name} (not allowed in this assignment)"
-
-
-def not_allowed_names(flags) -> list[str]:
-    """The functions that ``flags`` name as not allowed in the assignment, each once."""
-    return list(dict.fromkeys(m.group(1) for f in flags if (m := _NOT_ALLOWED.search(f))))
-
-
-def closed_form_notes(flags) -> list[str]:
-    """What the grader flags for the instructor about functions the assignment does not allow
-    (a general inverse where a task asks for the closed form or derives it), said to the learner
-    too: it costs no points by itself, and the task's test checks what the closed form is for."""
-    names = not_allowed_names(flags)
-    if not names:
-        return []
-    return [f"your code uses {', '.join(names)}, which this assignment does not allow where a "
-            "task asks for the closed form or a derivation (see the notebook's 'Closed forms' "
-            "paragraph): it is reported to your instructor and costs no points by itself; the "
-            "task's test checks what the closed form is for"]
