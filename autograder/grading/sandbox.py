@@ -26,9 +26,9 @@
   the kernel: address space (``RLIMIT_AS``), CPU seconds (``RLIMIT_CPU``, per process), tasks
   (``RLIMIT_NPROC``) and file size (``RLIMIT_FSIZE``); no core files.
 
-Its command line and launcher are built by :mod:`autograder.grading.sandbox_bwrap`; what bounds
-the sandbox as a whole (a uid of its own, cgroups, the memory watcher) is
-:mod:`autograder.grading.sandbox_budget`.
+Its command line is built by :mod:`autograder.grading.sandbox_bwrap` and its launcher by
+:mod:`autograder.grading.sandbox_launcher`; what bounds the sandbox as a whole (a uid of its
+own, cgroups, the memory watcher) is :mod:`autograder.grading.sandbox_budget`.
 
 For the caller:
 
@@ -82,19 +82,15 @@ from .sandbox_bwrap import (
     HOME,
     INSTALL_HINT,
     IPC_PREFIX,
-    KERNEL_TASKS,
-    LAUNCHER,
     VENV,
-    Limits,
-    SandboxUnavailable,
     bwrap_argv,
     find_bwrap,
     inside_python,
-    kernel_env,
     open_files,
     regular_files,
     sandbox_available,
 )
+from .sandbox_launcher import KERNEL_TASKS, LAUNCHER, Limits, SandboxUnavailable, kernel_env
 from .sandbox_procs import descendants, kill_and_wait, namespace_init
 
 __all__ = ["CONNECTION_FILE", "HOME", "INSTALL_HINT", "KERNEL_TASKS", "SANDBOX_UID_BASE",

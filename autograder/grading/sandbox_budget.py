@@ -38,7 +38,7 @@ import time
 from functools import lru_cache
 from pathlib import Path
 
-from .sandbox_bwrap import KERNEL_TASKS, Limits, SandboxUnavailable
+from .sandbox_launcher import KERNEL_TASKS, Limits, SandboxUnavailable
 from .sandbox_procs import descendants, kill_and_wait
 
 __all__ = ["SANDBOX_UID_BASE", "UNCONTAINED_PROCESSES", "WATCH_INTERVAL", "Budget", "bounds_hit",
