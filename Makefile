@@ -41,12 +41,15 @@ $(PROXY): classroom/package.json classroom/package-lock.json
 hub: $(STAMP) $(PROXY)
 	$(BIN)/python -m classroom.hub start $(HUB_ARGS)
 
+# ruff's lint rules and its formatter's check (make format writes what the check asks for).
 lint: $(STAMP)
 	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
 
-# ruff's fixable lint rules over the tree (import order, stale noqa, pyupgrade: what lint checks).
+# ruff's fixable lint rules (import order, stale noqa, pyupgrade), then ruff format over the tree.
 format: $(STAMP)
 	$(BIN)/ruff check --fix .
+	$(BIN)/ruff format .
 
 # matplotlib's font cache of the venv's own (a shared ~/.cache/matplotlib built by another
 # install, or while one was half-deleted, lacks fonts the lectures use: stderr in every lecture).
