@@ -89,8 +89,10 @@ if _BIN not in os.environ.get("PATH", "").split(os.pathsep):
 # exercises/ are always this repository's (relative to the root: nbgrader builds its paths by
 # joining them to it).
 if "ROTATIONS_COURSE_ROOT" in os.environ:
-    raise RuntimeError("ROTATIONS_COURSE_ROOT is now called ROTATIONS_CLASS (the class folder); "
-                       "set ROTATIONS_CLASS instead")
+    raise RuntimeError(
+        "ROTATIONS_COURSE_ROOT is now called ROTATIONS_CLASS (the class folder); "
+        "set ROTATIONS_CLASS instead"
+    )
 CLASS_DIR = os.path.abspath(os.environ.get("ROTATIONS_CLASS") or ROOT)
 c.CourseDirectory.root = CLASS_DIR
 c.CourseDirectory.source_directory = os.path.relpath(os.path.join(ROOT, "solutions"), CLASS_DIR)
@@ -103,7 +105,13 @@ c.CourseDirectory.db_url = os.environ.get(
 )
 # Files of a source folder that are not part of an assignment.
 c.CourseDirectory.ignore = [
-    ".ipynb_checkpoints", "*.pyc", "__pycache__", "feedback", ".DS_Store", "*.db", "*.db-journal",
+    ".ipynb_checkpoints",
+    "*.pyc",
+    "__pycache__",
+    "feedback",
+    ".DS_Store",
+    "*.db",
+    "*.db-journal",
 ]
 
 # --- exchange (nbgrader release_assignment / fetch / submit, the Assignment List panel) -------

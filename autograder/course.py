@@ -56,17 +56,21 @@ def find_course(given: Path | None = None, start: Path | None = None) -> Path:
         if folder:
             folder = Path(folder).expanduser().resolve()
             if not is_course(folder):
-                raise UsageError(f"{origin} {folder} is not a course folder: expected "
-                                 f"{SOURCE_DIR}/ and {NBGRADER_CONFIG} in it (the course's "
-                                 "checkout holds both)")
+                raise UsageError(
+                    f"{origin} {folder} is not a course folder: expected "
+                    f"{SOURCE_DIR}/ and {NBGRADER_CONFIG} in it (the course's "
+                    "checkout holds both)"
+                )
             return folder
     here = [Path(p).resolve() for p in (start, Path.cwd()) if p is not None]
     for folder in [d for p in here for d in (p, *p.parents)] + [REPO_ROOT, _installed_from()]:
         if folder is not None and is_course(folder):
             return folder
-    raise UsageError(f"cannot find the course: no folder holding {SOURCE_DIR}/ and "
-                     f"{NBGRADER_CONFIG} at or above {here[0]}; run the command inside the "
-                     f"course's checkout, or give --course DIR (or set {COURSE_ENV}=DIR)")
+    raise UsageError(
+        f"cannot find the course: no folder holding {SOURCE_DIR}/ and "
+        f"{NBGRADER_CONFIG} at or above {here[0]}; run the command inside the "
+        f"course's checkout, or give --course DIR (or set {COURSE_ENV}=DIR)"
+    )
 
 
 def assignments(course: Path) -> list[str]:
@@ -75,7 +79,8 @@ def assignments(course: Path) -> list[str]:
     if not src.is_dir():
         return []
     return sorted(
-        p.name for p in src.iterdir()
+        p.name
+        for p in src.iterdir()
         if p.is_dir() and not p.name.startswith(".") and any(p.glob("*.ipynb"))
     )
 
@@ -90,8 +95,9 @@ def require_assignment(course: Path, assignment: str) -> Path:
     """``solutions/<assignment>`` of the course, or a UsageError naming the ones that exist."""
     folder = Path(course) / SOURCE_DIR / assignment
     if "+" in assignment or assignment.strip() != assignment:
-        raise UsageError(f"assignment names may not contain '+' or surrounding spaces: "
-                         f"{assignment!r}")
+        raise UsageError(
+            f"assignment names may not contain '+' or surrounding spaces: {assignment!r}"
+        )
     if not folder.is_dir() or not any(folder.glob("*.ipynb")):
         known = ", ".join(assignments(course)) or "none"
         raise UsageError(

@@ -41,8 +41,9 @@ PASSING_NOTE = re.compile(r"error carried forward|: note:")
 
 
 def _wrap(line: str, width: int) -> list[str]:
-    return textwrap.wrap(line.rstrip(), width, subsequent_indent="  ",
-                         break_on_hyphens=False) or [""]
+    return textwrap.wrap(line.rstrip(), width, subsequent_indent="  ", break_on_hyphens=False) or [
+        ""
+    ]
 
 
 def message_lines(text: str, n: int = MESSAGE_LINES, width: int = 92) -> list[str]:
@@ -91,24 +92,38 @@ def cell_errors(nb) -> list[str]:
     for index, cell in enumerate(nb.cells):
         if cell.cell_type != "code" or cell_role(cell) == "test":
             continue
-        errors = [o for o in cell.get("outputs", []) if o.get("output_type") == "error"
-                  and o.get("ename") != "NotebookTimeoutError"]  # not run: said in the note
+        errors = [
+            o
+            for o in cell.get("outputs", [])
+            if o.get("output_type") == "error" and o.get("ename") != "NotebookTimeoutError"
+        ]  # not run: said in the note
         if not errors:
             continue
         # a timed-out cell has the interrupt's KeyboardInterrupt and the timeout: say timeout
         output = next((o for o in errors if o.get("ename") == "CellTimeoutError"), errors[0])
         gid = nbgrader_meta(cell).get("grade_id")
-        where = (f"{tasks[index]}, " if tasks.get(index) else "") + (
-            f"the cell that starts {_first_line(cell.source)!r}" if cell.source.strip() else
-            "an empty cell") + (f" ({gid})" if gid else "")
+        where = (
+            (f"{tasks[index]}, " if tasks.get(index) else "")
+            + (
+                f"the cell that starts {_first_line(cell.source)!r}"
+                if cell.source.strip()
+                else "an empty cell"
+            )
+            + (f" ({gid})" if gid else "")
+        )
         first = (str(output.get("evalue", "")).strip().splitlines() or [""])[0]
         out.append(f"{where}: {output.get('ename', 'Error')}: {first}"[:200])
     return out
 
 
-def format_report(path: Path, results: list[CellResult], seconds: float, note: str = "",
-                  errors: list[str] | None = None,
-                  about: dict[str, tuple[str, str]] | None = None) -> str:
+def format_report(
+    path: Path,
+    results: list[CellResult],
+    seconds: float,
+    note: str = "",
+    errors: list[str] | None = None,
+    about: dict[str, tuple[str, str]] | None = None,
+) -> str:
     """The text a learner reads: one line per test cell, messages indented (for a passing
     cell only what it passed with: error carried forward, a note), the score last.
     ``about``: grade id -> (the heading of the task the cell tests, the cell's first line)."""
@@ -125,8 +140,12 @@ def format_report(path: Path, results: list[CellResult], seconds: float, note: s
                 lines.append(f"        test: {first_line}")
             lines.extend("        " + text for text in message_lines(r.message or "no message"))
         else:
-            lines.extend("        " + text for line in (r.message or "").splitlines()
-                         if PASSING_NOTE.search(line) for text in _wrap(line, 92))
+            lines.extend(
+                "        " + text
+                for line in (r.message or "").splitlines()
+                if PASSING_NOTE.search(line)
+                for text in _wrap(line, 92)
+            )
     if errors:
         lines += ["", "Cells outside the tests that failed (fix these first):"]
         lines += [f"  {e}" for e in errors]
@@ -138,8 +157,9 @@ def format_report(path: Path, results: list[CellResult], seconds: float, note: s
     return "\n".join(lines)
 
 
-def self_check(path: Path, timeout: int = 30, course: Path | None = None,
-               sandbox: bool | None = None) -> tuple[str, float, float]:
+def self_check(
+    path: Path, timeout: int = 30, course: Path | None = None, sandbox: bool | None = None
+) -> tuple[str, float, float]:
     """Run and score one notebook with the grader's pipeline (visible tests, public seed);
     returns (report text, score, max score)."""
     from .course import find_course
@@ -149,20 +169,26 @@ def self_check(path: Path, timeout: int = 30, course: Path | None = None,
     if not path.is_file():
         raise UsageError(f"no notebook at {path} (expected the path of an .ipynb file)")
     ensure_tools_on_path()
-    result, info, nb_name, note = check_notebook(path, find_course(course, start=path),
-                                                 timeout=timeout, sandbox=sandbox)
+    result, info, nb_name, note = check_notebook(
+        path, find_course(course, start=path), timeout=timeout, sandbox=sandbox
+    )
     executed = result.executed
     tasks = task_headings(executed)
     task_of = {nbgrader_meta(c).get("grade_id"): tasks[i] for i, c in enumerate(executed.cells)}
-    about = {gid: (task_of.get(gid, ""), _first_line(source))
-             for gid, _, source in info.sources[nb_name].tests}
+    about = {
+        gid: (task_of.get(gid, ""), _first_line(source))
+        for gid, _, source in info.sources[nb_name].tests
+    }
     from .checks.integrity import closed_form_notes  # the checks: imported while the kernel ran
 
     notes = [n for n in (note, result.detail) if n]
     notes += closed_form_notes(result.flags)
     if "kernel-died" in result.flags:
-        notes.append("the kernel died (the notebook's code ended the Python process); later "
-                     "cells did not run")
-    report = format_report(path, result.cells, result.seconds, "; ".join(notes),
-                           cell_errors(executed), about)
+        notes.append(
+            "the kernel died (the notebook's code ended the Python process); later "
+            "cells did not run"
+        )
+    report = format_report(
+        path, result.cells, result.seconds, "; ".join(notes), cell_errors(executed), about
+    )
     return report, result.score, sum(c.points for c in result.cells)

@@ -73,8 +73,12 @@ def with_nbgrader_api(folder: Path, results) -> float:
                     grade.needs_manual_grade = grade.auto_score is None
                     gb.db.commit()
                 if utils.is_solution(cell):
-                    comment = gb.find_comment(cell.metadata.nbgrader["grade_id"], synth.ASSIGNMENT,
-                                              synth.ASSIGNMENT, r.student_id)
+                    comment = gb.find_comment(
+                        cell.metadata.nbgrader["grade_id"],
+                        synth.ASSIGNMENT,
+                        synth.ASSIGNMENT,
+                        r.student_id,
+                    )
                     comment.auto_comment = None
                     gb.db.commit()
             dest = folder / "autograded" / r.student_id / synth.ASSIGNMENT
@@ -88,8 +92,7 @@ def main(argv=None) -> int:
     parser.add_argument("--students", type=int, default=100)
     args = parser.parse_args(argv)
     c = synth.corpus()
-    results = [synth.result(c, f"s{i:03d}", 1.0 if i % 2 else 0.0)
-               for i in range(args.students)]
+    results = [synth.result(c, f"s{i:03d}", 1.0 if i % 2 else 0.0) for i in range(args.students)]
     with tempfile.TemporaryDirectory() as a, tempfile.TemporaryDirectory() as b:
         first, regrade = with_class_gradebook(Path(a), results)
         plain = with_nbgrader_api(Path(b), results)
@@ -97,8 +100,10 @@ def main(argv=None) -> int:
     print(f"  class gradebook, first record   {first:.4f}")
     print(f"  class gradebook, re-grade       {regrade:.4f}")
     print(f"  nbgrader API (autograde's way)  {plain:.4f}")
-    print(f"  ratio class gradebook / nbgrader: first {first / plain:.2f}, "
-          f"re-grade {regrade / plain:.2f}")
+    print(
+        f"  ratio class gradebook / nbgrader: first {first / plain:.2f}, "
+        f"re-grade {regrade / plain:.2f}"
+    )
     return 0
 
 

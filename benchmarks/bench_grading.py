@@ -52,8 +52,13 @@ FLOOR_IMPORTS = "import numpy, sympy, autograder.checks, rotations, rotations.sy
 def build_class(n: int, subs: Path) -> None:
     """``n`` students: 3 in 5 hand in the model answer, 1 in 5 the stub, 1 in 5 transposed."""
     corpus_00 = corpus()
-    kinds = [corpus_00.solved(), corpus_00.solved(), corpus_00.solved(), corpus_00.stub(),
-             corpus_00.transposed()]
+    kinds = [
+        corpus_00.solved(),
+        corpus_00.solved(),
+        corpus_00.solved(),
+        corpus_00.stub(),
+        corpus_00.transposed(),
+    ]
     for i in range(n):
         write(kinds[i % len(kinds)], subs / f"student{i:03d}", NB)
 
@@ -107,8 +112,11 @@ class CpuMeter:
             self.group.mkdir()
         except OSError:
             self.group = None
-        self.what = ("grader + kernel, cpuacct cgroup" if self.group else
-                     "the command only: no cpuacct cgroup here, the kernel is not counted")
+        self.what = (
+            "grader + kernel, cpuacct cgroup"
+            if self.group
+            else "the command only: no cpuacct cgroup here, the kernel is not counted"
+        )
 
     def run(self, cmd: list[str], **kw) -> tuple[subprocess.CompletedProcess, float, float]:
         """(process, wall seconds, CPU seconds) of ``cmd``."""
@@ -123,8 +131,7 @@ class CpuMeter:
         if self.group:
             return proc, wall, int((self.group / "cpuacct.usage").read_text()) / 1e9
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
-        return proc, wall, ((after.ru_utime - before.ru_utime)
-                            + (after.ru_stime - before.ru_stime))
+        return proc, wall, ((after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
 
     def close(self) -> None:
         if self.group:
@@ -133,11 +140,13 @@ class CpuMeter:
 
 def timed_check(notebook: Path, env: dict, meter: CpuMeter) -> tuple[float, float]:
     """(wall seconds, CPU seconds of the command and its kernel) of one ``check``."""
-    proc, wall, cpu = meter.run([sys.executable, "-m", "autograder", "check", str(notebook)],
-                                env=env, cwd=REPO)
+    proc, wall, cpu = meter.run(
+        [sys.executable, "-m", "autograder", "check", str(notebook)], env=env, cwd=REPO
+    )
     if "Score: 10 / 10" not in proc.stdout:
-        raise SystemExit(f"check of the model answer did not score 10 / 10:\n{proc.stdout}"
-                         f"{proc.stderr[-2000:]}")
+        raise SystemExit(
+            f"check of the model answer did not score 10 / 10:\n{proc.stdout}{proc.stderr[-2000:]}"
+        )
     return wall, cpu
 
 
@@ -155,13 +164,18 @@ def check_latency(tmp: Path, env: dict, n: int) -> dict[str, float]:
             loads.append(os.getloadavg()[0])
     finally:
         meter.close()
-    result = {"first": first, "first_cpu": first_cpu,
-              "median": statistics.median(w for w, _ in runs),
-              "median_cpu": statistics.median(c for _, c in runs)}
-    print(f"python -m autograder check (solved {ASSIGNMENT}): first {first:.2f} s wall "
-          f"({first_cpu:.2f} s CPU), then median of {n}: {result['median']:.2f} s wall, "
-          f"{result['median_cpu']:.2f} s CPU ({meter.what}); load average "
-          f"{min(loads):.2f}-{max(loads):.2f} (goal <= 2 s on a quiet machine)")
+    result = {
+        "first": first,
+        "first_cpu": first_cpu,
+        "median": statistics.median(w for w, _ in runs),
+        "median_cpu": statistics.median(c for _, c in runs),
+    }
+    print(
+        f"python -m autograder check (solved {ASSIGNMENT}): first {first:.2f} s wall "
+        f"({first_cpu:.2f} s CPU), then median of {n}: {result['median']:.2f} s wall, "
+        f"{result['median_cpu']:.2f} s CPU ({meter.what}); load average "
+        f"{min(loads):.2f}-{max(loads):.2f} (goal <= 2 s on a quiet machine)"
+    )
     return result
 
 
@@ -204,7 +218,7 @@ def sandbox_start_cost(n: int = 5) -> dict[str, float]:
     stops: dict[str, list[float]] = {k: [] for k in kinds}
     with tempfile.TemporaryDirectory(prefix="sandbox-bench-") as tmp:
         for i in range(n):
-            for kind in kinds[i % 3:] + kinds[:i % 3]:
+            for kind in kinds[i % 3 :] + kinds[: i % 3]:
                 scratch = Path(tmp) / f"{kind}{i}"
                 scratch.mkdir()
                 t0 = time.perf_counter()
@@ -226,10 +240,14 @@ def sandbox_start_cost(n: int = 5) -> dict[str, float]:
     total = {k: result[f"{k}_start"] + result[f"{k}_stop"] for k in kinds}
     result["sandbox_cost"] = total["sandboxed"] - total["bare"]
     result["sandbox_cost_vs_unsandboxed"] = total["sandboxed"] - total["unsandboxed"]
-    print(f"kernel start until ready / stop, median of {n}: " + "; ".join(
-        f"{k} {result[k + '_start']:.3f} s / {result[k + '_stop']:.3f} s" for k in kinds)
+    print(
+        f"kernel start until ready / stop, median of {n}: "
+        + "; ".join(
+            f"{k} {result[k + '_start']:.3f} s / {result[k + '_stop']:.3f} s" for k in kinds
+        )
         + f".  The sandbox costs {result['sandbox_cost']:+.3f} s per kernel against a bare "
-        f"kernel, {result['sandbox_cost_vs_unsandboxed']:+.3f} s against --no-sandbox")
+        f"kernel, {result['sandbox_cost_vs_unsandboxed']:+.3f} s against --no-sandbox"
+    )
     return result
 
 
@@ -242,15 +260,20 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--students", type=int, default=40)
     ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--single", action="store_true",
-                    help="also time one `nbgrader autograde` command for the whole class")
+    ap.add_argument(
+        "--single",
+        action="store_true",
+        help="also time one `nbgrader autograde` command for the whole class",
+    )
     ap.add_argument("--checks", type=int, default=5, help="repeated `check` runs to time")
     ap.add_argument("--check-only", action="store_true", help="only time `check`")
     args = ap.parse_args()
     bindir = os.path.dirname(sys.executable)
     env = {**os.environ, "PATH": bindir + os.pathsep + os.environ.get("PATH", "")}
-    print(f"{args.students} submissions of {ASSIGNMENT}; {os.cpu_count()} cores; "
-          f"load average {os.getloadavg()[0]:.2f}")
+    print(
+        f"{args.students} submissions of {ASSIGNMENT}; {os.cpu_count()} cores; "
+        f"load average {os.getloadavg()[0]:.2f}"
+    )
 
     with tempfile.TemporaryDirectory(prefix="bench-grading-") as tmp:
         tmp = Path(tmp)
@@ -261,56 +284,93 @@ def main() -> int:
         build_class(args.students, subs)
 
         # 1. the course's grader
-        ours = run([sys.executable, "-m", "autograder", "grade", ASSIGNMENT, str(subs),
-                    "--out", str(tmp / "out"), "--jobs", str(args.jobs), "--no-progress"],
-                   cwd=REPO, env=env)
+        ours = run(
+            [
+                sys.executable,
+                "-m",
+                "autograder",
+                "grade",
+                ASSIGNMENT,
+                str(subs),
+                "--out",
+                str(tmp / "out"),
+                "--jobs",
+                str(args.jobs),
+                "--no-progress",
+            ],
+            cwd=REPO,
+            env=env,
+        )
         our_scores = read_scores(tmp / "out" / "grades.csv")
-        print(f"python -m autograder grade --jobs {args.jobs}: {ours:7.1f} s "
-              f"({ours / args.students:.2f} s per student, feedback and reports included)")
+        print(
+            f"python -m autograder grade --jobs {args.jobs}: {ours:7.1f} s "
+            f"({ours / args.students:.2f} s per student, feedback and reports included)"
+        )
 
         # 2. stock nbgrader, serial, from a folder holding only its own nbgrader_config.py
         course = tmp / "course"
         shutil.copytree(REPO / "solutions" / ASSIGNMENT, course / "solutions" / ASSIGNMENT)
         for folder in sorted(subs.iterdir()):
             shutil.copytree(folder, course / "submitted" / folder.name / ASSIGNMENT)
-        (course / "nbgrader_config.py").write_text(STOCK_CONFIG.format(
-            root=str(course), db=f"sqlite:///{tmp / 'gradebook.db'}"))
+        (course / "nbgrader_config.py").write_text(
+            STOCK_CONFIG.format(root=str(course), db=f"sqlite:///{tmp / 'gradebook.db'}")
+        )
         nbg_env = {k: v for k, v in env.items() if not k.startswith("ROTATIONS_")}
         nbgrader = [sys.executable, "-m", "nbgrader"]
-        release = run(nbgrader + ["generate_assignment", ASSIGNMENT, "--force"], cwd=course,
-                      env=nbg_env)
+        release = run(
+            nbgrader + ["generate_assignment", ASSIGNMENT, "--force"], cwd=course, env=nbg_env
+        )
         serial = 0.0
         for folder in sorted(subs.iterdir()):
-            serial += run(nbgrader + ["autograde", ASSIGNMENT, f"--student={folder.name}",
-                                      "--force"], cwd=course, env=nbg_env)
+            serial += run(
+                nbgrader + ["autograde", ASSIGNMENT, f"--student={folder.name}", "--force"],
+                cwd=course,
+                env=nbg_env,
+            )
         run(nbgrader + ["export", f"--to={tmp / 'nbgrader.csv'}"], cwd=course, env=nbg_env)
         nb_scores = read_scores(tmp / "nbgrader.csv")
         baseline = release + serial
-        print(f"nbgrader generate_assignment + {args.students} x autograde --student: "
-              f"{baseline:7.1f} s ({release:.1f} s + {serial:.1f} s, "
-              f"{serial / args.students:.2f} s per student)")
-        print(f"ratio autograder / nbgrader serial: {ours / baseline:.2f} "
-              f"(goal <= 0.2: {'met' if ours <= 0.2 * baseline else 'NOT met'})")
+        print(
+            f"nbgrader generate_assignment + {args.students} x autograde --student: "
+            f"{baseline:7.1f} s ({release:.1f} s + {serial:.1f} s, "
+            f"{serial / args.students:.2f} s per student)"
+        )
+        print(
+            f"ratio autograder / nbgrader serial: {ours / baseline:.2f} "
+            f"(goal <= 0.2: {'met' if ours <= 0.2 * baseline else 'NOT met'})"
+        )
 
         if args.single:
             single = run(nbgrader + ["autograde", ASSIGNMENT, "--force"], cwd=course, env=nbg_env)
-            print(f"nbgrader autograde (one command, all students): {single:7.1f} s; "
-                  f"ratio {ours / (release + single):.2f}")
+            print(
+                f"nbgrader autograde (one command, all students): {single:7.1f} s; "
+                f"ratio {ours / (release + single):.2f}"
+            )
 
         floor = floor_per_notebook()
-        print(f"floor: kernel start + `{FLOOR_IMPORTS}`: {floor:.2f} s per notebook; "
-              f"x {args.students} / {args.jobs} jobs = {floor * args.students / args.jobs:.1f} s")
+        print(
+            f"floor: kernel start + `{FLOOR_IMPORTS}`: {floor:.2f} s per notebook; "
+            f"x {args.students} / {args.jobs} jobs = {floor * args.students / args.jobs:.1f} s"
+        )
         start = sandbox_start_cost(5)
-        print("sandbox: " + ", ".join(f"{k} {v:.3f} s" for k, v in start.items())
-              + " (per kernel; the difference is the sandbox's cost per notebook)")
+        print(
+            "sandbox: "
+            + ", ".join(f"{k} {v:.3f} s" for k, v in start.items())
+            + " (per kernel; the difference is the sandbox's cost per notebook)"
+        )
 
-        disagree = {s: (our_scores.get(s), nb_scores.get(s)) for s in nb_scores
-                    if our_scores.get(s) != nb_scores.get(s)}
+        disagree = {
+            s: (our_scores.get(s), nb_scores.get(s))
+            for s in nb_scores
+            if our_scores.get(s) != nb_scores.get(s)
+        }
         if disagree or set(our_scores) != set(nb_scores):
             print(f"scores differ (autograder, stock nbgrader): {disagree}")
         else:
-            print(f"both graders agree on all {len(nb_scores)} scores "
-                  f"(mean {statistics.fmean(nb_scores.values()):.2f})")
+            print(
+                f"both graders agree on all {len(nb_scores)} scores "
+                f"(mean {statistics.fmean(nb_scores.values()):.2f})"
+            )
     return 0
 
 

@@ -71,10 +71,13 @@ def main() -> int:
     state = Path(tempfile.mkdtemp(prefix="rotation-hub-bench-", dir="/tmp"))
     os.chmod(state, 0o755)
     students = [f"s{i:02d}{tag}" for i in range(args.students)]
-    room = Classroom(state=state, instructor=f"teach{tag}", students=students,
-                     port=free_ports(),
-                     venv=os.environ.get("ROTATIONS_HUB_VENV",
-                                         "/var/cache/rotation-course-hub/venv"))
+    room = Classroom(
+        state=state,
+        instructor=f"teach{tag}",
+        students=students,
+        port=free_ports(),
+        venv=os.environ.get("ROTATIONS_HUB_VENV", "/var/cache/rotation-course-hub/venv"),
+    )
     hub = None
     try:
         room.setup(log=lambda m: print(f"[setup] {m}"))
@@ -95,8 +98,9 @@ def main() -> int:
 
         sh(room.instructor, "nbgrader", "generate_assignment", A, "--force")
         sh(room.instructor, "nbgrader", "release_assignment", A, "--force")
-        corpus = Corpus(REPO / "solutions" / A / f"{A}.ipynb",
-                        REPO / "exercises" / A / f"{A}.ipynb")
+        corpus = Corpus(
+            REPO / "solutions" / A / f"{A}.ipynb", REPO / "exercises" / A / f"{A}.ipynb"
+        )
         kinds = [corpus.solved(), corpus.transposed(), corpus.stub()]
         import nbformat
 
@@ -138,31 +142,42 @@ def main() -> int:
         th.join()
 
         root = room.course_root
-        code = ("import json; from nbgrader.api import Gradebook\n"
-                f"gb = Gradebook('sqlite:///{root}/gradebook.db', {room.course_id!r})\n"
-                f"subs = gb.assignment_submissions({A!r})\n"
-                "print(json.dumps([[s.student.id, s.score] for s in subs])); gb.close()")
+        code = (
+            "import json; from nbgrader.api import Gradebook\n"
+            f"gb = Gradebook('sqlite:///{root}/gradebook.db', {room.course_id!r})\n"
+            f"subs = gb.assignment_submissions({A!r})\n"
+            "print(json.dumps([[s.student.id, s.score] for s in subs])); gb.close()"
+        )
         import json
 
         rows = json.loads(sh(room.instructor, "python", "-c", code).stdout)
         graded = {s: score for s, score in rows}
         notebooks = {s: root / "autograded" / s / A / f"{A}.ipynb" for s in students}
-        lag = [notebooks[s].stat().st_mtime - submitted[s] for s in students
-               if notebooks[s].exists()]
-        print(f"\n{len(students)} students, submitted within {spread:.1f} s "
-              f"({datetime.datetime.now():%Y-%m-%d %H:%M}, {os.cpu_count()} cores)")
-        print(f"collected and graded: {len(graded)} of {len(students)} "
-              f"(gradebook rows {len(rows)}, each student once: {len(rows) == len(set(graded))}),"
-              f" lost: {len(set(students) - set(graded))}")
+        lag = [
+            notebooks[s].stat().st_mtime - submitted[s] for s in students if notebooks[s].exists()
+        ]
+        print(
+            f"\n{len(students)} students, submitted within {spread:.1f} s "
+            f"({datetime.datetime.now():%Y-%m-%d %H:%M}, {os.cpu_count()} cores)"
+        )
+        print(
+            f"collected and graded: {len(graded)} of {len(students)} "
+            f"(gradebook rows {len(rows)}, each student once: {len(rows) == len(set(graded))}),"
+            f" lost: {len(set(students) - set(graded))}"
+        )
         print(f"scores: {sorted(graded.values())}")
-        print(f"one press (collect + autograde of the class): {graded_wall:.1f} s, "
-              f"{graded_wall / len(students):.2f} s per student")
+        print(
+            f"one press (collect + autograde of the class): {graded_wall:.1f} s, "
+            f"{graded_wall / len(students):.2f} s per student"
+        )
         print(f"submit -> graded: median {statistics.median(lag):.1f} s, max {max(lag):.1f} s")
-        print(f"hub login page: idle median {1000 * statistics.median(idle):.0f} ms, "
-              f"p95 {1000 * p95(idle):.0f} ms ({len(idle)} requests); while grading median "
-              f"{1000 * statistics.median(busy):.0f} ms, p95 {1000 * p95(busy):.0f} ms "
-              f"({len(busy)} requests, {sum(x == float('inf') for x in busy)} failed); "
-              f"ratio of medians {statistics.median(busy) / statistics.median(idle):.2f}")
+        print(
+            f"hub login page: idle median {1000 * statistics.median(idle):.0f} ms, "
+            f"p95 {1000 * p95(idle):.0f} ms ({len(idle)} requests); while grading median "
+            f"{1000 * statistics.median(busy):.0f} ms, p95 {1000 * p95(busy):.0f} ms "
+            f"({len(busy)} requests, {sum(x == float('inf') for x in busy)} failed); "
+            f"ratio of medians {statistics.median(busy) / statistics.median(idle):.2f}"
+        )
     finally:
         room.teardown(hub)
     return 0

@@ -43,12 +43,16 @@ import nbformat
 
 REPO = Path(__file__).resolve().parents[1]
 COURSE = REPO / "course"
-PEER = ("%matplotlib inline\nimport numpy as np\nimport sympy as sp\n"
-        "from ipywidgets import interact\nimport rotations as rot\n"
-        "from rotations import symbolic as sym\nfrom lectures import figures\n"
-        "figures.notebook_figures()")
-IMPORTS = ("import numpy, sympy, ipywidgets, matplotlib_inline.backend_inline, rotations, "
-           "rotations.symbolic, lectures.figures")
+PEER = (
+    "%matplotlib inline\nimport numpy as np\nimport sympy as sp\n"
+    "from ipywidgets import interact\nimport rotations as rot\n"
+    "from rotations import symbolic as sym\nfrom lectures import figures\n"
+    "figures.notebook_figures()"
+)
+IMPORTS = (
+    "import numpy, sympy, ipywidgets, matplotlib_inline.backend_inline, rotations, "
+    "rotations.symbolic, lectures.figures"
+)
 
 
 def _stamp(text: str) -> float:
@@ -72,8 +76,9 @@ _bench_on("post_run_cell", lambda *a: _bench_cpu.append(_bench_time.process_time
 CPU_REPORT = "import json as _bench_json; print(_bench_json.dumps(_bench_cpu))"
 
 
-def execute(nb, course: Path = COURSE, env: dict | None = None
-            ) -> tuple[float, list[tuple[int, float, float, str]]]:
+def execute(
+    nb, course: Path = COURSE, env: dict | None = None
+) -> tuple[float, list[tuple[int, float, float, str]]]:
     """Run ``nb`` in a fresh kernel started in ``course`` (with the environment ``env``);
     (wall seconds incl. kernel start, [(cell, wall s, CPU s, first line)] for its code cells)."""
     import json
@@ -82,10 +87,18 @@ def execute(nb, course: Path = COURSE, env: dict | None = None
 
     code = [i for i, cell in enumerate(nb.cells) if cell.cell_type == "code"]
     run = nbformat.from_dict(nb)
-    run.cells = ([nbformat.v4.new_code_cell(CPU_SETUP)] + list(nb.cells)
-                 + [nbformat.v4.new_code_cell(CPU_REPORT)])
-    client = NotebookClient(run, timeout=300, kernel_name="python3", record_timing=True,
-                            resources={"metadata": {"path": str(course)}})
+    run.cells = (
+        [nbformat.v4.new_code_cell(CPU_SETUP)]
+        + list(nb.cells)
+        + [nbformat.v4.new_code_cell(CPU_REPORT)]
+    )
+    client = NotebookClient(
+        run,
+        timeout=300,
+        kernel_name="python3",
+        record_timing=True,
+        resources={"metadata": {"path": str(course)}},
+    )
     start = time.perf_counter()
     client.execute(**({} if env is None else {"env": env}))
     wall = time.perf_counter() - start
@@ -104,8 +117,13 @@ def execute(nb, course: Path = COURSE, env: dict | None = None
 
 def heaviest_imports(n: int = 6) -> list[tuple[float, str]]:
     """The ``n`` modules whose import (with their own imports) takes longest, in seconds."""
-    proc = subprocess.run([sys.executable, "-X", "importtime", "-c", IMPORTS],
-                          capture_output=True, text=True, cwd=COURSE, check=True)
+    proc = subprocess.run(
+        [sys.executable, "-X", "importtime", "-c", IMPORTS],
+        capture_output=True,
+        text=True,
+        cwd=COURSE,
+        check=True,
+    )
     rows = []
     for line in proc.stderr.splitlines():
         m = re.match(r"import time:\s+\d+ \|\s+(\d+) \|( *)(\S+)", line)
@@ -117,23 +135,30 @@ def heaviest_imports(n: int = 6) -> list[tuple[float, str]]:
 def export_revision(rev: str, into: Path) -> dict:
     """The lectures and the packages they run as they are at ``rev``, written under ``into``;
     the environment of a kernel that imports them (``into`` first on its path)."""
-    archive = subprocess.run(["git", "archive", rev, "course", "lectures", "rotations"],
-                             cwd=REPO, capture_output=True, check=True).stdout
+    archive = subprocess.run(
+        ["git", "archive", rev, "course", "lectures", "rotations"],
+        cwd=REPO,
+        capture_output=True,
+        check=True,
+    ).stdout
     with tempfile.TemporaryFile() as fh:
         fh.write(archive)
         fh.seek(0)
         with tarfile.open(fileobj=fh) as tar:
             tar.extractall(into, filter="data")
     env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join([str(into)] + ([env["PYTHONPATH"]]
-                                                       if env.get("PYTHONPATH") else []))
+    env["PYTHONPATH"] = os.pathsep.join(
+        [str(into)] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else [])
+    )
     return env
 
 
 def _row(name, cells, wall, floor):
     seconds, cpu = sum(c[1] for c in cells), sum(c[2] for c in cells)
-    print(f"{name:32s} {seconds:8.2f} {cpu:6.2f} {seconds / floor:7.1f} {wall:7.2f} "
-          f"{os.getloadavg()[0]:5.1f}")
+    print(
+        f"{name:32s} {seconds:8.2f} {cpu:6.2f} {seconds / floor:7.1f} {wall:7.2f} "
+        f"{os.getloadavg()[0]:5.1f}"
+    )
     return seconds, cpu
 
 
@@ -141,28 +166,43 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("lectures", nargs="*", help="lecture names (default: all of course/)")
     ap.add_argument("--slowest", type=int, default=4, help="slowest cells shown per lecture")
-    ap.add_argument("--save", type=Path, default=None,
-                    help="write each executed lecture there (to read its output, look at figures)")
-    ap.add_argument("--against", metavar="REV", default=None,
-                    help="also run each lecture as it is at this git revision, just before")
+    ap.add_argument(
+        "--save",
+        type=Path,
+        default=None,
+        help="write each executed lecture there (to read its output, look at figures)",
+    )
+    ap.add_argument(
+        "--against",
+        metavar="REV",
+        default=None,
+        help="also run each lecture as it is at this git revision, just before",
+    )
     args = ap.parse_args()
     # the venv's own font cache, as the Makefile's test target (a shared one may lack fonts)
     os.environ.setdefault("MPLCONFIGDIR", str(REPO / ".venv" / "mplconfig"))
     names = args.lectures or sorted(p.stem for p in COURSE.glob("*.ipynb"))
 
     peer = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(PEER)])
-    peer.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3",
-                                   "language": "python"}
+    peer.metadata["kernelspec"] = {
+        "name": "python3",
+        "display_name": "Python 3",
+        "language": "python",
+    }
     _, peer_cells = execute(peer)
     floor = peer_cells[0][1]
-    print(f"peer: the imports of a lecture's first cell, in a fresh kernel: {floor:.2f} s "
-          f"(CPU {peer_cells[0][2]:.2f} s), load average {os.getloadavg()[0]:.1f}")
+    print(
+        f"peer: the imports of a lecture's first cell, in a fresh kernel: {floor:.2f} s "
+        f"(CPU {peer_cells[0][2]:.2f} s), load average {os.getloadavg()[0]:.1f}"
+    )
     print("  heaviest imports (plain interpreter, cumulative):")
     for seconds, module in heaviest_imports():
         print(f"    {seconds:6.2f} s  {module.strip()}")
     print()
-    print(f"{'lecture':32s} {'cells s':>8s} {'CPU s':>6s} {'x peer':>7s} {'wall s':>7s} "
-          f"{'load':>5s}  slowest cells (wall, CPU)")
+    print(
+        f"{'lecture':32s} {'cells s':>8s} {'CPU s':>6s} {'x peer':>7s} {'wall s':>7s} "
+        f"{'load':>5s}  slowest cells (wall, CPU)"
+    )
     total = total_cpu = base_total = base_cpu = 0.0
     with tempfile.TemporaryDirectory() as tmp:
         base_env = None if args.against is None else export_revision(args.against, Path(tmp))
@@ -170,10 +210,12 @@ def main() -> None:
             nb = nbformat.read(COURSE / f"{name}.ipynb", as_version=4)
             base_file = Path(tmp) / "course" / f"{name}.ipynb"
             if base_env is not None and base_file.exists():
-                base_wall, base_cells = execute(nbformat.read(base_file, as_version=4),
-                                                course=base_file.parent, env=base_env)
-                base_s, base_c = _row(f"{name[:24]} @{args.against[:7]}", base_cells,
-                                      base_wall, floor)
+                base_wall, base_cells = execute(
+                    nbformat.read(base_file, as_version=4), course=base_file.parent, env=base_env
+                )
+                base_s, base_c = _row(
+                    f"{name[:24]} @{args.against[:7]}", base_cells, base_wall, floor
+                )
                 base_total += base_s
                 base_cpu += base_c
             wall, cells = execute(nb)
@@ -184,8 +226,10 @@ def main() -> None:
             total += seconds
             total_cpu += cpu
             if base_env is not None and base_file.exists():
-                print(f"{'':34s} against {args.against[:7]}: cell time x{seconds / base_s:.2f}, "
-                      f"CPU x{cpu / base_c:.2f}")
+                print(
+                    f"{'':34s} against {args.against[:7]}: cell time x{seconds / base_s:.2f}, "
+                    f"CPU x{cpu / base_c:.2f}"
+                )
             slow = sorted(cells, key=lambda c: -c[1])[: args.slowest]
             for i, s, c, first in slow:
                 print(f"{'':34s} cell {i:3d} {s:6.2f} s {c:6.2f} s  {first}")

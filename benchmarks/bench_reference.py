@@ -110,36 +110,54 @@ def cases(n: int, seed: int = 0):
         return axis_angle[:, :3] * axis_angle[:, 3:]
 
     return [
-        ("quaternion -> matrix",
-         lambda: matrix_from_quaternion(q),
-         lambda: Rotation.from_quat(q).as_matrix(),
-         lambda: pt3d.matrices_from_quaternions(q_wxyz),
-         max_diff, max_diff),
-        ("matrix -> quaternion",
-         lambda: quaternion_from_matrix(R),
-         lambda: Rotation.from_matrix(R).as_quat(),
-         lambda: pt3d.quaternions_from_matrices(R),
-         max_diff_quaternions, lambda a, c: max_diff_quaternions(a, xyzw(c))),
-        ("matrix -> euler zyz moving",
-         lambda: euler_from_matrix(R, "zyz", "moving"),
-         lambda: Rotation.from_matrix(R).as_euler("ZYZ"),
-         None,  # pytransform3d converts one matrix at a time
-         euler_diff, None),
-        ("euler zyz moving -> matrix",
-         lambda: matrix_from_euler(zyz, "zyz", "moving"),
-         lambda: Rotation.from_euler("ZYZ", zyz).as_matrix(),
-         lambda: pt3d.active_matrices_from_intrinsic_euler_angles(2, 1, 2, zyz),
-         max_diff, max_diff),
-        ("log_so3 (matrix -> rotvec)",
-         lambda: log_so3(R),
-         lambda: Rotation.from_matrix(R).as_rotvec(),
-         lambda: pt3d.axis_angles_from_matrices(R),
-         max_diff_rotvecs, lambda a, c: max_diff_rotvecs(a, rotvec(c))),
-        ("exp_so3 (rotvec -> matrix)",
-         lambda: exp_so3(w),
-         lambda: Rotation.from_rotvec(w).as_matrix(),
-         lambda: pt3d.matrices_from_compact_axis_angles(w),
-         max_diff, max_diff),
+        (
+            "quaternion -> matrix",
+            lambda: matrix_from_quaternion(q),
+            lambda: Rotation.from_quat(q).as_matrix(),
+            lambda: pt3d.matrices_from_quaternions(q_wxyz),
+            max_diff,
+            max_diff,
+        ),
+        (
+            "matrix -> quaternion",
+            lambda: quaternion_from_matrix(R),
+            lambda: Rotation.from_matrix(R).as_quat(),
+            lambda: pt3d.quaternions_from_matrices(R),
+            max_diff_quaternions,
+            lambda a, c: max_diff_quaternions(a, xyzw(c)),
+        ),
+        (
+            "matrix -> euler zyz moving",
+            lambda: euler_from_matrix(R, "zyz", "moving"),
+            lambda: Rotation.from_matrix(R).as_euler("ZYZ"),
+            None,  # pytransform3d converts one matrix at a time
+            euler_diff,
+            None,
+        ),
+        (
+            "euler zyz moving -> matrix",
+            lambda: matrix_from_euler(zyz, "zyz", "moving"),
+            lambda: Rotation.from_euler("ZYZ", zyz).as_matrix(),
+            lambda: pt3d.active_matrices_from_intrinsic_euler_angles(2, 1, 2, zyz),
+            max_diff,
+            max_diff,
+        ),
+        (
+            "log_so3 (matrix -> rotvec)",
+            lambda: log_so3(R),
+            lambda: Rotation.from_matrix(R).as_rotvec(),
+            lambda: pt3d.axis_angles_from_matrices(R),
+            max_diff_rotvecs,
+            lambda a, c: max_diff_rotvecs(a, rotvec(c)),
+        ),
+        (
+            "exp_so3 (rotvec -> matrix)",
+            lambda: exp_so3(w),
+            lambda: Rotation.from_rotvec(w).as_matrix(),
+            lambda: pt3d.matrices_from_compact_axis_angles(w),
+            max_diff,
+            max_diff,
+        ),
     ]
 
 
@@ -154,11 +172,18 @@ def table(title, sizes, rows, cell) -> None:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("-n", type=int, action="append",
-                        help="batch size (repeatable); default the sweep 1e3 1e4 1e5 3e5 1e6")
-    parser.add_argument("--repeat", type=int, default=5,
-                        help="calls per timing at 10^6 (5); smaller batches get proportionally "
-                             "more, up to 100x")
+    parser.add_argument(
+        "-n",
+        type=int,
+        action="append",
+        help="batch size (repeatable); default the sweep 1e3 1e4 1e5 3e5 1e6",
+    )
+    parser.add_argument(
+        "--repeat",
+        type=int,
+        default=5,
+        help="calls per timing at 10^6 (5); smaller batches get proportionally more, up to 100x",
+    )
     args = parser.parse_args(argv)
     sizes = tuple(args.n) if args.n else SIZES
 
@@ -166,12 +191,16 @@ def main(argv=None) -> int:
     import scipy
 
     env = {k: os.environ.get(k, "unset") for k in ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE")}
-    print(f"numpy {np.__version__}, scipy {scipy.__version__}, pytransform3d "
-          f"{pytransform3d.__version__}; OpenBLAS core {openblas_core()}; "
-          f"{', '.join(f'{k}={v}' for k, v in env.items())}; "
-          f"load average {os.getloadavg()[0]:.2f}")
-    print("ratio = best time ours / best time of the peer (median ratio in brackets); "
-          "below 1: ours is faster")
+    print(
+        f"numpy {np.__version__}, scipy {scipy.__version__}, pytransform3d "
+        f"{pytransform3d.__version__}; OpenBLAS core {openblas_core()}; "
+        f"{', '.join(f'{k}={v}' for k, v in env.items())}; "
+        f"load average {os.getloadavg()[0]:.2f}"
+    )
+    print(
+        "ratio = best time ours / best time of the peer (median ratio in brackets); "
+        "below 1: ours is faster"
+    )
     results = {}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", GimbalLockWarning)  # random data: locks are measure zero
@@ -182,13 +211,20 @@ def main(argv=None) -> int:
                 for call in calls:
                     call()  # warm up (first-touch of caches, lazy imports)
                 times, out = timings(calls, samples)
-                entry = {"n": n, "scipy ns": min(times[1]) / n * 1e9,
-                         "scipy": (min(times[0]) / min(times[1]),
-                                   statistics.median(times[0]) / statistics.median(times[1])),
-                         "diff scipy": compare(out[0], out[1])}
+                entry = {
+                    "n": n,
+                    "scipy ns": min(times[1]) / n * 1e9,
+                    "scipy": (
+                        min(times[0]) / min(times[1]),
+                        statistics.median(times[0]) / statistics.median(times[1]),
+                    ),
+                    "diff scipy": compare(out[0], out[1]),
+                }
                 if peer:
-                    entry["pt3d"] = (min(times[0]) / min(times[2]),
-                                     statistics.median(times[0]) / statistics.median(times[2]))
+                    entry["pt3d"] = (
+                        min(times[0]) / min(times[2]),
+                        statistics.median(times[0]) / statistics.median(times[2]),
+                    )
                     entry["diff pt3d"] = compare_peer(out[0], out[2])
                 results.setdefault(name, []).append(entry)
 
@@ -198,27 +234,38 @@ def main(argv=None) -> int:
                 return f"{'-':>17}"
             best, median = entry[key]
             return f"{best:>9.2f} ({median:4.2f})"
+
         return cell
 
     table("against scipy", sizes, results, ratio("scipy"))
     columns = list(zip(*results.values(), strict=True))  # one per batch size
-    print(f"{'  scipy ns per rotation (min)':<28}" + "".join(
-        f"{min(e['scipy ns'] for e in column):>17.1f}" for column in columns))
-    print(f"{'  max |ours - scipy|':<28}" + "".join(
-        f"{max(e['diff scipy'] for e in column):>17.1e}" for column in columns))
+    print(
+        f"{'  scipy ns per rotation (min)':<28}"
+        + "".join(f"{min(e['scipy ns'] for e in column):>17.1f}" for column in columns)
+    )
+    print(
+        f"{'  max |ours - scipy|':<28}"
+        + "".join(f"{max(e['diff scipy'] for e in column):>17.1e}" for column in columns)
+    )
     print()
     table("against pytransform3d", sizes, results, ratio("pt3d"))
-    print(f"{'  max |ours - pytransform3d|':<28}" + "".join(
-        f"{max(e.get('diff pt3d', 0.0) for e in column):>17.1e}" for column in columns))
+    print(
+        f"{'  max |ours - pytransform3d|':<28}"
+        + "".join(f"{max(e.get('diff pt3d', 0.0) for e in column):>17.1e}" for column in columns)
+    )
     print()
     entries = [e for row in results.values() for e in row]
     worst_pt3d = max(e["pt3d"][0] for e in entries if "pt3d" in e)
     largest = max(sizes)
     worst_scipy = max(e["scipy"][0] for e in entries if e["n"] == largest)
-    print(f"worst ratio against pytransform3d: {worst_pt3d:.2f} "
-          f"({'met' if worst_pt3d <= 1 else 'NOT met'}: not slower than pytransform3d)")
-    print(f"worst ratio against scipy at {largest:,}: {worst_scipy:.2f} "
-          f"({'met' if worst_scipy <= 2 else 'NOT met'}: within 2x of scipy)")
+    print(
+        f"worst ratio against pytransform3d: {worst_pt3d:.2f} "
+        f"({'met' if worst_pt3d <= 1 else 'NOT met'}: not slower than pytransform3d)"
+    )
+    print(
+        f"worst ratio against scipy at {largest:,}: {worst_scipy:.2f} "
+        f"({'met' if worst_scipy <= 2 else 'NOT met'}: within 2x of scipy)"
+    )
     return 0
 
 

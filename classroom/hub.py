@@ -57,17 +57,29 @@ STATE_ENV = "ROTATIONS_HUB_STATE"
 COURSE_FOLDER = "rotation-course"
 SEED_FILE = ".hidden-seed"
 #: What of the repository the shared venv's course package is installed from (no solutions).
-COURSE_SRC = ("rotations", "autograder", "lectures", "nbgrader_config.py", "pyproject.toml",
-              "README.md", "LICENSE")
+COURSE_SRC = (
+    "rotations",
+    "autograder",
+    "lectures",
+    "nbgrader_config.py",
+    "pyproject.toml",
+    "README.md",
+    "LICENSE",
+)
 #: Files whose change means the shared venv is rebuilt.
 VENV_INPUTS = ("pyproject.toml", "constraints.txt")
 IGNORE = shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info", "*.so", "build")
 
 #: Lab plugins and server extensions of nbgrader that only the instructor gets.
-INSTRUCTOR_ONLY_LAB = ("@jupyter/nbgrader:formgrader", "@jupyter/nbgrader:create-assignment",
-                       "@jupyter/nbgrader:course-list")
-INSTRUCTOR_ONLY_SERVER = ("nbgrader.server_extensions.formgrader",
-                          "nbgrader.server_extensions.course_list")
+INSTRUCTOR_ONLY_LAB = (
+    "@jupyter/nbgrader:formgrader",
+    "@jupyter/nbgrader:create-assignment",
+    "@jupyter/nbgrader:course-list",
+)
+INSTRUCTOR_ONLY_SERVER = (
+    "nbgrader.server_extensions.formgrader",
+    "nbgrader.server_extensions.course_list",
+)
 
 
 class ClassroomError(RuntimeError):
@@ -78,8 +90,10 @@ def run(cmd: list[str], **kw) -> subprocess.CompletedProcess:
     """Run ``cmd``; on failure a ClassroomError with its output."""
     proc = subprocess.run(cmd, capture_output=True, text=True, **kw)
     if proc.returncode != 0:
-        raise ClassroomError(f"{' '.join(map(str, cmd))} failed ({proc.returncode}):\n"
-                             f"{proc.stdout[-2000:]}{proc.stderr[-2000:]}")
+        raise ClassroomError(
+            f"{' '.join(map(str, cmd))} failed ({proc.returncode}):\n"
+            f"{proc.stdout[-2000:]}{proc.stderr[-2000:]}"
+        )
     return proc
 
 
@@ -99,11 +113,15 @@ def closed_folders(path: str) -> list[Path]:
 def what_is_missing() -> str | None:
     """Why a hub cannot run on this machine (with the install hint), or None."""
     if os.geteuid() != 0:
-        return ("the hub runs each user's server as that Linux user and creates the accounts: "
-                "run it as root (sudo make hub)")
-    for tool, hint in (("useradd", "apt-get install passwd"),
-                       ("runuser", "apt-get install util-linux"),
-                       ("node", "apt-get install nodejs npm")):
+        return (
+            "the hub runs each user's server as that Linux user and creates the accounts: "
+            "run it as root (sudo make hub)"
+        )
+    for tool, hint in (
+        ("useradd", "apt-get install passwd"),
+        ("runuser", "apt-get install util-linux"),
+        ("node", "apt-get install nodejs npm"),
+    ):
         if shutil.which(tool) is None:
             return f"{tool} is not installed ({hint})"
     if not PROXY.exists() and shutil.which("npm") is None:
@@ -255,8 +273,10 @@ class Classroom:
         self.make_course()
         self.write_configs()
         self.save()
-        log(f"classroom ready in {self.state}: instructor {self.instructor}, "
-            f"students {', '.join(self.students)}")
+        log(
+            f"classroom ready in {self.state}: instructor {self.instructor}, "
+            f"students {', '.join(self.students)}"
+        )
         return self
 
     def make_accounts(self, log=print) -> None:
@@ -283,17 +303,32 @@ class Classroom:
             log(f"building the course's venv for every account in {self.venv} (a few minutes)")
             if not (self.venv / "bin" / "python").exists():
                 run([base_python(), "-m", "venv", str(self.venv)])
-            pip = [str(self.venv / "bin" / "python"), "-m", "pip", "install", "--quiet",
-                   "--disable-pip-version-check", "-c", str(self.repo / "constraints.txt")]
+            pip = [
+                str(self.venv / "bin" / "python"),
+                "-m",
+                "pip",
+                "install",
+                "--quiet",
+                "--disable-pip-version-check",
+                "-c",
+                str(self.repo / "constraints.txt"),
+            ]
             run(pip + ["pip"])
             run(pip + ["-e", f"{src}[course]"])
             stamp.write_text(want)
         # JupyterLab's defaults for every account: no news or update checks on the internet
         settings = self.venv / "share" / "jupyter" / "lab" / "settings"
         settings.mkdir(parents=True, exist_ok=True)
-        (settings / "overrides.json").write_text(json.dumps(
-            {"@jupyterlab/apputils-extension:notification": {"fetchNews": "false",
-                                                             "checkForUpdates": False}}))
+        (settings / "overrides.json").write_text(
+            json.dumps(
+                {
+                    "@jupyterlab/apputils-extension:notification": {
+                        "fetchNews": "false",
+                        "checkForUpdates": False,
+                    }
+                }
+            )
+        )
         for tree in (self.venv, src):
             run(["chmod", "-R", "a+rX", str(tree)])
         # Every account runs this interpreter: a folder above it that they cannot enter (a
@@ -303,8 +338,10 @@ class Classroom:
             mode = os.stat(folder).st_mode & 0o7777
             self.opened.setdefault(str(folder), mode)
             os.chmod(folder, mode | 0o001)
-            log(f"{folder}: opened for passing through (o+x) so every account can run "
-                f"{base_python()}")
+            log(
+                f"{folder}: opened for passing through (o+x) so every account can run "
+                f"{base_python()}"
+            )
         for parent in (self.venv.parent,):
             os.chmod(parent, os.stat(parent).st_mode | 0o055)
 
@@ -313,11 +350,16 @@ class Classroom:
         ex.mkdir(parents=True, exist_ok=True)
         os.chmod(ex, 0o1777)  # nbgrader wants 0777 (it re-checks); sticky: none renames another's
         course = ex / self.course_id
-        for path, mode in ((course, 0o755), (course / "outbound", 0o755),
-                           (course / "inbound", 0o3733), (course / "feedback", 0o711)):
+        for path, mode in (
+            (course, 0o755),
+            (course / "outbound", 0o755),
+            (course / "inbound", 0o3733),
+            (course / "feedback", 0o711),
+        ):
             path.mkdir(exist_ok=True)
-            os.chown(path, pwd.getpwnam(self.instructor).pw_uid,
-                     pwd.getpwnam(self.instructor).pw_gid)
+            os.chown(
+                path, pwd.getpwnam(self.instructor).pw_uid, pwd.getpwnam(self.instructor).pw_gid
+            )
             os.chmod(path, mode)
 
     def make_course(self) -> None:
@@ -344,16 +386,26 @@ class Classroom:
                 'c.ExchangeFactory.submit = "autograder.nbgrader.exchange.PrivateSubmit"',
             ]
             if role == "instructor":
-                lines += [f"c.CourseDirectory.root = {str(self.course_root)!r}",
-                          'c.ExchangeFactory.collect = '
-                          '"autograder.nbgrader.exchange.OwnerCheckedCollect"']
+                lines += [
+                    f"c.CourseDirectory.root = {str(self.course_root)!r}",
+                    "c.ExchangeFactory.collect = "
+                    '"autograder.nbgrader.exchange.OwnerCheckedCollect"',
+                ]
             (d / "nbgrader_config.py").write_text("\n".join(lines) + "\n")
             off = role != "instructor"
-            (d / "jupyter_server_config.json").write_text(json.dumps({"ServerApp": {
-                "jpserver_extensions": {ext: not off for ext in INSTRUCTOR_ONLY_SERVER}}},
-                indent=1))
-            (d / "labconfig" / "page_config.json").write_text(json.dumps(
-                {"disabledExtensions": {p: off for p in INSTRUCTOR_ONLY_LAB}}, indent=1))
+            (d / "jupyter_server_config.json").write_text(
+                json.dumps(
+                    {
+                        "ServerApp": {
+                            "jpserver_extensions": {ext: not off for ext in INSTRUCTOR_ONLY_SERVER}
+                        }
+                    },
+                    indent=1,
+                )
+            )
+            (d / "labconfig" / "page_config.json").write_text(
+                json.dumps({"disabledExtensions": {p: off for p in INSTRUCTOR_ONLY_LAB}}, indent=1)
+            )
             run(["chmod", "-R", "a+rX", str(self.state / "jupyter")])
 
     def environment(self, user: str) -> dict[str, str]:
@@ -374,11 +426,23 @@ class Classroom:
         server gets (``runuser``; nothing else of root's environment passes). The environment
         goes to the process itself, never on a command line (which every account can read)."""
         home = home_of(user)
-        env = {"HOME": str(home), "USER": user, "LOGNAME": user, "SHELL": "/bin/bash",
-               "LANG": "C.UTF-8", **self.environment(user)}
+        env = {
+            "HOME": str(home),
+            "USER": user,
+            "LOGNAME": user,
+            "SHELL": "/bin/bash",
+            "LANG": "C.UTF-8",
+            **self.environment(user),
+        }
         runuser = shutil.which("runuser") or "/usr/sbin/runuser"
-        return subprocess.run([runuser, "-u", user, "--", *cmd], cwd=home, env=env,
-                              capture_output=True, text=True, **kw)
+        return subprocess.run(
+            [runuser, "-u", user, "--", *cmd],
+            cwd=home,
+            env=env,
+            capture_output=True,
+            text=True,
+            **kw,
+        )
 
     # --- running --------------------------------------------------------------------------
     def hub_command(self) -> list[str]:
@@ -388,8 +452,14 @@ class Classroom:
         """JupyterHub in its own session (stop() ends it and everything it started)."""
         env = dict(os.environ, **{STATE_ENV: str(self.state)})
         out = open(log_path, "w") if log_path else None
-        return subprocess.Popen(self.hub_command(), cwd=self.state, env=env, stdout=out,
-                                stderr=subprocess.STDOUT, start_new_session=True)
+        return subprocess.Popen(
+            self.hub_command(),
+            cwd=self.state,
+            env=env,
+            stdout=out,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+        )
 
     def teardown(self, hub: subprocess.Popen | None = None, keep_venv: bool = True) -> None:
         """Stop the hub, end the class's processes, remove the accounts made and STATE."""
@@ -453,8 +523,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("command", choices=("setup", "start", "teardown"))
     p.add_argument("--state", type=Path, default=Path(os.environ.get(STATE_ENV, DEFAULT_STATE)))
     p.add_argument("--instructor", default="instructor")
-    p.add_argument("--students", default="student1,student2",
-                   help="comma-separated login names (default: student1,student2)")
+    p.add_argument(
+        "--students",
+        default="student1,student2",
+        help="comma-separated login names (default: student1,student2)",
+    )
     p.add_argument("--port", type=int, default=8000)
     args = p.parse_args(argv)
     try:
@@ -465,13 +538,20 @@ def main(argv: list[str] | None = None) -> int:
             room = Classroom.load(args.state)
             room.port = args.port
         else:
-            room = Classroom(state=args.state, instructor=args.instructor,
-                             students=[s for s in args.students.split(",") if s], port=args.port)
+            room = Classroom(
+                state=args.state,
+                instructor=args.instructor,
+                students=[s for s in args.students.split(",") if s],
+                port=args.port,
+            )
         room.setup()
         if args.command == "start":
-            print(f"JupyterHub on {room.url} (demo logins, not for production, see the README):\n"
-                  f"  instructor {room.instructor}, password {room.admin_password}\n"
-                  f"  students {', '.join(room.students)}, password {room.password}", flush=True)
+            print(
+                f"JupyterHub on {room.url} (demo logins, not for production, see the README):\n"
+                f"  instructor {room.instructor}, password {room.admin_password}\n"
+                f"  students {', '.join(room.students)}, password {room.password}",
+                flush=True,
+            )
             env = dict(os.environ, **{STATE_ENV: str(room.state)})
             os.chdir(room.state)
             os.execve(room.hub_command()[0], room.hub_command(), env)

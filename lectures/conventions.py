@@ -26,8 +26,9 @@ def product_latex(axes: str, frame: str) -> str:
 
 def middle_entry(M, middle):
     """``((i, j), M[i, j])``: the first entry of ``M`` whose only symbol is ``middle``."""
-    return next(((i, j), M[i, j]) for i in range(3) for j in range(3)
-                if M[i, j].free_symbols == {middle})
+    return next(
+        ((i, j), M[i, j]) for i in range(3) for j in range(3) if M[i, j].free_symbols == {middle}
+    )
 
 
 @functools.cache
@@ -52,6 +53,8 @@ def _warns(axes, frame, middle) -> bool:
 def warns_only_at(axes: str, frame: str, singular) -> bool:
     """True when ``rotations.euler_from_matrix`` warns of gimbal lock at every middle angle of
     ``singular`` and not 0.3 rad inside the range from it."""
-    return all(_warns(axes, frame, float(s))
-               and not _warns(axes, frame, float(s) + (0.3 if s < 1 else -0.3))
-               for s in singular)
+    return all(
+        _warns(axes, frame, float(s))
+        and not _warns(axes, frame, float(s) + (0.3 if s < 1 else -0.3))
+        for s in singular
+    )

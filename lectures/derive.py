@@ -22,8 +22,10 @@ def cos_sin(angles):
     and the substitution ``{cos(angle_i): c_i, sin(angle_i): s_i}``."""
     n = len(angles)
     c, s = sp.symbols(f"c1:{n + 1}"), sp.symbols(f"s1:{n + 1}")
-    to_cs = {**{sp.cos(t): ci for t, ci in zip(angles, c, strict=True)},
-             **{sp.sin(t): si for t, si in zip(angles, s, strict=True)}}
+    to_cs = {
+        **{sp.cos(t): ci for t, ci in zip(angles, c, strict=True)},
+        **{sp.sin(t): si for t, si in zip(angles, s, strict=True)},
+    }
     return c, s, to_cs
 
 

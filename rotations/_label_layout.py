@@ -15,8 +15,9 @@ def _to_screen(ax, points, M=None):
     from mpl_toolkits.mplot3d import proj3d
 
     pts = np.asarray(points, dtype=float).reshape(-1, 3)
-    x, y, _ = proj3d.proj_transform(pts[:, 0], pts[:, 1], pts[:, 2],
-                                    ax.get_proj() if M is None else M)
+    x, y, _ = proj3d.proj_transform(
+        pts[:, 0], pts[:, 1], pts[:, 2], ax.get_proj() if M is None else M
+    )
     return np.asarray(ax.transData.transform(np.column_stack([x, y])), dtype=float)
 
 
@@ -37,8 +38,7 @@ def _obstacles(ax, M):
         if not artist.get_visible() or (alpha is not None and alpha < _FAINT):
             continue
         if isinstance(artist, Line3D):
-            found = [np.column_stack([np.asarray(c, dtype=float)
-                                      for c in artist.get_data_3d()])]
+            found = [np.column_stack([np.asarray(c, dtype=float) for c in artist.get_data_3d()])]
             width = artist.get_linewidth()
         elif isinstance(artist, Line3DCollection):
             found = [np.asarray(sg, dtype=float) for sg in getattr(artist, "_segments3d", [])]
@@ -70,8 +70,12 @@ def _box_hits(box, P, Q, half, pad):
     d = Q - P
     t0, t1 = np.zeros(len(P)), np.ones(len(P))
     ok = np.ones(len(P), dtype=bool)
-    for pk, qk in ((-d[:, 0], P[:, 0] - x0), (d[:, 0], x1 - P[:, 0]),
-                   (-d[:, 1], P[:, 1] - y0), (d[:, 1], y1 - P[:, 1])):
+    for pk, qk in (
+        (-d[:, 0], P[:, 0] - x0),
+        (d[:, 0], x1 - P[:, 0]),
+        (-d[:, 1], P[:, 1] - y0),
+        (d[:, 1], y1 - P[:, 1]),
+    ):
         zero = pk == 0
         ok &= ~(zero & (qk < 0))
         r = qk / np.where(zero, 1.0, pk)
@@ -109,8 +113,7 @@ def _layout_labels(ax, renderer):
     if not entries:
         return
     M = ax.get_proj()
-    key = (M.tobytes(), tuple(ax.bbox.bounds), len(entries), len(ax.lines),
-           len(ax.collections))
+    key = (M.tobytes(), tuple(ax.bbox.bounds), len(entries), len(ax.lines), len(ax.collections))
     if ax.__dict__.get("_rp_layout_key") == key:
         return
     P, Q, half = _obstacles(ax, M)
@@ -145,26 +148,30 @@ def _layout_labels(ax, renderer):
         for q0, b in placed_at:
             if np.linalg.norm(q0 - p0) < 0.5 * h:
                 middle = 0.5 * (b[0] + b[2])
-                offsets[:0] = [np.array([middle, b[1] - h / 2]) - p0,
-                               np.array([middle, b[3] + h / 2]) - p0]
+                offsets[:0] = [
+                    np.array([middle, b[1] - h / 2]) - p0,
+                    np.array([middle, b[3] + h / 2]) - p0,
+                ]
         for k in (1.0, 1.6, 2.4):
             for sx, sy in ((0, 1), (0, -1), (1, 0), (-1, 0), (1, 1), (-1, 1), (1, -1), (-1, -1)):
-                offsets.append(np.array([sx * (0.5 * w + pad), sy * (0.5 * h + pad)]) * k
-                               + d * pad)
+                offsets.append(np.array([sx * (0.5 * w + pad), sy * (0.5 * h + pad)]) * k + d * pad)
         chosen = offsets[0]
         for off in offsets:
             c = p0 + off
             box = (c[0] - w / 2, c[1] - h / 2, c[0] + w / 2, c[1] + h / 2)
-            if any(not (box[2] <= b[0] or b[2] <= box[0] or box[3] <= b[1] or b[3] <= box[1])
-                   for b in placed):
+            if any(
+                not (box[2] <= b[0] or b[2] <= box[0] or box[3] <= b[1] or b[3] <= box[1])
+                for b in placed
+            ):
                 continue
             if _box_hits(box, P, Q, half, 0.0):
                 continue
             chosen = off
             break
         c = p0 + chosen
-        placed.append((c[0] - w / 2 - pad, c[1] - h / 2 - pad, c[0] + w / 2 + pad,
-                       c[1] + h / 2 + pad))
+        placed.append(
+            (c[0] - w / 2 - pad, c[1] - h / 2 - pad, c[0] + w / 2 + pad, c[1] + h / 2 + pad)
+        )
         placed_at.append((p0, placed[-1]))
         da, db = np.linalg.solve(J, chosen)
         text.set_position_3d(entry["anchor"] + da * right + db * up)
@@ -194,8 +201,12 @@ def _place_text(ax, anchor, text, fontsize=10, direction=None, **kwargs):
     pos = np.asarray(anchor, dtype=float)
     t = ax.text(*pos, text, fontsize=fontsize, **kwargs)
     ax.__dict__.setdefault("_rp_labels", []).append(
-        {"text": t, "anchor": pos, "direction": None if direction is None else
-         np.asarray(direction, dtype=float)})
+        {
+            "text": t,
+            "anchor": pos,
+            "direction": None if direction is None else np.asarray(direction, dtype=float),
+        }
+    )
     if not getattr(ax.draw, "_rp_layout", False):
         wrapped = functools.partial(_draw_with_layout, ax, ax.draw)
         wrapped._rp_layout = True
@@ -211,8 +222,12 @@ def _label_at(ax, point, color):
 
     for entry in ax.__dict__.get("_rp_labels", []):
         text = entry["text"]
-        if (entry["direction"] is not None and np.allclose(entry["anchor"], point, atol=1e-9)
-                and (text.get_gid() or "").endswith(":label") and text.get_text().endswith("$")
-                and same_color(text.get_color(), color)):
+        if (
+            entry["direction"] is not None
+            and np.allclose(entry["anchor"], point, atol=1e-9)
+            and (text.get_gid() or "").endswith(":label")
+            and text.get_text().endswith("$")
+            and same_color(text.get_color(), color)
+        ):
             return text
     return None

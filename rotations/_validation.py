@@ -59,7 +59,7 @@ def as_array(
     """``x`` as a float array whose last dimensions are ``trailing`` (any leading batch shape)."""
     a = as_float_array(x, name, func, check_finite)
     n = len(trailing)
-    if a.ndim < n or a.shape[a.ndim - n:] != tuple(trailing):
+    if a.ndim < n or a.shape[a.ndim - n :] != tuple(trailing):
         raise ValueError(
             f"{func}: {name} must have shape {_shape_text(trailing)} "
             f"(one item or a batch with any leading dimensions), got shape {a.shape}"

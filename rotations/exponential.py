@@ -51,8 +51,14 @@ _SERIES_BELOW = 0.5
 _C_SERIES = tuple((-1) ** k / math.factorial(2 * k + 3) for k in range(7))
 # (1 - (t/2) cot(t/2))/t^2 = 1/12 + t^2/720 + t^4/30240 + ... (sympy: series of the closed form)
 _D_SERIES = (
-    1 / 12, 1 / 720, 1 / 30240, 1 / 1209600, 1 / 47900160,
-    691 / 1307674368000, 1 / 74724249600, 3617 / 10670622842880000,
+    1 / 12,
+    1 / 720,
+    1 / 30240,
+    1 / 1209600,
+    1 / 47900160,
+    691 / 1307674368000,
+    1 / 74724249600,
+    3617 / 10670622842880000,
 )
 
 
@@ -392,4 +398,3 @@ def log_se3(H) -> np.ndarray:
     wxd = _cross(w, d)
     v = d - 0.5 * wxd + D[..., None] * _cross(w, wxd)
     return np.concatenate((w, v), axis=-1)
-

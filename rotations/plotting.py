@@ -104,8 +104,11 @@ def _ticks(lo: float, hi: float) -> list[float]:
     step = 10.0 ** np.floor(np.log10(span / 2.0))
     for mult in (1.0, 2.0, 5.0, 10.0):
         s = step * mult
-        vals = [v for v in np.arange(np.ceil(lo / s) * s, hi, s)
-                if lo + 0.08 * span < v < hi - 0.08 * span]
+        vals = [
+            v
+            for v in np.arange(np.ceil(lo / s) * s, hi, s)
+            if lo + 0.08 * span < v < hi - 0.08 * span
+        ]
         if len(vals) <= 3:
             return [round(float(v), 10) + 0.0 for v in vals]
     return [0.5 * (lo + hi)]
@@ -133,7 +136,6 @@ def new_axes(ax=None, lim=1.2, title=None, figsize=(5.0, 5.0), elev=25.0, azim=-
     Axes3D
     """
     if ax is None:
-
         fig = _figure(figsize)
         ax = fig.add_subplot(projection="3d")
         fig.subplots_adjust(left=0.02, right=0.95, bottom=0.05, top=0.93)
@@ -146,14 +148,21 @@ new_3d_axes = new_axes
 
 def _compact(fig, top=None, bottom=None):
     """Tight margins without ``tight_layout`` (which measures every 3D tick label: slow)."""
-    nrows = max(1, len({ax.get_subplotspec().rowspan.start for ax in fig.axes
-                        if ax.get_subplotspec() is not None}))
+    nrows = max(
+        1,
+        len(
+            {
+                ax.get_subplotspec().rowspan.start
+                for ax in fig.axes
+                if ax.get_subplotspec() is not None
+            }
+        ),
+    )
     if top is None:
         top = 1.0 - 0.09 / nrows
     if bottom is None:  # the x label of the bottom row stays inside the figure
         bottom = 0.08 / nrows
-    fig.subplots_adjust(left=0.01, right=0.96, bottom=bottom, top=top, wspace=0.12,
-                        hspace=0.16)
+    fig.subplots_adjust(left=0.01, right=0.96, bottom=bottom, top=top, wspace=0.12, hspace=0.16)
 
 
 def _figure(figsize):
@@ -176,8 +185,18 @@ def _panel_size(ncols: int) -> float:
     return PANEL_SIZE.get(int(ncols), 9.6 / max(int(ncols), 1))
 
 
-def new_figure(ncols=1, nrows=1, lim=1.2, titles=None, panel_size=None, elev=25.0, azim=-55.0,
-               projection="3d", sharex=False, sharey=False):
+def new_figure(
+    ncols=1,
+    nrows=1,
+    lim=1.2,
+    titles=None,
+    panel_size=None,
+    elev=25.0,
+    azim=-55.0,
+    projection="3d",
+    sharex=False,
+    sharey=False,
+):
     """A figure of ``nrows x ncols`` panels: 3D panels styled like :func:`new_axes`, or with
     ``projection=None`` ordinary 2D Axes with a light grid (for line plots of numbers).
 
@@ -220,21 +239,34 @@ def new_figure(ncols=1, nrows=1, lim=1.2, titles=None, panel_size=None, elev=25.
             ax = fig.add_subplot(nrows, ncols, k + 1, projection="3d")
             axes.append(_style_axes(ax, lim, title, elev, azim, "new_figure"))
             continue
-        ax = fig.add_subplot(nrows, ncols, k + 1, sharex=axes[0] if sharex and axes else None,
-                             sharey=axes[0] if sharey and axes else None)
+        ax = fig.add_subplot(
+            nrows,
+            ncols,
+            k + 1,
+            sharex=axes[0] if sharex and axes else None,
+            sharey=axes[0] if sharey and axes else None,
+        )
         ax.grid(True, alpha=0.3)
         if title is not None:
             ax.set_title(title, fontsize=10)
         spec = ax.get_subplotspec()
         # a shared axis carries its tick labels once, at the left column / the bottom row
-        ax.tick_params(labelleft=not sharey or spec.is_first_col(),
-                       labelbottom=not sharex or spec.is_last_row())
+        ax.tick_params(
+            labelleft=not sharey or spec.is_first_col(),
+            labelbottom=not sharex or spec.is_last_row(),
+        )
         axes.append(ax)
     if projection:
         _compact(fig)  # the final layout first: labels are placed on screen (_place_text)
     else:
-        fig.subplots_adjust(left=0.1 / ncols + 0.02, right=0.97, bottom=0.16 / nrows,
-                            top=1.0 - 0.1 / nrows, wspace=0.25, hspace=0.35)
+        fig.subplots_adjust(
+            left=0.1 / ncols + 0.02,
+            right=0.97,
+            bottom=0.16 / nrows,
+            top=1.0 - 0.1 / nrows,
+            wspace=0.25,
+            hspace=0.35,
+        )
     return fig, axes
 
 
@@ -257,10 +289,15 @@ def clear_view(axes, directions, elev=25.0, azim=-55.0, min_deg=CLEAR_VIEW_DEG):
         sight = np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
         return float(np.degrees(np.arccos(np.clip(np.abs(d @ sight).max(initial=0.0), 0, 1))))
 
-    tries = [(elev + de, azim + da) for da in (0, -15, 15, -30, 30, -45, 45, -60, 60)
-             for de in (0, 10, -10)]
-    best = max(tries, key=lambda v: min(least_angle(*v), min_deg) - 1e-3 * (
-        abs(v[0] - elev) + abs(v[1] - azim)))
+    tries = [
+        (elev + de, azim + da)
+        for da in (0, -15, 15, -30, 30, -45, 45, -60, 60)
+        for de in (0, 10, -10)
+    ]
+    best = max(
+        tries,
+        key=lambda v: min(least_angle(*v), min_deg) - 1e-3 * (abs(v[0] - elev) + abs(v[1] - azim)),
+    )
     for ax in axes:
         ax.view_init(elev=best[0], azim=best[1])
     return best
@@ -278,18 +315,27 @@ def _arrow(ax, start, vec, color, alpha, linestyle, linewidth, gid, head=0.15):
     """A 3D arrow: a ``Line3D`` shaft (gid ``gid``) and a quiver head over its last part."""
     end = start + vec
     (line,) = ax.plot(
-        [start[0], end[0]], [start[1], end[1]], [start[2], end[2]],
-        color=color, alpha=alpha, linestyle=linestyle, linewidth=linewidth, gid=gid,
+        [start[0], end[0]],
+        [start[1], end[1]],
+        [start[2], end[2]],
+        color=color,
+        alpha=alpha,
+        linestyle=linestyle,
+        linewidth=linewidth,
+        gid=gid,
     )
     tail = end - head * vec
     q = ax.quiver(
-        *tail, *(head * vec), color=color, alpha=alpha, linewidth=linewidth,
-        arrow_length_ratio=0.9, normalize=False,
+        *tail,
+        *(head * vec),
+        color=color,
+        alpha=alpha,
+        linewidth=linewidth,
+        arrow_length_ratio=0.9,
+        normalize=False,
     )
     q.set_gid(f"{gid}:head")
     return line
-
-
 
 
 def plot_frame(
@@ -349,8 +395,10 @@ def plot_frame(
     func = "plot_frame"
     R = np.eye(3) if R is None else as_rotation_matrix(R, func)
     if R.shape != (3, 3):
-        raise ValueError(f"{func}: R must be one 3x3 matrix, got shape {R.shape}; "
-                         "use plot_frames or plot_trajectory for several")
+        raise ValueError(
+            f"{func}: R must be one 3x3 matrix, got shape {R.shape}; "
+            "use plot_frames or plot_trajectory for several"
+        )
     o = as_array(origin, (3,), "origin", func)
     if o.shape != (3,):
         raise ValueError(f"{func}: origin must have shape (3,), got {o.shape}")
@@ -367,13 +415,26 @@ def plot_frame(
         if same is not None:  # an axis of another frame ends here, in the same colour
             same.set_text(f"{same.get_text()[:-1]} = {axis_name}_{_sub(name)}$")
         else:
-            _place_text(ax, o + vec, f"${axis_name}_{_sub(name)}$", color=colors[i],
-                        alpha=max(alpha, 0.6), fontsize=11, direction=vec,
-                        gid=f"{prefix}:{axis_name}:label")
+            _place_text(
+                ax,
+                o + vec,
+                f"${axis_name}_{_sub(name)}$",
+                color=colors[i],
+                alpha=max(alpha, 0.6),
+                fontsize=11,
+                direction=vec,
+                gid=f"{prefix}:{axis_name}:label",
+            )
     if label is not None and origin_label:
-        _place_text(ax, o, f"$\\{{{name}\\}}$", fontsize=11, alpha=max(alpha, 0.6),
-                    direction=-float(length) * R.sum(axis=1) / np.sqrt(3.0),
-                    gid=f"{prefix}:label")
+        _place_text(
+            ax,
+            o,
+            f"$\\{{{name}\\}}$",
+            fontsize=11,
+            alpha=max(alpha, 0.6),
+            direction=-float(length) * R.sum(axis=1) / np.sqrt(3.0),
+            gid=f"{prefix}:label",
+        )
     return ax
 
 
@@ -390,8 +451,9 @@ def plot_transform(ax, H, label="B", length=1.0, **kwargs):
     return plot_frame(ax, Hm[:3, :3], Hm[:3, 3], label=label, length=length, **kwargs)
 
 
-def plot_vector(ax, v, origin=(0.0, 0.0, 0.0), color="k", label=None, linestyle="-",
-                linewidth=1.8, alpha=1.0):
+def plot_vector(
+    ax, v, origin=(0.0, 0.0, 0.0), color="k", label=None, linestyle="-", linewidth=1.8, alpha=1.0
+):
     """Draw the vector ``v`` (3,) as an arrow from ``origin``; gid ``"vector"`` or
     ``"vector:<label>"``, with ``label`` (mathtext allowed) written at its tip. Returns ``ax``.
     """
@@ -415,9 +477,21 @@ def _perpendicular(k: np.ndarray) -> np.ndarray:
     return u / np.linalg.norm(u)
 
 
-def plot_axis(ax, axis, angle=None, origin=(0.0, 0.0, 0.0), length=1.3, color="k",
-              label=None, radius=0.35, at=0.75, start=None, linestyle=":", linewidth=1.5,
-              tip_label=True):
+def plot_axis(
+    ax,
+    axis,
+    angle=None,
+    origin=(0.0, 0.0, 0.0),
+    length=1.3,
+    color="k",
+    label=None,
+    radius=0.35,
+    at=0.75,
+    start=None,
+    linestyle=":",
+    linewidth=1.5,
+    tip_label=True,
+):
     r"""Draw an axis of rotation :math:`\hat k` and, if ``angle`` is given, the arc of the turn.
 
     The axis is the arrow from ``origin`` to ``origin + length * k`` with
@@ -461,8 +535,9 @@ def plot_axis(ax, axis, angle=None, origin=(0.0, 0.0, 0.0), length=1.3, color="k
     suffix = "" if label is None else f":{label}"
     _arrow(ax, o, float(length) * k, color, 1.0, linestyle, linewidth, f"axis{suffix}", head=0.1)
     if label is not None and tip_label:
-        _place_text(ax, o + float(length) * k, label, color=color, fontsize=11,
-                    direction=float(length) * k)
+        _place_text(
+            ax, o + float(length) * k, label, color=color, fontsize=11, direction=float(length) * k
+        )
     if angle is None:
         return ax
     phi_end = float(as_float_array(angle, "angle", func))
@@ -481,14 +556,29 @@ def plot_axis(ax, axis, angle=None, origin=(0.0, 0.0, 0.0), length=1.3, color="k
         # a head no longer than a third of the arc, so a small angle keeps a visible arc
         head = min(0.15, radius * abs(phi_end) / 3.0)
         tangent = np.sign(phi_end) * (-np.sin(phi_end) * u + np.cos(phi_end) * w)
-        q = ax.quiver(*(pts[-1] - head * tangent), *(head * tangent), color=color,
-                      arrow_length_ratio=1.0, linewidth=1.6)
+        q = ax.quiver(
+            *(pts[-1] - head * tangent),
+            *(head * tangent),
+            color=color,
+            arrow_length_ratio=1.0,
+            linewidth=1.6,
+        )
         q.set_gid(f"arc{suffix}:head")
     return ax
 
 
-def plot_frames(Rs, labels=None, titles=None, origins=None, lim=1.2, reference="A",
-                panel_size=None, ncols=None, views=None, **kwargs):
+def plot_frames(
+    Rs,
+    labels=None,
+    titles=None,
+    origins=None,
+    lim=1.2,
+    reference="A",
+    panel_size=None,
+    ncols=None,
+    views=None,
+    **kwargs,
+):
     r"""One panel per rotation, side by side: frame ``labels[i]`` with orientation ``Rs[i]``.
 
     Handy to compare, e.g., :math:`R_z(\alpha) R_x(\beta)` with :math:`R_x(\beta) R_z(\alpha)`.
@@ -532,15 +622,20 @@ def plot_frames(Rs, labels=None, titles=None, origins=None, lim=1.2, reference="
         raise ValueError(f"{func}: expected {n} labels (one per matrix), got {len(labels)}")
     cols = (n if n <= 3 else 2) if ncols is None else max(1, min(int(ncols), n))
     rows = -(-n // cols)
-    fig, axes = new_figure(ncols=cols, nrows=rows, lim=lim, panel_size=panel_size,
-                           titles=None if titles is None else
-                           list(titles) + [""] * (cols * rows - n))
+    fig, axes = new_figure(
+        ncols=cols,
+        nrows=rows,
+        lim=lim,
+        panel_size=panel_size,
+        titles=None if titles is None else list(titles) + [""] * (cols * rows - n),
+    )
     for ax in axes[n:]:
         ax.set_visible(False)
     own = [None] * n if views is None else list(views)
     if len(own) != n:
-        raise ValueError(f"{func}: expected {n} views (one per matrix, None to share), "
-                         f"got {len(own)}")
+        raise ValueError(
+            f"{func}: expected {n} views (one per matrix, None to share), got {len(own)}"
+        )
     shared = [i for i in range(n) if own[i] is None]
     if shared:  # one view for these panels (so they compare), no axis of a frame end-on
         clear_view([axes[i] for i in shared], np.swapaxes(R[shared], -1, -2))
@@ -554,13 +649,21 @@ def plot_frames(Rs, labels=None, titles=None, origins=None, lim=1.2, reference="
     for ax, Ri, oi, li in zip(axes[:n], R, O, labels, strict=True):
         plot_frame(ax, Ri, oi, label=li, **kwargs)
         if reference is not None:  # after the frame: its labels give way to the frame's
-            plot_frame(ax, None, label=reference, alpha=0.3, linestyle="--", linewidth=1.2,
-                       origin_label=not np.allclose(oi, 0.0))
+            plot_frame(
+                ax,
+                None,
+                label=reference,
+                alpha=0.3,
+                linestyle="--",
+                linewidth=1.2,
+                origin_label=not np.allclose(oi, 0.0),
+            )
     return fig
 
 
-def plot_trajectory(ax, Rs, origins=None, length=0.6, every=1, trace=True,
-                    colors=FRAME_COLORS, label=None):
+def plot_trajectory(
+    ax, Rs, origins=None, length=0.6, every=1, trace=True, colors=FRAME_COLORS, label=None
+):
     r"""Draw a sequence of orientations ``Rs`` (n, 3, 3) as frames, and the paths of their axes.
 
     Frame ``i`` is drawn at ``origins[i]`` (default all at the origin) with its transparency
@@ -586,13 +689,27 @@ def plot_trajectory(ax, Rs, origins=None, length=0.6, every=1, trace=True,
     for i in shown:
         last = i == n - 1
         named = last and label is not None
-        plot_frame(ax, R[i], O[i], label=label if named else None,
-                   gid=str(label) if named else f"traj{i}",
-                   length=length, colors=colors, alpha=0.25 + 0.75 * (i / max(n - 1, 1)),
-                   linewidth=2.0 if last else 1.5)
+        plot_frame(
+            ax,
+            R[i],
+            O[i],
+            label=label if named else None,
+            gid=str(label) if named else f"traj{i}",
+            length=length,
+            colors=colors,
+            alpha=0.25 + 0.75 * (i / max(n - 1, 1)),
+            linewidth=2.0 if last else 1.5,
+        )
     if trace and n > 1:
         tips = O[:, None, :] + length * np.swapaxes(R, -1, -2)  # tips[i, j] = o_i + l R_i[:, j]
         for j, axis_name in enumerate(_AXIS_NAMES):
-            ax.plot(tips[:, j, 0], tips[:, j, 1], tips[:, j, 2], color=colors[j],
-                    linewidth=0.8, alpha=0.6, gid=f"trace:{axis_name}")
+            ax.plot(
+                tips[:, j, 0],
+                tips[:, j, 1],
+                tips[:, j, 2],
+                color=colors[j],
+                linewidth=0.8,
+                alpha=0.6,
+                gid=f"trace:{axis_name}",
+            )
     return ax

@@ -167,10 +167,9 @@ def _scaled_quaternions(R: np.ndarray) -> np.ndarray:
     k33 = 1.0 + trace
     k01, k02, k12 = r01 + r10, r02 + r20, r12 + r21
     k03, k13, k23 = r21 - r12, r02 - r20, r10 - r01
-    K = np.array([[k00, k01, k02, k03],
-                  [k01, k11, k12, k13],
-                  [k02, k12, k22, k23],
-                  [k03, k13, k23, k33]])  # K[i, j, m]: entry (i, j) of K for matrix m
+    K = np.array(
+        [[k00, k01, k02, k03], [k01, k11, k12, k13], [k02, k12, k22, k23], [k03, k13, k23, k33]]
+    )  # K[i, j, m]: entry (i, j) of K for matrix m
     # per matrix m, the column of K through its largest diagonal entry (the first on a tie)
     q, largest = K[:, 0], K[0, 0]
     for j in (1, 2, 3):
@@ -481,9 +480,10 @@ def slerp(q0, q1, t, scalar_first: bool = False) -> np.ndarray:
     _batch_shape(func, q0=q0.shape[:-1], q1=q1.shape[:-1], t=t.shape)
     t = t[..., None]
     q1 = q1 * np.where(_dot4(q0, q1) < 0.0, -1.0, 1.0)[..., None]
-    omega = 2.0 * np.arctan2(
-        np.linalg.norm(q0 - q1, axis=-1), np.linalg.norm(q0 + q1, axis=-1)
-    )[..., None]
+    omega = (
+        2.0
+        * np.arctan2(np.linalg.norm(q0 - q1, axis=-1), np.linalg.norm(q0 + q1, axis=-1))[..., None]
+    )
 
     def sinc(x):
         return np.sinc(x / np.pi)

@@ -117,8 +117,11 @@ def _drawn_tick_labels(fig) -> tuple[set[int], set[int]]:
                 every.update((id(tick.label1), id(tick.label2)))
             try:
                 if hasattr(axis, "_update_all_positions"):  # 3D: re-place them as drawn
-                    shown = [t for updated in axis._update_all_positions()
-                             for t in (getattr(updated, "ticks", None) or [])]
+                    shown = [
+                        t
+                        for updated in axis._update_all_positions()
+                        for t in (getattr(updated, "ticks", None) or [])
+                    ]
                 else:  # 2D: the ticks inside the view limits (what draw() shows)
                     shown = axis._update_ticks()
             except Exception:  # pragma: no cover - private API of matplotlib
@@ -181,7 +184,7 @@ def overlapping_labels(fig, renderer=None, min_overlap: float = MIN_OVERLAP_PT):
     px_per_pt = fig.dpi / 72.0
     clashes = []
     for i, a in enumerate(found):
-        for b in found[i + 1:]:
+        for b in found[i + 1 :]:
             w = (min(a.x1, b.x1) - max(a.x0, b.x0)) / px_per_pt
             h = (min(a.y1, b.y1) - max(a.y0, b.y0)) / px_per_pt
             if w > min_overlap and h > min_overlap:
@@ -196,8 +199,9 @@ def labels_cut_off(fig, renderer=None, tolerance: float = 1.0) -> list[Label]:
     found = labels(fig, renderer)
     px = tolerance * fig.dpi / 72.0
     W, H = fig.bbox.width, fig.bbox.height
-    return [lab for lab in found
-            if lab.x0 < -px or lab.y0 < -px or lab.x1 > W + px or lab.y1 > H + px]
+    return [
+        lab for lab in found if lab.x0 < -px or lab.y0 < -px or lab.x1 > W + px or lab.y1 > H + px
+    ]
 
 
 def describe(clashes) -> list[str]:
@@ -208,7 +212,8 @@ def describe(clashes) -> list[str]:
 def assert_no_overlapping_labels(fig, min_overlap: float = MIN_OVERLAP_PT, what: str = "figure"):
     clashes = overlapping_labels(fig, min_overlap=min_overlap)
     assert not clashes, f"{what}: text labels print over each other:\n  " + "\n  ".join(
-        describe(clashes))
+        describe(clashes)
+    )
 
 
 # ----------------------------------------------------------------------------------------------
@@ -240,8 +245,11 @@ def _segments(artist):
             pts = artist.get_transform().transform(xy)
             r = 0.5 * artist.get_markersize() * px_per_pt
             return name, [np.array([p, p]) for p in pts], r
-        return name, [artist.get_transform().transform(xy)], 0.5 * artist.get_linewidth() * \
-            px_per_pt
+        return (
+            name,
+            [artist.get_transform().transform(xy)],
+            0.5 * artist.get_linewidth() * px_per_pt,
+        )
     if isinstance(artist, LineCollection):
         segs = [np.asarray(sg, dtype=float) for sg in artist.get_segments() if len(sg)]
         if not segs:
@@ -252,10 +260,14 @@ def _segments(artist):
         return name, [trans.transform(sg) for sg in segs], 0.5 * w * px_per_pt
     if isinstance(artist, (PolyCollection, Patch)):
         paths = artist.get_paths() if isinstance(artist, PolyCollection) else [artist.get_path()]
-        trans = artist.get_transform() if isinstance(artist, PolyCollection) else \
-            artist.get_transform()
-        polys = [trans.transform(np.asarray(pa.vertices, dtype=float)) for pa in paths
-                 if len(pa.vertices)]
+        trans = (
+            artist.get_transform() if isinstance(artist, PolyCollection) else artist.get_transform()
+        )
+        polys = [
+            trans.transform(np.asarray(pa.vertices, dtype=float))
+            for pa in paths
+            if len(pa.vertices)
+        ]
         return (name, polys, 0.0) if polys else None
     return None
 
@@ -341,15 +353,25 @@ def _style(artist):
 
     arr = np.atleast_2d(np.asarray(color, dtype=object))
     try:
-        rgbs = [tuple(round(c, 2) for c in to_rgb(tuple(row) if len(row) in (3, 4) else row[0]))
-                for row in arr]
+        rgbs = [
+            tuple(round(c, 2) for c in to_rgb(tuple(row) if len(row) in (3, 4) else row[0]))
+            for row in arr
+        ]
     except (ValueError, TypeError):
         rgbs = [tuple(round(c, 2) for c in to_rgb(color))]
     ls = artist.get_linestyle()
     if isinstance(ls, list):  # collections: [(offset, dashes)]
         ls = "-" if not ls or ls[0][1] is None else "--"
-    family = {"solid": "-", "-": "-", "dashed": "--", "--": "--", "dotted": ":", ":": ":",
-              "dashdot": "-.", "-.": "-."}.get(ls, str(ls))
+    family = {
+        "solid": "-",
+        "-": "-",
+        "dashed": "--",
+        "--": "--",
+        "dotted": ":",
+        ":": ":",
+        "dashdot": "-.",
+        "-.": "-.",
+    }.get(ls, str(ls))
     return rgbs, family
 
 
@@ -409,7 +431,8 @@ def axes_end_on(fig, renderer=None, max_deg: float = END_ON_DEG):
             gid = line.get_gid() or ""
             frame_axis = re.fullmatch(r"(.+):([xyz])", gid)
             labelled = (frame_axis is not None and f"{gid}:label" in gids) or (
-                gid.startswith("axis:") and not gid.startswith("axis:outer"))
+                gid.startswith("axis:") and not gid.startswith("axis:outer")
+            )
             if not labelled or not line.get_visible():
                 continue
             xs, ys, zs = (np.asarray(c, dtype=float) for c in line.get_data_3d())
@@ -427,12 +450,18 @@ def problems(fig, renderer=None, min_overlap: float = MIN_OVERLAP_PT) -> dict[st
     """Every finding of this module for one drawn figure, as readable lines by kind."""
     return {
         "clashes": describe(overlapping_labels(fig, renderer, min_overlap)),
-        "covers": [f"{lab} is crossed by {name!r}"
-                   for lab, name in labels_over_artists(fig, renderer, min_overlap)],
-        "legends": [f"legend entry {text!r}: swatch ({style}) matches nothing drawn"
-                    for text, style in legend_mismatches(fig, renderer)],
-        "end_on": [f"axis {gid!r} in panel {title!r} is {deg} degrees from the line of sight"
-                   for title, gid, deg in axes_end_on(fig, renderer)],
+        "covers": [
+            f"{lab} is crossed by {name!r}"
+            for lab, name in labels_over_artists(fig, renderer, min_overlap)
+        ],
+        "legends": [
+            f"legend entry {text!r}: swatch ({style}) matches nothing drawn"
+            for text, style in legend_mismatches(fig, renderer)
+        ],
+        "end_on": [
+            f"axis {gid!r} in panel {title!r} is {deg} degrees from the line of sight"
+            for title, gid, deg in axes_end_on(fig, renderer)
+        ],
     }
 
 
@@ -476,7 +505,10 @@ def install_draw_hook(min_overlap: float = MIN_OVERLAP_PT) -> None:
         except Exception:  # pragma: no cover
             pass
         FINDINGS[f"{cell}:{id(self)}"] = {
-            "cell": cell, "title": _figure_title(self), **found, "error": error,
+            "cell": cell,
+            "title": _figure_title(self),
+            **found,
+            "error": error,
         }
         return result
 

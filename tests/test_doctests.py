@@ -36,8 +36,9 @@ def test_the_search_finds_the_reference_modules():
 def test_docstring_examples(name):
     # importlib, not attribute access: rotations.rodrigues is also a re-exported function
     module = importlib.import_module(name)
-    result = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE, verbose=False,
-                             report=False)
+    result = doctest.testmod(
+        module, optionflags=doctest.NORMALIZE_WHITESPACE, verbose=False, report=False
+    )
     assert result.failed == 0, f"{name}: {result.failed} of {result.attempted} examples failed"
     if name.startswith("rotations."):
         assert result.attempted > 0, f"{name}: no example ran"

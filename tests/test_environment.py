@@ -42,8 +42,21 @@ def test_environment_yml_matches_constraints():
 
 def test_required_packages_are_pinned_everywhere():
     pins, env = _constraints(), _environment_yml()
-    required = ["jupyterlab", "notebook", "nbgrader", "numpy", "sympy", "matplotlib", "ipywidgets",
-                "pytest", "hypothesis", "scipy", "nbclient", "ruff", "playwright"]
+    required = [
+        "jupyterlab",
+        "notebook",
+        "nbgrader",
+        "numpy",
+        "sympy",
+        "matplotlib",
+        "ipywidgets",
+        "pytest",
+        "hypothesis",
+        "scipy",
+        "nbclient",
+        "ruff",
+        "playwright",
+    ]
     for name in required:
         assert name in pins, f"{name} is not pinned in constraints.txt"
         assert name in env, f"{name} is missing from environment.yml"
@@ -75,8 +88,9 @@ def test_every_imported_package_is_a_declared_dependency():
     import sys
     from importlib.metadata import packages_distributions
 
-    declared = {_norm(re.match(r"[A-Za-z0-9_.\-]+", dep).group(0))
-                for dep in requires("rotation-course")}
+    declared = {
+        _norm(re.match(r"[A-Za-z0-9_.\-]+", dep).group(0)) for dep in requires("rotation-course")
+    }
     dists = packages_distributions()
     missing = {}
     for path in [*ROOT.glob("rotations/**/*.py"), *ROOT.glob("autograder/**/*.py")]:

@@ -98,8 +98,14 @@ def test_the_segment_clipping_agrees_with_sampled_points():
             continue  # grazes the box within the oracle's sampling step
         pts = P + np.linspace(0, 1, 4001)[:, None] * (Q - P)
         g = half[0]
-        inside = bool(np.any((pts[:, 0] >= box[0] - g) & (pts[:, 0] <= box[2] + g)
-                             & (pts[:, 1] >= box[1] - g) & (pts[:, 1] <= box[3] + g)))
+        inside = bool(
+            np.any(
+                (pts[:, 0] >= box[0] - g)
+                & (pts[:, 0] <= box[2] + g)
+                & (pts[:, 1] >= box[1] - g)
+                & (pts[:, 1] <= box[3] + g)
+            )
+        )
         results.append((_box_hits(box, P, Q, half, 0.0), inside))
     assert len(results) > 350 and {inside for _, inside in results} == {True, False}
     assert all(hit == inside for hit, inside in results)
@@ -137,8 +143,14 @@ def test_a_legend_swatch_must_match_a_drawn_colour():
     fig, ax = plt.subplots(figsize=(4, 3))
     ax.plot([0, 1], [0, 1], color="tab:red")
     ax.plot([0, 1], [1, 0], color="tab:blue", linestyle="--")
-    fig.legend([Line2D([], [], color="tab:red"), Line2D([], [], color="0.3"),
-                Line2D([], [], color="tab:blue")], ["red line", "grey swatch", "blue but solid"])
+    fig.legend(
+        [
+            Line2D([], [], color="tab:red"),
+            Line2D([], [], color="0.3"),
+            Line2D([], [], color="tab:blue"),
+        ],
+        ["red line", "grey swatch", "blue but solid"],
+    )
     found = [text for text, _ in legend_mismatches(fig)]
     assert found == ["grey swatch", "blue but solid"]
 
@@ -162,9 +174,11 @@ def test_the_lectures_compositions_pass_the_new_checks():
     from lectures import figures
     from tests.figure_checks import problems
 
-    for fig in (figures.plot_euler_sequence((40, 30, 25), "zyz", degrees=True),
-                figures.plot_gimbal_lock("zyx", "moving"),
-                figures.plot_gimbal_lock("xyz", "fixed")):
+    for fig in (
+        figures.plot_euler_sequence((40, 30, 25), "zyz", degrees=True),
+        figures.plot_gimbal_lock("zyx", "moving"),
+        figures.plot_gimbal_lock("xyz", "fixed"),
+    ):
         fig.canvas.draw()
         found = problems(fig, fig.canvas.get_renderer())
         assert not any(found.values()), found

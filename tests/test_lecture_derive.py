@@ -16,8 +16,12 @@ T = sp.symbols("theta1:4", real=True)
 def test_the_reduction_is_sympys_remainder(seed):
     c, s, _ = cos_sin(T)
     rng = np.random.default_rng(seed)
-    terms = [int(rng.integers(-3, 4)) * c[int(rng.integers(3))] ** int(rng.integers(0, 4))
-             * s[int(rng.integers(3))] ** int(rng.integers(0, 5)) for _ in range(8)]
+    terms = [
+        int(rng.integers(-3, 4))
+        * c[int(rng.integers(3))] ** int(rng.integers(0, 4))
+        * s[int(rng.integers(3))] ** int(rng.integers(0, 5))
+        for _ in range(8)
+    ]
     poly = sp.expand(sp.Add(*terms) * (s[0] ** 2 + c[1]))
     pythagoras = [si**2 + ci**2 - 1 for si, ci in zip(s, c, strict=True)]
     expected = sp.reduced(poly, pythagoras, *s, *c)[1]
@@ -50,9 +54,15 @@ def test_merge_sums_writes_products_as_one_angle():
     assert M.applyfunc(merge_sums) == symbolic.rot_x(a + b) * symbolic.rot_y(g)
 
 
-@pytest.mark.parametrize(("axes", "frame", "expected"), [
-    ("zyx", "moving", [-sp.pi / 2, sp.pi / 2]), ("xyz", "fixed", [-sp.pi / 2, sp.pi / 2]),
-    ("zyz", "moving", [0, sp.pi]), ("xzx", "fixed", [0, sp.pi])])
+@pytest.mark.parametrize(
+    ("axes", "frame", "expected"),
+    [
+        ("zyx", "moving", [-sp.pi / 2, sp.pi / 2]),
+        ("xyz", "fixed", [-sp.pi / 2, sp.pi / 2]),
+        ("zyz", "moving", [0, sp.pi]),
+        ("xzx", "fixed", [0, sp.pi]),
+    ],
+)
 def test_the_table_helpers_find_the_singular_middle_angles(axes, frame, expected):
     a, b, g = T
     M = symbolic.matrix_from_euler((a, b, g), axes, frame)
@@ -61,6 +71,6 @@ def test_the_table_helpers_find_the_singular_middle_angles(axes, frame, expected
     singular = singular_middles(entry, b, proper=axes[0] == axes[2])
     assert list(singular) == expected
     assert warns_only_at(axes, frame, singular)
-    assert not warns_only_at(axes, frame, [sp.pi / 4])   # no warning where it is regular
+    assert not warns_only_at(axes, frame, [sp.pi / 4])  # no warning where it is regular
     factors = product_latex(axes, frame).strip("$").split("\\,")
     assert factors[0 if frame == "moving" else 2] == f"R_{axes[0]}(\\theta_1)"

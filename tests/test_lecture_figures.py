@@ -2,7 +2,6 @@
 what the rotations say, bad input gets a clear error, and their labels do not print over each
 other (tests/figure_checks.py)."""
 
-
 import matplotlib
 import numpy as np
 import pytest
@@ -48,8 +47,14 @@ def _slerp_paths(n=21):
     q0 = rot.quaternion_from_axis_angle([0, 0, 1], 0.3)
     q1 = rot.quaternion_from_axis_angle([1, 1, 0], 2.5)
     t = np.linspace(0, 1, n)
-    return q0, q1, {"slerp": rot.matrix_from_quaternion(rot.slerp(q0, q1, t)),
-                    "reversed": rot.matrix_from_quaternion(rot.slerp(q1, q0, t))}
+    return (
+        q0,
+        q1,
+        {
+            "slerp": rot.matrix_from_quaternion(rot.slerp(q0, q1, t)),
+            "reversed": rot.matrix_from_quaternion(rot.slerp(q1, q0, t)),
+        },
+    )
 
 
 def test_orientation_paths_draw_the_frame_at_the_index_and_the_tip_paths():
@@ -63,10 +68,14 @@ def test_orientation_paths_draw_the_frame_at_the_index_and_the_tip_paths():
         assert np.allclose(np.array(trace.get_data_3d()).T, R[:, :, 2])
     fig.canvas.draw()
     found = figure_checks.problems(fig, fig.canvas.get_renderer())
-    assert not any(found.values()), found       # the legend's swatches in the frames' colours
+    assert not any(found.values()), found  # the legend's swatches in the frames' colours
     (legend,) = fig.legends
     assert [t.get_text() for t in legend.get_texts()] == [
-        "start", "end", "frame at $t$", "paths of the axis tips"]
+        "start",
+        "end",
+        "frame at $t$",
+        "paths of the axis tips",
+    ]
 
 
 def test_orientation_paths_reject_bad_input():
@@ -109,14 +118,15 @@ def test_turn_about_axis_draws_both_frames_labelled_and_the_axis():
         assert reference.get_linestyle() == "--"
     texts = {t.get_text() for t in ax.texts}
     assert {"$x_A$", "$y_A$", "$z_A$", "$x_B$", r"$\vec a$"} <= texts, texts
-    assert "$\\{A\\}$" not in texts          # one origin label: {B}'s
+    assert "$\\{A\\}$" not in texts  # one origin label: {B}'s
     ax.figure.canvas.draw()
     assert not figure_checks.overlapping_labels(ax.figure)
 
 
 def test_turn_about_axis_without_a_turn_draws_no_axis():
-    ax = figures.plot_turn_about_axis(np.eye(3), [0, 0, 1], 0.0, frames=("s", "b"),
-                                      axis_label=r"$\hat\omega$")
+    ax = figures.plot_turn_about_axis(
+        np.eye(3), [0, 0, 1], 0.0, frames=("s", "b"), axis_label=r"$\hat\omega$"
+    )
     assert r"$\hat\omega$" not in {t.get_text() for t in ax.texts}
     assert lines_with(ax, "b:x") and lines_with(ax, "s:x")
 
@@ -126,9 +136,13 @@ def test_rodrigues_blackboard_draws_the_rotated_vector_with_labels_clear(theta_d
     v, k, theta = np.array([0.9, 0.1, 0.6]), np.array([0.0, 0.0, 1.0]), np.radians(theta_deg)
     ax = figures.plot_rodrigues_blackboard(v, k, theta, title="blackboard")
     par = k * (k @ v)
-    ends = {r"$\vec v$": v, r"$\vec v_\parallel$": par, r"$\vec v_\perp$": v,
-            r"$\vec k\times\vec v$": par + np.cross(k, v),
-            r"$\vec v_{rot}$": rot.rodrigues(v, k, theta)}
+    ends = {
+        r"$\vec v$": v,
+        r"$\vec v_\parallel$": par,
+        r"$\vec v_\perp$": v,
+        r"$\vec k\times\vec v$": par + np.cross(k, v),
+        r"$\vec v_{rot}$": rot.rodrigues(v, k, theta),
+    }
     for name, end in ends.items():
         (shaft,) = lines_with(ax, f"vector:{name}")
         assert np.allclose(np.array(shaft.get_data_3d())[:, 1], end), name
@@ -146,4 +160,4 @@ def test_errors_near_singular_draws_both_recipes_and_the_guides():
     names = {ln.get_label() for ax in fig.axes for ln in ax.lines}
     assert {"notes: axis error", "recipe: angle error", r"$\varepsilon/\delta^2$"} <= names
     top = [ln for ln in fig.axes[1].lines if ln.get_label() == "notes: axis error"][0]
-    assert np.allclose(top.get_ydata(), 10)          # an infinite error is drawn at the top
+    assert np.allclose(top.get_ydata(), 10)  # an infinite error is drawn at the top

@@ -133,7 +133,8 @@ def test_stored_without_outputs(lecture):
     nb = read_cached(lecture)
     nbformat.validate(nb)
     dirty = [
-        i for i, c in enumerate(nb.cells)
+        i
+        for i, c in enumerate(nb.cells)
         if c.cell_type == "code" and (c.outputs or c.execution_count is not None)
     ]
     assert not dirty, f"{lecture}: cells {dirty} carry outputs or execution counts; clear them"
@@ -168,18 +169,24 @@ def test_derives_with_sympy_and_draws_with_the_shared_helper(lecture):
         f"# {lecture[:2]} "
     ), f"{lecture}: the first cell must be the title '# {lecture[:2]} · ...'"
     assert "%matplotlib inline" in code, f"{lecture}: needs %matplotlib inline (PNG outputs)"
-    assert re.search(r"^\s*from rotations import symbolic|^\s*import rotations\.symbolic", code,
-                     re.MULTILINE), f"{lecture}: derive with rotations.symbolic"
+    assert re.search(
+        r"^\s*from rotations import symbolic|^\s*import rotations\.symbolic", code, re.MULTILINE
+    ), f"{lecture}: derive with rotations.symbolic"
     ref, plot = aliases(code)
     assert ref, f"{lecture}: import the reference package (import rotations as ...)"
     assert _uses(plot, r"plot_\w+\(", code), f"{lecture}: no figure from lectures.figures"
     # no plotting code pasted into the notebook: figures come from the shared helper
     # (lectures.figures has new_figure(projection=None)/plot_curves for 2D line plots too)
     pasted = [
-        src.splitlines()[0][:60] for src in code_sources(nb)
-        if re.search(r"^\s*(import matplotlib|from matplotlib|from mpl_toolkits)|\bplt\.|"
-                     r"\bax\w*\.(plot|quiver|plot3D|scatter|text|arrow|fill_between)\(|"
-                     r"add_subplot\(", src.replace("%matplotlib inline", ""), re.MULTILINE)
+        src.splitlines()[0][:60]
+        for src in code_sources(nb)
+        if re.search(
+            r"^\s*(import matplotlib|from matplotlib|from mpl_toolkits)|\bplt\.|"
+            r"\bax\w*\.(plot|quiver|plot3D|scatter|text|arrow|fill_between)\(|"
+            r"add_subplot\(",
+            src.replace("%matplotlib inline", ""),
+            re.MULTILINE,
+        )
     ]
     assert not pasted, (
         f"{lecture}: plotting code pasted into cells starting {pasted}; "
@@ -206,7 +213,7 @@ def test_errata_boxes(lecture):
     for i, sec in boxes:
         assert sec == section, f"{lecture}: cell {i} is an erratum for section {sec}, not {section}"
         assert len(cells[i].source) > 200, f"{lecture}: cell {i}: say what the notes say and why"
-        following = next((c for c in cells[i + 1:] if c.cell_type == "code"), None)
+        following = next((c for c in cells[i + 1 :] if c.cell_type == "code"), None)
         assert following is not None and re.search(r"\b(sp|sym|sympy)\.", following.source), (
             f"{lecture}: the Errata box in cell {i} must be followed by a sympy cell that shows it"
         )
@@ -228,7 +235,9 @@ def test_ends_with_the_exercise(lecture):
 # --------------------------------------------------------------------------------------------
 PRACTICE_RE = re.compile(
     r"^\s*from autograder\.checks import practice, (check_\w+)\s*\n"
-    r"\s*practice\(\1,\s*(\w+)", re.MULTILINE)
+    r"\s*practice\(\1,\s*(\w+)",
+    re.MULTILINE,
+)
 #: The answer cell of a question, as stored: unanswered.
 UNANSWERED_RE = re.compile(r"^\s*\w+\s*=\s*None\b|raise NotImplementedError", re.MULTILINE)
 
@@ -243,8 +252,15 @@ def questions(nb) -> list[dict]:
     for i, c in enumerate(cells):
         m = PRACTICE_RE.search(c.source) if c.cell_type == "code" else None
         if m:
-            found.append({"question": i - 2, "answer": i - 1, "practice": i,
-                          "check": m.group(1), "name": m.group(2)})
+            found.append(
+                {
+                    "question": i - 2,
+                    "answer": i - 1,
+                    "practice": i,
+                    "check": m.group(1),
+                    "name": m.group(2),
+                }
+            )
     return found
 
 
@@ -252,8 +268,12 @@ def questions(nb) -> list[dict]:
 def test_has_two_or_three_check_yourself_questions(lecture):
     nb = read_cached(lecture)
     cells = nb.cells
-    heading = [i for i, c in enumerate(cells) if c.cell_type == "markdown"
-               and re.search(r"^#+ .*check yourself", c.source, re.IGNORECASE | re.MULTILINE)]
+    heading = [
+        i
+        for i, c in enumerate(cells)
+        if c.cell_type == "markdown"
+        and re.search(r"^#+ .*check yourself", c.source, re.IGNORECASE | re.MULTILINE)
+    ]
     assert heading, f"{lecture}: no 'Check yourself' section"
     qs = questions(nb)
     assert 2 <= len(qs) <= 3, (
@@ -269,17 +289,22 @@ def test_has_two_or_three_check_yourself_questions(lecture):
         assert cells[q["question"]].cell_type == "markdown", f"{where}: no question above it"
         answer = cells[q["answer"]]
         assert answer.cell_type == "code" and UNANSWERED_RE.search(answer.source), (
-            f"{where}: the answer cell must be stored unanswered (`= None` or a stub)")
+            f"{where}: the answer cell must be stored unanswered (`= None` or a stub)"
+        )
         assert re.search(rf"\b{q['name']}\b", answer.source), (
-            f"{where}: the answer cell does not define {q['name']}")
+            f"{where}: the answer cell does not define {q['name']}"
+        )
         assert callable(getattr(checks, q["check"], None)), (
-            f"{where}: autograder.checks has no {q['check']}")
+            f"{where}: autograder.checks has no {q['check']}"
+        )
         meta = answer.metadata.get("check_yourself", {})
         assert meta.get("wrong") and meta.get("right"), (
             f"{where}: the answer cell needs metadata check_yourself = {{'wrong': <a typical "
-            "wrong answer cell>, 'right': <a right one>}, for the test that runs them")
+            "wrong answer cell>, 'right': <a right one>}, for the test that runs them"
+        )
         assert not UNANSWERED_RE.search(meta["wrong"]) and not UNANSWERED_RE.search(
-            meta["right"]), f"{where}: the wrong and right answers must be answers"
+            meta["right"]
+        ), f"{where}: the wrong and right answers must be answers"
 
 
 # --------------------------------------------------------------------------------------------
@@ -291,9 +316,13 @@ MAX_CODE_LINE = 88
 
 @pytest.mark.parametrize("lecture", LECTURES)
 def test_code_lines_fit_the_notebook_column(lecture):
-    long = [(i, len(line), line[:50]) for i, c in enumerate(read_cached(lecture).cells)
-            if c.cell_type == "code" for line in c.source.splitlines()
-            if len(line) > MAX_CODE_LINE]
+    long = [
+        (i, len(line), line[:50])
+        for i, c in enumerate(read_cached(lecture).cells)
+        if c.cell_type == "code"
+        for line in c.source.splitlines()
+        if len(line) > MAX_CODE_LINE
+    ]
     assert not long, (
         f"{lecture}: code lines longer than {MAX_CODE_LINE} characters run past the editor's "
         f"edge (cell, length, start): {long}"
@@ -316,14 +345,21 @@ def _math_breaks_in_blockquotes(source: str) -> list[str]:
 
 @pytest.mark.parametrize("lecture", LECTURES)
 def test_math_in_blockquotes_stays_on_one_line(lecture):
-    bad = [(i, b) for i, c in enumerate(read_cached(lecture).cells) if c.cell_type == "markdown"
-           for b in _math_breaks_in_blockquotes(c.source)]
+    bad = [
+        (i, b)
+        for i, c in enumerate(read_cached(lecture).cells)
+        if c.cell_type == "markdown"
+        for b in _math_breaks_in_blockquotes(c.source)
+    ]
     assert not bad, (
         f"{lecture}: a formula continues onto the next '> ' line of a box, which renders a "
         f"stray '>' inside it; keep each formula on one line (cell, line): {bad}"
     )
-    tiny = [i for i, c in enumerate(read_cached(lecture).cells) if c.cell_type == "markdown"
-            and "smallmatrix" in c.source]
+    tiny = [
+        i
+        for i, c in enumerate(read_cached(lecture).cells)
+        if c.cell_type == "markdown" and "smallmatrix" in c.source
+    ]
     assert not tiny, f"{lecture}: cells {tiny} use smallmatrix; use a display bmatrix"
 
 
@@ -339,8 +375,11 @@ TAUGHT_LATER = [("exp_so3", 7), ("log_so3", 8), ("rodrigues", 7)]
 @pytest.mark.parametrize("lecture", LECTURES)
 def test_no_forward_references_to_later_tools(lecture):
     code = "\n".join(code_sources(read_cached(lecture)))
-    early = [(name, n) for name, n in TAUGHT_LATER
-             if int(lecture[:2]) < n and re.search(rf"\b\w+\.{name}\(", code)]
+    early = [
+        (name, n)
+        for name, n in TAUGHT_LATER
+        if int(lecture[:2]) < n and re.search(rf"\b\w+\.{name}\(", code)
+    ]
     assert not early, f"{lecture}: uses {early} before the lecture that teaches it"
 
 
@@ -371,11 +410,13 @@ FIGURES_MARK = "FIGURE-CHECKS-JSON:"
 #: (tests/figure_checks.py, no extra drawing), then print what was found.
 # (loaded from its file: putting tests/ on sys.path would let tests/rotations/, a folder without
 # __init__.py, shadow the real package as a namespace package)
-_HOOK_CELL = ("import importlib.util as _u, sys as _s\n"
-              f"_spec = _u.spec_from_file_location('figure_checks', "
-              f"{str(Path(__file__).parent / 'figure_checks.py')!r})\n"
-              "_fc = _u.module_from_spec(_spec); _s.modules['figure_checks'] = _fc\n"
-              "_spec.loader.exec_module(_fc); _fc.install_draw_hook()")
+_HOOK_CELL = (
+    "import importlib.util as _u, sys as _s\n"
+    f"_spec = _u.spec_from_file_location('figure_checks', "
+    f"{str(Path(__file__).parent / 'figure_checks.py')!r})\n"
+    "_fc = _u.module_from_spec(_spec); _s.modules['figure_checks'] = _fc\n"
+    "_spec.loader.exec_module(_fc); _fc.install_draw_hook()"
+)
 _REPORT_CELL = f"print({FIGURES_MARK!r} + _fc.findings_json())"
 
 
@@ -387,9 +428,16 @@ def _take_findings(nb) -> list[dict]:
     for out in last.get("outputs", []):
         for line in out.get("text", "").splitlines():
             if line.startswith(FIGURES_MARK):
-                return json.loads(line[len(FIGURES_MARK):])
-    return [{"cell": None, "title": "", "clashes": [], "error": "no report: the lecture "
-             f"stopped before its end ({[o.get('ename') for o in last.get('outputs', [])]})"}]
+                return json.loads(line[len(FIGURES_MARK) :])
+    return [
+        {
+            "cell": None,
+            "title": "",
+            "clashes": [],
+            "error": "no report: the lecture "
+            f"stopped before its end ({[o.get('ename') for o in last.get('outputs', [])]})",
+        }
+    ]
 
 
 async def _execute_all(names: list[str], jobs: int) -> dict:
@@ -404,7 +452,9 @@ async def _execute_all(names: list[str], jobs: int) -> dict:
             nb.cells.insert(0, nbformat.v4.new_code_cell(_HOOK_CELL))
             nb.cells.append(nbformat.v4.new_code_cell(_REPORT_CELL))
             client = NotebookClient(
-                nb, timeout=CELL_TIMEOUT, kernel_name="python3",
+                nb,
+                timeout=CELL_TIMEOUT,
+                kernel_name="python3",
                 resources={"metadata": {"path": str(COURSE)}},
             )
             start = time.perf_counter()
@@ -436,25 +486,38 @@ class _TimingSummary:
 @pytest.fixture(scope="session")
 def executed(request):
     """Execute, in parallel, every lecture that the selected tests ask for; report the times."""
-    wanted = sorted({
-        item.callspec.params["lecture"] for item in request.session.items
-        if "executed" in getattr(item, "fixturenames", ()) and hasattr(item, "callspec")
-        and "lecture" in item.callspec.params
-    })
+    wanted = sorted(
+        {
+            item.callspec.params["lecture"]
+            for item in request.session.items
+            if "executed" in getattr(item, "fixturenames", ())
+            and hasattr(item, "callspec")
+            and "lecture" in item.callspec.params
+        }
+    )
     jobs = max(1, int(os.environ.get("LECTURE_JOBS", "2")))
     start = time.perf_counter()
     results = asyncio.run(_execute_all(wanted, jobs))
     wall = time.perf_counter() - start
-    lines = [f"lectures: {len(wanted)} executed in {wall:.1f} s wall with {jobs} at a time "
-             f"(sum of the lectures {sum(r['seconds'] for r in results.values()):.1f} s)"]
+    lines = [
+        f"lectures: {len(wanted)} executed in {wall:.1f} s wall with {jobs} at a time "
+        f"(sum of the lectures {sum(r['seconds'] for r in results.values()):.1f} s)"
+    ]
     lines += [f"  {name}: {results[name]['seconds']:.1f} s" for name in wanted]
     request.config.pluginmanager.register(_TimingSummary(lines), "lecture-timings")
     artifacts = ROOT / "artifacts"
     artifacts.mkdir(exist_ok=True)
-    (artifacts / "lecture-timings.json").write_text(json.dumps({
-        "jobs": jobs, "wall_seconds": round(wall, 2),
-        "lectures": {n: round(results[n]["seconds"], 2) for n in wanted},
-    }, indent=2) + "\n")
+    (artifacts / "lecture-timings.json").write_text(
+        json.dumps(
+            {
+                "jobs": jobs,
+                "wall_seconds": round(wall, 2),
+                "lectures": {n: round(results[n]["seconds"], 2) for n in wanted},
+            },
+            indent=2,
+        )
+        + "\n"
+    )
     return results
 
 
@@ -463,9 +526,12 @@ def _outputs(nb):
     for i, cell in enumerate(nb.cells):
         for out in cell.get("outputs", []):
             yield i, cell.get("id"), out
-    for model in nb.metadata.get("widgets", {}).get(
-        "application/vnd.jupyter.widget-state+json", {}
-    ).get("state", {}).values():
+    for model in (
+        nb.metadata.get("widgets", {})
+        .get("application/vnd.jupyter.widget-state+json", {})
+        .get("state", {})
+        .values()
+    ):
         for out in model.get("state", {}).get("outputs", []) or []:
             yield None, None, out
 
@@ -483,8 +549,11 @@ def _png_size(b64: str) -> tuple[int, int]:
 def test_executes_from_a_clean_kernel(executed, lecture):
     result = executed[lecture]
     assert result["error"] is None, f"{lecture} failed to execute:\n{result['error'][:3000]}"
-    errors = [(i, o.get("ename"), o.get("evalue")) for i, _, o in _outputs(result["nb"])
-              if o.get("output_type") == "error"]
+    errors = [
+        (i, o.get("ename"), o.get("evalue"))
+        for i, _, o in _outputs(result["nb"])
+        if o.get("output_type") == "error"
+    ]
     assert not errors, f"{lecture}: error outputs {errors}"
 
 
@@ -492,26 +561,35 @@ def test_executes_from_a_clean_kernel(executed, lecture):
 @pytest.mark.parametrize("lecture", LECTURES)
 def test_writes_nothing_to_stderr(executed, lecture):
     allowed = ALLOWED_STDERR.get(lecture, set())
-    leaks = [(i, o.get("text", "")[:300]) for i, cid, o in _outputs(executed[lecture]["nb"])
-             if o.get("output_type") == "stream" and o.get("name") == "stderr"
-             and cid not in allowed]
+    leaks = [
+        (i, o.get("text", "")[:300])
+        for i, cid, o in _outputs(executed[lecture]["nb"])
+        if o.get("output_type") == "stream" and o.get("name") == "stderr" and cid not in allowed
+    ]
     assert not leaks, f"{lecture}: stderr output (catch and print warnings instead): {leaks}"
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("lecture", LECTURES)
 def test_renders_figures(executed, lecture):
-    sizes = [_png_size(o["data"]["image/png"]) for _, _, o in _outputs(executed[lecture]["nb"])
-             if o.get("output_type") in ("display_data", "execute_result")
-             and "image/png" in o.get("data", {})]
+    sizes = [
+        _png_size(o["data"]["image/png"])
+        for _, _, o in _outputs(executed[lecture]["nb"])
+        if o.get("output_type") in ("display_data", "execute_result")
+        and "image/png" in o.get("data", {})
+    ]
     figures = [s for s in sizes if s[0] >= 200 and s[1] >= 150]
     assert figures, f"{lecture}: no figure rendered (PNG outputs of sizes {sizes})"
-    canvases = [i for i, _, o in _outputs(executed[lecture]["nb"])
-                if "application/vnd.jupyter.widget-view+json" in o.get("data", {})
-                and "image/png" in o.get("data", {})]
+    canvases = [
+        i
+        for i, _, o in _outputs(executed[lecture]["nb"])
+        if "application/vnd.jupyter.widget-view+json" in o.get("data", {})
+        and "image/png" in o.get("data", {})
+    ]
     assert not canvases, (
         f"{lecture}: cells {canvases} show ipympl canvases in a headless run; "
-        "notebook_figures() must keep static PNGs outside a live JupyterLab")
+        "notebook_figures() must keep static PNGs outside a live JupyterLab"
+    )
 
 
 @pytest.mark.slow
@@ -519,12 +597,22 @@ def test_notebook_figures_is_static_under_nbconvert_execute():
     """nbconvert --execute sets JPY_SESSION_NAME like a Jupyter server; figures stay PNGs."""
     from nbconvert.preprocessors import ExecutePreprocessor
 
-    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(
-        "%matplotlib inline\nfrom lectures import figures\nprint(figures.notebook_figures())")])
-    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3",
-                                 "language": "python"}
+    nb = nbformat.v4.new_notebook(
+        cells=[
+            nbformat.v4.new_code_cell(
+                "%matplotlib inline\nfrom lectures import "
+                "figures\nprint(figures.notebook_figures())"
+            )
+        ]
+    )
+    nb.metadata["kernelspec"] = {
+        "name": "python3",
+        "display_name": "Python 3",
+        "language": "python",
+    }
     ExecutePreprocessor(timeout=CELL_TIMEOUT).preprocess(
-        nb, {"metadata": {"path": str(COURSE), "filename": "probe.ipynb"}})
+        nb, {"metadata": {"path": str(COURSE), "filename": "probe.ipynb"}}
+    )
     assert nb.cells[0].outputs[0]["text"].strip() == "static"
 
 
@@ -534,16 +622,19 @@ def test_figure_labels_do_not_overlap(executed, lecture):
     """Every figure the lecture draws (interactive ones included), measured as it was drawn."""
     figures = executed[lecture]["figures"]
     nb = executed[lecture]["nb"]
-    cell_of = {c.get("execution_count"): i for i, c in enumerate(nb.cells)
-               if c.cell_type == "code"}
+    cell_of = {c.get("execution_count"): i for i, c in enumerate(nb.cells) if c.cell_type == "code"}
     assert figures, f"{lecture}: no figure was drawn"
     broken = [f["error"] for f in figures if f.get("error")]
     assert not broken, f"{lecture}: the labels could not be measured: {broken}"
-    clashes = [f"cell {cell_of.get(f['cell'], '?')} ({f['title'][:60]!r}): {line}"
-               for f in figures for line in f["clashes"]]
+    clashes = [
+        f"cell {cell_of.get(f['cell'], '?')} ({f['title'][:60]!r}): {line}"
+        for f in figures
+        for line in f["clashes"]
+    ]
     assert not clashes, (
         f"{lecture}: text labels print over each other (tests/figure_checks.py):\n  "
-        + "\n  ".join(clashes))
+        + "\n  ".join(clashes)
+    )
 
 
 #: What the figure checks find besides text over text (tests/figure_checks.py, ``problems``).
@@ -561,13 +652,16 @@ def test_figures_are_readable(executed, lecture, finding):
     """Labels clear of arrows and lines, legends that match, no labelled axis seen end-on."""
     figures = executed[lecture]["figures"]
     nb = executed[lecture]["nb"]
-    cell_of = {c.get("execution_count"): i for i, c in enumerate(nb.cells)
-               if c.cell_type == "code"}
+    cell_of = {c.get("execution_count"): i for i, c in enumerate(nb.cells) if c.cell_type == "code"}
     assert figures, f"{lecture}: no figure was drawn"
-    found = [f"cell {cell_of.get(f['cell'], '?')} ({f['title'][:60]!r}): {line}"
-             for f in figures for line in f.get(finding, [])]
-    assert not found, (f"{lecture}: {FIGURE_FINDINGS[finding]} (tests/figure_checks.py):\n  "
-                       + "\n  ".join(found))
+    found = [
+        f"cell {cell_of.get(f['cell'], '?')} ({f['title'][:60]!r}): {line}"
+        for f in figures
+        for line in f.get(finding, [])
+    ]
+    assert not found, (
+        f"{lecture}: {FIGURE_FINDINGS[finding]} (tests/figure_checks.py):\n  " + "\n  ".join(found)
+    )
 
 
 @pytest.mark.slow
@@ -580,7 +674,8 @@ def test_check_yourself_runs_unanswered(executed, lecture):
         text = "".join(o.get("text", "") for o in nb.cells[q["practice"]].get("outputs", []))
         assert text.startswith("Not answered yet"), (
             f"{lecture}: cell {q['practice']} (unanswered) should say 'Not answered yet', "
-            f"printed {text[:200]!r}")
+            f"printed {text[:200]!r}"
+        )
 
 
 def _answers_notebook(nb) -> tuple[nbformat.NotebookNode, list[tuple[dict, str, int]]]:
@@ -604,10 +699,13 @@ def answered(request):
     """Each lecture's questions answered wrong, then right, in a kernel of their own."""
     from nbclient import NotebookClient
 
-    wanted = sorted({
-        item.callspec.params["lecture"] for item in request.session.items
-        if "answered" in getattr(item, "fixturenames", ()) and hasattr(item, "callspec")
-    })
+    wanted = sorted(
+        {
+            item.callspec.params["lecture"]
+            for item in request.session.items
+            if "answered" in getattr(item, "fixturenames", ()) and hasattr(item, "callspec")
+        }
+    )
 
     async def run_all():
         gate = asyncio.Semaphore(max(1, int(os.environ.get("LECTURE_JOBS", "2"))))
@@ -616,8 +714,12 @@ def answered(request):
         async def run(name):
             async with gate:
                 nb, where = _answers_notebook(read(name))
-                client = NotebookClient(nb, timeout=CELL_TIMEOUT, kernel_name="python3",
-                                        resources={"metadata": {"path": str(COURSE)}})
+                client = NotebookClient(
+                    nb,
+                    timeout=CELL_TIMEOUT,
+                    kernel_name="python3",
+                    resources={"metadata": {"path": str(COURSE)}},
+                )
                 try:
                     await client.async_execute()
                     error = None
@@ -642,7 +744,8 @@ def test_check_yourself_wrong_answers_get_a_message(answered, lecture):
         label = f"{lecture}: question {q['name']} answered {kind} ({nb.cells[i - 1].source!r})"
         if kind == "wrong":
             assert text.startswith("Not yet right") and len(text.splitlines()) >= 2, (
-                f"{label}: expected 'Not yet right' and a message, got {text!r}")
+                f"{label}: expected 'Not yet right' and a message, got {text!r}"
+            )
         else:
             assert "Well done" in text, f"{label}: expected 'Well done', got {text!r}"
 
@@ -654,9 +757,13 @@ MAX_PRINTED_LINE = 88
 @pytest.mark.slow
 @pytest.mark.parametrize("lecture", LECTURES)
 def test_printed_lines_fit_the_notebook_column(executed, lecture):
-    long = [(i, len(line), line[:60]) for i, _, o in _outputs(executed[lecture]["nb"])
-            if o.get("output_type") == "stream"
-            for line in o.get("text", "").splitlines() if len(line) > MAX_PRINTED_LINE]
+    long = [
+        (i, len(line), line[:60])
+        for i, _, o in _outputs(executed[lecture]["nb"])
+        if o.get("output_type") == "stream"
+        for line in o.get("text", "").splitlines()
+        if len(line) > MAX_PRINTED_LINE
+    ]
     assert not long, (
         f"{lecture}: printed lines longer than {MAX_PRINTED_LINE} characters wrap in the middle "
         f"of a word or number in the notebook (cell, length, start): {long}"

@@ -25,15 +25,24 @@ def test_the_project_says_3_11_everywhere():
 @pytest.mark.skipif(shutil.which("make") is None, reason="make is not installed")
 def test_make_stops_at_once_on_an_older_python(tmp_path):
     old = tmp_path / "python3.10"  # Python 3.10 as far as the Makefile's check can tell
-    old.write_text("#!/bin/sh\nexec " + sys.executable + " -c \"import sys; "
-                   "sys.version_info = (3, 10, 14, 'final', 0); exec(sys.argv[1])\" \"$2\"\n")
+    old.write_text(
+        "#!/bin/sh\nexec " + sys.executable + ' -c "import sys; '
+        'sys.version_info = (3, 10, 14, \'final\', 0); exec(sys.argv[1])" "$2"\n'
+    )
     old.chmod(0o755)
     venv = tmp_path / "venv"
-    proc = subprocess.run(["make", f"PYTHON={old}", f"VENV={venv}", f"{venv}/.installed"],
-                          cwd=ROOT, capture_output=True, text=True, timeout=60)
+    proc = subprocess.run(
+        ["make", f"PYTHON={old}", f"VENV={venv}", f"{venv}/.installed"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert proc.returncode != 0
-    assert (f"the course needs Python 3.11 or newer, and {old} is Python 3.10: install a newer "
-            "one and run make PYTHON=python3.11") in proc.stderr
+    assert (
+        f"the course needs Python 3.11 or newer, and {old} is Python 3.10: install a newer "
+        "one and run make PYTHON=python3.11"
+    ) in proc.stderr
     assert not venv.exists()
 
 
@@ -52,17 +61,37 @@ def test_the_pinned_set_resolves(python, tmp_path):
     """pip resolves constraints.txt with every dependency of pyproject.toml (extras included)
     for that Python from wheels, to exactly the pinned versions. Needs the package index."""
     project = PYPROJECT["project"]
-    deps = project["dependencies"] + [d for extra in project["optional-dependencies"].values()
-                                      for d in extra]
+    deps = project["dependencies"] + [
+        d for extra in project["optional-dependencies"].values() for d in extra
+    ]
     report = tmp_path / "report.json"
     proc = subprocess.run(
-        [sys.executable, "-m", "pip", "install", "--dry-run", "--quiet", "--ignore-installed",
-         "--only-binary=:all:", "--python-version", python, "--disable-pip-version-check",
-         "-c", str(ROOT / "constraints.txt"), "--report", str(report), *deps],
-        capture_output=True, text=True, timeout=900,
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "install",
+            "--dry-run",
+            "--quiet",
+            "--ignore-installed",
+            "--only-binary=:all:",
+            "--python-version",
+            python,
+            "--disable-pip-version-check",
+            "-c",
+            str(ROOT / "constraints.txt"),
+            "--report",
+            str(report),
+            *deps,
+        ],
+        capture_output=True,
+        text=True,
+        timeout=900,
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
     pins = _pins()
-    got = {re.sub(r"[-_.]+", "-", item["metadata"]["name"]).lower(): item["metadata"]["version"]
-           for item in json.loads(report.read_text())["install"]}
+    got = {
+        re.sub(r"[-_.]+", "-", item["metadata"]["name"]).lower(): item["metadata"]["version"]
+        for item in json.loads(report.read_text())["install"]
+    }
     assert got and {n: (v, pins.get(n)) for n, v in got.items() if pins.get(n) != v} == {}

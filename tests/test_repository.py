@@ -13,8 +13,9 @@ from tests.support import ROOT
 
 def _tracked() -> list[str]:
     try:
-        out = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True,
-                             text=True, check=True).stdout
+        out = subprocess.run(
+            ["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True
+        ).stdout
     except (OSError, subprocess.CalledProcessError):  # pragma: no cover - not a git checkout
         pytest.skip("not a git checkout")
     return [line for line in out.splitlines() if line]
@@ -29,21 +30,48 @@ def _notebooks():
 @pytest.mark.parametrize("path", _notebooks(), ids=lambda p: str(p.relative_to(ROOT)))
 def test_notebook_stored_without_outputs(path):
     nb = json.loads(path.read_text())
-    dirty = [i for i, c in enumerate(nb["cells"]) if c["cell_type"] == "code"
-             and (c.get("outputs") or c.get("execution_count") is not None)]
+    dirty = [
+        i
+        for i, c in enumerate(nb["cells"])
+        if c["cell_type"] == "code" and (c.get("outputs") or c.get("execution_count") is not None)
+    ]
     assert not dirty, f"{path.name}: code cells {dirty} carry outputs or execution counts"
 
 
 def test_generated_artefacts_are_not_tracked():
-    bad = [f for f in _tracked() if any(part in f.split("/") for part in (
-        "gradebook.db", "submitted", "autograded", "feedback", ".venv", "__pycache__",
-        ".ipynb_checkpoints", "artifacts"))]
+    bad = [
+        f
+        for f in _tracked()
+        if any(
+            part in f.split("/")
+            for part in (
+                "gradebook.db",
+                "submitted",
+                "autograded",
+                "feedback",
+                ".venv",
+                "__pycache__",
+                ".ipynb_checkpoints",
+                "artifacts",
+            )
+        )
+    ]
     assert not bad, f"generated files are tracked by git: {bad[:10]}"
 
 
 def test_required_top_level_exists():
-    for name in ("course", "exercises", "solutions", "autograder", "rotations",
-                 "environment.yml", "README.md", "Makefile", "constraints.txt", ".ci/run"):
+    for name in (
+        "course",
+        "exercises",
+        "solutions",
+        "autograder",
+        "rotations",
+        "environment.yml",
+        "README.md",
+        "Makefile",
+        "constraints.txt",
+        ".ci/run",
+    ):
         assert (ROOT / name).exists(), f"{name} is missing at the repository root"
 
 
@@ -56,8 +84,9 @@ def test_ci_runs_the_readme_test_command():
 def _layout_rows():
     text = (ROOT / "README.md").read_text()
     table = text.split("## Layout")[1].split("\n\n")[2]
-    return [[cell.strip() for cell in line.strip("|").split("|")]
-            for line in table.splitlines()[2:]]
+    return [
+        [cell.strip() for cell in line.strip("|").split("|")] for line in table.splitlines()[2:]
+    ]
 
 
 def test_readme_layout_table_points_to_real_files():
@@ -80,12 +109,25 @@ def test_readme_layout_table_points_to_real_files():
 DEFINED_IN = ("rotations", "autograder", "lectures")
 #: Where a use counts: everything but tests/ (code, notebooks, the website, the classroom, the
 #: benchmarks, the root's configuration files).
-USED_IN = ("rotations", "autograder", "lectures", "course", "solutions", "exercises", "website",
-           "classroom", "benchmarks")
+USED_IN = (
+    "rotations",
+    "autograder",
+    "lectures",
+    "course",
+    "solutions",
+    "exercises",
+    "website",
+    "classroom",
+    "benchmarks",
+)
+
 
 def _is_docstring(node) -> bool:
-    return (isinstance(node, ast.Expr) and isinstance(node.value, ast.Constant)
-            and isinstance(node.value.value, str))
+    return (
+        isinstance(node, ast.Expr)
+        and isinstance(node.value, ast.Constant)
+        and isinstance(node.value.value, str)
+    )
 
 
 def _names_used(source: str) -> set[str]:
@@ -101,8 +143,11 @@ def _names_used(source: str) -> set[str]:
         body = getattr(node, "body", None)
         if isinstance(body, list) and body and _is_docstring(body[0]):
             skip.add(id(body[0].value))
-        targets = node.targets if isinstance(node, ast.Assign) else (
-            [node.target] if isinstance(node, ast.AugAssign) else [])
+        targets = (
+            node.targets
+            if isinstance(node, ast.Assign)
+            else ([node.target] if isinstance(node, ast.AugAssign) else [])
+        )
         if any(isinstance(t, ast.Name) and t.id == "__all__" for t in targets):
             skip.update(id(n) for n in ast.walk(node.value))
     used = set()
@@ -113,8 +158,9 @@ def _names_used(source: str) -> set[str]:
             used.add(node.attr)
         elif isinstance(node, ast.alias):
             used.update(node.name.split("."))
-        elif (isinstance(node, ast.Constant) and isinstance(node.value, str)
-              and id(node) not in skip):
+        elif (
+            isinstance(node, ast.Constant) and isinstance(node.value, str) and id(node) not in skip
+        ):
             used.update(re.findall(r"[A-Za-z_][A-Za-z0-9_]*", node.value))
     return used
 
@@ -141,11 +187,17 @@ def _public_api(root) -> set[str]:
     names = set()
     for path in (root / "rotations").glob("*.py"):
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-            targets = node.targets if isinstance(node, ast.Assign) else (
-                [node.target] if isinstance(node, ast.AugAssign) else [])
+            targets = (
+                node.targets
+                if isinstance(node, ast.Assign)
+                else ([node.target] if isinstance(node, ast.AugAssign) else [])
+            )
             if any(isinstance(t, ast.Name) and t.id == "__all__" for t in targets):
-                names.update(n.value for n in ast.walk(node.value)
-                             if isinstance(n, ast.Constant) and isinstance(n.value, str))
+                names.update(
+                    n.value
+                    for n in ast.walk(node.value)
+                    if isinstance(n, ast.Constant) and isinstance(n.value, str)
+                )
     return names
 
 
@@ -170,8 +222,10 @@ def unused_definitions(root=ROOT) -> list[str]:
 
 def test_every_public_definition_is_used_outside_its_tests():
     unused = unused_definitions()
-    assert not unused, ("defined but used by no code, notebook, page or benchmark, only (if at "
-                        "all) by tests: delete them, or use them:\n  " + "\n  ".join(unused))
+    assert not unused, (
+        "defined but used by no code, notebook, page or benchmark, only (if at "
+        "all) by tests: delete them, or use them:\n  " + "\n  ".join(unused)
+    )
 
 
 def test_the_search_finds_a_definition_used_only_by_a_test(tmp_path):
@@ -181,10 +235,12 @@ def test_the_search_finds_a_definition_used_only_by_a_test(tmp_path):
         (tmp_path / folder).mkdir()
     (tmp_path / "rotations" / "m.py").write_text(
         "__all__ = ['kept']\n\ndef kept():\n    pass\n\n"
-        "def orphan():\n    \"\"\"Nothing calls orphan.\"\"\"\n\n"
-        "def helper():\n    pass\n\nhelper()\n")
+        'def orphan():\n    """Nothing calls orphan."""\n\n'
+        "def helper():\n    pass\n\nhelper()\n"
+    )
     (tmp_path / "autograder" / "a.py").write_text(
-        "__all__ = ['listed']\n\ndef listed():\n    pass\n\nclass Called:\n    pass\n")
+        "__all__ = ['listed']\n\ndef listed():\n    pass\n\nclass Called:\n    pass\n"
+    )
     (tmp_path / "lectures" / "b.py").write_text("from autograder.a import Called\n")
     (tmp_path / "tests").mkdir()
     (tmp_path / "tests" / "test_m.py").write_text("from rotations.m import orphan\norphan()\n")

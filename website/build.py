@@ -40,16 +40,20 @@ CACHE = BUILD / "executed"
 #: Python packages whose change can change a lecture's outputs.
 CODE_TREES = ("rotations", "autograder", "lectures")
 WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
-LIVE_NOTE = ("*In JupyterLab (`make lab`) this figure has sliders; this page shows it at "
-             "their first setting.*")
-CHECK_NOTE = ("Run these cells in JupyterLab (`make lab`): the cell after each answer says "
-              "at once whether it is right and, if not, what went wrong.")
+LIVE_NOTE = (
+    "*In JupyterLab (`make lab`) this figure has sliders; this page shows it at "
+    "their first setting.*"
+)
+CHECK_NOTE = (
+    "Run these cells in JupyterLab (`make lab`): the cell after each answer says "
+    "at once whether it is right and, if not, what went wrong."
+)
 
 #: Run in the kernel before the lecture (the cell is removed afterwards): every matplotlib
 #: figure shown as PNG carries, in its output metadata, a description of what it shows. The
 #: lecture chooses its figure format itself (lectures.figures.notebook_figures), so the PNG
 #: printer is wrapped after each cell, before the inline backend shows that cell's figures.
-ALT_TEXT_HOOK = r'''
+ALT_TEXT_HOOK = r"""
 def _site_alt_text():
     import re
     from IPython import get_ipython
@@ -112,7 +116,7 @@ def _site_alt_text():
     get_ipython().events.register("post_execute", wrap)
 _site_alt_text()
 del _site_alt_text
-'''
+"""
 
 
 def sha256_of(paths) -> str:
@@ -125,8 +129,9 @@ def sha256_of(paths) -> str:
 
 def code_digest() -> str:
     """What runs when a lecture runs, besides the notebook: the packages, the hook."""
-    files = [p for tree in CODE_TREES if (REPO / tree).is_dir()
-             for p in (REPO / tree).rglob("*.py")]
+    files = [
+        p for tree in CODE_TREES if (REPO / tree).is_dir() for p in (REPO / tree).rglob("*.py")
+    ]
     return hashlib.sha256((sha256_of(files) + ALT_TEXT_HOOK).encode()).hexdigest()
 
 
@@ -156,16 +161,24 @@ def execute(path: Path):
     nb = nbformat.read(path, as_version=4)
     hook = nbformat.v4.new_code_cell(ALT_TEXT_HOOK)
     nb.cells.insert(0, hook)
-    env = dict(os.environ, ROTATIONS_FIGURES="static", MPLBACKEND="module://matplotlib_inline"
-               ".backend_inline", PYDEVD_DISABLE_FILE_VALIDATION="1")
+    env = dict(
+        os.environ,
+        ROTATIONS_FIGURES="static",
+        MPLBACKEND="module://matplotlib_inline.backend_inline",
+        PYDEVD_DISABLE_FILE_VALIDATION="1",
+    )
     saved = dict(os.environ)
     os.environ.update(env)
     try:
         with tempfile.TemporaryDirectory(prefix="site-kernel-") as sockets:
             km = KernelManager(kernel_name="python3", transport="ipc", ip=f"{sockets}/k")
-            NotebookClient(nb, km=km, timeout=600,
-                           extra_arguments=["--IPKernelApp.log_level=ERROR"],
-                           resources={"metadata": {"path": str(path.parent)}}).execute()
+            NotebookClient(
+                nb,
+                km=km,
+                timeout=600,
+                extra_arguments=["--IPKernelApp.log_level=ERROR"],
+                resources={"metadata": {"path": str(path.parent)}},
+            ).execute()
     finally:
         os.environ.clear()
         os.environ.update(saved)
@@ -173,19 +186,27 @@ def execute(path: Path):
     for index, cell in enumerate(nb.cells):
         for out in cell.get("outputs", []):
             if out.get("output_type") == "error":
-                raise SystemExit(f"site: {path.name}, cell {index} ({cell.get('id', '?')}) "
-                                 f"shows an error: {out.get('ename')}: {out.get('evalue')}")
+                raise SystemExit(
+                    f"site: {path.name}, cell {index} ({cell.get('id', '?')}) "
+                    f"shows an error: {out.get('ename')}: {out.get('evalue')}"
+                )
     return nb
 
 
 def _alt_from_outputs(cell) -> str:
-    texts = [o.get("metadata", {}).get("image/png", {}).get("alt", "")
-             for o in cell.get("outputs", []) if "image/png" in o.get("data", {})]
+    texts = [
+        o.get("metadata", {}).get("image/png", {}).get("alt", "")
+        for o in cell.get("outputs", [])
+        if "image/png" in o.get("data", {})
+    ]
     texts = [t for t in texts if t]
     if not texts:
         return ""
-    return texts[0] if len(set(texts)) == 1 else " | ".join(
-        f"figure {i + 1}: {t}" for i, t in enumerate(texts))
+    return (
+        texts[0]
+        if len(set(texts)) == 1
+        else " | ".join(f"figure {i + 1}: {t}" for i, t in enumerate(texts))
+    )
 
 
 def prepare_lecture(nb):
@@ -203,8 +224,9 @@ def prepare_lecture(nb):
         had_widget = any(WIDGET_VIEW in o.get("data", {}) for o in cell.outputs)
         cell.outputs = [o for o in cell.outputs if WIDGET_VIEW not in o.get("data", {})]
         if had_widget:
-            cell.outputs.append(nbformat.v4.new_output(
-                "display_data", data={"text/markdown": LIVE_NOTE}))
+            cell.outputs.append(
+                nbformat.v4.new_output("display_data", data={"text/markdown": LIVE_NOTE})
+            )
         alt = _alt_from_outputs(cell)
         if alt:
             cell.metadata.setdefault("mystnb", {}).setdefault("image", {})["alt"] = alt
@@ -256,8 +278,7 @@ def stage_lectures(force: bool = False) -> list[str]:
             for old in CACHE.glob(f"{path.stem}-*.ipynb"):
                 old.unlink()
             nbformat.write(executed, cached)
-            print(f"site: {path.name} executed in {time.perf_counter() - start:.1f} s",
-                  flush=True)
+            print(f"site: {path.name} executed in {time.perf_counter() - start:.1f} s", flush=True)
         nb = prepare_lecture(nbformat.read(cached, as_version=4))
         write_if_changed(STAGE / "course" / path.name, nbformat.writes(nb).encode())
         names.append(path.stem)
@@ -271,22 +292,24 @@ INSTRUCTOR_PAGES = ("classroom/DEPLOY.md",)
 
 
 def exercise_header(name: str) -> str:
-    return "\n".join([
-        ":::{admonition} Work on this exercise",
-        ":class: tip",
-        f"{{download}}`Download {name}.ipynb <../../notebooks/{name}/{name}.ipynb>` and open "
-        "it in JupyterLab "
-        "(`make lab` in a clone of the course). Its test cells check each answer at once; "
-        "to check the whole notebook, run in the clone:",
-        "",
-        "```bash",
-        f".venv/bin/python -m autograder check exercises/{name}/{name}.ipynb",
-        "```",
-        "",
-        "The visible tests check your answers on a few public cases; graded work also runs "
-        "hidden tests, so a full score here is a good sign, not a guarantee.",
-        ":::",
-    ])
+    return "\n".join(
+        [
+            ":::{admonition} Work on this exercise",
+            ":class: tip",
+            f"{{download}}`Download {name}.ipynb <../../notebooks/{name}/{name}.ipynb>` and open "
+            "it in JupyterLab "
+            "(`make lab` in a clone of the course). Its test cells check each answer at once; "
+            "to check the whole notebook, run in the clone:",
+            "",
+            "```bash",
+            f".venv/bin/python -m autograder check exercises/{name}/{name}.ipynb",
+            "```",
+            "",
+            "The visible tests check your answers on a few public cases; graded work also runs "
+            "hidden tests, so a full score here is a good sign, not a guarantee.",
+            ":::",
+        ]
+    )
 
 
 def stage_exercises() -> list[str]:
@@ -296,16 +319,23 @@ def stage_exercises() -> list[str]:
     names = []
     for path in sorted((REPO / "exercises").glob("*/*.ipynb")):
         nb = nbformat.read(path, as_version=4)
-        title = next((c.source.splitlines()[0].lstrip("# ").strip() for c in nb.cells
-                      if c.cell_type == "markdown" and c.source.startswith("#")), path.stem)
+        title = next(
+            (
+                c.source.splitlines()[0].lstrip("# ").strip()
+                for c in nb.cells
+                if c.cell_type == "markdown" and c.source.startswith("#")
+            ),
+            path.stem,
+        )
         header = nbformat.v4.new_markdown_cell(f"# {title}\n\n{exercise_header(path.stem)}")
         header.id = "site-exercise-header"  # fixed, so that a rebuild writes the same file
         first = nb.cells[0] if nb.cells else None
         if first is not None and first.cell_type == "markdown" and first.source.startswith("# "):
             first.source = first.source.split("\n", 1)[1] if "\n" in first.source else ""
         nb.cells.insert(0, header)
-        write_if_changed(STAGE / "exercises" / path.parent.name / path.name,
-                         nbformat.writes(nb).encode())
+        write_if_changed(
+            STAGE / "exercises" / path.parent.name / path.name, nbformat.writes(nb).encode()
+        )
         # the file a learner downloads: the released notebook itself (not a page source)
         write_if_changed(STAGE / "notebooks" / path.parent.name / path.name, path.read_bytes())
         names.append(f"{path.parent.name}/{path.stem}")
@@ -341,13 +371,32 @@ def stage_static() -> None:
 def write_index_toc(lectures: list[str], exercises: list[str]) -> None:
     """The toctrees of the home page, listing what was staged."""
     pages = ["course/notation"] if (STAGE / "course" / "notation.md").exists() else []
-    toc = ["", "```{toctree}", ":caption: Lectures", ":maxdepth: 1", "",
-           *[f"course/{n}" for n in lectures], *pages, "```", "",
-           "```{toctree}", ":caption: Exercises", ":maxdepth: 1", "",
-           *[f"exercises/{n}" for n in exercises], "```", "",
-           "```{toctree}", ":caption: For instructors", ":maxdepth: 1", "", "instructors",
-           *[page.removesuffix(".md") for page in INSTRUCTOR_PAGES if (REPO / page).exists()],
-           "```", ""]
+    toc = [
+        "",
+        "```{toctree}",
+        ":caption: Lectures",
+        ":maxdepth: 1",
+        "",
+        *[f"course/{n}" for n in lectures],
+        *pages,
+        "```",
+        "",
+        "```{toctree}",
+        ":caption: Exercises",
+        ":maxdepth: 1",
+        "",
+        *[f"exercises/{n}" for n in exercises],
+        "```",
+        "",
+        "```{toctree}",
+        ":caption: For instructors",
+        ":maxdepth: 1",
+        "",
+        "instructors",
+        *[page.removesuffix(".md") for page in INSTRUCTOR_PAGES if (REPO / page).exists()],
+        "```",
+        "",
+    ]
     index = (WEBSITE / "index.md").read_text(encoding="utf-8")
     write_if_changed(STAGE / "index.md", (index + "\n".join(toc)).encode())
 
@@ -380,8 +429,20 @@ def build(out: Path, force: bool = False) -> int:
     digest = stage_digest()
     if force or not stamp.exists() or stamp.read_text() != digest:
         stamp.unlink(missing_ok=True)
-        cmd = [sys.executable, "-m", "sphinx", "-b", "html", "-W", "--keep-going", "-q",
-               "-d", str(BUILD / "doctrees"), str(STAGE), str(html)]
+        cmd = [
+            sys.executable,
+            "-m",
+            "sphinx",
+            "-b",
+            "html",
+            "-W",
+            "--keep-going",
+            "-q",
+            "-d",
+            str(BUILD / "doctrees"),
+            str(STAGE),
+            str(html),
+        ]
         code = subprocess.call(cmd, cwd=REPO)
         if code != 0:
             return code
@@ -404,8 +465,11 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     start = time.perf_counter()
     code = build(args.out.resolve(), args.force)
-    print(f"site: {'built' if code == 0 else 'FAILED'} in {time.perf_counter() - start:.1f} s"
-          f" -> {args.out}", flush=True)
+    print(
+        f"site: {'built' if code == 0 else 'FAILED'} in {time.perf_counter() - start:.1f} s"
+        f" -> {args.out}",
+        flush=True,
+    )
     return code
 
 

@@ -73,11 +73,33 @@ from .rotation_matrix_composition import *  # noqa: F403
 from .symbolic import *  # noqa: F403
 
 __all__ = ["CheckFailed", "check_integrity", "practice"]
-for _module in (rotation_matrix, rotation_matrix_composition, euler, euler_conventions,
-                euler_extraction, euler_entries, euler_lock, euler_rates, homogeneous,
-                homogeneous_inverse, homogeneous_examples, homogeneous_worked_example,
-                quaternion, quaternion_matrix, quaternion_algebra, quaternion_slerp, axis_angle,
-                axis_angle_questions, rodrigues, rodrigues_frames, rodrigues_questions,
-                exponential, exponential_log, exponential_se3, exponential_questions, symbolic):
+for _module in (
+    rotation_matrix,
+    rotation_matrix_composition,
+    euler,
+    euler_conventions,
+    euler_extraction,
+    euler_entries,
+    euler_lock,
+    euler_rates,
+    homogeneous,
+    homogeneous_inverse,
+    homogeneous_examples,
+    homogeneous_worked_example,
+    quaternion,
+    quaternion_matrix,
+    quaternion_algebra,
+    quaternion_slerp,
+    axis_angle,
+    axis_angle_questions,
+    rodrigues,
+    rodrigues_frames,
+    rodrigues_questions,
+    exponential,
+    exponential_log,
+    exponential_se3,
+    exponential_questions,
+    symbolic,
+):
     __all__ += _module.__all__
 del _module

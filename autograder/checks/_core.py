@@ -29,9 +29,20 @@ from . import diagnose, patterns
 from .cases import Case
 from .compare import matrix_error, worst_entry
 
-__all__ = ["CheckFailed", "Failure", "Verdict", "call_student", "closed_form_note", "form_verdict",
-           "format_value",
-           "judge_array", "learner_facing", "run_check", "student_answer", "task_name"]
+__all__ = [
+    "CheckFailed",
+    "Failure",
+    "Verdict",
+    "call_student",
+    "closed_form_note",
+    "form_verdict",
+    "format_value",
+    "judge_array",
+    "learner_facing",
+    "run_check",
+    "student_answer",
+    "task_name",
+]
 
 #: At most this many other failing inputs are listed below the first one.
 MAX_OTHER_FAILURES = 3
@@ -171,15 +182,19 @@ def format_value(x, indent: str = "    ", precision: int = 6) -> str:
         return indent + f"{float(x):.{precision}g}"
     if isinstance(x, tuple) and len(x) == 2 and any(isinstance(v, np.ndarray) for v in x):
         return "\n".join(format_value(v, indent, precision) for v in x)
-    if isinstance(x, np.ndarray) or (isinstance(x, (list, tuple)) and x and all(
-            isinstance(v, (int, float, np.number, list, tuple, np.ndarray)) for v in x)):
+    if isinstance(x, np.ndarray) or (
+        isinstance(x, (list, tuple))
+        and x
+        and all(isinstance(v, (int, float, np.number, list, tuple, np.ndarray)) for v in x)
+    ):
         try:
             arr = np.asarray(x, dtype=float)
         except (TypeError, ValueError):
             arr = None
         if arr is not None:
-            with np.printoptions(precision=precision, suppress=True, threshold=40, edgeitems=2,
-                                 linewidth=90):
+            with np.printoptions(
+                precision=precision, suppress=True, threshold=40, edgeitems=2, linewidth=90
+            ):
                 text = np.array2string(arr, separator=", ")
             if not isinstance(x, np.ndarray):
                 text = f"{type(x).__name__} {text}"
@@ -211,8 +226,9 @@ def form_verdict(value, expected, case: Case, what: str = "a numpy array") -> Ve
     return None
 
 
-def judge_array(value, expected, case: Case, alternatives=(), rotation: bool = True,
-                atol: float | None = None) -> Verdict | None:
+def judge_array(
+    value, expected, case: Case, alternatives=(), rotation: bool = True, atol: float | None = None
+) -> Verdict | None:
     """Judge an answer that must be an ndarray equal to ``expected`` entry by entry.
 
     ``alternatives``: ``(message, candidate)`` pairs of known mistakes (see
@@ -255,9 +271,11 @@ def closed_form_note(student_fn, task: str, forbidden, purpose: str) -> None:
         return
     used = not_allowed_names(check_integrity(student_fn, forbidden=list(forbidden), quiet=True))
     if used:
-        print(f"{task_name(student_fn, task)}: note: this task asks for the closed form, and "
-              f"your function uses {', '.join(used)}. That is reported to your "
-              f"instructor and costs no points by itself; the test checks {purpose}.")
+        print(
+            f"{task_name(student_fn, task)}: note: this task asks for the closed form, and "
+            f"your function uses {', '.join(used)}. That is reported to your "
+            f"instructor and costs no points by itself; the test checks {purpose}."
+        )
 
 
 def _reference_value(reference, case: Case):
@@ -269,16 +287,19 @@ def _reference_value(reference, case: Case):
 def _report(task: str, failures: list[Failure], n_cases: int, pattern: str | None) -> str:
     singles = [f for f in failures if not f.case.is_batch] or failures
     first = next((f for f in singles if f.verdict.diagnosis), singles[0])
-    lines = [f"{task}: {len(failures)} of {n_cases} cases failed.",
-             f"Input: {first.case.label}"]
+    lines = [f"{task}: {len(failures)} of {n_cases} cases failed.", f"Input: {first.case.label}"]
     if first.outcome.raised:
         lines.append(f"Problem: {first.verdict.problem}")
     else:
         small = first.error is not None and first.error < 1e-5
         digits = 15 if small else 6
-        lines += ["Your function returned:", format_value(first.outcome.value, precision=digits),
-                  "Expected:", format_value(first.expected, precision=digits),
-                  f"Problem: {first.verdict.problem}"]
+        lines += [
+            "Your function returned:",
+            format_value(first.outcome.value, precision=digits),
+            "Expected:",
+            format_value(first.expected, precision=digits),
+            f"Problem: {first.verdict.problem}",
+        ]
     diagnosis = pattern or first.verdict.diagnosis
     if diagnosis:
         lines.append(f"Diagnosis: {diagnosis}")
@@ -286,16 +307,20 @@ def _report(task: str, failures: list[Failure], n_cases: int, pattern: str | Non
     if others:
         lines.append("Other failing inputs:")
         for f in others[:MAX_OTHER_FAILURES]:
-            extra = f" -> {f.verdict.diagnosis}" if (
-                f.verdict.diagnosis and f.verdict.diagnosis != diagnosis) else ""
+            extra = (
+                f" -> {f.verdict.diagnosis}"
+                if (f.verdict.diagnosis and f.verdict.diagnosis != diagnosis)
+                else ""
+            )
             lines.append(f"  - {f.case.label}: {f.verdict.problem}{extra}")
         if len(others) > MAX_OTHER_FAILURES:
             lines.append(f"  - ... and {len(others) - MAX_OTHER_FAILURES} more")
     return "\n".join(lines)
 
 
-def run_check(task: str, student_fn, cases, reference, judge, extra_pattern=None,
-              singular: str | None = None) -> None:
+def run_check(
+    task: str, student_fn, cases, reference, judge, extra_pattern=None, singular: str | None = None
+) -> None:
     """Run ``student_fn`` on ``cases`` and compare with ``reference``; see the module docstring.
 
     ``extra_pattern(failures, cases)`` may return a diagnosis that explains all failures
@@ -322,22 +347,29 @@ def run_check(task: str, student_fn, cases, reference, judge, extra_pattern=None
             try:
                 verdict = judge(case, outcome.value, expected)
             except Exception as exc:
-                verdict = Verdict(f"returned {type(outcome.value).__name__} "
-                                  f"{outcome.value!r:.80}, which cannot be compared with the "
-                                  f"expected answer ({type(exc).__name__}: {exc}).")
+                verdict = Verdict(
+                    f"returned {type(outcome.value).__name__} "
+                    f"{outcome.value!r:.80}, which cannot be compared with the "
+                    f"expected answer ({type(exc).__name__}: {exc})."
+                )
         if verdict is not None:
             failures.append(Failure(case, outcome, expected, verdict))
     if failures:
         pattern = patterns.float32_pattern(failures)
         if pattern is None and extra_pattern is not None:
             pattern = extra_pattern(failures, cases)
-        pattern = (pattern or patterns.not_vectorised_pattern(failures, cases)
-                   or patterns.singular_nan_pattern(failures, singular)
-                   or patterns.precision_pattern(failures)
-                   or patterns.singular_pattern(failures, singular))
+        pattern = (
+            pattern
+            or patterns.not_vectorised_pattern(failures, cases)
+            or patterns.singular_nan_pattern(failures, singular)
+            or patterns.precision_pattern(failures)
+            or patterns.singular_pattern(failures, singular)
+        )
         raise CheckFailed(_report(task, failures, len(cases), pattern)) from None
     note = ""
     if n_warnings:
-        note = (f" (your function emitted {n_warnings} warning{'s' * (n_warnings != 1)}; "
-                "they were captured and cost no points)")
+        note = (
+            f" (your function emitted {n_warnings} warning{'s' * (n_warnings != 1)}; "
+            "they were captured and cost no points)"
+        )
     print(f"{task}: {len(cases)} cases passed{note}")

@@ -27,16 +27,22 @@ from ._core import CheckFailed, call_student
 __all__ = ["Earlier", "carried_message", "earlier_function", "valid_values"]
 
 
-def carried_message(task: str, name: str, fix: str | int | None, carried: int | None = None,
-                    n: int | None = None) -> str:
+def carried_message(
+    task: str, name: str, fix: str | int | None, carried: int | None = None, n: int | None = None
+) -> str:
     """The one message of error carried forward. ``fix``: the task number (or words such as
     "task 5 (a)") of the earlier answer ``name``; ``carried`` of ``n`` cases were judged with
     it (when only some were)."""
     where = (f"task {fix}" if isinstance(fix, int) else fix) or name
-    count = (f"; {carried} of {n} cases were judged with your {name}"
-             if carried is not None and n is not None and carried < n else "")
-    return (f"{task} is right for your {name}; {name} is wrong: fix {where} first (error "
-            f"carried forward: {task} keeps its points{count}).")
+    count = (
+        f"; {carried} of {n} cases were judged with your {name}"
+        if carried is not None and n is not None and carried < n
+        else ""
+    )
+    return (
+        f"{task} is right for your {name}; {name} is wrong: fix {where} first (error "
+        f"carried forward: {task} keeps its points{count})."
+    )
 
 
 class Earlier:
@@ -72,8 +78,9 @@ def earlier_function(uses, name: str, check: str):
     if fn is None:
         return None
     if not callable(fn):
-        raise CheckFailed(f"{check}: uses[{name!r}] must be your function {name} itself, got "
-                          f"{type(fn).__name__}.")
+        raise CheckFailed(
+            f"{check}: uses[{name!r}] must be your function {name} itself, got {type(fn).__name__}."
+        )
     return fn
 
 
@@ -101,8 +108,9 @@ def varying(values) -> bool:
     if len(arrays) < 2:
         return False
     first = arrays[0]
-    return any(a.shape != first.shape or np.max(np.abs(a - first), initial=0.0) > 1e-9
-               for a in arrays[1:])
+    return any(
+        a.shape != first.shape or np.max(np.abs(a - first), initial=0.0) > 1e-9 for a in arrays[1:]
+    )
 
 
 def valid_values(values, shape=None) -> bool:

@@ -39,8 +39,10 @@ def hand_tolerance(expected, digits: int = HAND_DIGITS) -> float:
 
 
 def _not_answered(name: str):
-    raise CheckFailed(f"{name}: not answered yet: it is still None. Assign your answer to {name} "
-                      "in the cell above (and run that cell).") from None
+    raise CheckFailed(
+        f"{name}: not answered yet: it is still None. Assign your answer to {name} "
+        "in the cell above (and run that cell)."
+    ) from None
 
 
 def _has_text(answer) -> bool:
@@ -62,8 +64,9 @@ def _single_precision(answer) -> bool:
         return False
 
 
-def judge_choice(answer, correct: str, options: dict[str, str], name: str,
-                 why: dict[str, str] | None = None) -> None:
+def judge_choice(
+    answer, correct: str, options: dict[str, str], name: str, why: dict[str, str] | None = None
+) -> None:
     """Judge a choice: ``answer`` must be the key ``correct`` of ``options`` (case and spaces
     ignored). ``why[key]`` explains a wrong key; unknown keys get the list of options."""
     answer = student_answer(answer, name)
@@ -71,8 +74,10 @@ def judge_choice(answer, correct: str, options: dict[str, str], name: str,
         _not_answered(name)
     keys = ", ".join(repr(k) for k in options)
     if not isinstance(answer, str):
-        raise CheckFailed(f"{name}: your answer is {type(answer).__name__} {answer!r:.60}; "
-                          f"expected one of the strings {keys}.") from None
+        raise CheckFailed(
+            f"{name}: your answer is {type(answer).__name__} {answer!r:.60}; "
+            f"expected one of the strings {keys}."
+        ) from None
     key = answer.strip().lower().strip("()")
     lowered = {k.lower(): k for k in options}
     if key not in lowered:
@@ -87,9 +92,15 @@ def judge_choice(answer, correct: str, options: dict[str, str], name: str,
     raise CheckFailed("\n".join(lines)) from None
 
 
-def judge_number(answer, expected, name: str, atol: float | None = None,
-                 wrong: tuple[tuple[str, object], ...] = (), unit: str = "",
-                 accept: tuple[tuple[str, object], ...] = ()) -> None:
+def judge_number(
+    answer,
+    expected,
+    name: str,
+    atol: float | None = None,
+    wrong: tuple[tuple[str, object], ...] = (),
+    unit: str = "",
+    accept: tuple[tuple[str, object], ...] = (),
+) -> None:
     """Judge a numeric answer (a number or an array of numbers).
 
     ``atol=None`` (the default) is the course's rule for a number worked out by hand:
@@ -109,19 +120,23 @@ def judge_number(answer, expected, name: str, atol: float | None = None,
         atol = hand_tolerance(expected)
     wanted = "a number" + (f" array of shape {expected.shape}" if expected.ndim else "")
     if _has_text(answer):
-        raise CheckFailed(f"{name}: your answer is {type(answer).__name__} {answer!r:.60}, "
-                          f"which holds text; expected {wanted} (int or float values, e.g. 2 "
-                          "or 2.0, not the string '2'): write the numbers without quotes, or "
-                          "compute them.") from None
+        raise CheckFailed(
+            f"{name}: your answer is {type(answer).__name__} {answer!r:.60}, "
+            f"which holds text; expected {wanted} (int or float values, e.g. 2 "
+            "or 2.0, not the string '2'): write the numbers without quotes, or "
+            "compute them."
+        ) from None
     try:
         value = np.asarray(answer, dtype=float)
     except (TypeError, ValueError):
-        raise CheckFailed(f"{name}: your answer is {type(answer).__name__} {answer!r:.60}; "
-                          f"expected {wanted}.") from None
+        raise CheckFailed(
+            f"{name}: your answer is {type(answer).__name__} {answer!r:.60}; expected {wanted}."
+        ) from None
     if value.shape != expected.shape:
-        raise CheckFailed(f"{name}: your answer has shape {value.shape}; expected "
-                          + (f"shape {expected.shape}." if expected.ndim else "one number.")
-                          ) from None
+        raise CheckFailed(
+            f"{name}: your answer has shape {value.shape}; expected "
+            + (f"shape {expected.shape}." if expected.ndim else "one number.")
+        ) from None
     if not np.isfinite(value).all():
         raise CheckFailed(f"{name}: your answer contains NaN or inf.") from None
     err = float(np.max(np.abs(value - expected), initial=0.0))
@@ -134,17 +149,22 @@ def judge_number(answer, expected, name: str, atol: float | None = None,
             print(message)
             return
     lines = [f"{name}: wrong.", "Your answer:", format_value(answer, precision=ECHO_DIGITS)]
-    if _single_precision(answer) and err < 1e-5 * max(1.0, float(np.max(np.abs(expected),
-                                                                         initial=0.0))):
-        lines.append(f"Diagnosis: your answer is float32 (single precision, about 7 "
-                     f"significant digits), so it is off by {err:.2g}; this answer must be "
-                     f"within {atol:g}{unit}. Compute it in float64, numpy's default (no "
-                     "dtype=np.float32 or .astype(np.float32)).")
+    if _single_precision(answer) and err < 1e-5 * max(
+        1.0, float(np.max(np.abs(expected), initial=0.0))
+    ):
+        lines.append(
+            f"Diagnosis: your answer is float32 (single precision, about 7 "
+            f"significant digits), so it is off by {err:.2g}; this answer must be "
+            f"within {atol:g}{unit}. Compute it in float64, numpy's default (no "
+            "dtype=np.float32 or .astype(np.float32))."
+        )
         raise CheckFailed("\n".join(lines)) from None
-    causes = [message for message, candidate in wrong
-              if np.asarray(candidate, dtype=float).shape == value.shape
-              and np.max(np.abs(value - np.asarray(candidate, dtype=float)), initial=0.0)
-              <= atol]
+    causes = [
+        message
+        for message, candidate in wrong
+        if np.asarray(candidate, dtype=float).shape == value.shape
+        and np.max(np.abs(value - np.asarray(candidate, dtype=float)), initial=0.0) <= atol
+    ]
     if len(causes) == 1:
         lines.append(f"Diagnosis: {causes[0]}")
     elif causes:
@@ -152,10 +172,14 @@ def judge_number(answer, expected, name: str, atol: float | None = None,
         lines.extend(f"  - {message}" for message in causes)
     elif err < 1e-2 * max(1.0, float(np.max(np.abs(expected), initial=0.0))):
         if by_hand:
-            lines.append(f"Diagnosis: close, but not right to {HAND_DIGITS} significant digits "
-                         f"(within {atol:g}{unit}): round the exact value, not an earlier "
-                         "rounded step, or compute it with numpy.")
+            lines.append(
+                f"Diagnosis: close, but not right to {HAND_DIGITS} significant digits "
+                f"(within {atol:g}{unit}): round the exact value, not an earlier "
+                "rounded step, or compute it with numpy."
+            )
         else:
-            lines.append(f"Diagnosis: close, but not within {atol:g}{unit}: compute the answer "
-                         "with numpy instead of typing rounded numbers.")
+            lines.append(
+                f"Diagnosis: close, but not within {atol:g}{unit}: compute the answer "
+                "with numpy instead of typing rounded numbers."
+            )
     raise CheckFailed("\n".join(lines)) from None

@@ -66,8 +66,15 @@ class Case:
 
 def _fmt(x: float) -> str:
     """An angle in words: multiples of pi by name, else the number (and its degrees)."""
-    for num, text in ((0.0, "0"), (np.pi, "pi"), (np.pi / 2, "pi/2"), (2 * np.pi, "2 pi"),
-                      (np.pi / 4, "pi/4"), (np.pi / 3, "pi/3"), (np.pi / 6, "pi/6")):
+    for num, text in (
+        (0.0, "0"),
+        (np.pi, "pi"),
+        (np.pi / 2, "pi/2"),
+        (2 * np.pi, "2 pi"),
+        (np.pi / 4, "pi/4"),
+        (np.pi / 3, "pi/3"),
+        (np.pi / 6, "pi/6"),
+    ):
         if x == num:
             return text
         if x == -num:
@@ -102,27 +109,39 @@ def angle_cases(topic: str, hidden: bool = False, batch: bool = False, n: int | 
     """
     gen = rng(f"angles/{topic}", hidden)
     n = (12 if hidden else 6) if n is None else n
-    cases = [Case(f"theta = {_fmt(t)}", (t,), kind="special")
-             for t in (0.0, np.pi / 2, -np.pi / 2, np.pi, -np.pi, np.pi / 6, 2 * np.pi)]
+    cases = [
+        Case(f"theta = {_fmt(t)}", (t,), kind="special")
+        for t in (0.0, np.pi / 2, -np.pi / 2, np.pi, -np.pi, np.pi / 6, 2 * np.pi)
+    ]
     thetas = gen.uniform(-np.pi, np.pi, n)
     if hidden:
         thetas = np.concatenate([thetas, gen.uniform(-20, 20, 3), [1e-9, -3e-7]])
     cases += [Case(f"theta = {_fmt(float(t))}", (float(t),)) for t in thetas]
     if batch:
         b = gen.uniform(-np.pi, np.pi, 5)
-        cases.append(Case(f"theta = np.array({np.round(b, 3).tolist()}) (a batch of shape (5,))",
-                          (b,), kind="batch"))
-        cases.append(Case("theta = [0.0, 0.5, -1.0] (a plain list)", ([0.0, 0.5, -1.0],),
-                          kind="batch"))
+        cases.append(
+            Case(
+                f"theta = np.array({np.round(b, 3).tolist()}) (a batch of shape (5,))",
+                (b,),
+                kind="batch",
+            )
+        )
+        cases.append(
+            Case("theta = [0.0, 0.5, -1.0] (a plain list)", ([0.0, 0.5, -1.0],), kind="batch")
+        )
         if hidden:
             b2 = gen.uniform(-np.pi, np.pi, (2, 3))
-            cases.append(Case("theta = an array of shape (2, 3) (a two-dimensional batch)",
-                              (b2,), kind="batch"))
+            cases.append(
+                Case(
+                    "theta = an array of shape (2, 3) (a two-dimensional batch)",
+                    (b2,),
+                    kind="batch",
+                )
+            )
     return cases
 
 
-def angle_pair_cases(topic: str, hidden: bool = False, batch: bool = False,
-                     n: int | None = None):
+def angle_pair_cases(topic: str, hidden: bool = False, batch: bool = False, n: int | None = None):
     """Cases ``(a, b)`` for functions of two angles (a composition of two rotations).
 
     Special pairs (0, 0), (pi/2, pi/2), (pi, -pi/2), (pi/2, pi/6); ``n`` random pairs in
@@ -135,8 +154,9 @@ def angle_pair_cases(topic: str, hidden: bool = False, batch: bool = False,
     ab = gen.uniform(-np.pi, np.pi, (n, 2))
     if hidden:
         ab = np.concatenate([ab, gen.uniform(-20, 20, (3, 2))])
-    cases += [Case(f"a = {_fmt(float(a))}, b = {_fmt(float(b))}", (float(a), float(b)))
-              for a, b in ab]
+    cases += [
+        Case(f"a = {_fmt(float(a))}, b = {_fmt(float(b))}", (float(a), float(b))) for a, b in ab
+    ]
     if batch:
         a, b = gen.uniform(-np.pi, np.pi, (2, 4))
         cases.append(Case("a, b = two arrays of shape (4,) (a batch)", (a, b), kind="batch"))
@@ -153,8 +173,9 @@ def _is_proper(axes: str) -> bool:
     return axes[0] == axes[2]
 
 
-def euler_angle_cases(axes: str, frame: str, hidden: bool = False, batch: bool = False,
-                      n: int | None = None):
+def euler_angle_cases(
+    axes: str, frame: str, hidden: bool = False, batch: bool = False, n: int | None = None
+):
     """Cases ``(angles,)`` with angles (3,) for the sequence ``axes``.
 
     Random angles in the extraction ranges (first and third in (-pi, pi], middle in
@@ -170,31 +191,49 @@ def euler_angle_cases(axes: str, frame: str, hidden: bool = False, batch: bool =
     cases = []
     a1, a3 = gen.uniform(-np.pi, np.pi, 2)
     for m, text in zip(lock, lock_text, strict=True):
-        cases.append(Case(f"angles = [{a1:.6g}, {text}, {a3:.6g}] (gimbal lock: middle angle "
-                          f"{text})", (np.array([a1, m, a3]),), kind="singular"))
+        cases.append(
+            Case(
+                f"angles = [{a1:.6g}, {text}, {a3:.6g}] (gimbal lock: middle angle {text})",
+                (np.array([a1, m, a3]),),
+                kind="singular",
+            )
+        )
     for d in NEAR[hidden]:
         m = lock[0] + d if proper else lock[0] - d
-        cases.append(Case(f"angles = [{a3:.6g}, {lock_text[0]} {'+' if proper else '-'} {d:g}, "
-                          f"{a1:.6g}] (near gimbal lock)", (np.array([a3, m, a1]),), kind="near"))
+        cases.append(
+            Case(
+                f"angles = [{a3:.6g}, {lock_text[0]} {'+' if proper else '-'} {d:g}, "
+                f"{a1:.6g}] (near gimbal lock)",
+                (np.array([a3, m, a1]),),
+                kind="near",
+            )
+        )
     lo, hi = (0.0, np.pi) if proper else (-np.pi / 2, np.pi / 2)
-    ang = np.column_stack([gen.uniform(-np.pi, np.pi, n), gen.uniform(lo, hi, n),
-                           gen.uniform(-np.pi, np.pi, n)])
+    ang = np.column_stack(
+        [gen.uniform(-np.pi, np.pi, n), gen.uniform(lo, hi, n), gen.uniform(-np.pi, np.pi, n)]
+    )
     mid = (lo + hi) / 2 + 0.3
-    cases.append(Case(f"angles = [pi, {mid:.6g}, -pi/2] (first angle at the end of its range)",
-                      (np.array([np.pi, mid, -np.pi / 2]),), kind="special"))
+    cases.append(
+        Case(
+            f"angles = [pi, {mid:.6g}, -pi/2] (first angle at the end of its range)",
+            (np.array([np.pi, mid, -np.pi / 2]),),
+            kind="special",
+        )
+    )
     cases += [Case(f"angles = {np.round(a, 6).tolist()}", (a,)) for a in ang]
     if batch:
-        b = np.column_stack([gen.uniform(-np.pi, np.pi, 4), gen.uniform(lo, hi, 4),
-                             gen.uniform(-np.pi, np.pi, 4)])
+        b = np.column_stack(
+            [gen.uniform(-np.pi, np.pi, 4), gen.uniform(lo, hi, 4), gen.uniform(-np.pi, np.pi, 4)]
+        )
         cases.append(Case("angles = a batch of shape (4, 3)", (b,), kind="batch"))
         if hidden:
-            cases.append(Case("angles = a batch of shape (2, 2, 3)", (b.reshape(2, 2, 3),),
-                              kind="batch"))
+            cases.append(
+                Case("angles = a batch of shape (2, 2, 3)", (b.reshape(2, 2, 3),), kind="batch")
+            )
     return cases
 
 
-def axis_angle_cases(topic: str, hidden: bool = False, batch: bool = False,
-                     n: int | None = None):
+def axis_angle_cases(topic: str, hidden: bool = False, batch: bool = False, n: int | None = None):
     """Cases ``(axis, angle)``: unit axes, angles 0, pi, near 0 and near pi, random in (0, pi)."""
     gen = rng(f"axis-angle/{topic}", hidden)
     n = (12 if hidden else 6) if n is None else n
@@ -205,24 +244,31 @@ def axis_angle_cases(topic: str, hidden: bool = False, batch: bool = False,
         Case(f"axis = {np.round(k[0], 4).tolist()}, angle = pi", (k[0], np.pi), kind="singular"),
     ]
     for d in NEAR[hidden]:
-        cases.append(Case(f"axis = {np.round(k[1], 4).tolist()}, angle = {d:g}", (k[1], d),
-                          kind="near"))
-        cases.append(Case(f"axis = {np.round(k[2], 4).tolist()}, angle = pi - {d:g}",
-                          (k[2], np.pi - d), kind="near"))
+        cases.append(
+            Case(f"axis = {np.round(k[1], 4).tolist()}, angle = {d:g}", (k[1], d), kind="near")
+        )
+        cases.append(
+            Case(
+                f"axis = {np.round(k[2], 4).tolist()}, angle = pi - {d:g}",
+                (k[2], np.pi - d),
+                kind="near",
+            )
+        )
     for i in range(n):
         t = float(gen.uniform(0, np.pi))
-        cases.append(Case(f"axis = {np.round(k[4 + i], 4).tolist()}, angle = {_fmt(t)}",
-                          (k[4 + i], t)))
+        cases.append(
+            Case(f"axis = {np.round(k[4 + i], 4).tolist()}, angle = {_fmt(t)}", (k[4 + i], t))
+        )
     if batch:
         kb = random_unit_vectors(gen, 4)
         tb = gen.uniform(0, np.pi, 4)
-        cases.append(Case("axis = a batch of shape (4, 3), angle = shape (4,)", (kb, tb),
-                          kind="batch"))
+        cases.append(
+            Case("axis = a batch of shape (4, 3), angle = shape (4,)", (kb, tb), kind="batch")
+        )
     return cases
 
 
-def quaternion_cases(topic: str, hidden: bool = False, batch: bool = False,
-                     n: int | None = None):
+def quaternion_cases(topic: str, hidden: bool = False, batch: bool = False, n: int | None = None):
     """Cases ``(q,)`` with unit quaternions (x, y, z, w), w last.
 
     Identity, w = 0 (rotations by pi), w < 0, w within ``NEAR`` of 0 (angles near pi) and of 1
@@ -233,27 +279,43 @@ def quaternion_cases(topic: str, hidden: bool = False, batch: bool = False,
     v = random_unit_vectors(gen, 3)
     cases = [
         Case("q = [0, 0, 0, 1] (the identity)", (np.array([0.0, 0, 0, 1]),), kind="singular"),
-        Case("q = [1, 0, 0, 0] (rotation by pi about x)", (np.array([1.0, 0, 0, 0]),),
-             kind="singular"),
-        Case(f"q = [{', '.join(f'{c:.4g}' for c in v[0])}, 0] (rotation by pi)",
-             (np.append(v[0], 0.0),), kind="singular"),
+        Case(
+            "q = [1, 0, 0, 0] (rotation by pi about x)",
+            (np.array([1.0, 0, 0, 0]),),
+            kind="singular",
+        ),
+        Case(
+            f"q = [{', '.join(f'{c:.4g}' for c in v[0])}, 0] (rotation by pi)",
+            (np.append(v[0], 0.0),),
+            kind="singular",
+        ),
     ]
     for d in NEAR[hidden]:
         q = np.append(v[1] * np.cos(d), np.sin(d))
-        cases.append(Case(f"q = {np.round(q, 4).tolist()} (w = sin({d:g}), almost pi)", (q,),
-                          kind="near"))
+        cases.append(
+            Case(f"q = {np.round(q, 4).tolist()} (w = sin({d:g}), almost pi)", (q,), kind="near")
+        )
         q = np.append(v[2] * np.sin(d / 2), np.cos(d / 2))
-        cases.append(Case(f"q = [{', '.join(f'{c:.4g}' for c in q[:3])}, cos({d / 2:g})] "
-                          f"(a tiny angle {d:g})", (q,), kind="near"))
+        cases.append(
+            Case(
+                f"q = [{', '.join(f'{c:.4g}' for c in q[:3])}, cos({d / 2:g})] "
+                f"(a tiny angle {d:g})",
+                (q,),
+                kind="near",
+            )
+        )
     q = gen.normal(size=(n, 4))
     q /= np.linalg.norm(q, axis=-1, keepdims=True)
-    cases += [Case(f"q = {np.round(qi, 6).tolist()}" + (" (w < 0)" if qi[3] < 0 else ""),
-                   (qi,)) for qi in q]
+    cases += [
+        Case(f"q = {np.round(qi, 6).tolist()}" + (" (w < 0)" if qi[3] < 0 else ""), (qi,))
+        for qi in q
+    ]
     if batch:
         qb = gen.normal(size=(4, 4))
         qb /= np.linalg.norm(qb, axis=-1, keepdims=True)
         cases.append(Case("q = a batch of shape (4, 4)", (qb,), kind="batch"))
         if hidden:
-            cases.append(Case("q = a batch of shape (2, 2, 4)", (qb.reshape(2, 2, 4),),
-                              kind="batch"))
+            cases.append(
+                Case("q = a batch of shape (2, 2, 4)", (qb.reshape(2, 2, 4),), kind="batch")
+            )
     return cases

@@ -20,8 +20,13 @@ __all__ = ["non_rotation_cases", "rotation_matrix_cases", "rounding_cases"]
 # --------------------------------------------------------------------------------------------
 # rotation matrices and matrices that are not rotations
 # --------------------------------------------------------------------------------------------
-def rotation_matrix_cases(topic: str, hidden: bool = False, batch: bool = False,
-                          n: int | None = None, near_singular: bool = True):
+def rotation_matrix_cases(
+    topic: str,
+    hidden: bool = False,
+    batch: bool = False,
+    n: int | None = None,
+    near_singular: bool = True,
+):
     """Cases ``(R,)`` with R a rotation matrix.
 
     Identity; rotations by pi about a coordinate axis and about a random axis (where the
@@ -34,22 +39,31 @@ def rotation_matrix_cases(topic: str, hidden: bool = False, batch: bool = False,
     n = (12 if hidden else 6) if n is None else n
     cases = [Case("R = I (the identity, angle 0)", (np.eye(3),), kind="singular")]
     axis = random_unit_vectors(gen, 2)
-    for k, text in ((np.array([1.0, 0, 0]), "the x axis"), (np.array([0, 0, 1.0]), "the z axis"),
-                    (axis[0], f"the axis {np.round(axis[0], 4).tolist()}")):
+    for k, text in (
+        (np.array([1.0, 0, 0]), "the x axis"),
+        (np.array([0, 0, 1.0]), "the z axis"),
+        (axis[0], f"the axis {np.round(axis[0], 4).tolist()}"),
+    ):
         R = np.asarray(matrix_from_axis_angle(k, np.pi))
         cases.append(Case(f"R = rotation by pi (180 degrees) about {text}", (R,), kind="singular"))
     if near_singular:
         for d in NEAR[hidden]:
             for ang, text in ((d, f"a tiny angle {d:g}"), (np.pi - d, f"pi - {d:g}")):
                 R = np.asarray(matrix_from_axis_angle(axis[1], ang))
-                cases.append(Case(f"R = rotation by {text} about {np.round(axis[1], 4).tolist()}",
-                                  (R,), kind="near"))
+                cases.append(
+                    Case(
+                        f"R = rotation by {text} about {np.round(axis[1], 4).tolist()}",
+                        (R,),
+                        kind="near",
+                    )
+                )
     for i, R in enumerate(random_rotation_matrices(gen, n)):
         cases.append(Case(f"R = random rotation #{i + 1}", (R,)))
     if batch:
         Rs = random_rotation_matrices(gen, 4)
-        cases.append(Case("R = a batch of 4 rotation matrices, shape (4, 3, 3)", (Rs,),
-                          kind="batch"))
+        cases.append(
+            Case("R = a batch of 4 rotation matrices, shape (4, 3, 3)", (Rs,), kind="batch")
+        )
         if hidden:
             Rs2 = random_rotation_matrices(gen, 6).reshape(2, 3, 3, 3)
             cases.append(Case("R = a batch of shape (2, 3, 3, 3)", (Rs2,), kind="batch"))
@@ -117,9 +131,16 @@ def rounding_cases(topic: str, hidden: bool = False):
     def half_turn(g):
         return np.asarray(matrix_from_axis_angle(random_unit_vectors(g, 1)[0], np.pi))
 
-    out = [Case("R = R(k, a) R(k, -a), the identity up to rounding: (tr R - 1)/2 is slightly "
-                "ABOVE 1", (_first_rounded(gen, undone, lambda c: c > 1.0),), kind="singular"),
-           Case("R = rotation by pi about a random axis, rounded: (tr R - 1)/2 is slightly "
-                "BELOW -1", (_first_rounded(gen, half_turn, lambda c: c < -1.0),),
-                kind="singular")]
+    out = [
+        Case(
+            "R = R(k, a) R(k, -a), the identity up to rounding: (tr R - 1)/2 is slightly ABOVE 1",
+            (_first_rounded(gen, undone, lambda c: c > 1.0),),
+            kind="singular",
+        ),
+        Case(
+            "R = rotation by pi about a random axis, rounded: (tr R - 1)/2 is slightly BELOW -1",
+            (_first_rounded(gen, half_turn, lambda c: c < -1.0),),
+            kind="singular",
+        ),
+    ]
     return out

@@ -121,20 +121,20 @@ def euler_range_problems(angles, axes: str) -> list[str]:
     a = as_plain_array(angles).reshape(-1, 3)
     s = ANGLE_RANGE_SLACK
     proper = axes[0].lower() == axes[2].lower()
-    lo, hi, text = (0.0, np.pi, "[0, pi]") if proper else (-np.pi / 2, np.pi / 2,
-                                                          "[-pi/2, pi/2]")
+    lo, hi, text = (0.0, np.pi, "[0, pi]") if proper else (-np.pi / 2, np.pi / 2, "[-pi/2, pi/2]")
     problems = []
     for i, name in ((0, "first"), (2, "third")):
         bad = (a[:, i] <= -np.pi - s) | (a[:, i] > np.pi + s)
         if bad.any():
-            problems.append(f"the {name} angle {_beside(a[bad, i][0], np.pi)} is outside "
-                            "(-pi, pi]")
+            problems.append(f"the {name} angle {_beside(a[bad, i][0], np.pi)} is outside (-pi, pi]")
     bad = (a[:, 1] < lo - s) | (a[:, 1] > hi + s)
     if bad.any():
         kind = "proper Euler" if proper else "Tait-Bryan"
         edge = hi if a[bad, 1][0] > hi else lo
-        problems.append(f"the middle angle {_beside(a[bad, 1][0], edge)} is outside {text} (the "
-                        f"range for a {kind} sequence such as {axes.upper()})")
+        problems.append(
+            f"the middle angle {_beside(a[bad, 1][0], edge)} is outside {text} (the "
+            f"range for a {kind} sequence such as {axes.upper()})"
+        )
     return problems
 
 

@@ -115,15 +115,20 @@ SINGULAR_SLERP = (
 def singular_euler(axes: str, lock_zero: int = 2) -> str:
     """What to do at gimbal lock for the sequence ``axes``, setting ``angles[lock_zero]`` to 0."""
     proper = axes[0] == axes[2]
-    where = ("middle angle 0 or pi, where its sine is 0" if proper else
-             "middle angle +-pi/2, where its cosine is 0")
+    where = (
+        "middle angle 0 or pi, where its sine is 0"
+        if proper
+        else "middle angle +-pi/2, where its cosine is 0"
+    )
     which = {0: "first", 2: "third"}[lock_zero]
     other = {0: "third", 2: "first"}[lock_zero]
-    return (f"at gimbal lock ({where}) the entries your formulas divide or take atan2 of are "
-            "0 exactly, and only the sum or difference of the first and third angles is "
-            f"determined. Detect the lock with a threshold, set the {which} angle to 0 (as the "
-            f"task says) and solve the {other} one with atan2 from the entries of R that do not "
-            "vanish there.")
+    return (
+        f"at gimbal lock ({where}) the entries your formulas divide or take atan2 of are "
+        "0 exactly, and only the sum or difference of the first and third angles is "
+        f"determined. Detect the lock with a threshold, set the {which} angle to 0 (as the "
+        f"task says) and solve the {other} one with atan2 from the entries of R that do not "
+        "vanish there."
+    )
 
 
 QUATERNION_ORDER = (
@@ -212,22 +217,36 @@ def exception_message(task: str, case: Case, exc: BaseException) -> str:
     if isinstance(exc, SystemExit):
         return msg + ". Your function called exit(); return a value instead."
     if isinstance(exc, NameError):
-        return msg + (". A name is not defined: did you run the cell that defines it (and "
-                      "import numpy as np)?")
-    if "only length-1 arrays" in low or "only 0-dimensional" in low or (
-            "only size-1 arrays" in low) or "truth value of an array" in low:
-        hint = (" The input is an array (a batch), but your code treats it as one number: "
-                "use numpy functions that work element-wise (np.cos, np.sin, np.where) instead "
-                "of math.cos or an if on the value.")
+        return msg + (
+            ". A name is not defined: did you run the cell that defines it (and "
+            "import numpy as np)?"
+        )
+    if (
+        "only length-1 arrays" in low
+        or "only 0-dimensional" in low
+        or ("only size-1 arrays" in low)
+        or "truth value of an array" in low
+    ):
+        hint = (
+            " The input is an array (a batch), but your code treats it as one number: "
+            "use numpy functions that work element-wise (np.cos, np.sin, np.where) instead "
+            "of math.cos or an if on the value."
+        )
         return msg + "." + hint
     if case.is_batch:
-        return msg + (". Your function fails on this batch input: it is probably not "
-                      "vectorised (see the diagnosis).")
+        return msg + (
+            ". Your function fails on this batch input: it is probably not "
+            "vectorised (see the diagnosis)."
+        )
     if case.kind in ("singular", "near") and (
-            isinstance(exc, (ZeroDivisionError, FloatingPointError))
-            or (isinstance(exc, ValueError) and "math domain error" in low)):
-        what = ("divides by a quantity that is 0 here" if not isinstance(exc, ValueError) else
-                "takes math.acos / math.asin / math.sqrt of a number just outside its domain")
+        isinstance(exc, (ZeroDivisionError, FloatingPointError))
+        or (isinstance(exc, ValueError) and "math domain error" in low)
+    ):
+        what = (
+            "divides by a quantity that is 0 here"
+            if not isinstance(exc, ValueError)
+            else "takes math.acos / math.asin / math.sqrt of a number just outside its domain"
+        )
         return msg + f". This input is singular (angle 0 or pi, or gimbal lock): your code {what}."
     return msg + "."
 
@@ -244,14 +263,18 @@ def type_problem(value, expected: np.ndarray, what: str = "a numpy array") -> st
             np.asarray(value, dtype=float)
             return None
         except (TypeError, ValueError):
-            return (f"returned a Python {type(value).__name__} that is not a table of numbers; "
-                    f"expected {what} of shape {expected.shape}.")
+            return (
+                f"returned a Python {type(value).__name__} that is not a table of numbers; "
+                f"expected {what} of shape {expected.shape}."
+            )
     if not isinstance(value, (np.ndarray, np.generic, float, int)):
         return f"returned a {type(value).__name__}; expected {what} of shape {expected.shape}."
     arr = np.asarray(value)
     if arr.dtype.kind not in "fiub":
-        return (f"returned an array of dtype {arr.dtype}; expected real numbers (float). "
-                "Did you mix in sympy symbols or complex numbers?")
+        return (
+            f"returned an array of dtype {arr.dtype}; expected real numbers (float). "
+            "Did you mix in sympy symbols or complex numbers?"
+        )
     return None
 
 
@@ -259,9 +282,11 @@ def low_precision(value) -> str | None:
     """A diagnosis when ``value`` was computed in single (or half) precision."""
     dtype = getattr(value, "dtype", None)
     if dtype is not None and dtype.kind == "f" and dtype.itemsize < 8:
-        return (f"your result was computed in {dtype} (about {7 if dtype.itemsize == 4 else 3} "
-                "digits), not float64 (about 16): use float64, e.g. np.asarray(x, dtype=float) "
-                "or np.zeros(shape) (float64 by default), and do not convert to np.float32.")
+        return (
+            f"your result was computed in {dtype} (about {7 if dtype.itemsize == 4 else 3} "
+            "digits), not float64 (about 16): use float64, e.g. np.asarray(x, dtype=float) "
+            "or np.zeros(shape) (float64 by default), and do not convert to np.float32."
+        )
     return None
 
 
@@ -272,10 +297,12 @@ def wrong_shape(value, expected: np.ndarray, case: Case) -> str | None:
         return None
     msg = f"returned an array of shape {shape}; expected shape {expected.shape}."
     if case.is_batch:
-        msg += (" For a batch input the answer must have the batch shape in front (one answer "
-                "per item): your function is not vectorised. Use numpy operations that work on "
-                "whole arrays, index with [..., i] for the last axes, and allocate results with "
-                "np.zeros(batch_shape + shape_of_one_answer).")
+        msg += (
+            " For a batch input the answer must have the batch shape in front (one answer "
+            "per item): your function is not vectorised. Use numpy operations that work on "
+            "whole arrays, index with [..., i] for the last axes, and allocate results with "
+            "np.zeros(batch_shape + shape_of_one_answer)."
+        )
         if np.size(value) == np.size(expected):
             msg += " (The number of entries is right: the axes are in the wrong order.)"
     elif np.size(value) == np.size(expected):
@@ -338,5 +365,7 @@ def non_unit(vec, what: str = "axis") -> str | None:
     if np.all(np.abs(norm - 1.0) <= UNIT_ATOL):
         return None
     worst = float(np.ravel(norm)[int(np.argmax(np.abs(np.ravel(norm) - 1.0)))])
-    return (f"your {what} is not a unit vector: its norm is {worst:.12g}, expected 1 "
-            f"(to {UNIT_ATOL:g}). Divide it by its norm (np.linalg.norm).")
+    return (
+        f"your {what} is not a unit vector: its norm is {worst:.12g}, expected 1 "
+        f"(to {UNIT_ATOL:g}). Divide it by its norm (np.linalg.norm)."
+    )

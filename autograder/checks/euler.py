@@ -50,31 +50,52 @@ __all__ = [
 def _rule(axes: str, frame: str) -> str:
     a1, a2, a3 = axes.lower()
     if frame == "fixed":
-        return (f"about fixed axes each new rotation multiplies from the LEFT: "
-                f"R = R_{a3}(t3) R_{a2}(t2) R_{a1}(t1)")
-    return (f"about moving axes each new rotation multiplies from the RIGHT: "
-            f"R = R_{a1}(t1) R_{a2}(t2) R_{a3}(t3)")
+        return (
+            f"about fixed axes each new rotation multiplies from the LEFT: "
+            f"R = R_{a3}(t3) R_{a2}(t2) R_{a1}(t1)"
+        )
+    return (
+        f"about moving axes each new rotation multiplies from the RIGHT: "
+        f"R = R_{a1}(t1) R_{a2}(t2) R_{a3}(t3)"
+    )
 
 
 def _convention_mistakes(axes: str, frame: str):
     """``(message, (axes2, frame2, reversed))`` for every other way of reading angles."""
     asked = describe_convention(axes, frame)
     other = "moving" if frame == "fixed" else "fixed"
-    out = [(f"fixed versus moving frame swapped: your function builds "
+    out = [
+        (
+            f"fixed versus moving frame swapped: your function builds "
             f"{describe_convention(axes, other)}; the task asks for {asked}: "
-            f"{_rule(axes, frame)}.", (axes, other, False)),
-           ("angles in reversed order: you applied the angles in the opposite order to their "
+            f"{_rule(axes, frame)}.",
+            (axes, other, False),
+        ),
+        (
+            "angles in reversed order: you applied the angles in the opposite order to their "
             "axes. angles[i] is the rotation about axes[i] (the first angle about "
-            f"{axes[0].upper()}); {_rule(axes, frame)}.", (axes, frame, True))]
+            f"{axes[0].upper()}); {_rule(axes, frame)}.",
+            (axes, frame, True),
+        ),
+    ]
     for ax2, fr2 in CONVENTIONS:
         if (ax2, fr2) != (axes, frame):
-            out.append((f"your function builds {describe_convention(ax2, fr2)}; the task "
-                        f"asks for {asked}.", (ax2, fr2, False)))
+            out.append(
+                (
+                    f"your function builds {describe_convention(ax2, fr2)}; the task "
+                    f"asks for {asked}.",
+                    (ax2, fr2, False),
+                )
+            )
     for ax2, fr2 in CONVENTIONS:
         if (ax2, fr2) != (axes, frame):
-            out.append((f"your function builds {describe_convention(ax2, fr2)} with the "
-                        f"angles in reversed order; the task asks for {asked}.",
-                        (ax2, fr2, True)))
+            out.append(
+                (
+                    f"your function builds {describe_convention(ax2, fr2)} with the "
+                    f"angles in reversed order; the task asks for {asked}.",
+                    (ax2, fr2, True),
+                )
+            )
     return out
 
 
@@ -83,16 +104,17 @@ def _angles_diagnosis(got, R, axes: str, frame: str, degrees: bool = False) -> s
     reversed order, degrees (or radians where degrees are asked), the inverse rotation."""
     unit = np.radians if degrees else (lambda a: a)
     for message, (ax2, fr2, rev) in _convention_mistakes(axes, frame):
-        if euler_rotation_error(unit(got[..., ::-1] if rev else got), R, ax2,
-                                fr2) <= ROTATION_ATOL:
+        if euler_rotation_error(unit(got[..., ::-1] if rev else got), R, ax2, fr2) <= ROTATION_ATOL:
             return message.replace("your function builds", "your angles are")
     if not degrees and euler_rotation_error(np.radians(got), R, axes, frame) <= ROTATION_ATOL:
         return "your angles are in degrees; the task asks for radians."
     if degrees and euler_rotation_error(got, R, axes, frame) <= ROTATION_ATOL:
-        return ("your angles are in radians; the task asks for degrees (np.degrees).")
+        return "your angles are in radians; the task asks for degrees (np.degrees)."
     if euler_rotation_error(unit(got), np.swapaxes(R, -1, -2), axes, frame) <= ROTATION_ATOL:
-        return ("your angles describe the inverse rotation R^T: you read the matrix "
-                "transposed (r_ij where the formula has r_ji).")
+        return (
+            "your angles describe the inverse rotation R^T: you read the matrix "
+            "transposed (r_ij where the formula has r_ji)."
+        )
     return None
 
 
@@ -125,12 +147,20 @@ def _euler_matrix_cases(axes, frame, hidden, batch):
         if "] (" in text:  # "[a, b, c] (gimbal lock ...)": keep the note outside the call
             text, note = text.split("] (", 1)
             text, note = text + "]", " (" + note
-        out.append(_cases.Case(f"R = matrix_from_euler({text}, {axes!r}, {frame!r}){note}",
-                               (R,), kind=c.kind))
+        out.append(
+            _cases.Case(
+                f"R = matrix_from_euler({text}, {axes!r}, {frame!r}){note}", (R,), kind=c.kind
+            )
+        )
         if c.kind == "singular":
-            out.append(_cases.Case(
-                f"R = matrix_from_euler({text}, {axes!r}, {frame!r}) built exactly, its zeros "
-                f"exactly 0 and its ones exactly +-1{note}", (exact_lock(R),), kind="singular"))
+            out.append(
+                _cases.Case(
+                    f"R = matrix_from_euler({text}, {axes!r}, {frame!r}) built exactly, its zeros "
+                    f"exactly 0 and its ones exactly +-1{note}",
+                    (exact_lock(R),),
+                    kind="singular",
+                )
+            )
     gen = _cases.rng(f"euler-matrices/{axes}/{frame}", hidden)
     for i, R in enumerate(_cases.random_rotation_matrices(gen, 4 if hidden else 2)):
         out.append(_cases.Case(f"R = random rotation #{i + 1}", (R,)))
@@ -139,9 +169,14 @@ def _euler_matrix_cases(axes, frame, hidden, batch):
 
 
 @learner_facing
-def check_matrix_from_euler(student_fn, axes: str | None = None, frame: str | None = None,
-                            hidden: bool = False, batch: bool = False,
-                            generic: bool = False) -> None:
+def check_matrix_from_euler(
+    student_fn,
+    axes: str | None = None,
+    frame: str | None = None,
+    hidden: bool = False,
+    batch: bool = False,
+    generic: bool = False,
+) -> None:
     """Check ``student_fn(angles)`` = matrix_from_euler(angles, axes, frame).
 
     ``generic=True``: the student's function takes the convention too,
@@ -165,9 +200,17 @@ def check_matrix_from_euler(student_fn, axes: str | None = None, frame: str | No
     def judge(case, value, expected):
         (angles,) = case.args
         a = np.asarray(angles, dtype=float)
-        alternatives = [(m, (lambda ax2=ax2, fr2=fr2, rev=rev: _ref.matrix_from_euler(
-            a[..., ::-1] if rev else a, ax2, fr2))) for m, (ax2, fr2, rev) in
-            _convention_mistakes(axes, frame)]
+        alternatives = [
+            (
+                m,
+                (
+                    lambda ax2=ax2, fr2=fr2, rev=rev: _ref.matrix_from_euler(
+                        a[..., ::-1] if rev else a, ax2, fr2
+                    )
+                ),
+            )
+            for m, (ax2, fr2, rev) in _convention_mistakes(axes, frame)
+        ]
         alternatives.insert(2, (diagnose.DEGREES_IN, lambda: ref(np.radians(a))))
         return judge_array(value, expected, case, alternatives)
 
@@ -176,9 +219,16 @@ def check_matrix_from_euler(student_fn, axes: str | None = None, frame: str | No
 
 
 @learner_facing
-def check_euler_from_matrix(student_fn, axes: str, frame: str, check_ranges: bool = True,
-                            hidden: bool = False, batch: bool = False,
-                            generic: bool = False, lock_zero: int = 2) -> None:
+def check_euler_from_matrix(
+    student_fn,
+    axes: str,
+    frame: str,
+    check_ranges: bool = True,
+    hidden: bool = False,
+    batch: bool = False,
+    generic: bool = False,
+    lock_zero: int = 2,
+) -> None:
     """Check ``student_fn(R)`` -> angles (3,) with matrix_from_euler(angles, axes, frame) = R.
 
     Compared by the rotation the angles build (any split is right at gimbal lock); with
@@ -211,17 +261,22 @@ def check_euler_from_matrix(student_fn, axes: str, frame: str, check_ranges: boo
         err = euler_rotation_error(got, R, axes, frame)
         if err > ROTATION_ATOL:
             diagnosis = _angles_diagnosis(got, R, axes, frame)
-            return Verdict(f"your angles do not rebuild R: matrix_from_euler(your angles, "
-                           f"{axes!r}, {frame!r}) differs from R by {err:.3g}.", diagnosis, err)
+            return Verdict(
+                f"your angles do not rebuild R: matrix_from_euler(your angles, "
+                f"{axes!r}, {frame!r}) differs from R by {err:.3g}.",
+                diagnosis,
+                err,
+            )
         if check_ranges:
             problems = euler_range_problems(got, axes)
             if problems:
-                return Verdict("the angles rebuild R but are out of range: "
-                               + "; ".join(problems) + ".",
-                               "add or subtract 2 pi to bring the first and third angles into "
-                               "(-pi, pi]; a middle angle out of range means you picked the "
-                               "other of the two solutions (flip the sign of the square root).",
-                               0.0)
+                return Verdict(
+                    "the angles rebuild R but are out of range: " + "; ".join(problems) + ".",
+                    "add or subtract 2 pi to bring the first and third angles into "
+                    "(-pi, pi]; a middle angle out of range means you picked the "
+                    "other of the two solutions (flip the sign of the square root).",
+                    0.0,
+                )
         return None
 
     def pattern(failures, cases):
@@ -232,18 +287,26 @@ def check_euler_from_matrix(student_fn, axes: str, frame: str, check_ranges: boo
         lock = [f for f in failures if f.case.kind == "singular" and f not in small]
         if not near:
             return None
-        text = ("precision loss near gimbal lock: your angles are right for ordinary "
-                "rotations but off by a small amount close to gimbal lock. asin or acos of a "
-                "single entry near +-1 loses half the digits; compute the middle angle with "
-                "atan2 of two quantities, e.g. atan2(-r31, sqrt(r11^2 + r21^2)) instead of "
-                "asin(-r31).")
+        text = (
+            "precision loss near gimbal lock: your angles are right for ordinary "
+            "rotations but off by a small amount close to gimbal lock. asin or acos of a "
+            "single entry near +-1 loses half the digits; compute the middle angle with "
+            "atan2 of two quantities, e.g. atan2(-r31, sqrt(r11^2 + r21^2)) instead of "
+            "asin(-r31)."
+        )
         if lock:
             text += " And exactly at the lock: " + diagnose.singular_euler(axes, lock_zero)
         return text
 
-    run_check(task, _caller(student_fn, axes, frame, generic),
-              _euler_matrix_cases(axes, frame, hidden, batch), ref, judge,
-              extra_pattern=pattern, singular=diagnose.singular_euler(axes, lock_zero))
+    run_check(
+        task,
+        _caller(student_fn, axes, frame, generic),
+        _euler_matrix_cases(axes, frame, hidden, batch),
+        ref,
+        judge,
+        extra_pattern=pattern,
+        singular=diagnose.singular_euler(axes, lock_zero),
+    )
 
 
 # ------------------------------------------------------------------ all 24 conventions at once
@@ -252,13 +315,20 @@ def _all_convention_cases(hidden: bool, batch: bool):
     out = []
     for axes, frame in CONVENTIONS:
         name = describe_convention(axes, frame)
-        chosen = [c for c in _cases.euler_angle_cases(axes, frame, hidden, batch,
-                                                      n=3 if hidden else 1)
-                  if hidden or c.kind in ("singular", "random", "batch")]
+        chosen = [
+            c
+            for c in _cases.euler_angle_cases(axes, frame, hidden, batch, n=3 if hidden else 1)
+            if hidden or c.kind in ("singular", "random", "batch")
+        ]
         for c in chosen:
             text = c.label.removeprefix("angles = ")
-            out.append(_cases.Case(f"angles = {text}, axes = {axes!r}, frame = {frame!r} "
-                                   f"({name})", (c.args[0], axes, frame), kind=c.kind))
+            out.append(
+                _cases.Case(
+                    f"angles = {text}, axes = {axes!r}, frame = {frame!r} ({name})",
+                    (c.args[0], axes, frame),
+                    kind=c.kind,
+                )
+            )
     return out
 
 
@@ -267,24 +337,35 @@ def _family_pattern(failures, cases) -> str | None:
     failed = {(f.case.args[1], f.case.args[2]) for f in failures}
     everything = {(c.args[1], c.args[2]) for c in cases}
     families = [
-        ("every fixed convention", {c for c in everything if c[1] == "fixed"},
-         "about fixed axes each new rotation multiplies from the LEFT: "
-         "R = R_a3(t3) R_a2(t2) R_a1(t1)"),
-        ("every moving convention", {c for c in everything if c[1] == "moving"},
-         "about moving axes each new rotation multiplies from the RIGHT: "
-         "R = R_a1(t1) R_a2(t2) R_a3(t3)"),
-        ("every proper Euler sequence (first axis = third)",
-         {c for c in everything if c[0][0] == c[0][2]},
-         "for a sequence such as 'zxz' the first and third factor are rotations about the "
-         "SAME axis, each with its own angle"),
-        ("every Tait-Bryan sequence (three different axes)",
-         {c for c in everything if c[0][0] != c[0][2]},
-         "each of the three axes gets its own elementary rotation"),
+        (
+            "every fixed convention",
+            {c for c in everything if c[1] == "fixed"},
+            "about fixed axes each new rotation multiplies from the LEFT: "
+            "R = R_a3(t3) R_a2(t2) R_a1(t1)",
+        ),
+        (
+            "every moving convention",
+            {c for c in everything if c[1] == "moving"},
+            "about moving axes each new rotation multiplies from the RIGHT: "
+            "R = R_a1(t1) R_a2(t2) R_a3(t3)",
+        ),
+        (
+            "every proper Euler sequence (first axis = third)",
+            {c for c in everything if c[0][0] == c[0][2]},
+            "for a sequence such as 'zxz' the first and third factor are rotations about the "
+            "SAME axis, each with its own angle",
+        ),
+        (
+            "every Tait-Bryan sequence (three different axes)",
+            {c for c in everything if c[0][0] != c[0][2]},
+            "each of the three axes gets its own elementary rotation",
+        ),
     ]
     for words, family, rule in families:
         if failed == family:
-            return (f"your function is right for the other conventions and wrong for {words}: "
-                    f"{rule}.")
+            return (
+                f"your function is right for the other conventions and wrong for {words}: {rule}."
+            )
     return None
 
 
@@ -295,11 +376,25 @@ def _check_all_conventions(student_fn, hidden: bool, batch: bool) -> None:
     def judge(case, value, expected):
         angles, axes, frame = case.args
         a = np.asarray(angles, dtype=float)
-        alternatives = [(m, (lambda ax2=ax2, fr2=fr2, rev=rev: _ref.matrix_from_euler(
-            a[..., ::-1] if rev else a, ax2, fr2))) for m, (ax2, fr2, rev) in
-            _convention_mistakes(axes, frame)]
+        alternatives = [
+            (
+                m,
+                (
+                    lambda ax2=ax2, fr2=fr2, rev=rev: _ref.matrix_from_euler(
+                        a[..., ::-1] if rev else a, ax2, fr2
+                    )
+                ),
+            )
+            for m, (ax2, fr2, rev) in _convention_mistakes(axes, frame)
+        ]
         alternatives.insert(2, (diagnose.DEGREES_IN, lambda: ref(np.radians(a), axes, frame)))
         return judge_array(value, expected, case, alternatives)
 
-    run_check("matrix_from_euler", student_fn, _all_convention_cases(hidden, batch), ref, judge,
-              extra_pattern=_family_pattern)
+    run_check(
+        "matrix_from_euler",
+        student_fn,
+        _all_convention_cases(hidden, batch),
+        ref,
+        judge,
+        extra_pattern=_family_pattern,
+    )

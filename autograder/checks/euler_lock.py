@@ -33,9 +33,11 @@ def _as_numbers(answer, name: str) -> np.ndarray:
 
     if isinstance(answer, sp.Set):
         if not isinstance(answer, sp.FiniteSet):
-            raise CheckFailed(f"{name}: your answer is the sympy set {answer}; expected finitely "
-                              "many angles (solve on an interval such as "
-                              "sp.Interval.Lopen(-sp.pi, sp.pi)).") from None
+            raise CheckFailed(
+                f"{name}: your answer is the sympy set {answer}; expected finitely "
+                "many angles (solve on an interval such as "
+                "sp.Interval.Lopen(-sp.pi, sp.pi))."
+            ) from None
         answer = list(answer)
     if isinstance(answer, (set, frozenset)):
         answer = sorted(answer, key=float)
@@ -43,14 +45,18 @@ def _as_numbers(answer, name: str) -> np.ndarray:
         answer = [answer]
     items = np.ravel(np.asarray(answer, dtype=object))
     if any(isinstance(x, str) for x in items):
-        raise CheckFailed(f"{name}: your answer {answer!r:.80} holds strings; expected numbers "
-                          "(radians), e.g. [0.5, 1.5] or float(s) of sympy's solutions, not "
-                          "'0.5'.") from None
+        raise CheckFailed(
+            f"{name}: your answer {answer!r:.80} holds strings; expected numbers "
+            "(radians), e.g. [0.5, 1.5] or float(s) of sympy's solutions, not "
+            "'0.5'."
+        ) from None
     try:
         return np.array([float(x) for x in items])
     except (TypeError, ValueError):
-        raise CheckFailed(f"{name}: your answer is {type(answer).__name__} {answer!r:.80}; "
-                          "expected a list of numbers (radians), e.g. [0.5, 1.5].") from None
+        raise CheckFailed(
+            f"{name}: your answer is {type(answer).__name__} {answer!r:.80}; "
+            "expected a list of numbers (radians), e.g. [0.5, 1.5]."
+        ) from None
 
 
 def _wrapped(x: np.ndarray) -> np.ndarray:
@@ -59,8 +65,9 @@ def _wrapped(x: np.ndarray) -> np.ndarray:
 
 
 @learner_facing
-def check_singular_middle_angles(answer, axes: str, name: str = "singular_middle",
-                                 hidden: bool = False) -> None:
+def check_singular_middle_angles(
+    answer, axes: str, name: str = "singular_middle", hidden: bool = False
+) -> None:
     """Check a list of the middle angles in (-pi, pi] at which the extraction of the sequence
     ``axes`` is singular (gimbal lock): +-pi/2 for Tait-Bryan, 0 and pi for proper Euler.
 
@@ -70,8 +77,10 @@ def check_singular_middle_angles(answer, axes: str, name: str = "singular_middle
     """
     answer = student_answer(answer, name)
     if answer is None:
-        raise CheckFailed(f"{name}: not answered yet: it is still None. Assign your answer to "
-                          f"{name} in the cell above (and run that cell).") from None
+        raise CheckFailed(
+            f"{name}: not answered yet: it is still None. Assign your answer to "
+            f"{name} in the cell above (and run that cell)."
+        ) from None
     axes = axes.lower()
     proper = axes[0] == axes[2]
     values = _as_numbers(answer, name)
@@ -90,25 +99,35 @@ def check_singular_middle_angles(answer, axes: str, name: str = "singular_middle
     lines = [f"{name}: wrong.", "Your answer:", format_value(values)]
     if values.size and np.isfinite(values).all() and same_set(values, expected):
         outside = [float(v) for v in values if not -np.pi + 1e-9 < v <= np.pi + 1e-9]
-        lines.append(f"Diagnosis: the task asks for the angles in (-pi, pi]; {outside[0]!r} is "
-                     "outside it (the same angle as one inside, plus or minus 2 pi). Solve on "
-                     "sp.Interval.Lopen(-sp.pi, sp.pi).")
+        lines.append(
+            f"Diagnosis: the task asks for the angles in (-pi, pi]; {outside[0]!r} is "
+            "outside it (the same angle as one inside, plus or minus 2 pi). Solve on "
+            "sp.Interval.Lopen(-sp.pi, sp.pi)."
+        )
     elif values.size and same_set(np.radians(values), expected):
-        lines.append("Diagnosis: your angles are in degrees; give them in radians (sympy's "
-                     "solveset gives exact multiples of pi).")
+        lines.append(
+            "Diagnosis: your angles are in degrees; give them in radians (sympy's "
+            "solveset gives exact multiples of pi)."
+        )
     elif values.size and same_set(values, other):
         kind = "Tait-Bryan (three different axes)" if proper else "proper Euler (first = third)"
-        lines.append(f"Diagnosis: these are the singular middle angles of a {kind} sequence; "
-                     f"{axes.upper()} is not one. Find the entry of the symbolic matrix that "
-                     "depends on the middle angle only and solve entry**2 = 1.")
+        lines.append(
+            f"Diagnosis: these are the singular middle angles of a {kind} sequence; "
+            f"{axes.upper()} is not one. Find the entry of the symbolic matrix that "
+            "depends on the middle angle only and solve entry**2 = 1."
+        )
     elif values.size and set(np.round(_wrapped(values), 9)) < set(np.round(expected, 9)):
-        lines.append("Diagnosis: one singular angle is missing: solve on the whole interval "
-                     "(-pi, pi], e.g. sp.solveset(entry**2 - 1, b, sp.Interval.Lopen(-sp.pi, "
-                     "sp.pi)).")
+        lines.append(
+            "Diagnosis: one singular angle is missing: solve on the whole interval "
+            "(-pi, pi], e.g. sp.solveset(entry**2 - 1, b, sp.Interval.Lopen(-sp.pi, "
+            "sp.pi))."
+        )
     else:
-        lines.append("Diagnosis: at a singular middle angle the entry that depends on it alone "
-                     "is +1 or -1 (then the four entries that carry the other two angles "
-                     "vanish). Solve entry**2 = 1 with sympy on (-pi, pi].")
+        lines.append(
+            "Diagnosis: at a singular middle angle the entry that depends on it alone "
+            "is +1 or -1 (then the four entries that carry the other two angles "
+            "vanish). Solve entry**2 = 1 with sympy on (-pi, pi]."
+        )
     raise CheckFailed("\n".join(lines)) from None
 
 
@@ -132,22 +151,25 @@ def _lock_key(axes: str, frame: str, middle: float) -> str:
 
 
 @learner_facing
-def check_gimbal_lock_combination(answer, axes: str, frame: str, middle: float,
-                                  name: str = "lock_answer", hidden: bool = False) -> None:
+def check_gimbal_lock_combination(
+    answer, axes: str, frame: str, middle: float, name: str = "lock_answer", hidden: bool = False
+) -> None:
     """Check a choice among :data:`LOCK_OPTIONS`: which combination of the first and third
     angle a rotation at the singular middle angle ``middle`` still determines (computed from
     the reference: shifting both angles by the same amount, or by opposite amounts)."""
     correct = _lock_key(axes.lower(), frame.lower(), middle)
-    hint = ("Try it with numbers: add the same small angle to both the first and the third "
-            "angle and see whether the matrix changes, then add it to one and subtract it from "
-            "the other.")
+    hint = (
+        "Try it with numbers: add the same small angle to both the first and the third "
+        "angle and see whether the matrix changes, then add it to one and subtract it from "
+        "the other."
+    )
     why = {
         "a": "R at this middle angle does not change when you add the same angle to the first "
-             "and third angle, so the sum is not what it keeps. " + hint,
+        "and third angle, so the sum is not what it keeps. " + hint,
         "b": "R at this middle angle does not change when you add an angle to the first and "
-             "subtract it from the third, so the difference is not what it keeps. " + hint,
+        "subtract it from the third, so the difference is not what it keeps. " + hint,
         "c": "at gimbal lock the first and the third rotation turn about the same line, so "
-             "one degree of freedom is lost: R cannot fix both angles. " + hint,
+        "one degree of freedom is lost: R cannot fix both angles. " + hint,
         "d": "R still depends on the two angles, through one combination of them. " + hint,
     }
     judge_choice(answer, correct, LOCK_OPTIONS, name, why)
@@ -162,12 +184,21 @@ def check_locked_alpha(answer, hidden: bool = False) -> None:
     gamma = 50 the same matrix needs alpha = 70 (at beta = +90 only alpha - gamma counts)."""
     from .answers import judge_number
 
-    judge_number(answer, 70.0, "locked_alpha", unit=" degrees", wrong=(
-        ("that keeps alpha + gamma = 40. At beta = +90 degrees the X-Y-Z fixed matrix depends "
-         "on alpha - gamma only (sympy's R_lock above): keep alpha - gamma = 20.", -10.0),
-        ("that is the angle in radians; the question asks for degrees.", np.radians(70.0)),
-        ("alpha did not change, but gamma did: the matrix changes too.", 30.0),
-    ))
+    judge_number(
+        answer,
+        70.0,
+        "locked_alpha",
+        unit=" degrees",
+        wrong=(
+            (
+                "that keeps alpha + gamma = 40. At beta = +90 degrees the X-Y-Z fixed matrix "
+                "depends on alpha - gamma only (sympy's R_lock above): keep alpha - gamma = 20.",
+                -10.0,
+            ),
+            ("that is the angle in radians; the question asks for degrees.", np.radians(70.0)),
+            ("alpha did not change, but gamma did: the matrix changes too.", 30.0),
+        ),
+    )
 
 
 @learner_facing
@@ -175,21 +206,39 @@ def check_zyz_lock_at_180(answer, hidden: bool = False) -> None:
     """Lecture 02: at Z-Y-Z beta = 180 degrees only alpha - gamma is determined."""
     from .answers import judge_choice
 
-    judge_choice(answer, "difference", {"sum": "alpha + gamma", "difference": "alpha - gamma"},
-                 "zyz_lock_at_180", why={"sum": (
-                     "the sum is what counts at beta = 0, where z'' = +z. At beta = 180 "
-                     "degrees R_y(180) turns z onto -z, so the third turn runs the other way "
-                     "round the same line: substitute beta = pi in R_zyz and simplify.")})
+    judge_choice(
+        answer,
+        "difference",
+        {"sum": "alpha + gamma", "difference": "alpha - gamma"},
+        "zyz_lock_at_180",
+        why={
+            "sum": (
+                "the sum is what counts at beta = 0, where z'' = +z. At beta = 180 "
+                "degrees R_y(180) turns z onto -z, so the third turn runs the other way "
+                "round the same line: substitute beta = pi in R_zyz and simplify."
+            )
+        },
+    )
+
 
 @learner_facing
 def check_tait_bryan_lock(answer, hidden: bool = False) -> None:
     """Lecture 03: the positive middle angle (degrees) at which X-Z-Y moving locks: 90."""
     from .answers import judge_number
 
-    judge_number(answer, 90.0, "tait_bryan_lock", unit=" degrees", wrong=(
-        ("0 (and 180) are the locks of proper Euler sequences, whose first and last axes are "
-         "the same. In X-Z-Y the first and last axes are different: they line up when the "
-         "middle turn is a quarter turn.", 0.0),
-        ("0 (and 180) are the locks of proper Euler sequences.", 180.0),
-        ("that is the angle in radians; the question asks for degrees.", np.pi / 2),
-    ))
+    judge_number(
+        answer,
+        90.0,
+        "tait_bryan_lock",
+        unit=" degrees",
+        wrong=(
+            (
+                "0 (and 180) are the locks of proper Euler sequences, whose first and last axes "
+                "are the same. In X-Z-Y the first and last axes are different: they line up when "
+                "the middle turn is a quarter turn.",
+                0.0,
+            ),
+            ("0 (and 180) are the locks of proper Euler sequences.", 180.0),
+            ("that is the angle in radians; the question asks for degrees.", np.pi / 2),
+        ),
+    )

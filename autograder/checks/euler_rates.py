@@ -32,9 +32,13 @@ def _zxz():
 
     a, b, g = sp.symbols("alpha beta gamma")
     R = _sym.matrix_from_euler((a, b, g), "zxz", "moving")
-    E = sp.Matrix([[0, sp.cos(a), sp.sin(a) * sp.sin(b)],
-                   [0, sp.sin(a), -sp.cos(a) * sp.sin(b)],
-                   [1, 0, sp.cos(b)]])
+    E = sp.Matrix(
+        [
+            [0, sp.cos(a), sp.sin(a) * sp.sin(b)],
+            [0, sp.sin(a), -sp.cos(a) * sp.sin(b)],
+            [1, 0, sp.cos(b)],
+        ]
+    )
     return R, E, (a, b, g)
 
 
@@ -47,30 +51,52 @@ def check_euler_rate_matrix(E_zxz, hidden: bool = False) -> None:
     R, E, (a, b, g) = _zxz()
     cols = [E[:, j] for j in range(3)]
     check_symbolic_matrix(
-        E_zxz, E, name="E_zxz", symbols=(g,), hidden=hidden,
-        transposed=("your matrix is the transpose of E: each rotation's axis is a COLUMN of "
-                    "E (omega = E q-dot adds the columns, weighted by the rates), so put "
-                    "vee(dR/dq_j R^T) in column j (sp.Matrix.hstack)."),
+        E_zxz,
+        E,
+        name="E_zxz",
+        symbols=(g,),
+        hidden=hidden,
+        transposed=(
+            "your matrix is the transpose of E: each rotation's axis is a COLUMN of "
+            "E (omega = E q-dot adds the columns, weighted by the rates), so put "
+            "vee(dR/dq_j R^T) in column j (sp.Matrix.hstack)."
+        ),
         wrong_answers=[
-            ("this is the body-frame matrix R^T E (you computed vee(R^T dR/dq_j)): it gives "
-             "omega in {B}'s coordinates, what a gyroscope on the body reads. omega in {A}'s "
-             "coordinates is vee(dR/dq_j R^T), R^T on the right.", sp.simplify(R.T * E)),
-            ("every column has the opposite sign: vee reads W = dR/dq_j R^T as (W[2, 1], "
-             "W[0, 2], W[1, 0]), W = [[0, -w3, w2], [w3, 0, -w1], [-w2, w1, 0]]; (R dR/dq_j^T) "
-             "is -W.", -E),
-            ("your columns are the fixed axes z, x, z of {A}: only the first rotation turns "
-             "about a fixed axis; the second turns about the x axis the first one left, "
-             "R_z(alpha) x, and the third about R_z(alpha) R_x(beta) z.",
-             sp.Matrix([[0, 1, 0], [0, 0, 0], [1, 0, 1]])),
-        ] + [("your columns are the right ones in another order: column j belongs to the "
-               "j-th angle, (alpha-dot, beta-dot, gamma-dot) in that order.",
-               sp.Matrix.hstack(*(cols[j] for j in order)))
-             for order in itertools.permutations(range(3)) if order != (0, 1, 2)])
+            (
+                "this is the body-frame matrix R^T E (you computed vee(R^T dR/dq_j)): it gives "
+                "omega in {B}'s coordinates, what a gyroscope on the body reads. omega in {A}'s "
+                "coordinates is vee(dR/dq_j R^T), R^T on the right.",
+                sp.simplify(R.T * E),
+            ),
+            (
+                "every column has the opposite sign: vee reads W = dR/dq_j R^T as (W[2, 1], "
+                "W[0, 2], W[1, 0]), W = [[0, -w3, w2], [w3, 0, -w1], [-w2, w1, 0]]; (R dR/dq_j^T) "
+                "is -W.",
+                -E,
+            ),
+            (
+                "your columns are the fixed axes z, x, z of {A}: only the first rotation turns "
+                "about a fixed axis; the second turns about the x axis the first one left, "
+                "R_z(alpha) x, and the third about R_z(alpha) R_x(beta) z.",
+                sp.Matrix([[0, 1, 0], [0, 0, 0], [1, 0, 1]]),
+            ),
+        ]
+        + [
+            (
+                "your columns are the right ones in another order: column j belongs to the "
+                "j-th angle, (alpha-dot, beta-dot, gamma-dot) in that order.",
+                sp.Matrix.hstack(*(cols[j] for j in order)),
+            )
+            for order in itertools.permutations(range(3))
+            if order != (0, 1, 2)
+        ],
+    )
 
 
 @learner_facing
-def check_euler_rate_determinant(det_E, hidden: bool = False, uses: dict | None = None,
-                                 task: str | None = None) -> None:
+def check_euler_rate_determinant(
+    det_E, hidden: bool = False, uses: dict | None = None, task: str | None = None
+) -> None:
     """Check ``det_E`` = det E of Z-X-Z = -sin(beta), zero exactly at gimbal lock.
 
     ``uses={"E_zxz": E_zxz}``: the learner's E of part (a); the determinant of a wrong E_zxz
@@ -80,8 +106,20 @@ def check_euler_rate_determinant(det_E, hidden: bool = False, uses: dict | None 
     _, E, (a, b, g) = _zxz()
     own = {name: (value, E) for name, value in (uses or {}).items()}
     check_symbolic_equal(
-        det_E, -sp.sin(b), name="det_E", symbols=(a, g), hidden=hidden, uses=own or None,
-        built=lambda m: m.det(), task=task,
-        wrong_answers=[("the sign: det E = -sin(beta) here. Swapping two columns of E flips "
-                        "the sign of its determinant: are yours in the order (alpha, beta, "
-                        "gamma)?", sp.sin(b))])
+        det_E,
+        -sp.sin(b),
+        name="det_E",
+        symbols=(a, g),
+        hidden=hidden,
+        uses=own or None,
+        built=lambda m: m.det(),
+        task=task,
+        wrong_answers=[
+            (
+                "the sign: det E = -sin(beta) here. Swapping two columns of E flips "
+                "the sign of its determinant: are yours in the order (alpha, beta, "
+                "gamma)?",
+                sp.sin(b),
+            )
+        ],
+    )

@@ -40,8 +40,10 @@ def _vector_cases(topic, hidden, batch):
     gen = _cases.rng(f"vectors/{topic}", hidden)
     n = 12 if hidden else 6
     C = _cases.Case
-    out = [C("w = [0, 0, 0]", (np.zeros(3),), kind="singular"),
-           C("w = [1, 2, 3]", (np.array([1.0, 2.0, 3.0]),), kind="special")]
+    out = [
+        C("w = [0, 0, 0]", (np.zeros(3),), kind="singular"),
+        C("w = [1, 2, 3]", (np.array([1.0, 2.0, 3.0]),), kind="special"),
+    ]
     out += [C(f"w = {np.round(w, 4).tolist()}", (w,)) for w in gen.normal(size=(n, 3))]
     if batch:
         out.append(C("w = a batch of shape (4, 3)", (gen.normal(size=(4, 3)),), kind="batch"))
@@ -54,13 +56,20 @@ def _rotation_vector_cases(topic, hidden, batch):
     for c in _cases.axis_angle_cases(topic, hidden, batch):
         axis, angle = c.args
         w = np.asarray(axis) * np.asarray(angle)[..., None]
-        out.append(_cases.Case(c.label.replace("axis = ", "w = axis * angle, axis = "), (w,),
-                               kind=c.kind))
+        out.append(
+            _cases.Case(c.label.replace("axis = ", "w = axis * angle, axis = "), (w,), kind=c.kind)
+        )
     if hidden:
-        out.append(_cases.Case("w = [0, 0, 4] (|w| > pi)", (np.array([0.0, 0, 4.0]),),
-                               kind="special"))
-        out.append(_cases.Case("w = [1e-12, -2e-12, 0] (a tiny rotation)",
-                               (np.array([1e-12, -2e-12, 0.0]),), kind="near"))
+        out.append(
+            _cases.Case("w = [0, 0, 4] (|w| > pi)", (np.array([0.0, 0, 4.0]),), kind="special")
+        )
+        out.append(
+            _cases.Case(
+                "w = [1e-12, -2e-12, 0] (a tiny rotation)",
+                (np.array([1e-12, -2e-12, 0.0]),),
+                kind="near",
+            )
+        )
     return out
 
 
@@ -69,10 +78,19 @@ def check_skew(student_fn, hidden: bool = False, batch: bool = False) -> None:
     """Check ``student_fn(w)`` = [w] = [[0, -w3, w2], [w3, 0, -w1], [-w2, w1, 0]]."""
 
     def judge(case, value, expected):
-        return judge_array(value, expected, case, [
-            ("your matrix is -[w] (the transpose): [w] v must equal np.cross(w, v); the "
-             "entry [0, 1] is -w3.", lambda: -np.asarray(expected)),
-        ], rotation=False)
+        return judge_array(
+            value,
+            expected,
+            case,
+            [
+                (
+                    "your matrix is -[w] (the transpose): [w] v must equal np.cross(w, v); the "
+                    "entry [0, 1] is -w3.",
+                    lambda: -np.asarray(expected),
+                ),
+            ],
+            rotation=False,
+        )
 
     run_check("skew", student_fn, _vector_cases("skew", hidden, batch), _ref.skew, judge)
 
@@ -92,8 +110,13 @@ def _own_skews(uses, inputs):
     if fn is None:
         return [], False
     own = _own_values(fn, [np.asarray(x, dtype=float).copy() for x in inputs], (3, 3))
-    usable = all(W is not None for W in own) and _input_dependent(own) and any(
-        matrix_error(W, _ref.skew(x)) > MATRIX_ATOL for W, x in zip(own, inputs, strict=True))
+    usable = (
+        all(W is not None for W in own)
+        and _input_dependent(own)
+        and any(
+            matrix_error(W, _ref.skew(x)) > MATRIX_ATOL for W, x in zip(own, inputs, strict=True)
+        )
+    )
     return own, usable
 
 
@@ -125,9 +148,15 @@ def _many_turn_cases(hidden):
     gen = _cases.rng("exp_so3/turns", hidden)
     sizes = (MANY_TURNS,) if not hidden else (MANY_TURNS, 2 * MANY_TURNS, MANY_TURNS / 2)
     axes = _cases.random_unit_vectors(gen, len(sizes))
-    return [_cases.Case(f"w = {t:g} * {np.round(k, 4).tolist()} (|w| = {t:g} rad, about "
-                        f"{t / (2 * np.pi):.0f} turns)", (t * k,), kind="special")
-            for t, k in zip(sizes, axes, strict=True)]
+    return [
+        _cases.Case(
+            f"w = {t:g} * {np.round(k, 4).tolist()} (|w| = {t:g} rad, about "
+            f"{t / (2 * np.pi):.0f} turns)",
+            (t * k,),
+            kind="special",
+        )
+        for t, k in zip(sizes, axes, strict=True)
+    ]
 
 
 def _orthonormal_verdict(w, value) -> Verdict | None:
@@ -141,9 +170,13 @@ def _orthonormal_verdict(w, value) -> Verdict | None:
     off = float(np.max(np.abs(gram[big])))
     if off <= ORTHONORMAL_ATOL:
         return None
-    return Verdict(f"right to 1e-10, but not a rotation to rounding: R^T R differs from I by "
-                   f"{off:.2g} (the closed form keeps it below {ORTHONORMAL_ATOL:g} at any "
-                   "angle).", CLOSED_FORM_EXP, off)
+    return Verdict(
+        f"right to 1e-10, but not a rotation to rounding: R^T R differs from I by "
+        f"{off:.2g} (the closed form keeps it below {ORTHONORMAL_ATOL:g} at any "
+        "angle).",
+        CLOSED_FORM_EXP,
+        off,
+    )
 
 
 def _blown_up(outcome) -> bool:
@@ -159,8 +192,9 @@ def _blown_up(outcome) -> bool:
 
 
 @learner_facing
-def check_exp_so3(student_fn, hidden: bool = False, batch: bool = False,
-                  uses: dict | None = None) -> None:
+def check_exp_so3(
+    student_fn, hidden: bool = False, batch: bool = False, uses: dict | None = None
+) -> None:
     """Check ``student_fn(w)`` = exp([w]) (Rodrigues' formula) for rotation vectors w.
 
     Cases include w = 0 (where dividing by |w| gives NaN), tiny and near-pi rotations, and
@@ -196,12 +230,22 @@ def check_exp_so3(student_fn, hidden: bool = False, batch: bool = False,
         (w,) = case.args
         w = np.asarray(w, dtype=float)
         t = np.linalg.norm(w, axis=-1)
-        return judge_array(value, expected, case, [
-            ("you used w itself where the formula needs the unit axis w_hat = w / |w|: "
-             "R = I + sin(t) [w_hat] + (1 - cos t) [w_hat]^2 with t = |w|.",
-             lambda: np.eye(3) + np.sin(t)[..., None, None] * _ref.skew(w)
-             + (1 - np.cos(t))[..., None, None] * _ref.skew(w) @ _ref.skew(w)),
-        ])
+        return judge_array(
+            value,
+            expected,
+            case,
+            [
+                (
+                    "you used w itself where the formula needs the unit axis w_hat = w / |w|: "
+                    "R = I + sin(t) [w_hat] + (1 - cos t) [w_hat]^2 with t = |w|.",
+                    lambda: (
+                        np.eye(3)
+                        + np.sin(t)[..., None, None] * _ref.skew(w)
+                        + (1 - np.cos(t))[..., None, None] * _ref.skew(w) @ _ref.skew(w)
+                    ),
+                ),
+            ],
+        )
 
     def many_turns(case):
         return float(np.max(np.linalg.norm(case.args[0], axis=-1))) >= MANY_TURNS / 2
@@ -209,19 +253,31 @@ def check_exp_so3(student_fn, hidden: bool = False, batch: bool = False,
     def pattern(failures, cases):
         for f in failures:
             if f.nan and not np.any(np.asarray(f.case.args[0], dtype=float)):
-                return ("NaN at w = 0: sin(t)/t and (1 - cos t)/t^2 (or w / |w|) are 0/0 there. "
-                        "Their limits are 1 and 1/2, and e^[0] = I: handle t = |w| = 0 (and "
-                        "tiny t, with the first terms of the series 1 - t^2/6 and "
-                        "1/2 - t^2/24) separately.")
+                return (
+                    "NaN at w = 0: sin(t)/t and (1 - cos t)/t^2 (or w / |w|) are 0/0 there. "
+                    "Their limits are 1 and 1/2, and e^[0] = I: handle t = |w| = 0 (and "
+                    "tiny t, with the first terms of the series 1 - t^2/6 and "
+                    "1/2 - t^2/24) separately."
+                )
         if all(many_turns(f.case) and _blown_up(f.outcome) for f in failures):
             return SERIES_EXP
         return None
 
-    closed_form_note(student_fn, "exp_so3", ["scipy.linalg.expm"],
-                     "what the closed form is for: a rotation to rounding at any angle, many "
-                     "turns included")
-    run_check("exp_so3", student_fn, cases, ref, judge, extra_pattern=pattern,
-              singular=diagnose.SINGULAR_EXP)
+    closed_form_note(
+        student_fn,
+        "exp_so3",
+        ["scipy.linalg.expm"],
+        "what the closed form is for: a rotation to rounding at any angle, many turns included",
+    )
+    run_check(
+        "exp_so3",
+        student_fn,
+        cases,
+        ref,
+        judge,
+        extra_pattern=pattern,
+        singular=diagnose.SINGULAR_EXP,
+    )
     if carried:
         print(_carried_message("exp_so3", "skew", carried, len(cases)))
 
@@ -230,12 +286,22 @@ def check_exp_so3(student_fn, hidden: bool = False, batch: bool = False,
 def _skew_cases(hidden, batch):
     C = _cases.Case
     gen = _cases.rng("unskew", hidden)
-    out = [C(f"W = skew({c.args[0].tolist() if c.args[0].ndim == 1 else 'a batch (4, 3)'})",
-             (_ref.skew(c.args[0]),), kind=c.kind)
-           for c in _vector_cases("unskew", hidden, batch)]
+    out = [
+        C(
+            f"W = skew({c.args[0].tolist() if c.args[0].ndim == 1 else 'a batch (4, 3)'})",
+            (_ref.skew(c.args[0]),),
+            kind=c.kind,
+        )
+        for c in _vector_cases("unskew", hidden, batch)
+    ]
     W = _ref.skew(gen.normal(size=3))
-    out.append(C("W = a skew matrix plus rounding noise of size 1e-13", (
-        W + 1e-13 * gen.normal(size=(3, 3)),), kind="special"))
+    out.append(
+        C(
+            "W = a skew matrix plus rounding noise of size 1e-13",
+            (W + 1e-13 * gen.normal(size=(3, 3)),),
+            kind="special",
+        )
+    )
     return out
 
 
@@ -253,16 +319,30 @@ def check_unskew(student_fn, hidden: bool = False, batch: bool = False) -> None:
     def judge(case, value, expected):
         (W,) = case.args
         W = np.asarray(W, dtype=float)
-        return judge_array(value, expected, case, [
-            ("your vector is -w: you read the entries of the other triangle. [w] has -w3 at "
-             "[0, 1]; w = (W[2, 1], W[0, 2], W[1, 0]).", lambda: -np.asarray(expected)),
-            ("you read the upper triangle row by row, (W[0, 1], W[0, 2], W[1, 2]) = "
-             "(-w3, w2, -w1); w = (W[2, 1], W[0, 2], W[1, 0]).",
-             lambda: np.stack([W[..., 0, 1], W[..., 0, 2], W[..., 1, 2]], axis=-1)),
-            ("you read the lower triangle row by row, (W[1, 0], W[2, 0], W[2, 1]) = "
-             "(w3, -w2, w1); w = (W[2, 1], W[0, 2], W[1, 0]).",
-             lambda: np.stack([W[..., 1, 0], W[..., 2, 0], W[..., 2, 1]], axis=-1)),
-        ], rotation=False, atol=1e-12)
+        return judge_array(
+            value,
+            expected,
+            case,
+            [
+                (
+                    "your vector is -w: you read the entries of the other triangle. [w] has -w3 at "
+                    "[0, 1]; w = (W[2, 1], W[0, 2], W[1, 0]).",
+                    lambda: -np.asarray(expected),
+                ),
+                (
+                    "you read the upper triangle row by row, (W[0, 1], W[0, 2], W[1, 2]) = "
+                    "(-w3, w2, -w1); w = (W[2, 1], W[0, 2], W[1, 0]).",
+                    lambda: np.stack([W[..., 0, 1], W[..., 0, 2], W[..., 1, 2]], axis=-1),
+                ),
+                (
+                    "you read the lower triangle row by row, (W[1, 0], W[2, 0], W[2, 1]) = "
+                    "(w3, -w2, w1); w = (W[2, 1], W[0, 2], W[1, 0]).",
+                    lambda: np.stack([W[..., 1, 0], W[..., 2, 0], W[..., 2, 1]], axis=-1),
+                ),
+            ],
+            rotation=False,
+            atol=1e-12,
+        )
 
     run_check("unskew", student_fn, _skew_cases(hidden, batch), reference, judge)
 
@@ -277,8 +357,11 @@ def _own_values(fn, inputs, shape):
             value = None if outcome.raised else np.asarray(outcome.value, dtype=float)
         except (TypeError, ValueError):
             value = None
-        values.append(value if value is not None and value.shape == shape
-                      and np.isfinite(value).all() else None)
+        values.append(
+            value
+            if value is not None and value.shape == shape and np.isfinite(value).all()
+            else None
+        )
     return values
 
 

@@ -23,8 +23,9 @@ __all__ = ["check_log_so3"]
 
 
 @learner_facing
-def check_log_so3(student_fn, hidden: bool = False, batch: bool = False,
-                  check_ranges: bool = True) -> None:
+def check_log_so3(
+    student_fn, hidden: bool = False, batch: bool = False, check_ranges: bool = True
+) -> None:
     """Check ``student_fn(R)`` -> w (3,) with exp_so3(w) = R (and |w| <= pi).
 
     Cases as for ``check_axis_angle_from_matrix`` (0, pi about random axes, 1e-8 from them,
@@ -38,11 +39,13 @@ def check_log_so3(student_fn, hidden: bool = False, batch: bool = False,
         (R,) = case.args
         expected = np.asarray(expected)
         if np.shape(value) == np.shape(R) and isinstance(value, np.ndarray):
-            return Verdict(f"returned a matrix of shape {np.shape(value)}; expected the vector "
-                           f"w of shape {expected.shape}.",
-                           "you returned the matrix logarithm [w] = [w_hat] theta (in so(3)); "
-                           "the task asks for the exponential coordinates, the VECTOR "
-                           "w = w_hat theta: read it off as (W[2, 1], W[0, 2], W[1, 0]).")
+            return Verdict(
+                f"returned a matrix of shape {np.shape(value)}; expected the vector "
+                f"w of shape {expected.shape}.",
+                "you returned the matrix logarithm [w] = [w_hat] theta (in so(3)); "
+                "the task asks for the exponential coordinates, the VECTOR "
+                "w = w_hat theta: read it off as (W[2, 1], W[0, 2], W[1, 0]).",
+            )
         verdict = form_verdict(value, expected, case)
         if verdict is not None:
             if verdict.nan:
@@ -53,29 +56,45 @@ def check_log_so3(student_fn, hidden: bool = False, batch: bool = False,
         if err > ROTATION_ATOL:
             diagnosis = None
             theta = np.linalg.norm(expected, axis=-1)
-            if np.all(np.abs(np.linalg.norm(w, axis=-1) - 1) < 1e-9) and np.any(
-                    np.abs(theta - 1) > 1e-6) and matrix_error(
-                    ref_exp(w * theta[..., None]), R) <= ROTATION_ATOL:
-                diagnosis = ("you returned the unit axis w_hat; the exponential coordinates "
-                             "are w_hat * theta (the axis times the angle).")
+            if (
+                np.all(np.abs(np.linalg.norm(w, axis=-1) - 1) < 1e-9)
+                and np.any(np.abs(theta - 1) > 1e-6)
+                and matrix_error(ref_exp(w * theta[..., None]), R) <= ROTATION_ATOL
+            ):
+                diagnosis = (
+                    "you returned the unit axis w_hat; the exponential coordinates "
+                    "are w_hat * theta (the axis times the angle)."
+                )
             elif matrix_error(ref_exp(-w), R) <= ROTATION_ATOL:
-                diagnosis = ("your w is the inverse rotation (-w): with v = (r32 - r23, "
-                             "r13 - r31, r21 - r12) the axis is +v / |v|.")
+                diagnosis = (
+                    "your w is the inverse rotation (-w): with v = (r32 - r23, "
+                    "r13 - r31, r21 - r12) the axis is +v / |v|."
+                )
             if diagnosis is None and w.shape == (3,):
                 t_w, t_e = np.linalg.norm(w), np.linalg.norm(expected)
-                diagnosis = diagnose.axis_sign_lost(w / t_w if t_w else w,
-                                                    expected / t_e if t_e else expected, t_w)
-            return Verdict(f"wrong rotation: exp_so3(your w) differs from R by {err:.3g}.",
-                           diagnosis, err)
+                diagnosis = diagnose.axis_sign_lost(
+                    w / t_w if t_w else w, expected / t_e if t_e else expected, t_w
+                )
+            return Verdict(
+                f"wrong rotation: exp_so3(your w) differs from R by {err:.3g}.", diagnosis, err
+            )
         if check_ranges and np.any(np.linalg.norm(w, axis=-1) > np.pi + 1e-12):
-            return Verdict(f"|w| = {float(np.max(np.linalg.norm(w, axis=-1))):.6g} > pi.",
-                           "the task asks for |w| <= pi: the angle theta in [0, pi].", 0.0)
+            return Verdict(
+                f"|w| = {float(np.max(np.linalg.norm(w, axis=-1))):.6g} > pi.",
+                "the task asks for |w| <= pi: the angle theta in [0, pi].",
+                0.0,
+            )
         return None
 
     from .axis_angle import _named_singular_pattern
 
     ref_exp = _ref.exp_so3
-    run_check("log_so3", student_fn,
-              rotation_matrix_cases("log_so3", hidden, batch)
-              + rounding_cases("log_so3", hidden), ref, judge,
-              extra_pattern=_named_singular_pattern, singular=diagnose.SINGULAR_LOG)
+    run_check(
+        "log_so3",
+        student_fn,
+        rotation_matrix_cases("log_so3", hidden, batch) + rounding_cases("log_so3", hidden),
+        ref,
+        judge,
+        extra_pattern=_named_singular_pattern,
+        singular=diagnose.SINGULAR_LOG,
+    )

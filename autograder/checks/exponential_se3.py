@@ -39,25 +39,51 @@ def _twist_cases(topic, hidden, batch):
     n = 10 if hidden else 5
     k = _cases.random_unit_vectors(gen, n + 4)
     v = gen.normal(size=(n + 6, 3))
-    out = [C(f"xi = (omega = [0, 0, 0], v = {np.round(v[0], 4).tolist()}) (a pure "
-             "translation)", (np.concatenate([np.zeros(3), v[0]]),), kind="singular"),
-           C("xi = (omega = [0, 0, pi/2], v = [1, 0, 0])",
-             (np.array([0.0, 0, np.pi / 2, 1.0, 0, 0]),), kind="special"),
-           C(f"xi = (omega = pi * {np.round(k[0], 4).tolist()}, v = "
-             f"{np.round(v[1], 4).tolist()}) (|omega| = pi)",
-             (np.concatenate([np.pi * k[0], v[1]]),), kind="singular"),
-           C(f"xi = (omega = 1e-9 * {np.round(k[1], 4).tolist()}, v = "
-             f"{np.round(v[2], 4).tolist()}) (|omega| = 1e-9)",
-             (np.concatenate([1e-9 * k[1], v[2]]),), kind="near")]
+    out = [
+        C(
+            f"xi = (omega = [0, 0, 0], v = {np.round(v[0], 4).tolist()}) (a pure translation)",
+            (np.concatenate([np.zeros(3), v[0]]),),
+            kind="singular",
+        ),
+        C(
+            "xi = (omega = [0, 0, pi/2], v = [1, 0, 0])",
+            (np.array([0.0, 0, np.pi / 2, 1.0, 0, 0]),),
+            kind="special",
+        ),
+        C(
+            f"xi = (omega = pi * {np.round(k[0], 4).tolist()}, v = "
+            f"{np.round(v[1], 4).tolist()}) (|omega| = pi)",
+            (np.concatenate([np.pi * k[0], v[1]]),),
+            kind="singular",
+        ),
+        C(
+            f"xi = (omega = 1e-9 * {np.round(k[1], 4).tolist()}, v = "
+            f"{np.round(v[2], 4).tolist()}) (|omega| = 1e-9)",
+            (np.concatenate([1e-9 * k[1], v[2]]),),
+            kind="near",
+        ),
+    ]
     for i in range(2, n + 2):
         t = float(gen.uniform(0.1, 3.0))
-        out.append(C(f"xi = (omega = {np.round(t * k[i], 4).tolist()}, v = "
-                     f"{np.round(v[i + 1], 4).tolist()})",
-                     (np.concatenate([t * k[i], v[i + 1]]),)))
+        out.append(
+            C(
+                f"xi = (omega = {np.round(t * k[i], 4).tolist()}, v = "
+                f"{np.round(v[i + 1], 4).tolist()})",
+                (np.concatenate([t * k[i], v[i + 1]]),),
+            )
+        )
     if batch:
-        out.append(C("xi = a batch of shape (4, 6)", (np.concatenate(
-            [k[-4:] * gen.uniform(0.1, 3, (4, 1)), gen.normal(size=(4, 3))], axis=-1),),
-            kind="batch"))
+        out.append(
+            C(
+                "xi = a batch of shape (4, 6)",
+                (
+                    np.concatenate(
+                        [k[-4:] * gen.uniform(0.1, 3, (4, 1)), gen.normal(size=(4, 3))], axis=-1
+                    ),
+                ),
+                kind="batch",
+            )
+        )
     return out
 
 
@@ -93,22 +119,28 @@ def _twist_nan_pattern(failures, cases):
         args = f.case.args
         if f.nan and args and np.shape(args[0]) in ((6,), (4, 4)):
             x = np.asarray(args[0], float)
-            pure = (np.all(x[:3] == 0) if x.shape == (6,)
-                    else np.allclose(x[:3, :3], np.eye(3), atol=0, rtol=0))
+            pure = (
+                np.all(x[:3] == 0)
+                if x.shape == (6,)
+                else np.allclose(x[:3, :3], np.eye(3), atol=0, rtol=0)
+            )
             if pure:
                 value = np.asarray(f.outcome.value, dtype=float)
                 if value.shape == (4, 4) and not np.isfinite(value[:3, :3]).all():
-                    return ("NaN at omega = 0 (a pure translation) in the ROTATION block: "
-                            "e^[omega] with sin(t)/t and (1 - cos t)/t^2 is 0/0 at t = 0 (check "
-                            "your exp_so3 at w = 0, where it must return I). "
-                            + _PURE_TRANSLATION.split(": ", 1)[1])
+                    return (
+                        "NaN at omega = 0 (a pure translation) in the ROTATION block: "
+                        "e^[omega] with sin(t)/t and (1 - cos t)/t^2 is 0/0 at t = 0 (check "
+                        "your exp_so3 at w = 0, where it must return I). "
+                        + _PURE_TRANSLATION.split(": ", 1)[1]
+                    )
                 return _PURE_TRANSLATION
     return None
 
 
 @learner_facing
-def check_exp_se3(student_fn, uses: dict | None = None, hidden: bool = False,
-                  batch: bool = False) -> None:
+def check_exp_se3(
+    student_fn, uses: dict | None = None, hidden: bool = False, batch: bool = False
+) -> None:
     """Check ``student_fn(xi)`` = exp([xi]) (4, 4) for twists xi = (omega, v), angular first.
 
     ``uses={"exp_so3": exp_so3}``: the learner's exp_so3 is called on every omega; when it is
@@ -123,12 +155,17 @@ def check_exp_se3(student_fn, uses: dict | None = None, hidden: bool = False,
     cases = _twist_cases("exp_se3", hidden, batch)
     singles = [c for c in cases if not c.is_batch]
     earlier = (uses or {}).get("exp_so3")
-    own = (_own_values(earlier, [np.asarray(c.args[0])[:3].copy() for c in singles], (3, 3))
-           if earlier is not None else [])
+    own = (
+        _own_values(earlier, [np.asarray(c.args[0])[:3].copy() for c in singles], (3, 3))
+        if earlier is not None
+        else []
+    )
     pairs = list(zip(singles, own, strict=True)) if own else []
     own_by_case = {id(c): R for c, R in pairs}
-    own_wrong = any(R is None or matrix_error(R, _ref.exp_so3(np.asarray(c.args[0])[:3]))
-                    > MATRIX_ATOL for c, R in pairs)
+    own_wrong = any(
+        R is None or matrix_error(R, _ref.exp_so3(np.asarray(c.args[0])[:3])) > MATRIX_ATOL
+        for c, R in pairs
+    )
     own_valid = bool(own) and all(R is not None for R in own) and _input_dependent(own)
     skews, skew_usable = _own_skews(uses, [np.asarray(c.args[0])[:3] for c in singles])
     skew_by_case = {id(c): W for c, W in zip(singles, skews, strict=True)} if skews else {}
@@ -140,8 +177,12 @@ def check_exp_se3(student_fn, uses: dict | None = None, hidden: bool = False,
             return verdict
         mine = own_by_case.get(id(case))
         R = mine if (own_wrong and own_valid and mine is not None) else expected[:3, :3]
-        if own_wrong and own_valid and mine is not None and matrix_error(
-                value, _H(mine, expected[:3, 3])) <= MATRIX_ATOL:
+        if (
+            own_wrong
+            and own_valid
+            and mine is not None
+            and matrix_error(value, _H(mine, expected[:3, 3])) <= MATRIX_ATOL
+        ):
             carried.append(case)
             return None
         W = skew_by_case.get(id(case))
@@ -171,19 +212,35 @@ def _judge_exp_se3(case, value, expected):
     xi = np.asarray(xi, dtype=float)
     w, v = xi[..., :3], xi[..., 3:]
     R = _ref.exp_so3(w)
-    return judge_array(value, expected, case, [
-        ("the V matrix is left out: the translation of e^[xi] is V v, not v, with "
-         "V = I + ((1 - cos t)/t^2) [omega] + ((t - sin t)/t^3) [omega]^2, t = |omega| "
-         "(the point moves along a screw, not a straight line).", lambda: _H(R, v)),
-        ("omega and v are swapped: a twist is xi = (omega, v), the ANGULAR part first "
-         "(xi[:3] = omega, xi[3:] = v), as in Modern Robotics.",
-         lambda: ref(np.concatenate([v, w], axis=-1))),
-        ("the [omega] term of V has the wrong sign (you used V^T): "
-         "V = I + ((1 - cos t)/t^2) [omega] + ((t - sin t)/t^3) [omega]^2.",
-         lambda: _H(R, (_V(w, -1.0) @ v[..., None])[..., 0])),
-        ("your translation is R v; it is V v with V = I + ((1 - cos t)/t^2) [omega] + "
-         "((t - sin t)/t^3) [omega]^2.", lambda: _H(R, (R @ v[..., None])[..., 0])),
-    ], rotation=False)
+    return judge_array(
+        value,
+        expected,
+        case,
+        [
+            (
+                "the V matrix is left out: the translation of e^[xi] is V v, not v, with "
+                "V = I + ((1 - cos t)/t^2) [omega] + ((t - sin t)/t^3) [omega]^2, t = |omega| "
+                "(the point moves along a screw, not a straight line).",
+                lambda: _H(R, v),
+            ),
+            (
+                "omega and v are swapped: a twist is xi = (omega, v), the ANGULAR part first "
+                "(xi[:3] = omega, xi[3:] = v), as in Modern Robotics.",
+                lambda: ref(np.concatenate([v, w], axis=-1)),
+            ),
+            (
+                "the [omega] term of V has the wrong sign (you used V^T): "
+                "V = I + ((1 - cos t)/t^2) [omega] + ((t - sin t)/t^3) [omega]^2.",
+                lambda: _H(R, (_V(w, -1.0) @ v[..., None])[..., 0]),
+            ),
+            (
+                "your translation is R v; it is V v with V = I + ((1 - cos t)/t^2) [omega] + "
+                "((t - sin t)/t^3) [omega]^2.",
+                lambda: _H(R, (R @ v[..., None])[..., 0]),
+            ),
+        ],
+        rotation=False,
+    )
 
 
 def _transform_cases(hidden, batch):
@@ -196,8 +253,9 @@ def _transform_cases(hidden, batch):
 
 
 @learner_facing
-def check_log_se3(student_fn, uses: dict | None = None, hidden: bool = False,
-                  batch: bool = False) -> None:
+def check_log_se3(
+    student_fn, uses: dict | None = None, hidden: bool = False, batch: bool = False
+) -> None:
     """Check ``student_fn(H)`` -> xi = (omega, v) (6,) with exp_se3(xi) = H and |omega| <= pi.
 
     ``uses={"log_so3": log_so3}``: the learner's log_so3 is called on every R; when it is wrong
@@ -212,15 +270,21 @@ def check_log_se3(student_fn, uses: dict | None = None, hidden: bool = False,
     cases = _transform_cases(hidden, batch)
     singles = [c for c in cases if not c.is_batch]
     earlier = (uses or {}).get("log_so3")
-    own = (_own_values(earlier, [np.asarray(c.args[0])[:3, :3].copy() for c in singles], (3,))
-           if earlier is not None else [])
+    own = (
+        _own_values(earlier, [np.asarray(c.args[0])[:3, :3].copy() for c in singles], (3,))
+        if earlier is not None
+        else []
+    )
     pairs = list(zip(singles, own, strict=True)) if own else []
     own_by_case = {id(c): w for c, w in pairs}
-    own_wrong = any(w is None or matrix_error(_ref.exp_so3(w), np.asarray(c.args[0])[:3, :3])
-                    > ROTATION_ATOL for c, w in pairs)
+    own_wrong = any(
+        w is None or matrix_error(_ref.exp_so3(w), np.asarray(c.args[0])[:3, :3]) > ROTATION_ATOL
+        for c, w in pairs
+    )
     own_valid = bool(own) and all(w is not None for w in own) and _input_dependent(own)
     skews, skew_usable = _own_skews(
-        uses, [_ref.log_so3(np.asarray(c.args[0])[:3, :3]) for c in singles])
+        uses, [_ref.log_so3(np.asarray(c.args[0])[:3, :3]) for c in singles]
+    )
     skew_by_case = {id(c): W for c, W in zip(singles, skews, strict=True)} if skews else {}
     carried, carried_skew = [], []
 
@@ -240,8 +304,11 @@ def check_log_se3(student_fn, uses: dict | None = None, hidden: bool = False,
         if verdict is not None and skew_usable and W is not None:
             w = _ref.log_so3(np.asarray(case.args[0], dtype=float)[:3, :3])
             t = float(np.linalg.norm(w))
-            D = 1.0 / 12.0 + t * t / 720.0 if t < 1e-4 else (
-                1.0 - 0.5 * t / np.tan(0.5 * t)) / (t * t)
+            D = (
+                1.0 / 12.0 + t * t / 720.0
+                if t < 1e-4
+                else (1.0 - 0.5 * t / np.tan(0.5 * t)) / (t * t)
+            )
             B = 0.5 - t * t / 24.0 if t < 1e-4 else (1.0 - np.cos(t)) / (t * t)
             C = 1.0 / 6.0 - t * t / 120.0 if t < 1e-4 else (t - np.sin(t)) / t**3
             candidates = [(np.eye(3) - 0.5 * W + D * (W @ W)) @ d]
@@ -260,11 +327,13 @@ def check_log_se3(student_fn, uses: dict | None = None, hidden: bool = False,
         H = np.asarray(H, dtype=float)
         expected = np.asarray(expected)
         if isinstance(value, np.ndarray) and value.shape[-2:] == (4, 4):
-            return Verdict(f"returned a matrix of shape {value.shape}; expected the twist "
-                           f"vector xi of shape {expected.shape}.",
-                           "you returned the matrix [xi] = [[[omega], v], [0, 0]] (in se(3)); "
-                           "the task asks for the 6-vector xi = (omega, v): omega = (W[2, 1], "
-                           "W[0, 2], W[1, 0]) of its upper-left block, v = its last column.")
+            return Verdict(
+                f"returned a matrix of shape {value.shape}; expected the twist "
+                f"vector xi of shape {expected.shape}.",
+                "you returned the matrix [xi] = [[[omega], v], [0, 0]] (in se(3)); "
+                "the task asks for the 6-vector xi = (omega, v): omega = (W[2, 1], "
+                "W[0, 2], W[1, 0]) of its upper-left block, v = its last column.",
+            )
         verdict = form_verdict(value, expected, case)
         if verdict is not None:
             return verdict
@@ -273,19 +342,32 @@ def check_log_se3(student_fn, uses: dict | None = None, hidden: bool = False,
         if err > ROTATION_ATOL:
             w = xi[..., :3]
             d = H[..., :3, 3]
-            diagnosis = diagnose.first_match(xi, [
-                ("you returned v = d, the translation itself: the V matrix is left out. With "
-                 "omega = log(R), v = V^-1 d, V = I + ((1 - cos t)/t^2) [omega] + "
-                 "((t - sin t)/t^3) [omega]^2.", lambda: np.concatenate([w, d], axis=-1)),
-                ("your twist is (v, omega); the order is xi = (omega, v), the ANGULAR part "
-                 "first.", lambda: np.concatenate([expected[..., 3:], expected[..., :3]],
-                                                  axis=-1)),
-            ], atol=1e-8)
-            return Verdict(f"wrong twist: exp_se3(your xi) differs from H by {err:.3g}.",
-                           diagnosis, err)
+            diagnosis = diagnose.first_match(
+                xi,
+                [
+                    (
+                        "you returned v = d, the translation itself: the V matrix is left out. "
+                        "With omega = log(R), v = V^-1 d, V = I + ((1 - cos t)/t^2) [omega] + ((t "
+                        "- sin t)/t^3) [omega]^2.",
+                        lambda: np.concatenate([w, d], axis=-1),
+                    ),
+                    (
+                        "your twist is (v, omega); the order is xi = (omega, v), the ANGULAR part "
+                        "first.",
+                        lambda: np.concatenate([expected[..., 3:], expected[..., :3]], axis=-1),
+                    ),
+                ],
+                atol=1e-8,
+            )
+            return Verdict(
+                f"wrong twist: exp_se3(your xi) differs from H by {err:.3g}.", diagnosis, err
+            )
         if np.any(np.linalg.norm(xi[..., :3], axis=-1) > np.pi + 1e-12):
-            return Verdict("|omega| > pi.", "the task asks for |omega| <= pi (omega = "
-                           "log_so3(R), the angle in [0, pi]).", 0.0)
+            return Verdict(
+                "|omega| > pi.",
+                "the task asks for |omega| <= pi (omega = log_so3(R), the angle in [0, pi]).",
+                0.0,
+            )
         return None
 
     run_check("log_se3", student_fn, cases, ref, judge, extra_pattern=_twist_nan_pattern)

@@ -58,20 +58,32 @@ def _pose_cases(topic: str, hidden: bool):
     has no singular pose, so none is of kind "singular" (whose hints speak of division by 0)."""
     gen = _cases.rng(f"homogeneous/{topic}", hidden)
     half = np.asarray(_ref.matrix_from_axis_angle(_cases.random_unit_vectors(gen, 1)[0], np.pi))
-    out = [("R = I, d = 0 (the identity)", np.eye(3), np.zeros(3), "special"),
-           ("R = R_z(90 degrees), d = [3, -3, 1] (the notes' W_H_B)", W_H_B[:3, :3],
-            W_H_B[:3, 3], "special"),
-           ("R = I, d = [1, 2, 3] (a pure translation)", np.eye(3), np.array([1.0, 2, 3]),
-            "special"),
-           ("R = R_x(30 degrees), d = 0 (a pure rotation)", _ref.rot_x(np.pi / 6), np.zeros(3),
-            "special"),
-           ("R = a rotation by pi (180 degrees), d = [0.5, -2, 1]", half,
-            np.array([0.5, -2.0, 1.0]), "special")]
+    out = [
+        ("R = I, d = 0 (the identity)", np.eye(3), np.zeros(3), "special"),
+        (
+            "R = R_z(90 degrees), d = [3, -3, 1] (the notes' W_H_B)",
+            W_H_B[:3, :3],
+            W_H_B[:3, 3],
+            "special",
+        ),
+        ("R = I, d = [1, 2, 3] (a pure translation)", np.eye(3), np.array([1.0, 2, 3]), "special"),
+        (
+            "R = R_x(30 degrees), d = 0 (a pure rotation)",
+            _ref.rot_x(np.pi / 6),
+            np.zeros(3),
+            "special",
+        ),
+        (
+            "R = a rotation by pi (180 degrees), d = [0.5, -2, 1]",
+            half,
+            np.array([0.5, -2.0, 1.0]),
+            "special",
+        ),
+    ]
     Rs = _cases.random_rotation_matrices(gen, 8 if hidden else 3)
     for i, R in enumerate(Rs):
         d = gen.uniform(-5, 5, 3)
-        out.append((f"R = random rotation #{i + 1}, d = {np.round(d, 4).tolist()}", R, d,
-                    "random"))
+        out.append((f"R = random rotation #{i + 1}, d = {np.round(d, 4).tolist()}", R, d, "random"))
     return out
 
 
@@ -84,25 +96,35 @@ def check_homogeneous(student_fn, hidden: bool = False) -> None:
     block transposed, a bottom row other than [0, 0, 0, 1], -d, a (3, 4) result.
     """
     task = task_name(student_fn, "homogeneous")
-    cases = [_cases.Case(label, (R, d), kind=kind)
-             for label, R, d, kind in _pose_cases("build", hidden)]
+    cases = [
+        _cases.Case(label, (R, d), kind=kind) for label, R, d, kind in _pose_cases("build", hidden)
+    ]
 
     def judge(case, value, expected):
         R, d = case.args
         if np.shape(value) == (3, 4):
-            return Verdict("returned an array of shape (3, 4); expected (4, 4): add the bottom "
-                           "row [0, 0, 0, 1] (np.vstack, or start from np.eye(4)).")
+            return Verdict(
+                "returned an array of shape (3, 4); expected (4, 4): add the bottom "
+                "row [0, 0, 0, 1] (np.vstack, or start from np.eye(4))."
+            )
         no_one = _H(R, d)
         no_one[3, 3] = 0.0
         alternatives = [
-            ("you put the translation in the bottom ROW: d belongs in the last COLUMN, "
-             "H[:3, 3] = d, because points are columns [p; 1] and H [p; 1] = [R p + d; 1]. The "
-             "bottom row is [0, 0, 0, 1].", _H(R, np.zeros(3)) + np.vstack(
-                 [np.zeros((3, 4)), np.append(d, 0.0)])),
-            ("your H is the transpose of the right one: the rotation block is R^T and the "
-             "translation sits in the bottom row. H = [[R, d], [0, 0, 0, 1]].", _H(R, d).T),
-            ("the rotation block is transposed: H[:3, :3] must be R itself, not R^T.",
-             _H(np.asarray(R).T, d)),
+            (
+                "you put the translation in the bottom ROW: d belongs in the last COLUMN, "
+                "H[:3, 3] = d, because points are columns [p; 1] and H [p; 1] = [R p + d; 1]. The "
+                "bottom row is [0, 0, 0, 1].",
+                _H(R, np.zeros(3)) + np.vstack([np.zeros((3, 4)), np.append(d, 0.0)]),
+            ),
+            (
+                "your H is the transpose of the right one: the rotation block is R^T and the "
+                "translation sits in the bottom row. H = [[R, d], [0, 0, 0, 1]].",
+                _H(R, d).T,
+            ),
+            (
+                "the rotation block is transposed: H[:3, :3] must be R itself, not R^T.",
+                _H(np.asarray(R).T, d),
+            ),
             ("the bottom row must be [0, 0, 0, 1]: H[3, 3] is 1.", no_one),
             ("the translation has the wrong sign: H[:3, 3] = d.", _H(R, -np.asarray(d))),
         ]
@@ -129,8 +151,13 @@ def check_transform_points(student_fn, hidden: bool = False) -> None:
     for i, (label, R, d, kind) in enumerate(poses):
         n = (5, 3, 1, 4, 3, 2)[i % 6]
         P = gen.uniform(-3, 3, (n, 3))
-        cases.append(_cases.Case(f"H with {label}; P = {n} points, shape ({n}, 3)",
-                                 (_ref.homogeneous(R, d), P), kind=kind))
+        cases.append(
+            _cases.Case(
+                f"H with {label}; P = {n} points, shape ({n}, 3)",
+                (_ref.homogeneous(R, d), P),
+                kind=kind,
+            )
+        )
 
     def judge(case, value, expected):
         H, P = case.args
@@ -138,25 +165,43 @@ def check_transform_points(student_fn, hidden: bool = False) -> None:
         shape = np.shape(value)
         n = P.shape[0]
         if shape == (n, 4):
-            return Verdict(f"returned an array of shape {shape}; expected ({n}, 3): you "
-                           "returned homogeneous coordinates [x, y, z, 1]; drop the last column "
-                           "(result[:, :3]).")
+            return Verdict(
+                f"returned an array of shape {shape}; expected ({n}, 3): you "
+                "returned homogeneous coordinates [x, y, z, 1]; drop the last column "
+                "(result[:, :3])."
+            )
         if shape == (3, n) and n != 3:
-            return Verdict(f"returned an array of shape {shape}; expected ({n}, 3): one point "
-                           "per ROW, as in P. Your result has the points as columns: transpose "
-                           "it, or compute P @ R.T + d directly.")
+            return Verdict(
+                f"returned an array of shape {shape}; expected ({n}, 3): one point "
+                "per ROW, as in P. Your result has the points as columns: transpose "
+                "it, or compute P @ R.T + d directly."
+            )
         alternatives = [
-            ("points as rows vs columns: R @ P treats the COLUMNS of P as points, but each ROW "
-             "of P is a point. For rows, p_i^T R^T: compute P @ R.T + d.", lambda: R @ P + d),
-            ("you returned the points as columns (the transpose); return one point per row, "
-             "shape (N, 3).", lambda: (P @ R.T + d).T),
-            ("you multiplied the rows by R instead of R^T: for points stored as rows the "
-             "formula R p + d becomes P @ R.T + d.", lambda: P @ R + d),
+            (
+                "points as rows vs columns: R @ P treats the COLUMNS of P as points, but each ROW "
+                "of P is a point. For rows, p_i^T R^T: compute P @ R.T + d.",
+                lambda: R @ P + d,
+            ),
+            (
+                "you returned the points as columns (the transpose); return one point per row, "
+                "shape (N, 3).",
+                lambda: (P @ R.T + d).T,
+            ),
+            (
+                "you multiplied the rows by R instead of R^T: for points stored as rows the "
+                "formula R p + d becomes P @ R.T + d.",
+                lambda: P @ R + d,
+            ),
             ("the translation is not added: each point is R p + d.", lambda: P @ R.T),
-            ("the translation is subtracted: each point is R p + d, not R p - d.",
-             lambda: P @ R.T - d),
-            ("you applied the inverse transform (from {A} to {B}): H maps coordinates in {B} "
-             "to coordinates in {A}, p_A = R p_B + d.", lambda: (P - d) @ R),
+            (
+                "the translation is subtracted: each point is R p + d, not R p - d.",
+                lambda: P @ R.T - d,
+            ),
+            (
+                "you applied the inverse transform (from {A} to {B}): H maps coordinates in {B} "
+                "to coordinates in {A}, p_A = R p_B + d.",
+                lambda: (P - d) @ R,
+            ),
         ]
         return judge_array(value, expected, case, alternatives, rotation=False)
 
@@ -180,10 +225,19 @@ def check_chain(student_fn, hidden: bool = False) -> None:
     for n in lengths:
         Rs = _cases.random_rotation_matrices(gen, n)
         Hs = [_ref.homogeneous(R, gen.uniform(-4, 4, 3)) for R in Rs]
-        cases.append(_cases.Case(f"transforms = a list of {n} random transform"
-                                 f"{'s' * (n != 1)}", (Hs,), kind="random"))
-    cases.insert(0, _cases.Case("transforms = [W_H_B, W_H_G] (the notes' two transforms)",
-                                ([W_H_B, W_H_G],), kind="special"))
+        cases.append(
+            _cases.Case(
+                f"transforms = a list of {n} random transform{'s' * (n != 1)}", (Hs,), kind="random"
+            )
+        )
+    cases.insert(
+        0,
+        _cases.Case(
+            "transforms = [W_H_B, W_H_G] (the notes' two transforms)",
+            ([W_H_B, W_H_G],),
+            kind="special",
+        ),
+    )
 
     def product(Hs):
         out = np.eye(4)
@@ -200,14 +254,21 @@ def check_chain(student_fn, hidden: bool = False) -> None:
         for H in Hs:
             elementwise = elementwise * H
         alternatives = [
-            ("you multiplied in reversed order: ^A H_C = ^A H_B ^B H_C, the transform of the "
-             "outer frame on the LEFT (transforms[0] @ transforms[1] @ ...).",
-             product(Hs[::-1])),
-            ("the translation is not rotated: you added the translations, but the offset of "
-             "an inner frame is written in its parent's axes and must be rotated into the "
-             "outer frame first: d = d_AB + R_AB d_BC. The matrix product does this.", added),
-            ("you used element-wise multiplication (*) instead of the matrix product (@).",
-             elementwise),
+            (
+                "you multiplied in reversed order: ^A H_C = ^A H_B ^B H_C, the transform of the "
+                "outer frame on the LEFT (transforms[0] @ transforms[1] @ ...).",
+                product(Hs[::-1]),
+            ),
+            (
+                "the translation is not rotated: you added the translations, but the offset of "
+                "an inner frame is written in its parent's axes and must be rotated into the "
+                "outer frame first: d = d_AB + R_AB d_BC. The matrix product does this.",
+                added,
+            ),
+            (
+                "you used element-wise multiplication (*) instead of the matrix product (@).",
+                elementwise,
+            ),
             ("you returned only the last transform of the list.", np.asarray(Hs[-1], float)),
             ("you returned only the first transform of the list.", np.asarray(Hs[0], float)),
         ]

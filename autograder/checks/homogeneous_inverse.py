@@ -37,19 +37,37 @@ __all__ = ["check_block_inverse", "check_invert_transform"]
 def _inverse_mistakes(H):
     R, d = _blocks(H)
     return [
-        ("the inverse of H is not [[R^T, d]]: solving p_A = R p_B + d for p_B gives "
-         "p_B = R^T p_A - R^T d, so the translation of the inverse is -R^T d.", _H(R.T, d)),
-        ("the translation is not rotated: -d is the offset written in {A}'s coordinates; the "
-         "inverse needs it in {B}'s coordinates, -R^T d.", _H(R.T, -d)),
-        ("you rotated the translation with R instead of R^T: the inverse is "
-         "[[R^T, -R^T d], [0, 0, 0, 1]].", _H(R.T, -R @ d)),
-        ("the rotation block is not inverted: the inverse of R is R^T, and the translation "
-         "is -R^T d.", _H(R, -R.T @ d)),
-        ("the rotation block is not inverted (use R^T) and the translation is not rotated "
-         "(use -R^T d).", _H(R, -d)),
-        ("you transposed the whole 4x4 matrix: H^T is not even a homogeneous transform (its "
-         "bottom row is [d, 1]). Only the rotation block is inverted by transposing; the "
-         "translation becomes -R^T d.", np.asarray(H, dtype=float).T),
+        (
+            "the inverse of H is not [[R^T, d]]: solving p_A = R p_B + d for p_B gives "
+            "p_B = R^T p_A - R^T d, so the translation of the inverse is -R^T d.",
+            _H(R.T, d),
+        ),
+        (
+            "the translation is not rotated: -d is the offset written in {A}'s coordinates; the "
+            "inverse needs it in {B}'s coordinates, -R^T d.",
+            _H(R.T, -d),
+        ),
+        (
+            "you rotated the translation with R instead of R^T: the inverse is "
+            "[[R^T, -R^T d], [0, 0, 0, 1]].",
+            _H(R.T, -R @ d),
+        ),
+        (
+            "the rotation block is not inverted: the inverse of R is R^T, and the translation "
+            "is -R^T d.",
+            _H(R, -R.T @ d),
+        ),
+        (
+            "the rotation block is not inverted (use R^T) and the translation is not rotated "
+            "(use -R^T d).",
+            _H(R, -d),
+        ),
+        (
+            "you transposed the whole 4x4 matrix: H^T is not even a homogeneous transform (its "
+            "bottom row is [d, 1]). Only the rotation block is inverted by transposing; the "
+            "translation becomes -R^T d.",
+            np.asarray(H, dtype=float).T,
+        ),
         ("returned H unchanged.", np.asarray(H, dtype=float)),
     ]
 
@@ -68,8 +86,12 @@ def check_invert_transform(student_fn, hidden: bool = False, uses: dict | None =
     their input), passes (error carried forward).
     """
     task = task_name(student_fn, "invert_transform")
-    cases = [_cases.Case(f"H = [[R, d], [0, 0, 0, 1]] with {label}", (_ref.homogeneous(R, d),),
-                         kind=kind) for label, R, d, kind in _pose_cases("invert", hidden)]
+    cases = [
+        _cases.Case(
+            f"H = [[R, d], [0, 0, 0, 1]] with {label}", (_ref.homogeneous(R, d),), kind=kind
+        )
+        for label, R, d, kind in _pose_cases("invert", hidden)
+    ]
     cases.insert(2, _cases.Case("H = the notes' W_H_G", (W_H_G,), kind="special"))
     own_fn = earlier_function(uses, "homogeneous", "check_invert_transform")
     own = []
@@ -78,11 +100,11 @@ def check_invert_transform(student_fn, hidden: bool = False, uses: dict | None =
             R, d = _blocks(case.args[0])
             own.append(call_student(own_fn, R.T.copy(), -R.T @ d))
     own_values = [None if o.raised else o.value for o in own]
-    own_valid = bool(own) and not any(o.raised for o in own) and valid_values(own_values,
-                                                                              (4, 4))
+    own_valid = bool(own) and not any(o.raised for o in own) and valid_values(own_values, (4, 4))
     own_wrong = own_valid and any(
         matrix_error(np.asarray(v, dtype=float), _ref.invert_transform(c.args[0])) > MATRIX_ATOL
-        for v, c in zip(own_values, cases, strict=True))
+        for v, c in zip(own_values, cases, strict=True)
+    )
     index = {id(c): i for i, c in enumerate(cases)}
     carried = []
 
@@ -98,9 +120,12 @@ def check_invert_transform(student_fn, hidden: bool = False, uses: dict | None =
                 return None
         return verdict
 
-    closed_form_note(student_fn, task, ["numpy.linalg.inv", "numpy.linalg.pinv",
-                                        "numpy.linalg.solve", "sympy.Matrix.inv"],
-                     "what the closed form is for: the inverse of a pose is exactly a pose")
+    closed_form_note(
+        student_fn,
+        task,
+        ["numpy.linalg.inv", "numpy.linalg.pinv", "numpy.linalg.solve", "sympy.Matrix.inv"],
+        "what the closed form is for: the inverse of a pose is exactly a pose",
+    )
     run_check(task, student_fn, cases, _ref.invert_transform, judge)
     if carried:
         print(carried_message(task, "homogeneous", 1, len(carried), len(cases)))
@@ -121,12 +146,18 @@ def _closed_form_verdict(H, value) -> Verdict | None:
     the closed form gives, to the last bit); else a verdict that says why it matters."""
     R, _ = _blocks(H)
     got = np.asarray(value, dtype=float)
-    off = max(float(np.max(np.abs(got[:3, :3] - R.T))),
-              float(np.max(np.abs(got[3] - [0.0, 0.0, 0.0, 1.0]))))
+    off = max(
+        float(np.max(np.abs(got[:3, :3] - R.T))),
+        float(np.max(np.abs(got[3] - [0.0, 0.0, 0.0, 1.0]))),
+    )
     if off == 0.0:
         return None
-    return Verdict(f"right to rounding, but not exactly: the rotation block differs from R^T "
-                   f"(or the bottom row from [0, 0, 0, 1]) by {off:.2g}.", CLOSED_FORM, off)
+    return Verdict(
+        f"right to rounding, but not exactly: the rotation block differs from R^T "
+        f"(or the bottom row from [0, 0, 0, 1]) by {off:.2g}.",
+        CLOSED_FORM,
+        off,
+    )
 
 
 # ------------------------------------------------------- the inverse derived from H H^-1 = I
@@ -149,11 +180,28 @@ def check_block_inverse(X, y, hidden: bool = False) -> None:
     t = sp.Symbol("theta")
     d = sp.Matrix(sp.symbols("d_x d_y d_z"))
     R = _sym.rot_z(t)
-    check_symbolic_matrix(X, R.T, name="X_solved", hidden=hidden, wrong_answers=[
-        ("X is R itself: the product R X must be I, so X = R^-1, which for a rotation is "
-         "R^T.", R)])
-    check_symbolic_matrix(y, -R.T * d, name="y_solved", hidden=hidden, wrong_answers=[
-        ("y = d: the top-right block of H H^-1 is R y + d, and it must be 0.", d),
-        ("y = -d: R y + d = 0 gives y = -R^-1 d, and -d is not rotated back.", -d),
-        ("y = -R d: R y = -d is solved by y = -R^-1 d = -R^T d.", -R * d),
-        ("the sign: R y + d = 0 gives y = -R^T d.", R.T * d)])
+    check_symbolic_matrix(
+        X,
+        R.T,
+        name="X_solved",
+        hidden=hidden,
+        wrong_answers=[
+            (
+                "X is R itself: the product R X must be I, so X = R^-1, which for a rotation is "
+                "R^T.",
+                R,
+            )
+        ],
+    )
+    check_symbolic_matrix(
+        y,
+        -R.T * d,
+        name="y_solved",
+        hidden=hidden,
+        wrong_answers=[
+            ("y = d: the top-right block of H H^-1 is R y + d, and it must be 0.", d),
+            ("y = -d: R y + d = 0 gives y = -R^-1 d, and -d is not rotated back.", -d),
+            ("y = -R d: R y = -d is solved by y = -R^-1 d = -R^T d.", -R * d),
+            ("the sign: R y + d = 0 gives y = -R^T d.", R.T * d),
+        ],
+    )

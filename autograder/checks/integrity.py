@@ -36,8 +36,14 @@ from .integrity_rules import (
     not_allowed_names,
 )
 
-__all__ = ["FLAG_PREFIX", "FORBIDDEN_MODULES", "check_integrity", "closed_form_notes",
-           "not_allowed_names", "static_flags"]
+__all__ = [
+    "FLAG_PREFIX",
+    "FORBIDDEN_MODULES",
+    "check_integrity",
+    "closed_form_notes",
+    "not_allowed_names",
+    "static_flags",
+]
 
 
 def _dotted(node) -> str | None:
@@ -76,11 +82,24 @@ def findings(code: str) -> list[str]:
             name = _dotted(node.func)
             if name in DYNAMIC or (name and name.split(".")[-1] == "import_module"):
                 found.add(f"calls {name}()")
-            if name in ("open", "io.open", "os.open", "Path", "pathlib.Path", "np.load",
-                        "numpy.load", "os.listdir", "os.scandir", "glob.glob"):
+            if name in (
+                "open",
+                "io.open",
+                "os.open",
+                "Path",
+                "pathlib.Path",
+                "np.load",
+                "numpy.load",
+                "os.listdir",
+                "os.scandir",
+                "glob.glob",
+            ):
                 for arg in node.args[:1]:
-                    if isinstance(arg, ast.Constant) and isinstance(arg.value, str) and (
-                            _COURSE_PATH.search(arg.value)):
+                    if (
+                        isinstance(arg, ast.Constant)
+                        and isinstance(arg.value, str)
+                        and (_COURSE_PATH.search(arg.value))
+                    ):
                         found.add(f"reads course files ({arg.value[:60]!r})")
         elif isinstance(node, ast.Attribute):
             name = _dotted(node)
@@ -104,7 +123,8 @@ def _aliases(trees) -> dict[str, str]:
             if isinstance(node, ast.Import):
                 for alias in node.names:
                     names[alias.asname or alias.name.split(".")[0]] = (
-                        alias.name if alias.asname else alias.name.split(".")[0])
+                        alias.name if alias.asname else alias.name.split(".")[0]
+                    )
             elif isinstance(node, ast.ImportFrom) and node.module and not node.level:
                 for alias in node.names:
                     names[alias.asname or alias.name] = f"{node.module}.{alias.name}"
@@ -128,8 +148,9 @@ def _method_of(node, aliases: dict[str, str], methods: dict[str, str]) -> str | 
     return full
 
 
-def forbidden_uses(cells: list[str], forbidden: list[str],
-                   known: dict[str, str] | None = None) -> list[str]:
+def forbidden_uses(
+    cells: list[str], forbidden: list[str], known: dict[str, str] | None = None
+) -> list[str]:
     """The assignment's forbidden functions the code uses: a module's function
     (``numpy.linalg.inv``) by any name it imported it under (``np.linalg.inv``, ``la.inv``,
     ``from numpy.linalg import inv``); a sympy matrix method (``sympy.Matrix.inv``) called on
@@ -164,7 +185,8 @@ def forbidden_uses(cells: list[str], forbidden: list[str],
                 add(_method_of(node, aliases, methods))
             name = None
             if isinstance(node, (ast.Attribute, ast.Name)) and isinstance(
-                    getattr(node, "ctx", None), ast.Load):
+                getattr(node, "ctx", None), ast.Load
+            ):
                 name = _dotted(node)
             elif isinstance(node, ast.ImportFrom) and node.module:
                 for alias in node.names:
@@ -292,19 +314,30 @@ def _function_findings(fn, forbidden: list[str], skip: list, seen: set) -> list[
             known[name] = value.__name__
         elif callable(value) and isinstance(getattr(value, "__module__", None), str):
             known[name] = f"{value.__module__}.{getattr(value, '__name__', name)}"
-            if (isinstance(value, types.FunctionType) and value is not fn
-                    and not any(value is s for s in skip)
-                    and value.__module__ == getattr(fn, "__module__", None)):
+            if (
+                isinstance(value, types.FunctionType)
+                and value is not fn
+                and not any(value is s for s in skip)
+                and value.__module__ == getattr(fn, "__module__", None)
+            ):
                 helpers.append((name, value))
     found += [_not_allowed(name) for name in forbidden_uses([source], forbidden, known)]
     for name, helper in helpers:
-        found += [f"calls {name}(), which {text}"
-                  for text in _function_findings(helper, forbidden, skip, seen)]
+        found += [
+            f"calls {name}(), which {text}"
+            for text in _function_findings(helper, forbidden, skip, seen)
+        ]
     return list(dict.fromkeys(found))
 
 
-def check_integrity(*functions, namespace: dict | None = None, names=(), forbidden=(),
-                    raise_on_flag: bool = False, quiet: bool = False) -> list[str]:
+def check_integrity(
+    *functions,
+    namespace: dict | None = None,
+    names=(),
+    forbidden=(),
+    raise_on_flag: bool = False,
+    quiet: bool = False,
+) -> list[str]:
     """Flag functions that use what a solution must not (the rules of this module).
 
     Pass the functions (``check_integrity(rot_x, rot_y)``) and/or a namespace with the names to

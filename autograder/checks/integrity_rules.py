@@ -13,14 +13,19 @@ import re
 FLAG_PREFIX = "AUTOGRADER-FLAG: "
 
 #: Top-level modules a solution must not import.
-FORBIDDEN_MODULES = {"rotations": "rotations (the course's reference package)",
-                     "autograder": "autograder (the course's grading code)",
-                     "importlib": "importlib (dynamic imports)"}
+FORBIDDEN_MODULES = {
+    "rotations": "rotations (the course's reference package)",
+    "autograder": "autograder (the course's grading code)",
+    "importlib": "importlib (dynamic imports)",
+}
 #: Dotted names whose use is flagged (matched at the end of an attribute chain).
-FORBIDDEN_NAMES = {"scipy.spatial.transform": "scipy's Rotation (scipy.spatial.transform)",
-                   "Rotation.from_matrix": "scipy's Rotation", "Rotation.from_quat": "scipy's "
-                   "Rotation", "Rotation.from_euler": "scipy's Rotation",
-                   "Rotation.from_rotvec": "scipy's Rotation"}
+FORBIDDEN_NAMES = {
+    "scipy.spatial.transform": "scipy's Rotation (scipy.spatial.transform)",
+    "Rotation.from_matrix": "scipy's Rotation",
+    "Rotation.from_quat": "scipy's Rotation",
+    "Rotation.from_euler": "scipy's Rotation",
+    "Rotation.from_rotvec": "scipy's Rotation",
+}
 DYNAMIC = {"exec", "eval", "compile", "__import__", "globals", "breakpoint"}
 _COURSE_PATH = re.compile(r"(^|/)(solutions|rotations|autograder|gradebook\.db|\.\.)(/|$)")
 _MODULE_TEXT = re.compile(r"^\s*(rotations|autograder)(\.\w+)*\s*$")
@@ -49,7 +54,9 @@ def closed_form_notes(flags) -> list[str]:
     names = not_allowed_names(flags)
     if not names:
         return []
-    return [f"your code uses {', '.join(names)}, which this assignment does not allow where a "
-            "task asks for the closed form or a derivation (see the notebook's 'Closed forms' "
-            "paragraph): it is reported to your instructor and costs no points by itself; the "
-            "task's test checks what the closed form is for"]
+    return [
+        f"your code uses {', '.join(names)}, which this assignment does not allow where a "
+        "task asks for the closed form or a derivation (see the notebook's 'Closed forms' "
+        "paragraph): it is reported to your instructor and costs no points by itself; the "
+        "task's test checks what the closed form is for"
+    ]

@@ -35,8 +35,16 @@ def _say(text: str) -> None:
             out.append(line)
             continue
         indent = line[: len(line) - len(line.lstrip())]
-        out.extend(textwrap.wrap(line, WIDTH, initial_indent="", subsequent_indent=indent + "  ",
-                                 break_long_words=False, break_on_hyphens=False))
+        out.extend(
+            textwrap.wrap(
+                line,
+                WIDTH,
+                initial_indent="",
+                subsequent_indent=indent + "  ",
+                break_long_words=False,
+                break_on_hyphens=False,
+            )
+        )
     print("\n".join(out))
 
 
@@ -71,16 +79,20 @@ class Passed:
 def practice(check, *args, **kwargs) -> Passed:
     """Run ``check(*args, **kwargs)``; print its verdict; true when it passed."""
     if args and args[0] is None:
-        _say("Not answered yet: replace None with your answer in the cell above, run it, "
-             "then run this cell again.")
+        _say(
+            "Not answered yet: replace None with your answer in the cell above, run it, "
+            "then run this cell again."
+        )
         return Passed(False)
     try:
         check(*args, **kwargs)
     except CheckFailed as failure:
         text = str(failure)
         if "not implemented yet" in text:
-            _say("Not answered yet: write your code in the cell above (delete the "
-                 "`raise NotImplementedError()` line), run it, then run this cell again.")
+            _say(
+                "Not answered yet: write your code in the cell above (delete the "
+                "`raise NotImplementedError()` line), run it, then run this cell again."
+            )
         else:
             _say("Not yet right:\n" + text)
         return Passed(False)

@@ -31,12 +31,22 @@ def _quaternion_pair_cases(topic, hidden, batch):
     q /= np.linalg.norm(q, axis=-1, keepdims=True)
     C = _cases.Case
     ident = np.array([0.0, 0, 0, 1])
-    out = [C("p = identity (0, 0, 0, 1), q = random", (ident, q[0]), kind="special"),
-           C("p = random, q = identity (0, 0, 0, 1)", (q[1], ident), kind="special"),
-           C("p = (1, 0, 0, 0), q = (0, 1, 0, 0) (i j = k)",
-             (np.array([1.0, 0, 0, 0]), np.array([0.0, 1, 0, 0])), kind="special")]
-    out += [C(f"p = {np.round(q[2 + 2 * i], 4).tolist()}, q = {np.round(q[3 + 2 * i], 4).tolist()}",
-              (q[2 + 2 * i], q[3 + 2 * i])) for i in range(n)]
+    out = [
+        C("p = identity (0, 0, 0, 1), q = random", (ident, q[0]), kind="special"),
+        C("p = random, q = identity (0, 0, 0, 1)", (q[1], ident), kind="special"),
+        C(
+            "p = (1, 0, 0, 0), q = (0, 1, 0, 0) (i j = k)",
+            (np.array([1.0, 0, 0, 0]), np.array([0.0, 1, 0, 0])),
+            kind="special",
+        ),
+    ]
+    out += [
+        C(
+            f"p = {np.round(q[2 + 2 * i], 4).tolist()}, q = {np.round(q[3 + 2 * i], 4).tolist()}",
+            (q[2 + 2 * i], q[3 + 2 * i]),
+        )
+        for i in range(n)
+    ]
     if batch:
         out.append(C("p, q = two batches of shape (4, 4)", (q[-8:-4], q[-4:]), kind="batch"))
     return out
@@ -54,19 +64,38 @@ def check_quaternion_multiply(student_fn, hidden: bool = False, batch: bool = Fa
 
     def judge(case, value, expected):
         p, q = case.args
-        verdict = judge_array(value, expected, case, [
-            ("you computed q p instead of p q (or the cross product u x v with the wrong sign): "
-             "the Hamilton product is not commutative; p q = (p_w v + q_w u + u x v, "
-             "p_w q_w - u . v).", lambda: ref(q, p)),
-            (diagnose.QUATERNION_ORDER_IN + " (Both p and q, and the result.)",
-             lambda: ref(p, q, scalar_first=True)),
-            ("your product is -(p q): the same rotation, but the product itself is defined "
-             "with p_w q_w - u . v as the scalar part.", lambda: -ref(p, q)),
-        ], rotation=False)
+        verdict = judge_array(
+            value,
+            expected,
+            case,
+            [
+                (
+                    "you computed q p instead of p q (or the cross product u x v with the wrong "
+                    "sign): the Hamilton product is not commutative; p q = (p_w v + q_w u + u x "
+                    "v, p_w q_w - u . v).",
+                    lambda: ref(q, p),
+                ),
+                (
+                    diagnose.QUATERNION_ORDER_IN + " (Both p and q, and the result.)",
+                    lambda: ref(p, q, scalar_first=True),
+                ),
+                (
+                    "your product is -(p q): the same rotation, but the product itself is defined "
+                    "with p_w q_w - u . v as the scalar part.",
+                    lambda: -ref(p, q),
+                ),
+            ],
+            rotation=False,
+        )
         return verdict
 
-    run_check("quaternion_multiply", student_fn,
-              _quaternion_pair_cases("quaternion_multiply", hidden, batch), ref, judge)
+    run_check(
+        "quaternion_multiply",
+        student_fn,
+        _quaternion_pair_cases("quaternion_multiply", hidden, batch),
+        ref,
+        judge,
+    )
 
 
 # --------------------------------------------------------------------------------- inverse
@@ -77,14 +106,19 @@ def _inverse_cases(hidden, batch):
     q = gen.normal(size=(n + 4, 4))
     q /= np.linalg.norm(q, axis=-1, keepdims=True)
     scale = gen.uniform(0.3, 3.0, n + 4)
-    out = [C("q = [0, 0, 0, 2] (|q| = 2)", (np.array([0.0, 0, 0, 2]),), kind="special"),
-           C("q = [1, 0, 0, 1] (|q| = sqrt 2)", (np.array([1.0, 0, 0, 1]),), kind="special"),
-           C(f"q = {np.round(q[0], 4).tolist()} (a unit quaternion)", (q[0],))]
-    out += [C(f"q = {np.round(q[i] * scale[i], 4).tolist()} (|q| = {scale[i]:.4g})",
-              (q[i] * scale[i],)) for i in range(1, n + 1)]
+    out = [
+        C("q = [0, 0, 0, 2] (|q| = 2)", (np.array([0.0, 0, 0, 2]),), kind="special"),
+        C("q = [1, 0, 0, 1] (|q| = sqrt 2)", (np.array([1.0, 0, 0, 1]),), kind="special"),
+        C(f"q = {np.round(q[0], 4).tolist()} (a unit quaternion)", (q[0],)),
+    ]
+    out += [
+        C(f"q = {np.round(q[i] * scale[i], 4).tolist()} (|q| = {scale[i]:.4g})", (q[i] * scale[i],))
+        for i in range(1, n + 1)
+    ]
     if batch:
-        out.append(C("q = a batch of shape (3, 4) (non-unit)",
-                     (q[-3:] * scale[-3:, None],), kind="batch"))
+        out.append(
+            C("q = a batch of shape (3, 4) (non-unit)", (q[-3:] * scale[-3:, None],), kind="batch")
+        )
     return out
 
 
@@ -107,19 +141,38 @@ def check_quaternion_inverse(student_fn, hidden: bool = False, batch: bool = Fal
         q = np.asarray(q, dtype=float)
         n2 = np.sum(q * q, axis=-1, keepdims=True)
         conj = _ref.quaternion_conjugate(q)
-        return judge_array(value, expected, case, [
-            ("you returned the conjugate q* = (-x, -y, -z, w): it is the inverse only of a UNIT "
-             "quaternion. For any q, q q* = |q|^2 (0, 0, 0, 1), so q^-1 = q* / |q|^2.", conj),
-            ("you divided the conjugate by |q|; q q* = |q|^2, so divide by the SQUARED norm: "
-             "q^-1 = q* / |q|^2.", lambda: conj / np.sqrt(n2)),
-            ("you negated the scalar part w; the conjugate negates the VECTOR part: "
-             "q^-1 = (-x, -y, -z, w) / |q|^2 (w is the last entry).", lambda: -expected),
-            ("you negated the wrong entries: with q = (x, y, z, w) the scalar is the LAST "
-             "entry; q^-1 = (-x, -y, -z, w) / |q|^2.", lambda: q * [1, -1, -1, -1] / n2),
-        ], rotation=False)
+        return judge_array(
+            value,
+            expected,
+            case,
+            [
+                (
+                    "you returned the conjugate q* = (-x, -y, -z, w): it is the inverse only of a "
+                    "UNIT quaternion. For any q, q q* = |q|^2 (0, 0, 0, 1), so q^-1 = q* / |q|^2.",
+                    conj,
+                ),
+                (
+                    "you divided the conjugate by |q|; q q* = |q|^2, so divide by the SQUARED "
+                    "norm: q^-1 = q* / |q|^2.",
+                    lambda: conj / np.sqrt(n2),
+                ),
+                (
+                    "you negated the scalar part w; the conjugate negates the VECTOR part: "
+                    "q^-1 = (-x, -y, -z, w) / |q|^2 (w is the last entry).",
+                    lambda: -expected,
+                ),
+                (
+                    "you negated the wrong entries: with q = (x, y, z, w) the scalar is the LAST "
+                    "entry; q^-1 = (-x, -y, -z, w) / |q|^2.",
+                    lambda: q * [1, -1, -1, -1] / n2,
+                ),
+            ],
+            rotation=False,
+        )
 
-    run_check("quaternion_inverse", student_fn, _inverse_cases(hidden, batch),
-              _quaternion_inverse, judge)
+    run_check(
+        "quaternion_inverse", student_fn, _inverse_cases(hidden, batch), _quaternion_inverse, judge
+    )
 
 
 # ------------------------------------------------------------------ the product, symbolically
@@ -152,10 +205,13 @@ def _homogeneous_R(q):
     import sympy as sp
 
     x, y, z, w = q
-    return sp.Matrix([
-        [w**2 + x**2 - y**2 - z**2, 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), w**2 - x**2 + y**2 - z**2, 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), w**2 - x**2 - y**2 + z**2]])
+    return sp.Matrix(
+        [
+            [w**2 + x**2 - y**2 - z**2, 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), w**2 - x**2 + y**2 - z**2, 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), w**2 - x**2 - y**2 + z**2],
+        ]
+    )
 
 
 @learner_facing
@@ -175,56 +231,77 @@ def check_quaternion_product_identity(pq, hidden: bool = False) -> None:
     pq = student_answer(pq, "pq")
     name = "pq"
     if pq is None:
-        raise CheckFailed(f"{name}: not answered yet: it is still None. Assign your answer to "
-                          f"{name} in the cell above (and run that cell).") from None
+        raise CheckFailed(
+            f"{name}: not answered yet: it is still None. Assign your answer to "
+            f"{name} in the cell above (and run that cell)."
+        ) from None
     if isinstance(pq, sp.MatrixBase):
         entries = list(pq)
     elif isinstance(pq, (list, tuple)):
         entries = list(pq)
     else:
-        raise CheckFailed(f"{name}: your answer is a {type(pq).__name__}; expected a sympy "
-                          "Matrix of the 4 entries (x, y, z, w) of p q, e.g. "
-                          "sp.Matrix([x, y, z, w]).") from None
+        raise CheckFailed(
+            f"{name}: your answer is a {type(pq).__name__}; expected a sympy "
+            "Matrix of the 4 entries (x, y, z, w) of p q, e.g. "
+            "sp.Matrix([x, y, z, w])."
+        ) from None
     if len(entries) != 4:
-        raise CheckFailed(f"{name}: your answer has {len(entries)} entries; expected 4, "
-                          "(x, y, z, w) of the product.") from None
+        raise CheckFailed(
+            f"{name}: your answer has {len(entries)} entries; expected 4, "
+            "(x, y, z, w) of the product."
+        ) from None
     _, p, q = _sym_pq()
     by_name = {s.name: s for s in (*p, *q)}
     try:
         entries = [sp.sympify(e) for e in entries]
     except (sp.SympifyError, TypeError):
-        raise CheckFailed(f"{name}: its entries must be sympy expressions in p1..p4, q1..q4."
-                          ) from None
+        raise CheckFailed(
+            f"{name}: its entries must be sympy expressions in p1..p4, q1..q4."
+        ) from None
     free = set().union(*(e.free_symbols for e in entries))
     unknown = sorted(s.name for s in free if s.name not in by_name)
     if unknown:
-        raise CheckFailed(f"{name}: your answer uses the symbol(s) {', '.join(unknown)}; the "
-                          "question's symbols are p1, p2, p3, p4, q1, q2, q3, q4 (use the ones "
-                          "defined in the cell).") from None
+        raise CheckFailed(
+            f"{name}: your answer uses the symbol(s) {', '.join(unknown)}; the "
+            "question's symbols are p1, p2, p3, p4, q1, q2, q3, q4 (use the ones "
+            "defined in the cell)."
+        ) from None
     entries = [e.xreplace({s: by_name[s.name] for s in e.free_symbols}) for e in entries]
     Rp, Rq = _homogeneous_R(p), _homogeneous_R(q)
     residual = (_homogeneous_R(entries) - Rp * Rq).expand()
     if residual == sp.zeros(3, 3):
         print(f"{name}: correct: R(p q) = R(p) R(q) holds identically (sympy expand)")
         return
-    lines = [f"{name}: R(pq) - R(p) R(q) is not zero, so pq is not the Hamilton product p q.",
-             f"Your pq: {sp.Matrix(entries).T}"]
+    lines = [
+        f"{name}: R(pq) - R(p) R(q) is not zero, so pq is not the Hamilton product p q.",
+        f"Your pq: {sp.Matrix(entries).T}",
+    ]
     i, j = next((i, j) for i in range(3) for j in range(3) if residual[i, j] != 0)
-    lines.append(f"Entry [{i}, {j}] of |p|^2 |q|^2 (R(pq) - R(p) R(q)) expands to "
-                 f"{str(residual[i, j])[:200]}.")
+    lines.append(
+        f"Entry [{i}, {j}] of |p|^2 |q|^2 (R(pq) - R(p) R(q)) expands to "
+        f"{str(residual[i, j])[:200]}."
+    )
     candidates = [
-        ("you computed q p, the product in the other order: R(q p) = R(q) R(p). The Hamilton "
-         "product is not commutative; with p = (u, p4), q = (v, q4): p q = (p4 v + q4 u + "
-         "u x v, p4 q4 - u . v).", _sym_hamilton(q, p)),
-        ("your formula is the product for SCALAR-FIRST quaternions (w, x, y, z) applied to "
-         "entries ordered (x, y, z, w): here the scalar is the LAST entry, p4 and q4.",
-         _sym_hamilton(p, q, scalar_first=True)),
-        ("the sign of the dot product is wrong: the scalar part is p4 q4 - u . v.",
-         _sym_hamilton(p, q)[:3] + [p[3] * q[3] + sp.Matrix(p[:3]).dot(sp.Matrix(q[:3]))]),
+        (
+            "you computed q p, the product in the other order: R(q p) = R(q) R(p). The Hamilton "
+            "product is not commutative; with p = (u, p4), q = (v, q4): p q = (p4 v + q4 u + "
+            "u x v, p4 q4 - u . v).",
+            _sym_hamilton(q, p),
+        ),
+        (
+            "your formula is the product for SCALAR-FIRST quaternions (w, x, y, z) applied to "
+            "entries ordered (x, y, z, w): here the scalar is the LAST entry, p4 and q4.",
+            _sym_hamilton(p, q, scalar_first=True),
+        ),
+        (
+            "the sign of the dot product is wrong: the scalar part is p4 q4 - u . v.",
+            _sym_hamilton(p, q)[:3] + [p[3] * q[3] + sp.Matrix(p[:3]).dot(sp.Matrix(q[:3]))],
+        ),
     ]
     for message, cand in candidates:
         if all(sp.expand(a - b) == 0 for a, b in zip(entries, cand, strict=True)) or all(
-                sp.expand(a + b) == 0 for a, b in zip(entries, cand, strict=True)):
+            sp.expand(a + b) == 0 for a, b in zip(entries, cand, strict=True)
+        ):
             lines.append(f"Diagnosis: {message}")
             break
     raise CheckFailed("\n".join(lines)) from None
@@ -236,14 +313,22 @@ def check_quaternion_product_identity(pq, hidden: bool = False) -> None:
 @learner_facing
 def check_quaternion_rate(answer, hidden: bool = False) -> None:
     """The choice: which product gives q-dot for a SPATIAL angular velocity omega_s."""
-    judge_choice(answer, "a", {
-        "a": "q_dot = 1/2 (omega_s, 0) (x) q",
-        "b": "q_dot = 1/2 q (x) (omega_s, 0)",
-        "c": "q_dot = (omega_s, 0) (x) q",
-    }, "my_choice", why=short_answers.why({
-        "b": "q (x) (omega, 0) is the rate for the BODY angular velocity omega_b (in the "
-             "moving frame); for omega_s, expressed in the fixed frame, the pure quaternion "
-             "multiplies from the left.",
-        "c": "the factor 1/2 is there because q holds the half angle: turning by d alpha "
-             "moves q by d alpha / 2 on the unit sphere.",
-    }))
+    judge_choice(
+        answer,
+        "a",
+        {
+            "a": "q_dot = 1/2 (omega_s, 0) (x) q",
+            "b": "q_dot = 1/2 q (x) (omega_s, 0)",
+            "c": "q_dot = (omega_s, 0) (x) q",
+        },
+        "my_choice",
+        why=short_answers.why(
+            {
+                "b": "q (x) (omega, 0) is the rate for the BODY angular velocity omega_b (in the "
+                "moving frame); for omega_s, expressed in the fixed frame, the pure quaternion "
+                "multiplies from the left.",
+                "c": "the factor 1/2 is there because q holds the half angle: turning by d alpha "
+                "moves q by d alpha / 2 on the unit sphere.",
+            }
+        ),
+    )

@@ -60,18 +60,37 @@ def check_quaternion_matrix_derivation(v_rotated, R_q, hidden: bool = False) -> 
 
     _, v, R, no_conjugate = _sandwich()
     check_symbolic_matrix(
-        v_rotated, R * v, name="v_rotated", unit=_Q_NAMES, hidden=hidden, transposed=None,
+        v_rotated,
+        R * v,
+        name="v_rotated",
+        unit=_Q_NAMES,
+        hidden=hidden,
+        transposed=None,
         wrong_answers=[
-            ("this is R(q)^T v, the inverse rotation: you computed q* (x) v (x) q (or your "
-             "product has v x u where it has u x v). The rotation is q (x) (v, 0) (x) q*, q "
-             "on the left.", R.T * v),
-            ("you multiplied by q on the right, not by its conjugate q* = (-x, -y, -z, w).",
-             no_conjugate)])
+            (
+                "this is R(q)^T v, the inverse rotation: you computed q* (x) v (x) q (or your "
+                "product has v x u where it has u x v). The rotation is q (x) (v, 0) (x) q*, q "
+                "on the left.",
+                R.T * v,
+            ),
+            (
+                "you multiplied by q on the right, not by its conjugate q* = (-x, -y, -z, w).",
+                no_conjugate,
+            ),
+        ],
+    )
     check_symbolic_matrix(
-        R_q, R, name="R_q", unit=_Q_NAMES, hidden=hidden,
-        transposed=("R_q is the transpose of R(q) (the inverse rotation): row i of R(q) holds "
-                    "the coefficients of v_x, v_y, v_z in entry i of v_rotated "
-                    "(v_rotated.jacobian(v)), not column i."))
+        R_q,
+        R,
+        name="R_q",
+        unit=_Q_NAMES,
+        hidden=hidden,
+        transposed=(
+            "R_q is the transpose of R(q) (the inverse rotation): row i of R(q) holds "
+            "the coefficients of v_x, v_y, v_z in entry i of v_rotated "
+            "(v_rotated.jacobian(v)), not column i."
+        ),
+    )
 
 
 def _own_matrix(R_q):
@@ -94,8 +113,13 @@ def _own_matrix(R_q):
 
 
 @learner_facing
-def check_matrix_from_quaternion(student_fn, hidden: bool = False, batch: bool = False,
-                                 uses: dict | None = None, task: str | None = None) -> None:
+def check_matrix_from_quaternion(
+    student_fn,
+    hidden: bool = False,
+    batch: bool = False,
+    uses: dict | None = None,
+    task: str | None = None,
+) -> None:
     """Check ``student_fn(q)`` = R(q) for unit quaternions q = (x, y, z, w).
 
     Diagnoses: q read scalar-first, transposed (the conjugate's matrix), not a rotation.
@@ -118,32 +142,51 @@ def check_matrix_from_quaternion(student_fn, hidden: bool = False, batch: bool =
                 except Exception:
                     pass
     own_wrong = valid_values(list(own.values()), (3, 3)) and any(
-        matrix_error(m, ref(c.args[0])) > MATRIX_ATOL for c in cases if (m := own.get(id(c)))
-        is not None)
+        matrix_error(m, ref(c.args[0])) > MATRIX_ATOL
+        for c in cases
+        if (m := own.get(id(c))) is not None
+    )
     carried = []
 
     def judge(case, value, expected):
         (q,) = case.args
-        verdict = judge_array(value, expected, case, [
-            (diagnose.QUATERNION_ORDER_IN, lambda: ref(q, scalar_first=True)),
-        ])
+        verdict = judge_array(
+            value,
+            expected,
+            case,
+            [
+                (diagnose.QUATERNION_ORDER_IN, lambda: ref(q, scalar_first=True)),
+            ],
+        )
         mine = own.get(id(case))
-        if (verdict is not None and verdict.error is not None and own_wrong
-                and mine is not None and matrix_error(np.asarray(value, dtype=float), mine)
-                <= MATRIX_ATOL):
+        if (
+            verdict is not None
+            and verdict.error is not None
+            and own_wrong
+            and mine is not None
+            and matrix_error(np.asarray(value, dtype=float), mine) <= MATRIX_ATOL
+        ):
             carried.append(case)
             return None
         return verdict
 
     run_check("matrix_from_quaternion", student_fn, cases, ref, judge)
     if carried:
-        print(carried_message(task_name(student_fn, "matrix_from_quaternion"), name, task,
-                              len(carried), len(cases)))
+        print(
+            carried_message(
+                task_name(student_fn, "matrix_from_quaternion"),
+                name,
+                task,
+                len(carried),
+                len(cases),
+            )
+        )
 
 
 @learner_facing
-def check_quaternion_from_matrix(student_fn, hidden: bool = False, batch: bool = False,
-                                 canonical: bool = False) -> None:
+def check_quaternion_from_matrix(
+    student_fn, hidden: bool = False, batch: bool = False, canonical: bool = False
+) -> None:
     """Check ``student_fn(R)``: the unit quaternion of R, up to sign (w >= 0 if ``canonical``).
 
     Cases include rotations by pi (w = 0, where a method that divides by w fails) and near pi
@@ -152,21 +195,37 @@ def check_quaternion_from_matrix(student_fn, hidden: bool = False, batch: bool =
     ref = _ref.quaternion_from_matrix
 
     def judge(case, value, expected):
-        return _judge_rotation_quaternion(case, value, expected, [
-            ("your quaternion is the conjugate (the inverse rotation R^T): the vector part has "
-             "the wrong sign; x = (r32 - r23) / (4 w), not (r23 - r32) / (4 w).",
-             lambda: _ref.quaternion_conjugate(expected)),
-        ], canonical=canonical)
+        return _judge_rotation_quaternion(
+            case,
+            value,
+            expected,
+            [
+                (
+                    "your quaternion is the conjugate (the inverse rotation R^T): the vector part "
+                    "has the wrong sign; x = (r32 - r23) / (4 w), not (r23 - r32) / (4 w).",
+                    lambda: _ref.quaternion_conjugate(expected),
+                ),
+            ],
+            canonical=canonical,
+        )
 
     def pattern(failures, cases):
         if all(f.case.kind in ("singular", "near") for f in failures) and any(
-                f.nan for f in failures):
-            return ("NaN at a rotation by pi: there w = cos(pi/2) = 0, and x = (r32 - r23) / "
-                    "(4 w) divides by 0. Use the largest of w^2, x^2, y^2, z^2 (read from the "
-                    "trace and the diagonal) to decide which component to divide by "
-                    "(Shepperd's method).")
+            f.nan for f in failures
+        ):
+            return (
+                "NaN at a rotation by pi: there w = cos(pi/2) = 0, and x = (r32 - r23) / "
+                "(4 w) divides by 0. Use the largest of w^2, x^2, y^2, z^2 (read from the "
+                "trace and the diagonal) to decide which component to divide by "
+                "(Shepperd's method)."
+            )
         return None
 
-    run_check("quaternion_from_matrix", student_fn,
-              rotation_matrix_cases("quaternion_from_matrix", hidden, batch), ref, judge,
-              extra_pattern=pattern)
+    run_check(
+        "quaternion_from_matrix",
+        student_fn,
+        rotation_matrix_cases("quaternion_from_matrix", hidden, batch),
+        ref,
+        judge,
+        extra_pattern=pattern,
+    )

@@ -51,18 +51,30 @@ def _formula(v, k, theta, cross_sign=1.0, one_plus=False, along=True):
 def _mistakes(v, k, theta):
     """(message, candidate) pairs of the typical mistakes of Rodrigues' formula."""
     return [
-        ("you used v x k where the formula has k x v (np.cross(k, v)): that turns v the "
-         "other way, by -theta.", lambda: _formula(v, k, theta, cross_sign=-1.0)),
-        ("the term along the axis has (1 + cos theta); it is k (k . v)(1 - cos theta): at "
-         "theta = 0 the result must be v itself.", lambda: _formula(v, k, theta, one_plus=True)),
-        ("the term along the axis, k (k . v)(1 - cos theta), is missing: without it the part "
-         "of v along k shrinks by cos theta instead of staying put.",
-         lambda: _formula(v, k, theta, along=False)),
-        (diagnose.DEGREES_IN.replace("your matrix is", "your vector is"),
-         lambda: _formula(v, k, np.radians(theta))),
-        ("sin and cos are swapped: v_rot = v cos(theta) + (k x v) sin(theta) + "
-         "k (k . v)(1 - cos(theta)).",
-         lambda: _formula(v, k, np.pi / 2 - np.asarray(theta, dtype=float))),
+        (
+            "you used v x k where the formula has k x v (np.cross(k, v)): that turns v the "
+            "other way, by -theta.",
+            lambda: _formula(v, k, theta, cross_sign=-1.0),
+        ),
+        (
+            "the term along the axis has (1 + cos theta); it is k (k . v)(1 - cos theta): at "
+            "theta = 0 the result must be v itself.",
+            lambda: _formula(v, k, theta, one_plus=True),
+        ),
+        (
+            "the term along the axis, k (k . v)(1 - cos theta), is missing: without it the part "
+            "of v along k shrinks by cos theta instead of staying put.",
+            lambda: _formula(v, k, theta, along=False),
+        ),
+        (
+            diagnose.DEGREES_IN.replace("your matrix is", "your vector is"),
+            lambda: _formula(v, k, np.radians(theta)),
+        ),
+        (
+            "sin and cos are swapped: v_rot = v cos(theta) + (k x v) sin(theta) + "
+            "k (k . v)(1 - cos(theta)).",
+            lambda: _formula(v, k, np.pi / 2 - np.asarray(theta, dtype=float)),
+        ),
     ]
 
 
@@ -73,37 +85,84 @@ def _vector_cases(topic, hidden, batch):
     v = gen.normal(size=(n + 4, 3)) * 2
     C = _cases.Case
     ez = np.array([0.0, 0, 1])
-    out = [C("v = [1, 0, 0], k = [0, 0, 1], theta = pi/2 (x turns into y)",
-             (np.array([1.0, 0, 0]), ez, np.pi / 2), kind="special"),
-           C("v = [0, 0, 3] along k = [0, 0, 1], theta = 1 (stays put)",
-             (np.array([0.0, 0, 3]), ez, 1.0), kind="special"),
-           C(f"v = {np.round(v[0], 4).tolist()}, k = {np.round(k[0], 4).tolist()}, theta = 0",
-             (v[0], k[0], 0.0), kind="singular"),
-           C(f"v = {np.round(v[1], 4).tolist()}, k = {np.round(k[1], 4).tolist()}, theta = pi",
-             (v[1], k[1], np.pi), kind="singular"),
-           C("v = [0, 0, 0], k = [1, 0, 0], theta = 1 (the zero vector)",
-             (np.zeros(3), np.array([1.0, 0, 0]), 1.0), kind="special")]
+    out = [
+        C(
+            "v = [1, 0, 0], k = [0, 0, 1], theta = pi/2 (x turns into y)",
+            (np.array([1.0, 0, 0]), ez, np.pi / 2),
+            kind="special",
+        ),
+        C(
+            "v = [0, 0, 3] along k = [0, 0, 1], theta = 1 (stays put)",
+            (np.array([0.0, 0, 3]), ez, 1.0),
+            kind="special",
+        ),
+        C(
+            f"v = {np.round(v[0], 4).tolist()}, k = {np.round(k[0], 4).tolist()}, theta = 0",
+            (v[0], k[0], 0.0),
+            kind="singular",
+        ),
+        C(
+            f"v = {np.round(v[1], 4).tolist()}, k = {np.round(k[1], 4).tolist()}, theta = pi",
+            (v[1], k[1], np.pi),
+            kind="singular",
+        ),
+        C(
+            "v = [0, 0, 0], k = [1, 0, 0], theta = 1 (the zero vector)",
+            (np.zeros(3), np.array([1.0, 0, 0]), 1.0),
+            kind="special",
+        ),
+    ]
     for i in range(2, n + 2):
         t = float(gen.uniform(-np.pi, np.pi))
-        out.append(C(f"v = {np.round(v[i], 4).tolist()}, k = {np.round(k[i], 4).tolist()}, "
-                     f"theta = {t:.6g}", (v[i], k[i], t)))
+        out.append(
+            C(
+                f"v = {np.round(v[i], 4).tolist()}, k = {np.round(k[i], 4).tolist()}, "
+                f"theta = {t:.6g}",
+                (v[i], k[i], t),
+            )
+        )
     if batch:
         vb = gen.normal(size=(6, 3))
-        out.append(C("v = a batch of 6 vectors, shape (6, 3), one k and one theta",
-                     (vb, k[-1], 0.7), kind="batch"))
+        out.append(
+            C(
+                "v = a batch of 6 vectors, shape (6, 3), one k and one theta",
+                (vb, k[-1], 0.7),
+                kind="batch",
+            )
+        )
         # what the vector form is for: every vector its own rotation, no matrix per vector
-        out.append(C("6 vectors, each about its own axis by its own angle: v and k of shape "
-                     "(6, 3), theta of shape (6,)", (gen.normal(size=(6, 3)),
-                     _cases.random_unit_vectors(gen, 6), gen.uniform(-np.pi, np.pi, 6)),
-                     kind="batch"))
+        out.append(
+            C(
+                "6 vectors, each about its own axis by its own angle: v and k of shape "
+                "(6, 3), theta of shape (6,)",
+                (
+                    gen.normal(size=(6, 3)),
+                    _cases.random_unit_vectors(gen, 6),
+                    gen.uniform(-np.pi, np.pi, 6),
+                ),
+                kind="batch",
+            )
+        )
         if hidden:
-            out.append(C("v = a batch of shape (2, 3, 3), one k and one theta",
-                         (gen.normal(size=(2, 3, 3)), k[-2], -2.0), kind="batch"))
-            out.append(C("each vector about its own axis by its own angle: v and k of shape "
-                         "(2, 3, 3), theta of shape (2, 3)",
-                         (gen.normal(size=(2, 3, 3)),
-                          _cases.random_unit_vectors(gen, 6).reshape(2, 3, 3),
-                          gen.uniform(-np.pi, np.pi, (2, 3))), kind="batch"))
+            out.append(
+                C(
+                    "v = a batch of shape (2, 3, 3), one k and one theta",
+                    (gen.normal(size=(2, 3, 3)), k[-2], -2.0),
+                    kind="batch",
+                )
+            )
+            out.append(
+                C(
+                    "each vector about its own axis by its own angle: v and k of shape "
+                    "(2, 3, 3), theta of shape (2, 3)",
+                    (
+                        gen.normal(size=(2, 3, 3)),
+                        _cases.random_unit_vectors(gen, 6).reshape(2, 3, 3),
+                        gen.uniform(-np.pi, np.pi, (2, 3)),
+                    ),
+                    kind="batch",
+                )
+            )
     return out
 
 
@@ -126,8 +185,11 @@ VECTOR_FORM = (
 
 
 def _vector_form_pattern(failures, cases):
-    if failures and all(_own_axes(f.case) for f in failures) and any(
-            not _own_axes(c) for c in cases):
+    if (
+        failures
+        and all(_own_axes(f.case) for f in failures)
+        and any(not _own_axes(c) for c in cases)
+    ):
         return VECTOR_FORM
     return None
 
@@ -137,8 +199,14 @@ def _judge_vector(case, value, expected, first=()):
     k = np.asarray(k, dtype=float)
     khat = k / np.linalg.norm(k, axis=-1, keepdims=True)
     scale = max(1.0, float(np.max(np.abs(v))))
-    return judge_array(value, expected, case, list(first) + _mistakes(v, khat, theta),
-                       rotation=False, atol=MATRIX_ATOL * scale)
+    return judge_array(
+        value,
+        expected,
+        case,
+        list(first) + _mistakes(v, khat, theta),
+        rotation=False,
+        atol=MATRIX_ATOL * scale,
+    )
 
 
 @learner_facing
@@ -153,11 +221,21 @@ def check_rodrigues(student_fn, hidden: bool = False, batch: bool = False) -> No
     ``matrix_from_axis_angle`` (the notebook's given matrix) is flagged by the hidden test's
     integrity check; in the learner's own run :func:`closed_form_note` says so.
     """
-    closed_form_note(student_fn, "rodrigues", ["matrix_from_axis_angle"],
-                     "what the vector form is for: each vector turned about its own axis by "
-                     "its own angle, in one call, with no matrix per vector")
-    run_check("rodrigues", student_fn, _vector_cases("unit", hidden, batch), _ref.rodrigues,
-              _judge_vector, extra_pattern=_vector_form_pattern)
+    closed_form_note(
+        student_fn,
+        "rodrigues",
+        ["matrix_from_axis_angle"],
+        "what the vector form is for: each vector turned about its own axis by "
+        "its own angle, in one call, with no matrix per vector",
+    )
+    run_check(
+        "rodrigues",
+        student_fn,
+        _vector_cases("unit", hidden, batch),
+        _ref.rodrigues,
+        _judge_vector,
+        extra_pattern=_vector_form_pattern,
+    )
 
 
 def _axis_cases(hidden):
@@ -166,13 +244,23 @@ def _axis_cases(hidden):
     k = _cases.random_unit_vectors(gen, 6)
     v = gen.normal(size=(6, 3))
     lengths = (2.0, 0.5, 1e-3, 1e5) if not hidden else (3.0, 0.1, 1e-6, 1e8, 7.0)
-    out = [C("v = [1, 0, 0], k = [0, 0, 2] (|k| = 2), theta = pi/2",
-             (np.array([1.0, 0, 0]), np.array([0.0, 0, 2]), np.pi / 2), kind="special")]
+    out = [
+        C(
+            "v = [1, 0, 0], k = [0, 0, 2] (|k| = 2), theta = pi/2",
+            (np.array([1.0, 0, 0]), np.array([0.0, 0, 2]), np.pi / 2),
+            kind="special",
+        )
+    ]
     for i, n in enumerate(lengths):
         t = float(gen.uniform(-np.pi, np.pi))
-        out.append(C(f"v = {np.round(v[i], 4).tolist()}, k = {n:g} * "
-                     f"{np.round(k[i], 4).tolist()} (|k| = {n:g}), theta = {t:.6g}",
-                     (v[i], k[i] * n, t), kind="special"))
+        out.append(
+            C(
+                f"v = {np.round(v[i], 4).tolist()}, k = {n:g} * "
+                f"{np.round(k[i], 4).tolist()} (|k| = {n:g}), theta = {t:.6g}",
+                (v[i], k[i] * n, t),
+                kind="special",
+            )
+        )
     return out
 
 
@@ -185,21 +273,32 @@ def check_rodrigues_axis(student_fn, hidden: bool = False) -> None:
     result is stretched), NaN or a value for k = 0 instead of the error.
     """
     task = task_name(student_fn, "rodrigues")
-    zero_cases = [_cases.Case("v = [1, 2, 3], k = [0, 0, 0], theta = 0.5 (no axis: expected "
-                              "ValueError)", (np.array([1.0, 2, 3]), np.zeros(3), 0.5),
-                              kind="singular")]
+    zero_cases = [
+        _cases.Case(
+            "v = [1, 2, 3], k = [0, 0, 0], theta = 0.5 (no axis: expected ValueError)",
+            (np.array([1.0, 2, 3]), np.zeros(3), 0.5),
+            kind="singular",
+        )
+    ]
     if hidden:
-        zero_cases.append(_cases.Case("v = [0, 1, 0], k = [0, 0, 0], theta = 0 (expected "
-                                      "ValueError)", (np.array([0.0, 1, 0]), np.zeros(3), 0.0),
-                                      kind="singular"))
+        zero_cases.append(
+            _cases.Case(
+                "v = [0, 1, 0], k = [0, 0, 0], theta = 0 (expected ValueError)",
+                (np.array([0.0, 1, 0]), np.zeros(3), 0.0),
+                kind="singular",
+            )
+        )
     # every call is made, whatever the answers: first the zero axes, then the others
     zero_outcomes = [call_student(student_fn, *c.args) for c in zero_cases]
 
     def judge(case, value, expected):
         v, k, theta = case.args
-        raw = (diagnose.non_unit(k, "axis k") + " The formula needs a unit k: with |k| != 1 "
-               "the cross and along-axis terms are scaled by |k| and |k|^2, so v is stretched, "
-               "not only rotated.", lambda: _formula(v, k, theta))
+        raw = (
+            diagnose.non_unit(k, "axis k") + " The formula needs a unit k: with |k| != 1 "
+            "the cross and along-axis terms are scaled by |k| and |k|^2, so v is stretched, "
+            "not only rotated.",
+            lambda: _formula(v, k, theta),
+        )
         return _judge_vector(case, value, expected, first=[raw])
 
     def reference(v, k, theta):
@@ -212,14 +311,18 @@ def check_rodrigues_axis(student_fn, hidden: bool = False) -> None:
         if outcome.raised and isinstance(outcome.error, ValueError):
             continue
         if outcome.raised:
-            failures.append(f"{task}({case.label}) raised {type(outcome.error).__name__}: "
-                            f"{outcome.error}; expected ValueError with a message that says "
-                            "the axis k must not be zero.")
+            failures.append(
+                f"{task}({case.label}) raised {type(outcome.error).__name__}: "
+                f"{outcome.error}; expected ValueError with a message that says "
+                "the axis k must not be zero."
+            )
         else:
-            failures.append(f"{task}({case.label}) returned {outcome.value!r:.80} instead of "
-                            "raising ValueError: a zero axis has no direction, so the rotation "
-                            "is undefined. Check np.linalg.norm(k) == 0 first and raise "
-                            "ValueError(\"rodrigues: the axis k must be non-zero\").")
+            failures.append(
+                f"{task}({case.label}) returned {outcome.value!r:.80} instead of "
+                "raising ValueError: a zero axis has no direction, so the rotation "
+                "is undefined. Check np.linalg.norm(k) == 0 first and raise "
+                'ValueError("rodrigues: the axis k must be non-zero").'
+            )
     try:
         run_check(task, student_fn, _axis_cases(hidden), reference, judge)
     except CheckFailed as exc:

@@ -50,10 +50,22 @@ def _compose_reference(first: str, second: str, frame: str):
 def _frame_words(first, second, frame):
     F, S = first.upper(), second.upper()
     if frame == "moving":
-        return (f"rotating about {first} by a, then about the NEW (moving) {second} axis by b "
-                f"post-multiplies: R = R_{first}(a) R_{second}(b)"), F, S
-    return (f"rotating about {first} by a, then about the FIXED {second} axis by b "
-            f"pre-multiplies: R = R_{second}(b) R_{first}(a)"), F, S
+        return (
+            (
+                f"rotating about {first} by a, then about the NEW (moving) {second} axis by b "
+                f"post-multiplies: R = R_{first}(a) R_{second}(b)"
+            ),
+            F,
+            S,
+        )
+    return (
+        (
+            f"rotating about {first} by a, then about the FIXED {second} axis by b "
+            f"pre-multiplies: R = R_{second}(b) R_{first}(a)"
+        ),
+        F,
+        S,
+    )
 
 
 def _valid_pieces(outcomes) -> bool:
@@ -78,9 +90,16 @@ def _valid_pieces(outcomes) -> bool:
 
 
 @learner_facing
-def check_compose(student_fn, first: str = "z", second: str = "x", frame: str = "moving",
-                  hidden: bool = False, batch: bool = False, name: str | None = None,
-                  uses: dict | None = None) -> None:
+def check_compose(
+    student_fn,
+    first: str = "z",
+    second: str = "x",
+    frame: str = "moving",
+    hidden: bool = False,
+    batch: bool = False,
+    name: str | None = None,
+    uses: dict | None = None,
+) -> None:
     """Check ``student_fn(a, b)``: rotate about ``first`` by a, then about ``second`` by b.
 
     ``frame="moving"``: the second rotation is about the new (rotated) axis, so
@@ -95,8 +114,10 @@ def check_compose(student_fn, first: str = "z", second: str = "x", frame: str = 
     """
     first, second, frame = first.lower(), second.lower(), frame.lower()
     if first not in "xyz" or second not in "xyz" or frame not in ("fixed", "moving"):
-        raise ValueError("check_compose: first and second must be 'x', 'y' or 'z' and frame "
-                         f"'fixed' or 'moving'; got {first!r}, {second!r}, {frame!r}")
+        raise ValueError(
+            "check_compose: first and second must be 'x', 'y' or 'z' and frame "
+            f"'fixed' or 'moving'; got {first!r}, {second!r}, {frame!r}"
+        )
     ref = _compose_reference(first, second, frame)
     other = _compose_reference(first, second, "fixed" if frame == "moving" else "moving")
     rule, _, _ = _frame_words(first, second, frame)
@@ -109,17 +130,22 @@ def check_compose(student_fn, first: str = "z", second: str = "x", frame: str = 
     if uses:
         for key in names:
             if key in uses:
-                pieces[key] = [call_student(uses[key], case.args[0 if key == names[0] else 1])
-                               for case in cases]
+                pieces[key] = [
+                    call_student(uses[key], case.args[0 if key == names[0] else 1])
+                    for case in cases
+                ]
     own_ok = {key: _valid_pieces(outs) for key, outs in pieces.items()}
     own_right = {}
     for key, outs in pieces.items():
         axis = key[-1]
         own_right[key] = all(
-            not o.raised and judge_array(o.value, _ELEMENTARY[axis](case.args[0 if key ==
-                                                                            names[0] else 1]),
-                                         case) is None
-            for o, case in zip(outs, cases, strict=True))
+            not o.raised
+            and judge_array(
+                o.value, _ELEMENTARY[axis](case.args[0 if key == names[0] else 1]), case
+            )
+            is None
+            for o, case in zip(outs, cases, strict=True)
+        )
     carried: set[str] = set()
 
     def own_product(index):
@@ -135,32 +161,53 @@ def check_compose(student_fn, first: str = "z", second: str = "x", frame: str = 
                 mine = own_product(index)
             except (TypeError, ValueError):
                 mine = None
-            if mine is not None and form_ok(value, mine, case) and np.max(
-                    np.abs(np.asarray(value, dtype=float) - mine)) <= 1e-9:
+            if (
+                mine is not None
+                and form_ok(value, mine, case)
+                and np.max(np.abs(np.asarray(value, dtype=float) - mine)) <= 1e-9
+            ):
                 fix = " and ".join(wrong)
                 if all(own_ok[k] for k in wrong):
                     carried.update(wrong)
                     return None
                 verb = "are" if len(wrong) > 1 else "is"
-                return Verdict(f"wrong values: your {task} is right for your {fix}, but {fix} "
-                               f"{verb} wrong (not rotation matrices that change with the "
-                               "angle).", f"fix {fix} first; {task} will then be right too.",
-                               1.0)
+                return Verdict(
+                    f"wrong values: your {task} is right for your {fix}, but {fix} "
+                    f"{verb} wrong (not rotation matrices that change with the "
+                    "angle).",
+                    f"fix {fix} first; {task} will then be right too.",
+                    1.0,
+                )
         a, b = case.args
         alternatives = [
-            ("fixed versus moving frame swapped: you multiplied in the other order. " + rule
-             + ".", lambda: other(a, b)),
-            ("you swapped the two angles: a belongs to the rotation about "
-             f"{first}, b to the rotation about {second}.", lambda: ref(b, a)),
-            ("the order of the product is right but both factors are transposed (each "
-             "elementary rotation has its sin signs swapped).",
-             lambda: np.swapaxes(_ELEMENTARY[first](a), -1, -2) @ np.swapaxes(
-                 _ELEMENTARY[second](b), -1, -2) if frame == "moving" else
-             np.swapaxes(_ELEMENTARY[second](b), -1, -2) @ np.swapaxes(
-                 _ELEMENTARY[first](a), -1, -2)),
+            (
+                "fixed versus moving frame swapped: you multiplied in the other order. "
+                + rule
+                + ".",
+                lambda: other(a, b),
+            ),
+            (
+                "you swapped the two angles: a belongs to the rotation about "
+                f"{first}, b to the rotation about {second}.",
+                lambda: ref(b, a),
+            ),
+            (
+                "the order of the product is right but both factors are transposed (each "
+                "elementary rotation has its sin signs swapped).",
+                lambda: (
+                    np.swapaxes(_ELEMENTARY[first](a), -1, -2)
+                    @ np.swapaxes(_ELEMENTARY[second](b), -1, -2)
+                    if frame == "moving"
+                    else np.swapaxes(_ELEMENTARY[second](b), -1, -2)
+                    @ np.swapaxes(_ELEMENTARY[first](a), -1, -2)
+                ),
+            ),
             (diagnose.DEGREES_IN, lambda: ref(np.radians(a), np.radians(b))),
-            ("you used element-wise multiplication (*) instead of the matrix product (@ or "
-             "np.matmul).", lambda: _ELEMENTARY[first](a) * _ELEMENTARY[second](b)),
+            (
+                "you used element-wise multiplication (*) instead of the matrix product (@ or "
+                "np.matmul).",
+                lambda: _ELEMENTARY[first](a) * _ELEMENTARY[second](b),
+            ),
         ]
         return judge_array(value, expected, case, alternatives)
 
@@ -174,11 +221,20 @@ def check_compose(student_fn, first: str = "z", second: str = "x", frame: str = 
 
 
 @learner_facing
-def check_compose_answer(answer, a: float, b: float, first: str = "z", second: str = "x",
-                         frame: str = "moving", column: int | None = None,
-                         name: str = "answer", atol: float = ANSWER_ATOL,
-                         uses: dict | None = None, task: str | None = None,
-                         by_hand: bool = False) -> None:
+def check_compose_answer(
+    answer,
+    a: float,
+    b: float,
+    first: str = "z",
+    second: str = "x",
+    frame: str = "moving",
+    column: int | None = None,
+    name: str = "answer",
+    atol: float = ANSWER_ATOL,
+    uses: dict | None = None,
+    task: str | None = None,
+    by_hand: bool = False,
+) -> None:
     """Check a numeric answer about the composition R (see :func:`check_compose`).
 
     With ``column=None`` the answer is the whole matrix R; with ``column=j`` it is column j of
@@ -209,22 +265,40 @@ def check_compose_answer(answer, a: float, b: float, first: str = "z", second: s
     expected = R if column is None else R[:, column]
     alternatives = []
     if column is not None:
-        alternatives.append((f"you took row {column} of R; the axes of {{B}} in {{A}} are the "
-                             "COLUMNS of A_B R.", R[column, :]))
-        alternatives.append(("fixed versus moving frame swapped: "
-                             + _frame_words(first, second, frame)[0] + ".",
-                             other(a, b)[:, column]))
+        alternatives.append(
+            (
+                f"you took row {column} of R; the axes of {{B}} in {{A}} are the COLUMNS of A_B R.",
+                R[column, :],
+            )
+        )
+        alternatives.append(
+            (
+                "fixed versus moving frame swapped: " + _frame_words(first, second, frame)[0] + ".",
+                other(a, b)[:, column],
+            )
+        )
         alternatives.append((diagnose.DEGREES_IN, ref(np.radians(a), np.radians(b))[:, column]))
-        alternatives.append(("the sign of the angle: this is the axis for the opposite turn. "
-                             "R_y(t) has +sin t in row 0 and -sin t in row 2, the other way "
-                             "round from R_x(t) and R_z(t).", ref(-a, -b)[:, column]))
+        alternatives.append(
+            (
+                "the sign of the angle: this is the axis for the opposite turn. "
+                "R_y(t) has +sin t in row 0 and -sin t in row 2, the other way "
+                "round from R_x(t) and R_z(t).",
+                ref(-a, -b)[:, column],
+            )
+        )
     else:
-        alternatives.append(("fixed versus moving frame swapped: "
-                             + _frame_words(first, second, frame)[0] + ".", other(a, b)))
+        alternatives.append(
+            (
+                "fixed versus moving frame swapped: " + _frame_words(first, second, frame)[0] + ".",
+                other(a, b),
+            )
+        )
     case = _cases.Case(f"{name} (a = {a:.6g}, b = {b:.6g})", (), kind="special")
     if answer is None:
-        raise CheckFailed(f"{name}: not answered yet: it is still None. Assign your answer to "
-                          f"{name} in the cell above (and run that cell).") from None
+        raise CheckFailed(
+            f"{name}: not answered yet: it is still None. Assign your answer to "
+            f"{name} in the cell above (and run that cell)."
+        ) from None
     if isinstance(answer, (list, tuple)):  # a plain list of numbers is fine for an answer
         try:
             answer = np.asarray(answer, dtype=float)
@@ -237,38 +311,56 @@ def check_compose_answer(answer, a: float, b: float, first: str = "z", second: s
     except (TypeError, ValueError):
         value = None
     if value is not None:  # several mistakes fit the same numbers: name them all, not one
-        fits = [m for m, c in alternatives if np.shape(c) == value.shape
-                and np.max(np.abs(value - c), initial=0.0) <= atol]
+        fits = [
+            m
+            for m, c in alternatives
+            if np.shape(c) == value.shape and np.max(np.abs(value - c), initial=0.0) <= atol
+        ]
         if len(fits) > 1 and not np.allclose(value, expected, atol=atol):
-            alternatives = [("this answer fits more than one mistake; check each: "
-                             + " OR ".join(fits), value)]
-    verdict = judge_array(answer, expected, case, alternatives, rotation=column is None,
-                          atol=atol)
+            alternatives = [
+                ("this answer fits more than one mistake; check each: " + " OR ".join(fits), value)
+            ]
+    verdict = judge_array(answer, expected, case, alternatives, rotation=column is None, atol=atol)
     if verdict is not None and column is not None and np.shape(answer) in ((3, 1), (1, 3)):
         flat = np.ravel(np.asarray(answer, dtype=float))
         if np.max(np.abs(flat - expected)) <= atol:
-            verdict.diagnosis = (f"the values are right, but {name} is a "
-                                 f"{'column' if np.shape(answer) == (3, 1) else 'row'} matrix "
-                                 f"of shape {np.shape(answer)}; the task asks for a flat array "
-                                 f"of 3 numbers, shape (3,): take the column with R[:, "
-                                 f"{column}] (not R[:, {column}:{column + 1}]) or .ravel().")
-    if verdict is not None and own and verdict.error is not None and not any(
-            o.raised for o in own) and valid_values([o.value for o in own], (3, 3)):
+            verdict.diagnosis = (
+                f"the values are right, but {name} is a "
+                f"{'column' if np.shape(answer) == (3, 1) else 'row'} matrix "
+                f"of shape {np.shape(answer)}; the task asks for a flat array "
+                f"of 3 numbers, shape (3,): take the column with R[:, "
+                f"{column}] (not R[:, {column}:{column + 1}]) or .ravel()."
+            )
+    if (
+        verdict is not None
+        and own
+        and verdict.error is not None
+        and not any(o.raised for o in own)
+        and valid_values([o.value for o in own], (3, 3))
+    ):
         mine = np.asarray(own[0].value, dtype=float)
         mine_answer = mine if column is None else mine[:, column]
-        if np.max(np.abs(mine - R)) > atol and np.max(np.abs(
-                np.asarray(answer, dtype=float) - mine_answer)) <= atol:
+        if (
+            np.max(np.abs(mine - R)) > atol
+            and np.max(np.abs(np.asarray(answer, dtype=float) - mine_answer)) <= atol
+        ):
             print(f"{name}: correct for your {own_name}")
             print(carried_message(name, own_name, task))
             return
     if verdict is not None:
-        lines = [f"{name}: wrong.", "Your answer:", format_value(answer, precision=8),
-                 f"Problem: {verdict.problem}"]
+        lines = [
+            f"{name}: wrong.",
+            "Your answer:",
+            format_value(answer, precision=8),
+            f"Problem: {verdict.problem}",
+        ]
         if verdict.error is not None and verdict.error < 1e-2 and not verdict.diagnosis:
             verdict.diagnosis = (
-                f"close, but not right to 4 significant digits (within {atol:g})." if by_hand
+                f"close, but not right to 4 significant digits (within {atol:g})."
+                if by_hand
                 else f"close, but not within {atol:g}: compute the answer with "
-                     "numpy (np.cos, np.sin, @) instead of typing rounded numbers.")
+                "numpy (np.cos, np.sin, @) instead of typing rounded numbers."
+            )
         if verdict.diagnosis:
             lines.append(f"Diagnosis: {verdict.diagnosis}")
         raise CheckFailed("\n".join(lines)) from None

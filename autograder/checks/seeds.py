@@ -75,8 +75,9 @@ def rng(topic: str, hidden: bool = False) -> np.random.Generator:
     """
     if hidden and _GRADING["student"] is not None:
         message = f"{_GRADING['student']}|{_GRADING['work']}|{topic}"
-        digest = hmac.new(hidden_seed().encode(), message.encode("utf-8", "surrogatepass"),
-                          hashlib.sha256).digest()
+        digest = hmac.new(
+            hidden_seed().encode(), message.encode("utf-8", "surrogatepass"), hashlib.sha256
+        ).digest()
     else:
         seed_text = hidden_seed() if hidden else PUBLIC_SEED
         digest = hashlib.sha256(f"{seed_text}|{topic}".encode()).digest()

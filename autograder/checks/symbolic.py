@@ -33,8 +33,10 @@ SYMBOLIC_ATOL = 1e-10
 
 
 #: The diagnosis of a transposed rotation matrix.
-TRANSPOSED = ("your matrix is the TRANSPOSE of the expected one (the inverse rotation): check "
-              "the sign of the sin terms in each factor.")
+TRANSPOSED = (
+    "your matrix is the TRANSPOSE of the expected one (the inverse rotation): check "
+    "the sign of the sin terms in each factor."
+)
 
 
 def _fail(msg: str):
@@ -55,23 +57,29 @@ def _rename(student, by_name: dict[str, sp.Symbol], name: str):
     unknown = sorted(s.name for s in free if s.name not in by_name)
     if unknown:
         allowed = ", ".join(sorted(by_name)) or "none"
-        _fail(f"{name}: your answer uses the symbol(s) {', '.join(unknown)}, which the question "
-              f"does not have (its symbols: {allowed}). Define them with the names the "
-              f"question gives, e.g. {', '.join(sorted(by_name)) or 'a'} = "
-              f"sp.symbols('{' '.join(sorted(by_name)) or 'a'}').")
+        _fail(
+            f"{name}: your answer uses the symbol(s) {', '.join(unknown)}, which the question "
+            f"does not have (its symbols: {allowed}). Define them with the names the "
+            f"question gives, e.g. {', '.join(sorted(by_name)) or 'a'} = "
+            f"sp.symbols('{' '.join(sorted(by_name)) or 'a'}')."
+        )
     return student.xreplace({s: by_name[s.name] for s in free})
 
 
 def _as_sympy(value, name: str, matrix: bool):
     if value is None:
-        _fail(f"{name}: not answered yet: it is still None. Assign your answer to {name} in the "
-              "cell above (and run that cell).")
+        _fail(
+            f"{name}: not answered yet: it is still None. Assign your answer to {name} in the "
+            "cell above (and run that cell)."
+        )
     if matrix:
         if isinstance(value, sp.MatrixBase):
             return sp.ImmutableMatrix(value)
         kind = type(value).__name__
-        hint = ("Build it with sp.Matrix([[...], [...], [...]]) or as a product of sympy "
-                "matrices (use * or @ between sympy matrices, not np.dot).")
+        hint = (
+            "Build it with sp.Matrix([[...], [...], [...]]) or as a product of sympy "
+            "matrices (use * or @ between sympy matrices, not np.dot)."
+        )
         if isinstance(value, (list, tuple, np.ndarray)):
             _fail(f"{name}: your answer is a {kind}; expected a sympy Matrix. {hint}")
         _fail(f"{name}: your answer is a {kind} {value!r:.60}; expected a sympy Matrix. {hint}")
@@ -134,9 +142,18 @@ def _point_text(pt) -> str:
 
 
 @learner_facing
-def check_symbolic_equal(student_expr, expected, symbols=None, name: str = "expression",
-                         wrong_answers=(), hidden: bool = False, unit=(),
-                         uses: dict | None = None, built=None, task: str | None = None) -> None:
+def check_symbolic_equal(
+    student_expr,
+    expected,
+    symbols=None,
+    name: str = "expression",
+    wrong_answers=(),
+    hidden: bool = False,
+    unit=(),
+    uses: dict | None = None,
+    built=None,
+    task: str | None = None,
+) -> None:
     """Check that a sympy expression equals ``expected`` (simplify, then random points).
 
     ``symbols``: extra symbols (or names) the answer may use besides those of ``expected``.
@@ -162,15 +179,23 @@ def check_symbolic_equal(student_expr, expected, symbols=None, name: str = "expr
         print(f"{name}: correct")
         return
     if own_name is not None and _carried(
-            sp.ImmutableMatrix([[student]]), own, own_expected,
-            None if built is None else (lambda m: sp.ImmutableMatrix([[built(m)]])),
-            by_name, syms, unit):
+        sp.ImmutableMatrix([[student]]),
+        own,
+        own_expected,
+        None if built is None else (lambda m: sp.ImmutableMatrix([[built(m)]])),
+        by_name,
+        syms,
+        unit,
+    ):
         print(f"{name}: correct for your {own_name}")
         print(carried_message(name, own_name, task))
         return
     pt, s, e = bad
-    lines = [f"{name}: not equal to the expected expression.", f"Your answer: {student}",
-             f"At {_point_text(pt)} your answer is {_num(s)}, the expected value is {_num(e)}."]
+    lines = [
+        f"{name}: not equal to the expected expression.",
+        f"Your answer: {student}",
+        f"At {_point_text(pt)} your answer is {_num(s)}, the expected value is {_num(e)}.",
+    ]
     for message, wrong in wrong_answers:
         if _compare(student, sp.sympify(wrong), syms, name, unit=unit) is None:
             lines.append(f"Diagnosis: {message}")
@@ -179,10 +204,19 @@ def check_symbolic_equal(student_expr, expected, symbols=None, name: str = "expr
 
 
 @learner_facing
-def check_symbolic_matrix(student_matrix, expected, symbols=None, name: str = "matrix",
-                          wrong_answers=(), hidden: bool = False, unit=(),
-                          uses: dict | None = None, built=None, task: str | None = None,
-                          transposed: str | None = TRANSPOSED) -> None:
+def check_symbolic_matrix(
+    student_matrix,
+    expected,
+    symbols=None,
+    name: str = "matrix",
+    wrong_answers=(),
+    hidden: bool = False,
+    unit=(),
+    uses: dict | None = None,
+    built=None,
+    task: str | None = None,
+    transposed: str | None = TRANSPOSED,
+) -> None:
     """Check that a sympy Matrix equals ``expected`` entry by entry.
 
     On failure the message names the first entry that differs, shows both entries and a point
@@ -209,33 +243,39 @@ def check_symbolic_matrix(student_matrix, expected, symbols=None, name: str = "m
     student = _rename(student, by_name, name)
     syms = sorted(by_name.values(), key=lambda s: s.name)
     if student.shape != expected.shape:
-        raise CheckFailed(f"{name}: your matrix has shape {student.shape}; expected "
-                          f"{expected.shape}.") from None
+        raise CheckFailed(
+            f"{name}: your matrix has shape {student.shape}; expected {expected.shape}."
+        ) from None
     for i in range(expected.rows):
         for j in range(expected.cols):
-            bad = _compare(student[i, j], expected[i, j], syms, f"{name}[{i},{j}]", hidden,
-                           unit)
+            bad = _compare(student[i, j], expected[i, j], syms, f"{name}[{i},{j}]", hidden, unit)
             if bad is None:
                 continue
-            if own_name is not None and _carried(student, own, own_expected, built, by_name,
-                                                 syms, unit):
+            if own_name is not None and _carried(
+                student, own, own_expected, built, by_name, syms, unit
+            ):
                 print(f"{name}: correct for your {own_name}")
                 print(carried_message(name, own_name, task))
                 return
             pt, s, e = bad
-            lines = [f"{name}: entry [{i}, {j}] differs from the expected one.",
-                     f"Your entry [{i}, {j}]: {student[i, j]}",
-                     f"At {_point_text(pt)} it is {_num(s)}; the expected entry there is "
-                     f"{_num(e)}."]
-            candidates = [(transposed, expected.T)] if (
-                transposed and expected.shape[0] == expected.shape[1]) else []
+            lines = [
+                f"{name}: entry [{i}, {j}] differs from the expected one.",
+                f"Your entry [{i}, {j}]: {student[i, j]}",
+                f"At {_point_text(pt)} it is {_num(s)}; the expected entry there is {_num(e)}.",
+            ]
+            candidates = (
+                [(transposed, expected.T)]
+                if (transposed and expected.shape[0] == expected.shape[1])
+                else []
+            )
             candidates += list(wrong_answers)
             for message, wrong in candidates:
                 wrong = sp.ImmutableMatrix(wrong)
                 if wrong.shape == student.shape and all(
-                        _compare(student[k, m], wrong[k, m], syms, f"{name}-alt",
-                                 unit=unit) is None
-                        for k in range(wrong.rows) for m in range(wrong.cols)):
+                    _compare(student[k, m], wrong[k, m], syms, f"{name}-alt", unit=unit) is None
+                    for k in range(wrong.rows)
+                    for m in range(wrong.cols)
+                ):
                     lines.append(f"Diagnosis: {message}")
                     break
             raise CheckFailed("\n".join(lines)) from None
@@ -245,7 +285,9 @@ def check_symbolic_matrix(student_matrix, expected, symbols=None, name: str = "m
 def _same(a, b, syms, unit) -> bool:
     return a.shape == b.shape and all(
         _compare(a[k, m], b[k, m], syms, "forward", unit=unit) is None
-        for k in range(a.rows) for m in range(a.cols))
+        for k in range(a.rows)
+        for m in range(a.cols)
+    )
 
 
 def _carried(student, own, own_expected, built, by_name, syms, unit) -> bool:

@@ -35,24 +35,30 @@ __all__ = ["Assembled", "assemble"]
 
 @dataclass
 class Assembled:
-    nb: object                 # the notebook to run (nbformat)
-    origin: list[str]          # per cell: "source", "student" or "test:<grade_id>"
-    duplicates: list[str]      # grade ids the student had more than once
-    deleted: list[str]         # answer cells absent from the submission
+    nb: object  # the notebook to run (nbformat)
+    origin: list[str]  # per cell: "source", "student" or "test:<grade_id>"
+    duplicates: list[str]  # grade ids the student had more than once
+    deleted: list[str]  # answer cells absent from the submission
 
 
 def _text(source: str) -> str:
-    return "\n".join(" ".join(line.split()) for line in str(source).splitlines()
-                     if line.strip())
+    return "\n".join(" ".join(line.split()) for line in str(source).splitlines() if line.strip())
 
 
 def assemble(student_nb, source_nb, harness: dict[str, str]) -> Assembled:
     """Assemble the notebook to run; ``harness[grade_id]`` is each test cell's harness code."""
-    src_ids = {nbgrader_meta(c).get("grade_id"): cell_role(c) for c in source_nb.cells
-               if nbgrader_meta(c).get("grade_id")}
-    locked_code = {nbgrader_meta(c)["grade_id"]: _text(c.source) for c in source_nb.cells
-                   if nbgrader_meta(c).get("grade_id") and cell_role(c) == "locked"
-                   and c.get("cell_type") == "code"}
+    src_ids = {
+        nbgrader_meta(c).get("grade_id"): cell_role(c)
+        for c in source_nb.cells
+        if nbgrader_meta(c).get("grade_id")
+    }
+    locked_code = {
+        nbgrader_meta(c)["grade_id"]: _text(c.source)
+        for c in source_nb.cells
+        if nbgrader_meta(c).get("grade_id")
+        and cell_role(c) == "locked"
+        and c.get("cell_type") == "code"
+    }
     tests_of: dict[str, set[str]] = {}  # answer -> the test cells after it, to the next answer
     current = None
     for c in source_nb.cells:
@@ -71,8 +77,7 @@ def assemble(student_nb, source_nb, harness: dict[str, str]) -> Assembled:
         gid = nbgrader_meta(cell).get("grade_id")
         if gid in src_ids:
             counts[gid] = counts.get(gid, 0) + 1
-            if (src_ids[gid] == "answer" and counts[gid] > 1
-                    and tests_of.get(gid, set()) & seen):
+            if src_ids[gid] == "answer" and counts[gid] > 1 and tests_of.get(gid, set()) & seen:
                 # a further copy put after the answer's test: Run All runs it after that
                 # test, so it runs where the student put it
                 extras.setdefault(anchor, []).append(cell)

@@ -19,8 +19,15 @@ from ..kernel.capture import Outcome, call_student
 from ..kernel.decode import DecodeError, Opaque, decode
 from ..kernel.encode import encode
 
-__all__ = ["JudgeBoundary", "NoResults", "PlanBoundary", "Placeholder", "behind", "checks_core",
-           "preload_checks"]
+__all__ = [
+    "JudgeBoundary",
+    "NoResults",
+    "PlanBoundary",
+    "Placeholder",
+    "behind",
+    "checks_core",
+    "preload_checks",
+]
 
 
 def checks_core():
@@ -72,8 +79,14 @@ class PlanBoundary:
     def call(self, func, args, kwargs):
         if not isinstance(func, Placeholder):
             return call_student(func, *args, **kwargs)  # a function of the test cell itself
-        self.probes.append({"kind": "call", "name": func._name, "args": encode(tuple(args)),
-                            "kwargs": encode(dict(kwargs))})
+        self.probes.append(
+            {
+                "kind": "call",
+                "name": func._name,
+                "args": encode(tuple(args)),
+                "kwargs": encode(dict(kwargs)),
+            }
+        )
         model = self.solution.get(func._name)
         if callable(model):
             return call_student(model, *args, **kwargs)
@@ -90,9 +103,11 @@ class _StudentError(Exception):
     """An exception the student's code raised in the kernel (type name kept for messages)."""
 
 
-_BUILTIN_ERRORS = {name: getattr(builtins, name) for name in dir(builtins)
-                   if isinstance(getattr(builtins, name), type)
-                   and issubclass(getattr(builtins, name), Exception)}
+_BUILTIN_ERRORS = {
+    name: getattr(builtins, name)
+    for name in dir(builtins)
+    if isinstance(getattr(builtins, name), type) and issubclass(getattr(builtins, name), Exception)
+}
 
 
 def _rebuild_error(data: dict) -> BaseException:
@@ -125,12 +140,22 @@ class JudgeBoundary:
         i = self.pos
         self.pos += 1
         if i >= self.end:
-            raise NoResults("the check asked for more results than it planned (a check whose "
-                            "requests depend on the answers)")
+            raise NoResults(
+                "the check asked for more results than it planned (a check whose "
+                "requests depend on the answers)"
+            )
         planned = self.probes[i]
-        if planned["kind"] != kind or planned["name"] != name or (
-                kind == "call" and (planned["args"] != encode(tuple(args))
-                                    or planned["kwargs"] != encode(dict(kwargs)))):
+        if (
+            planned["kind"] != kind
+            or planned["name"] != name
+            or (
+                kind == "call"
+                and (
+                    planned["args"] != encode(tuple(args))
+                    or planned["kwargs"] != encode(dict(kwargs))
+                )
+            )
+        ):
             raise NoResults(f"request {i} of the check differs from the plan")
         if self.outcomes is None or i >= len(self.outcomes):
             raise NoResults("no result came back from your kernel")
@@ -144,15 +169,22 @@ class JudgeBoundary:
             return call_student(func, *args, **kwargs)
         got = self._next("call", func._name, args, kwargs)
         if got.get("missing"):
-            return Outcome(error=NameError(f"name {func._name!r} is not defined: run the cell "
-                                           "that defines it (and check its spelling)"))
+            return Outcome(
+                error=NameError(
+                    f"name {func._name!r} is not defined: run the cell "
+                    "that defines it (and check its spelling)"
+                )
+            )
         if "not_callable" in got:
-            return Outcome(error=TypeError(f"{func._name} is a {got['not_callable']!s:.40}, not "
-                                           "a function"))
+            return Outcome(
+                error=TypeError(f"{func._name} is a {got['not_callable']!s:.40}, not a function")
+            )
         n = got.get("n_warnings", 0)
-        outcome = Outcome(warnings=[None] * (n if isinstance(n, int) and 0 <= n < 10**6 else 0),
-                          stdout=str(got.get("stdout", ""))[:2000],
-                          stderr=str(got.get("stderr", ""))[:2000])
+        outcome = Outcome(
+            warnings=[None] * (n if isinstance(n, int) and 0 <= n < 10**6 else 0),
+            stdout=str(got.get("stdout", ""))[:2000],
+            stderr=str(got.get("stderr", ""))[:2000],
+        )
         if isinstance(got.get("error"), dict):
             outcome.error = _rebuild_error(got["error"])
             return outcome
@@ -167,13 +199,16 @@ class JudgeBoundary:
             return value
         got = self._next("value", value._name)
         if got.get("missing"):
-            raise checks_core().CheckFailed(f"{value._name}: not defined. Run the cell that "
-                                             f"assigns {value._name} (and check its spelling).")
+            raise checks_core().CheckFailed(
+                f"{value._name}: not defined. Run the cell that "
+                f"assigns {value._name} (and check its spelling)."
+            )
         try:
             return decode(got.get("value"))
         except DecodeError as exc:
-            raise checks_core().CheckFailed(f"{value._name}: your answer could not be read "
-                                             f"({exc}).") from None
+            raise checks_core().CheckFailed(
+                f"{value._name}: your answer could not be read ({exc})."
+            ) from None
 
 
 @contextlib.contextmanager
@@ -185,4 +220,3 @@ def behind(boundary):
         yield
     finally:
         core.BOUNDARY = saved
-

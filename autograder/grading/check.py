@@ -31,15 +31,19 @@ def check_notebook(path: Path, course: Path, timeout: int = 30, sandbox: bool | 
     from . import sandbox as sb
 
     path = Path(path).resolve()
-    with tempfile.TemporaryDirectory(prefix="rotations-check-") as tmp, \
-            ThreadPoolExecutor(2) as pool:
+    with (
+        tempfile.TemporaryDirectory(prefix="rotations-check-") as tmp,
+        ThreadPoolExecutor(2) as pool,
+    ):
         # whether bubblewrap can make a sandbox here is tried while the notebook is read
         probe = pool.submit(sb.sandbox_available) if sandbox is None else None
         try:
             student_nb = read_notebook_file(path)
         except ValueError as exc:
-            raise UsageError(f"{path} is not a readable Jupyter notebook ({exc}); expected an "
-                             ".ipynb file saved by Jupyter") from None
+            raise UsageError(
+                f"{path} is not a readable Jupyter notebook ({exc}); expected an "
+                ".ipynb file saved by Jupyter"
+            ) from None
         assignment = _assignment_of(path, course, student_nb)
         folder = require_assignment(Path(course), assignment)
         match = _notebook_of(path, course, assignment)
@@ -47,10 +51,13 @@ def check_notebook(path: Path, course: Path, timeout: int = 30, sandbox: bool | 
         if probe is not None:
             sandbox = probe.result() is None
             if not sandbox:
-                note = ("bubblewrap is not installed, so your notebook ran without the sandbox "
-                        "the grader uses (fine for your own code)")
-        opts = GradeOptions(cell_timeout=timeout, notebook_timeout=max(300, 10 * timeout),
-                            sandbox=sandbox)
+                note = (
+                    "bubblewrap is not installed, so your notebook ran without the sandbox "
+                    "the grader uses (fine for your own code)"
+                )
+        opts = GradeOptions(
+            cell_timeout=timeout, notebook_timeout=max(300, 10 * timeout), sandbox=sandbox
+        )
         info = load_assignment(course, assignment, visible_only=True)
         src = info.sources[match]
         prepare_submission(student_nb, src)  # cells as the release defines them, as grade
@@ -60,17 +67,33 @@ def check_notebook(path: Path, course: Path, timeout: int = 30, sandbox: bool | 
         # the kernel starts before the grader reads the plans of the visible tests (from the
         # cache) and imports the checks; the learner reads the verdicts, not the outputs, so it
         # renders no figure or LaTeX
-        kernel = pool.submit(start_student_kernel, folder, match, student_nb, scratch, opts,
-                             lib, ["text/plain"])
+        kernel = pool.submit(
+            start_student_kernel, folder, match, student_nb, scratch, opts, lib, ["text/plain"]
+        )
         try:
             from .judge import preload_checks
             from .plan_cache import visible_plans
 
-            plans = visible_plans(folder / f"{match}.ipynb", src.tests, lambda: solutions_for(
-                dataclasses.replace(info, notebooks=[match], sources={match: src}))[match])
+            plans = visible_plans(
+                folder / f"{match}.ipynb",
+                src.tests,
+                lambda: solutions_for(
+                    dataclasses.replace(info, notebooks=[match], sources={match: src})
+                )[match],
+            )
             preload_checks()  # the judge needs them once the kernel is done: imported meanwhile
-            result = grade_notebook(info, match, "self-check", student_nb, scratch, opts, {},
-                                    lib, plans=plans, kernel=kernel)
+            result = grade_notebook(
+                info,
+                match,
+                "self-check",
+                student_nb,
+                scratch,
+                opts,
+                {},
+                lib,
+                plans=plans,
+                kernel=kernel,
+            )
         finally:
             if kernel.exception() is None:
                 sb.stop_kernel(kernel.result()[0])  # (a second stop is harmless)
@@ -85,8 +108,10 @@ def _notebook_of(path: Path, course: Path, assignment: str) -> str:
     if match is None and len(names) == 1:
         match = names[0]
     if match is None:
-        raise UsageError(f"{path.name} is not a notebook of assignment {assignment} (expected "
-                         f"one of {', '.join(n + '.ipynb' for n in names)})")
+        raise UsageError(
+            f"{path.name} is not a notebook of assignment {assignment} (expected "
+            f"one of {', '.join(n + '.ipynb' for n in names)})"
+        )
     return match
 
 
@@ -108,11 +133,15 @@ def _assignment_of(path: Path, course: Path, nb) -> str:
         folder = Path(course) / SOURCE_DIR / name
         theirs = set()
         for f in folder.glob("*.ipynb"):
-            theirs |= {m.group(1) for m in re.finditer(r'"grade_id":\s*"([^"]+)"',
-                                                         f.read_text(encoding="utf-8"))}
+            theirs |= {
+                m.group(1)
+                for m in re.finditer(r'"grade_id":\s*"([^"]+)"', f.read_text(encoding="utf-8"))
+            }
         if len(ids & theirs) > overlap:
             best, overlap = name, len(ids & theirs)
     if best is None:
-        raise UsageError(f"cannot tell which assignment {path.name} belongs to: keep it in a "
-                         f"folder named after its assignment ({', '.join(known)})")
+        raise UsageError(
+            f"cannot tell which assignment {path.name} belongs to: keep it in a "
+            f"folder named after its assignment ({', '.join(known)})"
+        )
     return best

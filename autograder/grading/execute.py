@@ -90,7 +90,7 @@ class _Collector:
     def _text(self, text: str) -> str:
         room = min(self.budget, self.notebook.text)
         where = "per cell" if self.budget <= self.notebook.text else "per notebook"
-        kept = text if len(text) <= room else text[:max(0, room)]
+        kept = text if len(text) <= room else text[: max(0, room)]
         self.budget -= len(kept)
         self.notebook.text -= len(kept)
         if len(kept) < len(text) and not self.run.truncated:
@@ -144,15 +144,24 @@ class _Collector:
             if kept:
                 out = {"output_type": "display_data", "data": kept, "metadata": {}}
                 if kind == "execute_result":
-                    out = {"output_type": "execute_result", "data": kept, "metadata": {},
-                           "execution_count": None}
+                    out = {
+                        "output_type": "execute_result",
+                        "data": kept,
+                        "metadata": {},
+                        "execution_count": None,
+                    }
                 outs.append(out)
         elif kind == "error":
             self.run.ename = str(content.get("ename", "Error"))[:200]
             tb = [self._text(str(line)) for line in (content.get("traceback") or [])[:50]]
-            outs.append({"output_type": "error", "ename": self.run.ename,
-                         "evalue": self._text(str(content.get("evalue", ""))[:2000]),
-                         "traceback": [t for t in tb if t]})
+            outs.append(
+                {
+                    "output_type": "error",
+                    "ename": self.run.ename,
+                    "evalue": self._text(str(content.get("evalue", ""))[:2000]),
+                    "traceback": [t for t in tb if t],
+                }
+            )
         elif kind == "clear_output":
             outs.clear()
 
@@ -184,8 +193,14 @@ def _wait_idle(kc, km, msg_id: str, collector: _Collector | None, until: float):
             collector.add(msg)
 
 
-def run_cells(km, kc, sources: dict[int, str], cell_timeout: float, notebook_timeout: float,
-              output_kb: int = 256) -> RunResult:
+def run_cells(
+    km,
+    kc,
+    sources: dict[int, str],
+    cell_timeout: float,
+    notebook_timeout: float,
+    output_kb: int = 256,
+) -> RunResult:
     """Run ``sources`` (cell index -> code, in order) on a started kernel; see the module doc.
 
     The caller starts and stops the kernel (:mod:`autograder.grading.sandbox`).
@@ -210,8 +225,7 @@ def run_cells(km, kc, sources: dict[int, str], cell_timeout: float, notebook_tim
         collector = _Collector(run, output_kb * 1024, notebook)
         # the harness cells stay out of In/Out: the probes are no business of the notebook
         harness = code.startswith("import autograder.kernel.harness")
-        msg_id = kc.execute(code, store_history=not harness, allow_stdin=False,
-                            stop_on_error=False)
+        msg_id = kc.execute(code, store_history=not harness, allow_stdin=False, stop_on_error=False)
         until = min(now + cell_timeout, deadline)
         state = _wait_idle(kc, km, msg_id, collector, until)
         if state == "idle":
@@ -223,11 +237,16 @@ def run_cells(km, kc, sources: dict[int, str], cell_timeout: float, notebook_tim
             continue
         # out of time: interrupt, and give up on the kernel if it does not come back
         run.status = "timeout"
-        run.outputs.append({"output_type": "error", "ename": "CellTimeoutError",
-                            "evalue": f"the cell ran longer than {cell_timeout:g} s"
-                            if until < deadline else
-                            f"the notebook ran longer than {notebook_timeout:g} s",
-                            "traceback": []})
+        run.outputs.append(
+            {
+                "output_type": "error",
+                "ename": "CellTimeoutError",
+                "evalue": f"the cell ran longer than {cell_timeout:g} s"
+                if until < deadline
+                else f"the notebook ran longer than {notebook_timeout:g} s",
+                "traceback": [],
+            }
+        )
         if until >= deadline:
             result.timed_out = True
         try:

@@ -12,8 +12,15 @@ from .cells import cell_role, nbgrader_meta
 from .markdown import plain_markdown, student_markdown
 from .source import SourceNotebook, visible
 
-__all__ = ["NOTE_KEY", "feedback_notebook", "not_graded_notebook", "render_html", "score_note",
-           "set_notes", "without_instructor_notes"]
+__all__ = [
+    "NOTE_KEY",
+    "feedback_notebook",
+    "not_graded_notebook",
+    "render_html",
+    "score_note",
+    "set_notes",
+    "without_instructor_notes",
+]
 
 
 def _verdict_outputs(verdict) -> list[dict]:
@@ -24,11 +31,23 @@ def _verdict_outputs(verdict) -> list[dict]:
     if verdict.passed or verdict.points <= 0:
         return [text]
     if verdict.score <= 0:
-        return [{"output_type": "error", "ename": "TestFailed",
-                 "evalue": f"{verdict.score:g} of {verdict.points:g} points",
-                 "traceback": verdict.message.splitlines() or ["failed"]}]
-    return [text, {"output_type": "execute_result", "execution_count": None, "metadata": {},
-                   "data": {"text/plain": repr(float(verdict.score))}}]
+        return [
+            {
+                "output_type": "error",
+                "ename": "TestFailed",
+                "evalue": f"{verdict.score:g} of {verdict.points:g} points",
+                "traceback": verdict.message.splitlines() or ["failed"],
+            }
+        ]
+    return [
+        text,
+        {
+            "output_type": "execute_result",
+            "execution_count": None,
+            "metadata": {},
+            "data": {"text/plain": repr(float(verdict.score))},
+        },
+    ]
 
 
 def _cell(cell_dict):
@@ -45,10 +64,15 @@ def _with_release_meta(cell, source: SourceNotebook, gid: str):
     ref = source.released_cells.get(gid)
     meta = nbgrader_meta(ref) if ref is not None else {}
     if not meta:  # no release: the source notebook's cell
-        meta = next((nbgrader_meta(c) for c in source.nb.cells
-                     if nbgrader_meta(c).get("grade_id") == gid), {})
-    cell.metadata = {k: v for k, v in dict(cell.get("metadata") or {}).items()
-                     if isinstance(k, str) and k != "nbgrader"}
+        meta = next(
+            (nbgrader_meta(c) for c in source.nb.cells if nbgrader_meta(c).get("grade_id") == gid),
+            {},
+        )
+    cell.metadata = {
+        k: v
+        for k, v in dict(cell.get("metadata") or {}).items()
+        if isinstance(k, str) and k != "nbgrader"
+    }
     cell.metadata["nbgrader"] = copy.deepcopy(dict(meta))
     return cell
 
@@ -108,8 +132,11 @@ def feedback_notebook(asm, run, verdicts: dict, source: SourceNotebook):
                     gid = mine
                     cell = _with_release_meta(cell, source, gid)
                 else:
-                    cell.metadata = {k: v for k, v in dict(cell.get("metadata") or {}).items()
-                                     if isinstance(k, str) and k != "nbgrader"}
+                    cell.metadata = {
+                        k: v
+                        for k, v in dict(cell.get("metadata") or {}).items()
+                        if isinstance(k, str) and k != "nbgrader"
+                    }
             else:
                 mine = nbgrader_meta(cell).get("grade_id")
                 gid = mine if isinstance(mine, str) else None
@@ -121,8 +148,10 @@ def feedback_notebook(asm, run, verdicts: dict, source: SourceNotebook):
         stub = _with_release_meta(_cell(dict(ref)), source, gid)
         if stub.cell_type == "code":
             stub.outputs, stub.execution_count = [], None
-        at = next((i for i, (_, g) in enumerate(placed)
-                   if g in order and order[g] > order[gid]), len(placed))
+        at = next(
+            (i for i, (_, g) in enumerate(placed) if g in order and order[g] > order[gid]),
+            len(placed),
+        )
         placed.insert(at, (stub, gid))
     nb.cells = [c for c, _ in placed]
     return nbformat.from_dict(nb)  # NotebookNode all the way down (outputs came as dicts)
@@ -139,15 +168,19 @@ class _NotJudged:
     passed: bool = False
 
 
-def not_graded_notebook(source: SourceNotebook, status: str, detail: str, flags: list[str],
-                        sandboxed: bool = True):
+def not_graded_notebook(
+    source: SourceNotebook, status: str, detail: str, flags: list[str], sandboxed: bool = True
+):
     """The graded notebook of a submission that could not be graded (unreadable, corrupted
     metadata, a grader error): the release with every test cell at 0 saying why."""
     import nbformat
 
     stub = nbformat.v4.new_notebook()
-    stub.cells = [nbformat.from_dict(dict(c)) for c in source.released_cells.values()
-                  if cell_role(c) == "answer"]
+    stub.cells = [
+        nbformat.from_dict(dict(c))
+        for c in source.released_cells.values()
+        if cell_role(c) == "answer"
+    ]
     asm = assemble(stub, source.nb, {gid: "" for gid, _, _ in source.tests})
     why = f"not graded ({status}): {detail}" if detail else f"not graded ({status})"
     verdicts = {gid: _NotJudged(gid, points, why) for gid, points, _ in source.tests}
@@ -174,8 +207,13 @@ def _points(n: float) -> str:
     return f"{n:g} point" + ("" if n == 1 else "s")
 
 
-def score_note(source: SourceNotebook, tests: dict, status: str = "graded",
-               detail: str = "", notes: list[str] | None = None) -> str:
+def score_note(
+    source: SourceNotebook,
+    tests: dict,
+    status: str = "graded",
+    detail: str = "",
+    notes: list[str] | None = None,
+) -> str:
     """The score at the head of every graded page: the total and the points of each task, then
     ``notes`` for the student (what the grader flags that the student should know)."""
     auto = sum(score for score, _ in tests.values())
@@ -183,35 +221,47 @@ def score_note(source: SourceNotebook, tests: dict, status: str = "graded",
     manual = sum(p for _, p in source.manual)
     head = f"**Score: {auto:g} / {auto_max + manual:g}**"
     if manual:
-        head += (f" (autograded tests {auto:g} / {auto_max:g}; the written answers, "
-                 f"{_points(manual)}, are graded by hand)")
+        head += (
+            f" (autograded tests {auto:g} / {auto_max:g}; the written answers, "
+            f"{_points(manual)}, are graded by hand)"
+        )
     lines = [head, ""]
     if status != "graded":
-        lines += [f"Status: {plain_markdown(status)}" + (f": {plain_markdown(detail)}"
-                                                         if detail else ""), ""]
+        lines += [
+            f"Status: {plain_markdown(status)}" + (f": {plain_markdown(detail)}" if detail else ""),
+            "",
+        ]
     lines += ["| task | points |", "|---|---|"]
     for gid, points, _ in source.tests:
         score = tests.get(gid, (0.0, points))[0]
         lines.append(f"| {plain_markdown(gid)} | {score:g} / {points:g} |")
     for gid, points in source.manual:
-        lines.append(f"| {plain_markdown(gid)} (written answer) | graded by hand, "
-                     f"{_points(points)} |")
+        lines.append(
+            f"| {plain_markdown(gid)} (written answer) | graded by hand, {_points(points)} |"
+        )
     lines += [f"\nNote: {plain_markdown(note)}." for note in notes or ()]
     return "\n".join(lines)
 
 
 def instructor_note(flags: list[str], sandboxed: bool) -> str:
     """What the judge noticed, for the instructor (formgrader), never in a student's feedback."""
-    lines = ["**For the instructor** (not in the student's feedback): graded by the course's "
-             "judge, " + ("the kernel in the bubblewrap sandbox." if sandboxed else
-                          "**the kernel without a sandbox** (unsandboxed).")]
+    lines = [
+        "**For the instructor** (not in the student's feedback): graded by the course's "
+        "judge, "
+        + (
+            "the kernel in the bubblewrap sandbox."
+            if sandboxed
+            else "**the kernel without a sandbox** (unsandboxed)."
+        )
+    ]
     shown = [f for f in flags if f != "needs-manual-grade"]
     lines += ["", "Flags: " + ("; ".join(plain_markdown(f) for f in shown) if shown else "none")]
     return "\n".join(lines)
 
 
-def set_notes(nb, score_text: str | None = None, flags: list[str] | None = None,
-              sandboxed: bool = True):
+def set_notes(
+    nb, score_text: str | None = None, flags: list[str] | None = None, sandboxed: bool = True
+):
     """Put (or replace) the score cell and the instructor's cell at the top of ``nb``."""
     keep = {}
     for cell in nb.cells:
@@ -234,8 +284,11 @@ def set_notes(nb, score_text: str | None = None, flags: list[str] | None = None,
 
 def without_instructor_notes(nb):
     """``nb`` as a student may read it: the instructor's cell removed (in place)."""
-    nb.cells = [c for c in nb.cells
-                if (c.get("metadata", {}).get(NOTE_KEY) or {}).get("role") != "instructor"]
+    nb.cells = [
+        c
+        for c in nb.cells
+        if (c.get("metadata", {}).get(NOTE_KEY) or {}).get("role") != "instructor"
+    ]
     return nb
 
 
@@ -250,8 +303,7 @@ def render_html(nb, mathjax_url: str | None = None) -> str:
     from . import mathjax
 
     exporter = mathjax.feedback_exporter(mathjax_url)
-    body, _ = exporter.from_notebook_node(without_instructor_notes(copy.deepcopy(nb)),
-                                          resources={"mathjax_cdn": mathjax.CDN})
+    body, _ = exporter.from_notebook_node(
+        without_instructor_notes(copy.deepcopy(nb)), resources={"mathjax_cdn": mathjax.CDN}
+    )
     return body
-
-

@@ -88,9 +88,13 @@ class ClassGradebook:
     ``sqlite:///<course_root>/gradebook.db``).  The schema is created on first use.
     """
 
-    def __init__(self, course_root: Path, db_url: str | None = None,
-                 course_id: str = DEFAULT_COURSE_ID,
-                 busy_timeout: float = DEFAULT_BUSY_TIMEOUT):
+    def __init__(
+        self,
+        course_root: Path,
+        db_url: str | None = None,
+        course_id: str = DEFAULT_COURSE_ID,
+        busy_timeout: float = DEFAULT_BUSY_TIMEOUT,
+    ):
         self.course_root = Path(course_root).resolve()
         self.db_url = db_url or default_db_url(self.course_root)
         self.course_id = course_id
@@ -131,12 +135,14 @@ class ClassGradebook:
                     raise GradebookError(
                         f"{what}: the gradebook {describe_url(self.db_url)} cannot be written "
                         f"({text}); free space on its disk, then run again (what it has "
-                        "recorded stays)") from exc
+                        "recorded stays)"
+                    ) from exc
                 if "readonly database" in text or "unable to open database" in text:
                     raise GradebookError(
                         f"{what}: the gradebook {describe_url(self.db_url)} cannot be written "
                         f"({text}); make it and its folder writable, or give another --out "
-                        "or --db") from exc
+                        "or --db"
+                    ) from exc
                 if not self.postgres or attempt == RETRIES - 1:
                     raise
             except IntegrityError:
@@ -146,7 +152,8 @@ class ClassGradebook:
                 raise GradebookError(
                     f"{what}: the gradebook {describe_url(self.db_url)} is damaged or not a "
                     f"gradebook ({exc.orig}); it was left as it is: move it away and restore "
-                    "it from a backup, or give another --out or --db") from exc
+                    "it from a backup, or give another --out or --db"
+                ) from exc
             time.sleep(0.05 * (attempt + 1))
         raise AssertionError("unreachable")  # pragma: no cover
 
@@ -160,10 +167,11 @@ class ClassGradebook:
         if fresh:
             from ..nbgrader.api import alembic_head
 
-            conn.execute(sa.text("CREATE TABLE alembic_version "
-                                 "(version_num VARCHAR(32) NOT NULL)"))
-            conn.execute(sa.text("INSERT INTO alembic_version (version_num) VALUES (:v)"),
-                         {"v": alembic_head()})
+            conn.execute(sa.text("CREATE TABLE alembic_version (version_num VARCHAR(32) NOT NULL)"))
+            conn.execute(
+                sa.text("INSERT INTO alembic_version (version_num) VALUES (:v)"),
+                {"v": alembic_head()},
+            )
         if session.get(nbapi.Course, self.course_id) is None:
             session.add(nbapi.Course(id=self.course_id))
 
@@ -178,31 +186,43 @@ class ClassGradebook:
         source_folder = Path(source_folder)
         notebooks = sorted(source_folder.glob("*.ipynb"))
         if not notebooks:
-            raise GradebookError(f"{source_folder} holds no notebooks: not an assignment's "
-                                 "source folder (expected solutions/<assignment>/)")
+            raise GradebookError(
+                f"{source_folder} holds no notebooks: not an assignment's "
+                "source folder (expected solutions/<assignment>/)"
+            )
         digest = hashlib.sha256()
         for path in notebooks:
             digest.update(path.name.encode() + b"\0" + path.read_bytes())
         fingerprint = digest.hexdigest()
         with self.engine.connect() as conn:
-            known = conn.execute(sa.select(SOURCES.c.fingerprint)
-                                 .where(SOURCES.c.assignment == assignment)).scalar()
+            known = conn.execute(
+                sa.select(SOURCES.c.fingerprint).where(SOURCES.c.assignment == assignment)
+            ).scalar()
         if known == fingerprint:
             return False
         layout = generated_layout(source_folder, assignment)
-        self._transaction(write_assignment, self.course_id, assignment, layout, fingerprint,
-                          what=f"recording assignment {assignment}", lock=SCHEMA_LOCK)
+        self._transaction(
+            write_assignment,
+            self.course_id,
+            assignment,
+            layout,
+            fingerprint,
+            what=f"recording assignment {assignment}",
+            lock=SCHEMA_LOCK,
+        )
         return True
 
     def record_students(self, students: Iterable[dict]) -> None:
         """Add or update students (``id`` and optionally ``first_name``, ``last_name``,
         ``email``, ``lms_user_id``: the roster), in one transaction."""
+
         def work(s: Session):
             for info in students:
                 student = ensure_student(s, str(info["id"]))
                 for key in ("first_name", "last_name", "email", "lms_user_id"):
                     if info.get(key):
                         setattr(student, key, str(info[key]))
+
         self._transaction(work, what="recording the roster")
 
     # -- runs and resume -------------------------------------------------------------------
@@ -213,18 +233,30 @@ class ClassGradebook:
         """
         with self.engine.connect() as conn:
             row = conn.execute(
-                sa.select(RUNS.c.id).where(RUNS.c.assignment == assignment, RUNS.c.key == key,
-                                           RUNS.c.finished_at.is_(None))
-                .order_by(RUNS.c.started_at.desc())).first()
+                sa.select(RUNS.c.id)
+                .where(
+                    RUNS.c.assignment == assignment, RUNS.c.key == key, RUNS.c.finished_at.is_(None)
+                )
+                .order_by(RUNS.c.started_at.desc())
+            ).first()
         if resume and row is not None:
-            return Run(row.id, assignment, key, resumed=True,
-                       recorded=self.recorded_students(row.id))
+            return Run(
+                row.id, assignment, key, resumed=True, recorded=self.recorded_students(row.id)
+            )
         run = Run(uuid.uuid4().hex, assignment, key)
 
         def work(s: Session):
-            s.execute(RUNS.insert().values(id=run.id, assignment=assignment, key=key,
-                                           started_at=utcnow(), host=socket.gethostname(),
-                                           pid=os.getpid()))
+            s.execute(
+                RUNS.insert().values(
+                    id=run.id,
+                    assignment=assignment,
+                    key=key,
+                    started_at=utcnow(),
+                    host=socket.gethostname(),
+                    pid=os.getpid(),
+                )
+            )
+
         self._transaction(work, what="starting a run")
         return run
 
@@ -232,19 +264,28 @@ class ClassGradebook:
         """The students a run has recorded (committed) so far."""
         run_id = run.id if isinstance(run, Run) else run
         with self.engine.connect() as conn:
-            return set(conn.execute(sa.select(RUN_STUDENTS.c.student_id)
-                                    .where(RUN_STUDENTS.c.run_id == run_id)).scalars())
+            return set(
+                conn.execute(
+                    sa.select(RUN_STUDENTS.c.student_id).where(RUN_STUDENTS.c.run_id == run_id)
+                ).scalars()
+            )
 
     def finish_run(self, run: Run) -> None:
         """Mark the run finished: a later run with the same key is a re-grade, not a resume."""
+
         def work(s: Session):
             s.execute(RUNS.update().where(RUNS.c.id == run.id).values(finished_at=utcnow()))
+
         self._transaction(work, what="finishing a run")
 
     # -- one student -------------------------------------------------------------------------
-    def record_student(self, run: Run, results: list[NotebookResult],
-                       submitted: dict[str, Path] | None = None,
-                       timestamp: datetime.datetime | None = None) -> None:
+    def record_student(
+        self,
+        run: Run,
+        results: list[NotebookResult],
+        submitted: dict[str, Path] | None = None,
+        timestamp: datetime.datetime | None = None,
+    ) -> None:
         """Record one student's results (one per notebook of the assignment) in one
         transaction, and write the graded notebooks for formgrader.
 
@@ -259,11 +300,20 @@ class ClassGradebook:
             if r.student_id != student or r.assignment != run.assignment:
                 raise ValueError(
                     f"record_student takes one student's results of {run.assignment}; got "
-                    f"{r.student_id}/{r.assignment} beside {student}/{run.assignment}")
+                    f"{r.student_id}/{r.assignment} beside {student}/{run.assignment}"
+                )
         timestamp = timestamp or utcnow()
-        self._transaction(write_student, self.course_root, run, student, results,
-                          timestamp, submitted or {}, what=f"recording {student}",
-                          lock=lock_key(run.assignment, student))
+        self._transaction(
+            write_student,
+            self.course_root,
+            run,
+            student,
+            results,
+            timestamp,
+            submitted or {},
+            what=f"recording {student}",
+            lock=lock_key(run.assignment, student),
+        )
 
     def record_verdict(self, run: Run, result: NotebookResult) -> None:
         """Record the judge's verdict on one notebook that ``nbgrader autograde`` graded: the
@@ -272,9 +322,14 @@ class ClassGradebook:
         notebook row's message).  nbgrader's own tables and files are written by its converter
         (``SaveAutoGrades`` scores the autograded notebook, which carries these verdicts)."""
         now = utcnow()
-        self._transaction(write_verdict, run, result, now,
-                          what=f"recording {result.student_id}",
-                          lock=lock_key(result.assignment, result.student_id))
+        self._transaction(
+            write_verdict,
+            run,
+            result,
+            now,
+            what=f"recording {result.student_id}",
+            lock=lock_key(result.assignment, result.student_id),
+        )
 
     # -- reading ---------------------------------------------------------------------------
     def history(self, student: str | None = None, assignment: str | None = None) -> list[dict]:
@@ -289,8 +344,9 @@ class ClassGradebook:
 
     def results(self, assignment: str | None = None) -> list[dict]:
         """The latest status, score and flags of each (student, assignment, notebook)."""
-        query = sa.select(RESULTS).order_by(RESULTS.c.student_id, RESULTS.c.assignment,
-                                            RESULTS.c.notebook)
+        query = sa.select(RESULTS).order_by(
+            RESULTS.c.student_id, RESULTS.c.assignment, RESULTS.c.notebook
+        )
         if assignment is not None:
             query = query.where(RESULTS.c.assignment == assignment)
         with self.engine.connect() as conn:

@@ -23,7 +23,8 @@ HISTORY_DIR = ".history"
 
 META = sa.MetaData()
 RUNS = sa.Table(
-    "rotations_run", META,
+    "rotations_run",
+    META,
     sa.Column("id", sa.String(32), primary_key=True),
     sa.Column("assignment", sa.String(128), nullable=False),
     sa.Column("key", sa.String(1024), nullable=False),
@@ -33,13 +34,15 @@ RUNS = sa.Table(
     sa.Column("pid", sa.Integer),
 )
 RUN_STUDENTS = sa.Table(
-    "rotations_run_student", META,
+    "rotations_run_student",
+    META,
     sa.Column("run_id", sa.String(32), sa.ForeignKey("rotations_run.id"), primary_key=True),
     sa.Column("student_id", sa.String(128), primary_key=True),
     sa.Column("recorded_at", sa.DateTime, nullable=False),
 )
 RESULTS = sa.Table(
-    "rotations_result", META,
+    "rotations_result",
+    META,
     sa.Column("student_id", sa.String(128), primary_key=True),
     sa.Column("assignment", sa.String(128), primary_key=True),
     sa.Column("notebook", sa.String(128), primary_key=True),
@@ -51,7 +54,8 @@ RESULTS = sa.Table(
     sa.Column("recorded_at", sa.DateTime, nullable=False),
 )
 HISTORY = sa.Table(
-    "rotations_history", META,
+    "rotations_history",
+    META,
     sa.Column("id", sa.Integer, primary_key=True, autoincrement=True),
     sa.Column("run_id", sa.String(32)),
     sa.Column("recorded_at", sa.DateTime, nullable=False),
@@ -67,7 +71,8 @@ HISTORY = sa.Table(
     sa.Column("flags", sa.Text),
 )
 SOURCES = sa.Table(
-    "rotations_assignment_source", META,
+    "rotations_assignment_source",
+    META,
     sa.Column("assignment", sa.String(128), primary_key=True),
     sa.Column("fingerprint", sa.String(64), nullable=False),
     sa.Column("recorded_at", sa.DateTime, nullable=False),
@@ -117,8 +122,9 @@ def describe_url(url: str) -> str:
     return make_url(url).render_as_string(hide_password=True)
 
 
-def make_engine(db_url: str, busy_timeout: float = DEFAULT_BUSY_TIMEOUT,
-                readonly: bool = False) -> sa.Engine:
+def make_engine(
+    db_url: str, busy_timeout: float = DEFAULT_BUSY_TIMEOUT, readonly: bool = False
+) -> sa.Engine:
     """An engine whose transactions serialize writers: ``BEGIN IMMEDIATE`` on SQLite (the write
     lock is taken at the start, waiting ``busy_timeout`` seconds for another writer, so two
     writers can never deadlock half-way), plain transactions elsewhere.  ``readonly``: a

@@ -33,12 +33,19 @@ from .cells import cell_role, nbgrader_meta
 from .gradebook_db import HISTORY_DIR, SOURCES, GradebookError, utcnow
 from .results import NotebookResult
 
-__all__ = ["complete_submission", "ensure_student", "generated_layout", "write_assignment",
-           "write_notebook_files", "write_scores"]
+__all__ = [
+    "complete_submission",
+    "ensure_student",
+    "generated_layout",
+    "write_assignment",
+    "write_notebook_files",
+    "write_scores",
+]
 
 
-def write_assignment(s: Session, course_id: str, assignment: str, layout: dict,
-                     fingerprint: str) -> None:
+def write_assignment(
+    s: Session, course_id: str, assignment: str, layout: dict, fingerprint: str
+) -> None:
     """Make the assignment's notebooks and cells in nbgrader's tables those of ``layout``
     (:func:`generated_layout`), and record the source's ``fingerprint``."""
     asg = s.query(nbapi.Assignment).filter_by(name=assignment).one_or_none()
@@ -54,8 +61,9 @@ def write_assignment(s: Session, course_id: str, assignment: str, layout: dict,
         _sync_cells(s, nb, nbapi.GradeCell, info["grade"], ("max_score", "cell_type"))
         _sync_cells(s, nb, nbapi.SolutionCell, info["solution"], ())
         _sync_cells(s, nb, nbapi.TaskCell, info["task"], ("max_score", "cell_type"))
-        _sync_cells(s, nb, nbapi.SourceCell, info["source"],
-                    ("cell_type", "locked", "source", "checksum"))
+        _sync_cells(
+            s, nb, nbapi.SourceCell, info["source"], ("cell_type", "locked", "source", "checksum")
+        )
     s.flush()
     for nb in list(asg.notebooks):
         if nb.name not in layout:
@@ -63,16 +71,25 @@ def write_assignment(s: Session, course_id: str, assignment: str, layout: dict,
                 raise GradebookError(
                     f"notebook {nb.name} of {assignment} is gone from the source but "
                     f"{len(nb.submissions)} students have it graded; put it back or "
-                    "remove their submissions first")
+                    "remove their submissions first"
+                )
             s.delete(nb)
     s.execute(SOURCES.delete().where(SOURCES.c.assignment == assignment))
-    s.execute(SOURCES.insert().values(assignment=assignment, fingerprint=fingerprint,
-                                      recorded_at=utcnow()))
+    s.execute(
+        SOURCES.insert().values(
+            assignment=assignment, fingerprint=fingerprint, recorded_at=utcnow()
+        )
+    )
 
 
-def write_notebook_files(course_root: Path, run, student: str,
-                         results: list[NotebookResult], submitted: dict[str, Path],
-                         timestamp: datetime.datetime) -> None:
+def write_notebook_files(
+    course_root: Path,
+    run,
+    student: str,
+    results: list[NotebookResult],
+    submitted: dict[str, Path],
+    timestamp: datetime.datetime,
+) -> None:
     """The graded and the submitted notebooks, each replaced atomically (a kill leaves the
     previous file or the new one, never half of one).  A graded notebook that a re-grade
     replaces is kept in ``<course>/.history/<run>/<student>/<assignment>/``."""
@@ -103,7 +120,8 @@ def write_notebook_files(course_root: Path, run, student: str,
             os.replace(tmp, dest)
             if step == "submitted":
                 (folder / "timestamp.txt").write_text(
-                    timestamp.strftime("%Y-%m-%d %H:%M:%S.%f UTC") + "\n")
+                    timestamp.strftime("%Y-%m-%d %H:%M:%S.%f UTC") + "\n"
+                )
 
 
 def write_scores(s: Session, sub, nb, r: NotebookResult) -> list[dict]:
@@ -132,8 +150,16 @@ def write_scores(s: Session, sub, nb, r: NotebookResult) -> list[dict]:
                 grade.needs_manual_grade = True
         else:
             grade.needs_manual_grade = new is None
-        rows.append(dict(grade_id=cell.name, status=r.status, auto_score=new,
-                         max_score=float(cell.max_score), message=message, flags=None))
+        rows.append(
+            dict(
+                grade_id=cell.name,
+                status=r.status,
+                auto_score=new,
+                max_score=float(cell.max_score),
+                message=message,
+                flags=None,
+            )
+        )
     for cell in nb.task_cells:
         grade = grades[cell.id]
         if grade.manual_score is None:
@@ -141,9 +167,11 @@ def write_scores(s: Session, sub, nb, r: NotebookResult) -> list[dict]:
     for cell in list(nb.solution_cells) + list(nb.task_cells):
         name, comment = cell.name, comments[cell.id]
         mine = executed.get(name)
-        if mine is not None and not nbutils.is_task(mine) and (
-                nbgrader_meta(mine).get("checksum")
-                == nbutils.compute_checksum(mine)):
+        if (
+            mine is not None
+            and not nbutils.is_task(mine)
+            and (nbgrader_meta(mine).get("checksum") == nbutils.compute_checksum(mine))
+        ):
             comment.auto_comment = "No response."
         elif mine is None and r.executed is not None:
             comment.auto_comment = "No response (the cell is not in the notebook)."
@@ -198,7 +226,8 @@ def _sync_cells(s: Session, nb, model, wanted: dict[str, dict], fields: tuple[st
                 raise GradebookError(
                     f"cell {name} of {nb.name} is gone from the source but {len(graded)} "
                     "students have a grade for it; put it back (with the same grade_id) or "
-                    "remove their submissions first")
+                    "remove their submissions first"
+                )
             for comment in list(getattr(cell, "comments", None) or []):
                 s.delete(comment)
             s.delete(cell)
@@ -223,14 +252,24 @@ def _layout(gradebook: Path, assignment: str) -> dict[str, dict]:
         for nb in gb.find_assignment(assignment).notebooks:
             layout[nb.name] = {
                 "kernelspec": nb.kernelspec,
-                "grade": {c.name: {"max_score": c.max_score, "cell_type": c.cell_type}
-                          for c in nb.grade_cells},
+                "grade": {
+                    c.name: {"max_score": c.max_score, "cell_type": c.cell_type}
+                    for c in nb.grade_cells
+                },
                 "solution": {c.name: {} for c in nb.solution_cells},
-                "task": {c.name: {"max_score": c.max_score, "cell_type": c.cell_type}
-                         for c in nb.task_cells},
-                "source": {c.name: {"cell_type": c.cell_type, "locked": c.locked,
-                                    "source": c.source, "checksum": c.checksum}
-                           for c in nb.source_cells},
+                "task": {
+                    c.name: {"max_score": c.max_score, "cell_type": c.cell_type}
+                    for c in nb.task_cells
+                },
+                "source": {
+                    c.name: {
+                        "cell_type": c.cell_type,
+                        "locked": c.locked,
+                        "source": c.source,
+                        "checksum": c.checksum,
+                    }
+                    for c in nb.source_cells
+                },
             }
     return layout
 
@@ -255,6 +294,8 @@ def _messages_after(nb, name: str, judged: dict) -> str:
             inside = gid == name
         elif inside and role == "test" and gid in judged:
             res = judged[gid]
-            lines.append(f"{res.grade_id}: {res.score:g} / {res.points:g}"
-                         + (f" - {res.message.strip()}" if res.message.strip() else ""))
+            lines.append(
+                f"{res.grade_id}: {res.score:g} / {res.points:g}"
+                + (f" - {res.message.strip()}" if res.message.strip() else "")
+            )
     return "\n".join(lines)

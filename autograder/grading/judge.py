@@ -51,8 +51,17 @@ from .boundary import (
 from .cells import cell_role, nbgrader_meta
 from .source import split_hidden, student_names
 
-__all__ = ["CellPlan", "CellVerdict", "NoResults", "Placeholder", "SolutionError", "judge_cell",
-           "plan_cell", "preload_checks", "solution_namespace"]
+__all__ = [
+    "CellPlan",
+    "CellVerdict",
+    "NoResults",
+    "Placeholder",
+    "SolutionError",
+    "judge_cell",
+    "plan_cell",
+    "preload_checks",
+    "solution_namespace",
+]
 
 
 class SolutionError(RuntimeError):
@@ -71,16 +80,25 @@ def _statements(source: str):
 def _namespace(source: str) -> dict:
     import sympy
 
-    ns = {"__builtins__": builtins, "__name__": "__test_cell__", "np": np, "numpy": np,
-          "sp": sympy, "sympy": sympy, "math": math}
+    ns = {
+        "__builtins__": builtins,
+        "__name__": "__test_cell__",
+        "np": np,
+        "numpy": np,
+        "sp": sympy,
+        "sympy": sympy,
+        "math": math,
+    }
     for name in student_names(source):
         ns[name] = Placeholder(name)
     return ns
 
 
 def _strip_magics(code: str) -> str:
-    return "\n".join("pass  # " + line if line.lstrip().startswith(("%", "!")) else line
-                     for line in code.splitlines())
+    return "\n".join(
+        "pass  # " + line if line.lstrip().startswith(("%", "!")) else line
+        for line in code.splitlines()
+    )
 
 
 def solution_namespace(source_nb, folder: Path | None = None) -> dict:
@@ -103,9 +121,11 @@ def solution_namespace(source_nb, folder: Path | None = None) -> dict:
                 try:
                     exec(compile(_strip_magics(cell.source), "<solution>", "exec"), ns)
                 except Exception as exc:
-                    raise SolutionError(f"the model solution fails in cell {number} "
-                                        f"({meta.get('grade_id', 'no grade id')}): "
-                                        f"{type(exc).__name__}: {exc}") from exc
+                    raise SolutionError(
+                        f"the model solution fails in cell {number} "
+                        f"({meta.get('grade_id', 'no grade id')}): "
+                        f"{type(exc).__name__}: {exc}"
+                    ) from exc
     finally:
         os.chdir(cwd)
     return ns
@@ -122,8 +142,10 @@ class CellPlan:
     def harness_source(self) -> str:
         """The code that replaces the test cell in the student's kernel."""
         spec = json.dumps({"cell": self.grade_id, "probes": self.probes}, separators=(",", ":"))
-        return ("import autograder.kernel.harness as _rotations_harness\n"
-                f"_rotations_harness.run_probes({spec!r})")
+        return (
+            "import autograder.kernel.harness as _rotations_harness\n"
+            f"_rotations_harness.run_probes({spec!r})"
+        )
 
 
 @dataclass
@@ -157,8 +179,12 @@ def _run_statements(source: str, before=None):
             before(number)
         buf = io.StringIO()
         err = None
-        with contextlib.redirect_stdout(buf), contextlib.redirect_stderr(io.StringIO()), \
-                warnings.catch_warnings(), np.errstate(all="ignore"):
+        with (
+            contextlib.redirect_stdout(buf),
+            contextlib.redirect_stderr(io.StringIO()),
+            warnings.catch_warnings(),
+            np.errstate(all="ignore"),
+        ):
             warnings.simplefilter("ignore")
             try:
                 exec(code, ns)
@@ -174,8 +200,7 @@ def plan_cell(grade_id: str, source: str, solution: dict) -> CellPlan:
     boundary = PlanBoundary(solution)
     plan = CellPlan(grade_id)
     with behind(boundary):
-        for _ in _run_statements(source, before=lambda n: plan.starts.append(
-                len(boundary.probes))):
+        for _ in _run_statements(source, before=lambda n: plan.starts.append(len(boundary.probes))):
             pass
     plan.probes = boundary.probes
     return plan
@@ -198,17 +223,22 @@ def judge_cell(plan: CellPlan, source: str, points: float, outcomes: list | None
             if err is None:
                 shown = printed.strip()
                 if hidden:
-                    shown = "\n".join(f"(hidden test) {ln}" for ln in shown.splitlines()
-                                      if ln.strip() and "AUTOGRADER-FLAG" not in ln)
+                    shown = "\n".join(
+                        f"(hidden test) {ln}"
+                        for ln in shown.splitlines()
+                        if ln.strip() and "AUTOGRADER-FLAG" not in ln
+                    )
                 verdict.statements.append(StatementResult(hidden, True, shown))
                 continue
             all_ok = False
             if isinstance(err, NoResults):
                 verdict.no_results = True
-                msg = ("No results came back from your kernel for this test: the notebook "
-                       "stopped before this cell finished (an error, a time-out or a crash of "
-                       "the kernel). Run the whole notebook top to bottom (Kernel > Restart "
-                       "Kernel and Run All Cells) and make sure it finishes.")
+                msg = (
+                    "No results came back from your kernel for this test: the notebook "
+                    "stopped before this cell finished (an error, a time-out or a crash of "
+                    "the kernel). Run the whole notebook top to bottom (Kernel > Restart "
+                    "Kernel and Run All Cells) and make sure it finishes."
+                )
                 if not str(err).startswith("no result"):
                     msg = f"The grader could not judge this test ({err})."
             elif isinstance(err, checks_core().CheckFailed):
@@ -219,8 +249,10 @@ def judge_cell(plan: CellPlan, source: str, points: float, outcomes: list | None
                 msg = f"The test itself failed to run: {type(err).__name__}: {err}"
             if hidden and not isinstance(err, NoResults):
                 msg = _hidden_text(msg)
-                if any(not s.hidden and not s.passed and _hidden_text(s.text) == msg
-                       for s in verdict.statements):
+                if any(
+                    not s.hidden and not s.passed and _hidden_text(s.text) == msg
+                    for s in verdict.statements
+                ):
                     continue  # the visible test failed the same way (one answer): said once
             verdict.statements.append(StatementResult(hidden, False, msg))
     if all_ok and verdict.statements:

@@ -40,7 +40,8 @@ _PIECES = re.compile(
     r"|\\begin\{(?P<env>[a-z]*\*?)\}.*?\\end\{(?P=env)\}"
     r"|\\\\\[.*?\\\\\]|\\\\\(.*?\\\\\)|\\\[.*?\\\]|\\\(.*?\\\)"
     r"|(?<![$\\])\$.+?(?<![$\\])\$)",
-    re.DOTALL | re.MULTILINE)
+    re.DOTALL | re.MULTILINE,
+)
 
 
 def _text(text: str) -> str:
@@ -61,7 +62,7 @@ def student_markdown(text: str) -> str:
     and code kept, no HTML, link or image of theirs."""
     out, pos = [], 0
     for m in _PIECES.finditer(text):
-        out.append(_text(text[pos:m.start()]))
+        out.append(_text(text[pos : m.start()]))
         if m.group("fence") is not None:
             out.append(f"<pre><code>{_code(m.group('body'))}</code></pre>\n")
         elif m.group("span") is not None:

@@ -49,8 +49,19 @@ def install() -> None:
     if npm is None:
         raise RuntimeError(NEEDS_NPM)
     PREFIX.mkdir(parents=True, exist_ok=True)
-    subprocess.run([npm, "install", "--prefix", str(PREFIX), "--no-audit", "--no-fund",
-                    "--no-save", f"mathjax@{VERSION}"], check=True)
+    subprocess.run(
+        [
+            npm,
+            "install",
+            "--prefix",
+            str(PREFIX),
+            "--no-audit",
+            "--no-fund",
+            "--no-save",
+            f"mathjax@{VERSION}",
+        ],
+        check=True,
+    )
 
 
 def files() -> list[Path]:
@@ -58,8 +69,11 @@ def files() -> list[Path]:
     out = []
     for name in FILES:
         source = ES5 / name
-        out += ([p.relative_to(ES5) for p in sorted(source.rglob("*")) if p.is_file()]
-                if source.is_dir() else [Path(name)])
+        out += (
+            [p.relative_to(ES5) for p in sorted(source.rglob("*")) if p.is_file()]
+            if source.is_dir()
+            else [Path(name)]
+        )
     return out
 
 
@@ -93,5 +107,6 @@ def feedback_exporter(mathjax_url: str | None = None):
     from the CDN), made once per process: a new exporter compiles its templates anew."""
     from nbconvert import HTMLExporter
 
-    return HTMLExporter(template_name="lab", template_file=str(FEEDBACK_TEMPLATE),
-                        mathjax_url=mathjax_url or CDN)
+    return HTMLExporter(
+        template_name="lab", template_file=str(FEEDBACK_TEMPLATE), mathjax_url=mathjax_url or CDN
+    )

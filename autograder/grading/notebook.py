@@ -21,11 +21,17 @@ from .results import CellResult, NotebookResult
 from .source import Assignment
 from .submission import submitted_work
 
-__all__ = ["GradeOptions", "grade_notebook", "hidden_from_kernels", "kernel_library",
-           "start_student_kernel"]
+__all__ = [
+    "GradeOptions",
+    "grade_notebook",
+    "hidden_from_kernels",
+    "kernel_library",
+    "start_student_kernel",
+]
 
 #: Where the kernel-side harness is mounted inside the sandbox.
 KERNEL_MOUNT = Path("/opt/rotations-kernel")
+
 
 @dataclass
 class GradeOptions:
@@ -51,7 +57,6 @@ class GradeOptions:
     mathjax_url: str | None = None
 
 
-
 def kernel_library(where: Path) -> Path:
     """A folder holding only ``autograder/kernel`` (and an empty ``autograder`` package): all
     of the course a kernel may import; and, as its ``sitecustomize``, the kernel's start-up
@@ -61,8 +66,9 @@ def kernel_library(where: Path) -> Path:
     if not (lib / "sitecustomize.py").exists():
         pkg = lib / "autograder"
         here = Path(__file__).resolve().parents[1] / "kernel"
-        shutil.copytree(here, pkg / "kernel", ignore=shutil.ignore_patterns("__pycache__"),
-                        dirs_exist_ok=True)
+        shutil.copytree(
+            here, pkg / "kernel", ignore=shutil.ignore_patterns("__pycache__"), dirs_exist_ok=True
+        )
         (pkg / "__init__.py").write_text('"""The kernel side of the course\'s grading only."""\n')
         shutil.copyfile(here / "startup.py", lib / "sitecustomize.py")
     return lib
@@ -70,11 +76,13 @@ def kernel_library(where: Path) -> Path:
 
 def _payload_outcomes(run_cell, gid: str):
     for payload in reversed(run_cell.payloads if run_cell else []):
-        if isinstance(payload, dict) and payload.get("cell") == gid and isinstance(
-                payload.get("outcomes"), list):
+        if (
+            isinstance(payload, dict)
+            and payload.get("cell") == gid
+            and isinstance(payload.get("outcomes"), list)
+        ):
             return payload["outcomes"]
     return None
-
 
 
 def _kernel_env(lib_inside: Path, hide: list[str] | None = None) -> dict:
@@ -96,9 +104,15 @@ def hidden_from_kernels(*more) -> list[str]:
     return [str(Path(p).resolve()) for p in (REPO_ROOT, *more) if p]
 
 
-
-def start_student_kernel(folder: Path, nb_name: str, student_nb, scratch: Path,
-                         opts: GradeOptions, lib: Path, display_types: list[str] | None = None):
+def start_student_kernel(
+    folder: Path,
+    nb_name: str,
+    student_nb,
+    scratch: Path,
+    opts: GradeOptions,
+    lib: Path,
+    display_types: list[str] | None = None,
+):
     """Fill the student's scratch folder (the support files of the assignment's ``folder`` and
     the notebook) and start its kernel there: (KernelManager, client, flags).
     ``display_types``: see :func:`autograder.grading.sandbox.start_kernel`; by default the
@@ -120,20 +134,41 @@ def start_student_kernel(folder: Path, nb_name: str, student_nb, scratch: Path,
     flags: list[str] = []
     log = scratch.parent / f"{scratch.name}.kernel.log"  # outside scratch: out of its reach
     if opts.sandbox:
-        km, kc = sb.start_kernel(scratch, limits, sandbox=True, log=log,
-                                 env=_kernel_env(KERNEL_MOUNT), extra_ro={lib: KERNEL_MOUNT},
-                                 display_types=display_types)
+        km, kc = sb.start_kernel(
+            scratch,
+            limits,
+            sandbox=True,
+            log=log,
+            env=_kernel_env(KERNEL_MOUNT),
+            extra_ro={lib: KERNEL_MOUNT},
+            display_types=display_types,
+        )
     else:
-        km, kc = sb.start_kernel(scratch, limits, sandbox=False, log=log,
-                                 env=_kernel_env(lib, hidden_from_kernels(*opts.hide)),
-                                 display_types=display_types)
+        km, kc = sb.start_kernel(
+            scratch,
+            limits,
+            sandbox=False,
+            log=log,
+            env=_kernel_env(lib, hidden_from_kernels(*opts.hide)),
+            display_types=display_types,
+        )
         flags.append("unsandboxed")
     return km, kc, flags
 
 
-def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, scratch: Path,
-                   opts: GradeOptions, solution: dict, lib: Path, *, plans: dict | None = None,
-                   kernel=None) -> NotebookResult:
+def grade_notebook(
+    info: Assignment,
+    nb_name: str,
+    student_id: str,
+    student_nb,
+    scratch: Path,
+    opts: GradeOptions,
+    solution: dict,
+    lib: Path,
+    *,
+    plans: dict | None = None,
+    kernel=None,
+) -> NotebookResult:
     """Grade one notebook of one student: its result, with the graded notebook.
 
     ``plans`` (grade id -> plan) replaces planning against ``solution``; ``kernel`` (a future
@@ -154,15 +189,16 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
 
     with ThreadPoolExecutor(1) as pool:  # its thread outlives the kernel (--die-with-parent)
         if kernel is None:  # the kernel starts while the probes are planned
-            kernel = pool.submit(start_student_kernel, info.folder, nb_name, student_nb,
-                                 scratch, opts, lib)
+            kernel = pool.submit(
+                start_student_kernel, info.folder, nb_name, student_nb, scratch, opts, lib
+            )
         try:
             if plans is None:
                 with ctx():
-                    plans = {gid: plan_cell(gid, source, solution)
-                             for gid, _, source in src.tests}
-            asm = assemble(student_nb, src.nb,
-                           {gid: p.harness_source() for gid, p in plans.items()})
+                    plans = {gid: plan_cell(gid, source, solution) for gid, _, source in src.tests}
+            asm = assemble(
+                student_nb, src.nb, {gid: p.harness_source() for gid, p in plans.items()}
+            )
         except BaseException:
             if kernel.exception() is None:
                 from . import sandbox as sb
@@ -182,12 +218,31 @@ def grade_notebook(info: Assignment, nb_name: str, student_id: str, student_nb, 
     status, detail = _run_status(run)
     feedback = feedback_notebook(asm, run, verdicts, src)
     cells = [CellResult(gid, v.points, v.score, v.message) for gid, v in verdicts.items()]
-    set_notes(feedback, score_note(src, {c.grade_id: (c.score, c.points) for c in cells},
-                                   status, detail, closed_form_notes(flags)),
-              flags, sandboxed=opts.sandbox)
-    return NotebookResult(student_id, info.name, nb_name, status, sum(c.score for c in cells),
-                          info.max_score[nb_name], flags, cells, feedback, detail,
-                          time.perf_counter() - start)
+    set_notes(
+        feedback,
+        score_note(
+            src,
+            {c.grade_id: (c.score, c.points) for c in cells},
+            status,
+            detail,
+            closed_form_notes(flags),
+        ),
+        flags,
+        sandboxed=opts.sandbox,
+    )
+    return NotebookResult(
+        student_id,
+        info.name,
+        nb_name,
+        status,
+        sum(c.score for c in cells),
+        info.max_score[nb_name],
+        flags,
+        cells,
+        feedback,
+        detail,
+        time.perf_counter() - start,
+    )
 
 
 def _run_in_kernel(asm, opts: GradeOptions, kernel):
@@ -201,8 +256,14 @@ def _run_in_kernel(asm, opts: GradeOptions, kernel):
     km, kc, flags = kernel.result()
     try:
         code = {i: c.source for i, c in enumerate(asm.nb.cells) if c.cell_type == "code"}
-        run = run_cells(km, kc, code, opts.cell_timeout, opts.notebook_timeout,
-                        output_kb=getattr(limits, "output_kb", 256))
+        run = run_cells(
+            km,
+            kc,
+            code,
+            opts.cell_timeout,
+            opts.notebook_timeout,
+            output_kb=getattr(limits, "output_kb", 256),
+        )
     finally:
         sb.stop_kernel(km)
     return km, run, flags
@@ -224,11 +285,16 @@ def _flags(kernel_flags: list[str], run, asm, km, student_nb, src) -> list[str]:
     flags += sandbox_flags(run, asm, str(km.home))
     flags += [f for f in sb.bounds_hit(km) if f not in flags]  # the sandbox's cgroups, watcher
     answered = {nbgrader_meta(c).get("grade_id"): c.source for c in student_nb.cells}
-    if any(gid in answered and answered[gid].strip() != src.stub_answers.get(gid, "").strip()
-           for gid, _ in src.manual):
+    if any(
+        gid in answered and answered[gid].strip() != src.stub_answers.get(gid, "").strip()
+        for gid, _ in src.manual
+    ):
         flags.append("needs-manual-grade")  # a written answer waits for the instructor
-    student_code = [c.source for c, w in zip(asm.nb.cells, asm.origin, strict=True)
-                    if w == "student" and c.cell_type == "code"]
+    student_code = [
+        c.source
+        for c, w in zip(asm.nb.cells, asm.origin, strict=True)
+        if w == "student" and c.cell_type == "code"
+    ]
     return flags + static_flags(student_code, src.forbidden)
 
 
@@ -238,8 +304,10 @@ def _run_status(run) -> tuple[str, str]:
     status = "timeout" if (run.timed_out or cell_timed_out) and not run.kernel_died else "graded"
     detail = ""
     if run.stuck:
-        detail = ("a cell ran out of time and could not be interrupted (does it catch "
-                  "KeyboardInterrupt?); the cells after it did not run")
+        detail = (
+            "a cell ran out of time and could not be interrupted (does it catch "
+            "KeyboardInterrupt?); the cells after it did not run"
+        )
     elif run.timed_out or cell_timed_out:
         detail = "a cell or the notebook ran out of time; the cells before kept their points"
     elif run.kernel_died:
@@ -253,9 +321,16 @@ SANDBOX_SIGNS = (
     ("sandbox:file-size-limit", ("File too large",)),
     ("sandbox:process-limit", ("Resource temporarily unavailable", "can't start new thread")),
     ("sandbox:read-only", ("Read-only file system",)),
-    ("sandbox:no-network", ("Network is unreachable", "Connection refused",
-                            "Temporary failure in name resolution", "Name or service not known",
-                            "gaierror")),
+    (
+        "sandbox:no-network",
+        (
+            "Network is unreachable",
+            "Connection refused",
+            "Temporary failure in name resolution",
+            "Name or service not known",
+            "gaierror",
+        ),
+    ),
     ("sandbox:permission-denied", ("Permission denied", "Operation not permitted")),
 )
 
@@ -274,10 +349,10 @@ def sandbox_flags(run, asm, scratch: str) -> list[str]:
                 if any(sign in text for sign in signs) and flag not in found:
                     found.append(flag)
             paths = re.findall(r"'(/[^']+)'", text)
-            if ("No such file or directory" in text and any(
-                    not p.startswith(scratch) for p in paths)
-                    and "sandbox:not-visible" not in found):
+            if (
+                "No such file or directory" in text
+                and any(not p.startswith(scratch) for p in paths)
+                and "sandbox:not-visible" not in found
+            ):
                 found.append("sandbox:not-visible")
     return found
-
-

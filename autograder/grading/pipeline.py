@@ -55,8 +55,9 @@ WORK_MARKER = ".autograder-work"
 HARD_GRACE = 60
 
 
-def grade_submissions(course: Path, assignment: str, submissions: Path, out: Path,
-                      opts: GradeOptions) -> tuple[list[NotebookResult], Assignment]:
+def grade_submissions(
+    course: Path, assignment: str, submissions: Path, out: Path, opts: GradeOptions
+) -> tuple[list[NotebookResult], Assignment]:
     """Grade every student of ``submissions``; returns the rows (sorted by student, then
     notebook) and the assignment. Writes nothing outside ``out`` (and the class gradebook);
     reads SUBMISSIONS only.
@@ -102,47 +103,64 @@ def _check_folders(submissions: Path, out: Path, work: Path) -> None:
     """SUBMISSIONS exists and is apart from OUT; OUT's working and feedback folders, if there,
     were made by the autograder (they are replaced)."""
     if not submissions.exists():
-        raise UsageError(f"SUBMISSIONS {submissions} does not exist (expected one folder per "
-                         "student, nbgrader's submitted/ folder or an LMS zip)")
+        raise UsageError(
+            f"SUBMISSIONS {submissions} does not exist (expected one folder per "
+            "student, nbgrader's submitted/ folder or an LMS zip)"
+        )
     if out == submissions or submissions in out.parents:
-        raise UsageError(f"--out {out} is inside SUBMISSIONS {submissions}; choose a folder "
-                         "outside it (SUBMISSIONS is never written to)")
+        raise UsageError(
+            f"--out {out} is inside SUBMISSIONS {submissions}; choose a folder "
+            "outside it (SUBMISSIONS is never written to)"
+        )
     for generated in (work, out / "feedback"):
         if submissions == generated or generated in submissions.parents:
-            raise UsageError(f"SUBMISSIONS {submissions} is inside {generated}, which grading "
-                             "replaces; move it")
+            raise UsageError(
+                f"SUBMISSIONS {submissions} is inside {generated}, which grading replaces; move it"
+            )
     if work.exists() and not (work / WORK_MARKER).exists():
-        raise UsageError(f"{work} exists and was not made by the autograder; choose another "
-                         "--out or remove it")
-    if ((out / "feedback").exists() and not (work / WORK_MARKER).exists()
-            and not (out / "gradebook.db").exists()):
-        raise UsageError(f"{out / 'feedback'} exists and was not made by the autograder; "
-                         "choose another --out or remove it")
+        raise UsageError(
+            f"{work} exists and was not made by the autograder; choose another --out or remove it"
+        )
+    if (
+        (out / "feedback").exists()
+        and not (work / WORK_MARKER).exists()
+        and not (out / "gradebook.db").exists()
+    ):
+        raise UsageError(
+            f"{out / 'feedback'} exists and was not made by the autograder; "
+            "choose another --out or remove it"
+        )
 
 
 def _check_sandbox(opts: GradeOptions) -> None:
     from .sandbox import sandbox_available
 
     if not opts.sandbox:
-        print("warning: --no-sandbox: student code runs with your permissions; every row is "
-              "flagged 'unsandboxed'", file=sys.stderr)
+        print(
+            "warning: --no-sandbox: student code runs with your permissions; every row is "
+            "flagged 'unsandboxed'",
+            file=sys.stderr,
+        )
         return
     problem = sandbox_available()
     if problem:
-        raise UsageError(f"cannot grade: {problem}. For code you "
-                         "trust, --no-sandbox grades without the sandbox")
+        raise UsageError(
+            f"cannot grade: {problem}. For code you trust, --no-sandbox grades without the sandbox"
+        )
 
 
 def _fresh_work_folder(work: Path) -> None:
     if work.exists():
         shutil.rmtree(work)
     work.mkdir(parents=True)
-    (work / WORK_MARKER).write_text("made by python -m autograder grade; replaced by "
-                                    "the next run\n")
+    (work / WORK_MARKER).write_text(
+        "made by python -m autograder grade; replaced by the next run\n"
+    )
 
 
-def _intake(submissions: Path, info: Assignment, opts: GradeOptions, book,
-            work: Path) -> list[Submission]:
+def _intake(
+    submissions: Path, info: Assignment, opts: GradeOptions, book, work: Path
+) -> list[Submission]:
     """Every student of SUBMISSIONS with what to grade (the roster's students recorded in the
     class gradebook first); the intake's warnings printed and kept in the working folder."""
     from .roster import read_roster
@@ -172,9 +190,11 @@ def _feedback_of(out: Path, assignment: str) -> list[Path]:
     root = out / "feedback"
     if not root.is_dir():
         return []
-    return [p / assignment for p in sorted(root.iterdir())
-            if not p.is_symlink() and (p / assignment).is_dir()
-            and not (p / assignment).is_symlink()]
+    return [
+        p / assignment
+        for p in sorted(root.iterdir())
+        if not p.is_symlink() and (p / assignment).is_dir() and not (p / assignment).is_symlink()
+    ]
 
 
 def _safe_name(student: str) -> str:
@@ -184,10 +204,10 @@ def _safe_name(student: str) -> str:
     return student
 
 
-def _write_feedback(out: Path, student: str, nb: str, html: str | None, info,
-                    row: NotebookResult) -> None:
+def _write_feedback(
+    out: Path, student: str, nb: str, html: str | None, info, row: NotebookResult
+) -> None:
     from html import escape
-
 
     dest = out / "feedback" / student / info.name  # nbgrader's layout (generate_feedback's)
     if html:
@@ -197,7 +217,7 @@ def _write_feedback(out: Path, student: str, nb: str, html: str | None, info,
         "missing": f"No notebook {nb}.ipynb was found in your submission.",
         "invalid": f"Your {nb}.ipynb could not be read as a Jupyter notebook: {row.detail}.",
         "timeout": f"Grading {nb}.ipynb took too long and was stopped ({row.detail}). "
-                   "Look for a loop that never ends.",
+        "Look for a loop that never ends.",
         "error": f"{nb}.ipynb could not be graded: {row.detail}.",
     }.get(row.status, row.detail)
     replace_file(
@@ -206,7 +226,8 @@ def _write_feedback(out: Path, student: str, nb: str, html: str | None, info,
         f"{escape(info.name)}: {escape(nb)}</title></head><body>\n"
         f"<h1>{escape(info.name)} / {escape(nb)}</h1>\n<p>Score: {row.score:g} / "
         f"{row.max_score:g} (status: {escape(row.status)})</p>\n<p>{escape(text)}</p>\n"
-        "</body></html>\n")
+        "</body></html>\n",
+    )
 
 
 class _ClassRun:
@@ -246,11 +267,16 @@ class _ClassRun:
             if sub.student_id in self.run.recorded or not sub.to_grade:
                 continue
             n = len(sub.to_grade)
-            tasks.append(dict(work_id=sub.work_id, student_id=sub.student_id,
-                              index=len(tasks), scratch_root=scratch_root,
-                              notebooks={nb: str(p) for nb, p in sorted(sub.to_grade.items())},
-                              hard_limit=n * (opts.notebook_timeout + 2 * opts.cell_timeout)
-                              + HARD_GRACE))
+            tasks.append(
+                dict(
+                    work_id=sub.work_id,
+                    student_id=sub.student_id,
+                    index=len(tasks),
+                    scratch_root=scratch_root,
+                    notebooks={nb: str(p) for nb, p in sorted(sub.to_grade.items())},
+                    hard_limit=n * (opts.notebook_timeout + 2 * opts.cell_timeout) + HARD_GRACE,
+                )
+            )
         return tasks
 
     def _start_progress(self, total: int) -> None:
@@ -258,28 +284,43 @@ class _ClassRun:
             from tqdm import tqdm
 
             tqdm.monitor_interval = 0
-            self.bar = tqdm(total=total, unit="student", desc=f"grading {self.info.name}",
-                            file=sys.stderr, dynamic_ncols=True)
+            self.bar = tqdm(
+                total=total,
+                unit="student",
+                desc=f"grading {self.info.name}",
+                file=sys.stderr,
+                dynamic_ncols=True,
+            )
 
     def _record(self, sub: Submission, results: list[NotebookResult]) -> None:
         """Into the class gradebook, the student's notebooks in one transaction."""
-        self.book.record_student(self.run, results,
-                                 submitted={nb: p for nb, p in sub.to_grade.items()})
+        self.book.record_student(
+            self.run, results, submitted={nb: p for nb, p in sub.to_grade.items()}
+        )
 
     def _graded(self, sub: Submission, nb: str, reply: dict) -> NotebookResult:
         """The result of a notebook a worker graded: the intake's flags, then the grader's;
         the graded notebook's note for the instructor lists them all."""
         import nbformat
 
-        r = reply.get(nb) or not_graded(sub.student_id, self.info, nb, "error", ["not-graded"],
-                                        "no result from the grading process")
+        r = reply.get(nb) or not_graded(
+            sub.student_id,
+            self.info,
+            nb,
+            "error",
+            ["not-graded"],
+            "no result from the grading process",
+        )
         known = sub.flags.get(nb, [])
         r.flags = known + [f for f in r.flags if f not in known]
         if not self.opts.sandbox and "unsandboxed" not in r.flags:
             r.flags.append("unsandboxed")
         if r.executed is not None:
-            r.executed = set_notes(nbformat.from_dict(r.executed), flags=list(r.flags),
-                                   sandboxed="unsandboxed" not in r.flags)
+            r.executed = set_notes(
+                nbformat.from_dict(r.executed),
+                flags=list(r.flags),
+                sandboxed="unsandboxed" not in r.flags,
+            )
         return r
 
     def _on_done(self, task: dict, reply: dict) -> None:
@@ -309,14 +350,26 @@ class _ClassRun:
         for nb in info.notebooks:
             if resumed and (sub.student_id, nb) in earlier:  # graded by the interrupted run
                 e = earlier[(sub.student_id, nb)]
-                row = NotebookResult(sub.student_id, info.name, nb, e["status"],
-                                     float(e["score"]), float(e["max_score"]), list(e["flags"]))
+                row = NotebookResult(
+                    sub.student_id,
+                    info.name,
+                    nb,
+                    e["status"],
+                    float(e["score"]),
+                    float(e["max_score"]),
+                    list(e["flags"]),
+                )
             elif nb in sub.decided:
                 row = sub.decided[nb]
                 _write_feedback(self.out, _safe_name(sub.student_id), nb, None, info, row)
             else:
                 row = self.graded.get((sub.student_id, nb)) or not_graded(
-                    sub.student_id, info, nb, "error", sub.flags.get(nb, []) + ["not-graded"],
-                    "grading was interrupted")
+                    sub.student_id,
+                    info,
+                    nb,
+                    "error",
+                    sub.flags.get(nb, []) + ["not-graded"],
+                    "grading was interrupted",
+                )
             rows.append(row)
         return rows

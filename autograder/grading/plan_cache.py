@@ -49,8 +49,11 @@ def code_fingerprint() -> str:
     root = Path(__file__).resolve().parents[2]
     for package in _PACKAGES:
         for path in sorted((root / package).rglob("*")):
-            if path.is_file() and "__pycache__" not in path.parts and path.suffix not in (
-                    ".pyc", ".so"):
+            if (
+                path.is_file()
+                and "__pycache__" not in path.parts
+                and path.suffix not in (".pyc", ".so")
+            ):
                 digest.update(str(path.relative_to(root)).encode() + b"\0")
                 digest.update(hashlib.sha256(path.read_bytes()).digest())
     return digest.hexdigest()
@@ -93,8 +96,9 @@ def visible_plans(source_path: Path, tests, solution) -> dict:
     path = cache_dir() / f"{_key(source_path, tests)}.json"
     stored = _read(path)
     if isinstance(stored, dict) and set(stored) == {gid for gid, _, _ in tests}:
-        return {gid: CellPlan(gid, list(p["probes"]), list(p["starts"]))
-                for gid, p in stored.items()}
+        return {
+            gid: CellPlan(gid, list(p["probes"]), list(p["starts"])) for gid, p in stored.items()
+        }
     namespace = solution()
     plans = {gid: plan_cell(gid, source, namespace) for gid, _, source in tests}
     data = {gid: {"probes": p.probes, "starts": p.starts} for gid, p in plans.items()}

@@ -55,8 +55,10 @@ class NotebookResult:
 
     def __post_init__(self):
         if self.status not in STATUSES:
-            raise ValueError(f"NotebookResult.status must be one of {', '.join(STATUSES)}, "
-                             f"got {self.status!r} (student {self.student_id!r})")
+            raise ValueError(
+                f"NotebookResult.status must be one of {', '.join(STATUSES)}, "
+                f"got {self.status!r} (student {self.student_id!r})"
+            )
 
     @property
     def tests(self) -> dict[str, tuple[float, float]]:
@@ -69,9 +71,25 @@ class NotebookResult:
         return {c.grade_id: c.message for c in self.cells}
 
 
-def not_graded(student_id: str, info, notebook: str, status: str, flags: list[str],
-               detail: str, seconds: float = 0.0) -> NotebookResult:
+def not_graded(
+    student_id: str,
+    info,
+    notebook: str,
+    status: str,
+    flags: list[str],
+    detail: str,
+    seconds: float = 0.0,
+) -> NotebookResult:
     """The result of a notebook of ``info`` (an Assignment) that was not run or not judged:
     no points, ``status`` and ``detail`` saying why."""
-    return NotebookResult(student_id, info.name, notebook, status, 0.0, info.max_score[notebook],
-                          list(flags), detail=detail, seconds=seconds)
+    return NotebookResult(
+        student_id,
+        info.name,
+        notebook,
+        status,
+        0.0,
+        info.max_score[notebook],
+        list(flags),
+        detail=detail,
+        seconds=seconds,
+    )

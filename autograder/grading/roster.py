@@ -66,9 +66,13 @@ class Student:
 
     def as_gradebook(self) -> dict:
         """The fields nbgrader's Student record has."""
-        return {"id": self.student_id, "first_name": self.first_name,
-                "last_name": self.last_name, "email": self.email,
-                "lms_user_id": self.lms_user_id}
+        return {
+            "id": self.student_id,
+            "first_name": self.first_name,
+            "last_name": self.last_name,
+            "email": self.email,
+            "lms_user_id": self.lms_user_id,
+        }
 
 
 def _key(header: str) -> str:
@@ -93,8 +97,10 @@ def read_roster(path: Path) -> list[Student]:
         raise RosterError(f"cannot read the roster {path}: {exc}") from None
     rows = list(csv.reader(text.splitlines()))
     if not rows:
-        raise RosterError(f"the roster {path} is empty: expected a header row with a "
-                          "student_id column, then one row per student")
+        raise RosterError(
+            f"the roster {path} is empty: expected a header row with a "
+            "student_id column, then one row per student"
+        )
     header = [_key(h) for h in rows[0]]
     canvas = "sis_login_id" in header and "student" in header and "id" in header
     moodle = "id_number" in header and "first_name" in header
@@ -110,9 +116,11 @@ def read_roster(path: Path) -> list[Student]:
     elif moodle:
         columns["student_id"] = header.index("id_number")
     if "student_id" not in columns:
-        raise RosterError(f"the roster {path} has no student_id column (its header: "
-                          f"{', '.join(rows[0])}); expected e.g. 'student_id,first_name,"
-                          "last_name,email,lms_user_id'")
+        raise RosterError(
+            f"the roster {path} has no student_id column (its header: "
+            f"{', '.join(rows[0])}); expected e.g. 'student_id,first_name,"
+            "last_name,email,lms_user_id'"
+        )
     students, seen = [], set()
     for number, row in enumerate(rows[1:], start=2):
         if not any(cell.strip() for cell in row):
@@ -130,16 +138,28 @@ def read_roster(path: Path) -> list[Student]:
         if not sid:
             raise RosterError(f"{path}, row {number}: no student_id")
         if not SAFE_ID.match(sid):
-            raise RosterError(f"{path}, row {number}: student_id {sid!r} must be letters, digits "
-                              "and . _ @ - (it becomes a folder name)")
+            raise RosterError(
+                f"{path}, row {number}: student_id {sid!r} must be letters, digits "
+                "and . _ @ - (it becomes a folder name)"
+            )
         if sid in seen:
             raise RosterError(f"{path}, row {number}: student_id {sid!r} appears twice")
         seen.add(sid)
         first, last = get("first_name"), get("last_name")
         if not (first or last) and get("name"):
             first, last = _split_name(get("name"))
-        students.append(Student(sid, first, last, get("email"), get("lms_user_id"),
-                                get("sis_user_id"), get("sis_login_id"), get("section")))
+        students.append(
+            Student(
+                sid,
+                first,
+                last,
+                get("email"),
+                get("lms_user_id"),
+                get("sis_user_id"),
+                get("sis_login_id"),
+                get("section"),
+            )
+        )
     return students
 
 

@@ -36,9 +36,10 @@ def out_lock(out: Path):
         except BlockingIOError:
             holder = os.pread(fd, 200, 0).decode("utf-8", "replace").split()
             pid = holder[0] if holder else "?"
-            raise UsageError(f"{out} is being graded by another run (pid {pid}, lock file "
-                             f"{path}); wait for it to finish, or grade into another --out"
-                             ) from None
+            raise UsageError(
+                f"{out} is being graded by another run (pid {pid}, lock file "
+                f"{path}); wait for it to finish, or grade into another --out"
+            ) from None
         os.ftruncate(fd, 0)
         os.pwrite(fd, f"{os.getpid()} {time.strftime('%Y-%m-%dT%H:%M:%S')}\n".encode(), 0)
         yield path
@@ -52,6 +53,7 @@ def terminate_as_interrupt():
     sandboxes are stopped and the students' scratch is removed by the ``finally`` clauses on
     the way out; what was recorded stays recorded."""
     if _in_main_thread():
+
         def handler(signum, frame):
             raise KeyboardInterrupt(f"signal {signum}")
 

@@ -93,9 +93,23 @@ from .sandbox_bwrap import (
 from .sandbox_launcher import KERNEL_TASKS, LAUNCHER, Limits, SandboxUnavailable, kernel_env
 from .sandbox_procs import descendants, kill_and_wait, namespace_init
 
-__all__ = ["CONNECTION_FILE", "HOME", "INSTALL_HINT", "KERNEL_TASKS", "SANDBOX_UID_BASE",
-           "UNCONTAINED_PROCESSES", "VENV", "Limits", "SandboxUnavailable", "bounds_hit",
-           "cgroup_support", "kernel_env", "sandbox_available", "start_kernel", "stop_kernel"]
+__all__ = [
+    "CONNECTION_FILE",
+    "HOME",
+    "INSTALL_HINT",
+    "KERNEL_TASKS",
+    "SANDBOX_UID_BASE",
+    "UNCONTAINED_PROCESSES",
+    "VENV",
+    "Limits",
+    "SandboxUnavailable",
+    "bounds_hit",
+    "cgroup_support",
+    "kernel_env",
+    "sandbox_available",
+    "start_kernel",
+    "stop_kernel",
+]
 
 _SUN_PATH_MAX = 107  # longest path of a Unix socket (sockaddr_un.sun_path, 108 with the NUL)
 #: IPython draws LaTeX as PNG (sympy's outputs, after ``init_printing``) only with a LaTeX
@@ -108,13 +122,25 @@ class SandboxedKernelManager(KernelManager):
     """A ``KernelManager`` whose kernel command is the sandbox (or plain launcher) built by
     :func:`start_kernel`; the connection file is handed to the sandbox's uid when needed."""
 
-    def __init__(self, *, launch_prefix: list[str], launcher_cfg: dict,
-                 owner: tuple[int, int] | None, sandboxed: bool, limits: Limits,
-                 python: str, kernel_args: list[str], **kwargs):
+    def __init__(
+        self,
+        *,
+        launch_prefix: list[str],
+        launcher_cfg: dict,
+        owner: tuple[int, int] | None,
+        sandboxed: bool,
+        limits: Limits,
+        python: str,
+        kernel_args: list[str],
+        **kwargs,
+    ):
         super().__init__(**kwargs)
         # the command is ours (format_kernel_cmd): no kernel spec is looked up on disk
-        self._kernel_spec = KernelSpec(argv=[python, "-m", "ipykernel_launcher"],
-                                       display_name="Python 3 (ipykernel)", language="python")
+        self._kernel_spec = KernelSpec(
+            argv=[python, "-m", "ipykernel_launcher"],
+            display_name="Python 3 (ipykernel)",
+            language="python",
+        )
         self._kernel_args = kernel_args
         self._launch_prefix = launch_prefix
         self._launcher_cfg = launcher_cfg
@@ -133,10 +159,16 @@ class SandboxedKernelManager(KernelManager):
         cfg = dict(self._launcher_cfg)
         # parent_handle=1: "my parent is an init", so no parent poller (in a PID namespace it
         # would see parent pid 1 and quit) and no "Ctrl-C will not work" banner
-        cfg["argv"] = [self._python, "-m", "ipykernel_launcher", "-f", self.connection_file,
-                       "--IPKernelApp.parent_handle=1", *self._kernel_args]
-        return self._launch_prefix + [self._python, "-I", "-S", "-c", LAUNCHER,
-                                      json.dumps(cfg)]
+        cfg["argv"] = [
+            self._python,
+            "-m",
+            "ipykernel_launcher",
+            "-f",
+            self.connection_file,
+            "--IPKernelApp.parent_handle=1",
+            *self._kernel_args,
+        ]
+        return self._launch_prefix + [self._python, "-I", "-S", "-c", LAUNCHER, json.dumps(cfg)]
 
     def write_connection_file(self, **kwargs) -> None:
         super().write_connection_file(**kwargs)
@@ -164,10 +196,17 @@ def _runtime_folder() -> Path:
     return Path(tempfile.mkdtemp(prefix="rotations-kernel-", dir=base))
 
 
-def start_kernel(scratch: Path, limits: Limits, sandbox: bool = True, env: dict | None = None,
-                 extra_ro: dict[Path, Path] | None = None, *, startup_timeout: float = 60.0,
-                 log: Path | None = None, display_types: list[str] | None = None
-                 ) -> tuple[KernelManager, BlockingKernelClient]:
+def start_kernel(
+    scratch: Path,
+    limits: Limits,
+    sandbox: bool = True,
+    env: dict | None = None,
+    extra_ro: dict[Path, Path] | None = None,
+    *,
+    startup_timeout: float = 60.0,
+    log: Path | None = None,
+    display_types: list[str] | None = None,
+) -> tuple[KernelManager, BlockingKernelClient]:
     """Start an ipykernel for the student whose files are in ``scratch``; returns a started
     jupyter_client KernelManager and a started, ready blocking client.
 
@@ -199,15 +238,23 @@ def start_kernel(scratch: Path, limits: Limits, sandbox: bool = True, env: dict 
     fds: list[tuple[int, str]] = []
     try:
         if len(os.fsencode(str(runtime / IPC_PREFIX))) + 2 > _SUN_PATH_MAX:
-            raise ValueError(f"the kernel's sockets in {runtime} would have too long a path "
-                             f"(at most {_SUN_PATH_MAX} bytes): set a shorter TMPDIR")
+            raise ValueError(
+                f"the kernel's sockets in {runtime} would have too long a path "
+                f"(at most {_SUN_PATH_MAX} bytes): set a shorter TMPDIR"
+            )
         if sandbox:
             pairs = regular_files(scratch, HOME, top_only=True)
             for host, inside in (extra_ro or {}).items():
                 pairs += regular_files(Path(host).resolve(strict=True), str(inside), False)
             fds = open_files(pairs)
-            argv = bwrap_argv(find_bwrap(), limits, as_root, runtime, fds,
-                              [str(inside) for inside in (extra_ro or {}).values()])
+            argv = bwrap_argv(
+                find_bwrap(),
+                limits,
+                as_root,
+                runtime,
+                fds,
+                [str(inside) for inside in (extra_ro or {}).values()],
+            )
             # bwrap reads its options from a file: its command line, which the kernel can read
             # (/proc/1/cmdline), then names no host folder
             fds.append((_args_file(argv[1:]), ""))
@@ -226,16 +273,27 @@ def start_kernel(scratch: Path, limits: Limits, sandbox: bool = True, env: dict 
         budget.close()
         shutil.rmtree(runtime, ignore_errors=True)
         raise
-    cfg = {"drop_to": list(owner) if owner else None, "home": home,
-           "limits": {**asdict(limits), "processes": budget.processes},
-           "kernel_tasks": KERNEL_TASKS,
-           "env": kernel_env(home, env, tmp or "/tmp", python), "cwd": home}
-    km = SandboxedKernelManager(launch_prefix=prefix, launcher_cfg=cfg, owner=owner,
-                                sandboxed=sandbox, limits=limits, python=python,
-                                kernel_args=[f"--DisplayFormatter.active_types={t}"
-                                             for t in display_types or ()] + [LATEX_PNG],
-                                transport="ipc", ip=str(runtime / IPC_PREFIX),
-                                connection_file=str(runtime / CONNECTION_FILE))
+    cfg = {
+        "drop_to": list(owner) if owner else None,
+        "home": home,
+        "limits": {**asdict(limits), "processes": budget.processes},
+        "kernel_tasks": KERNEL_TASKS,
+        "env": kernel_env(home, env, tmp or "/tmp", python),
+        "cwd": home,
+    }
+    km = SandboxedKernelManager(
+        launch_prefix=prefix,
+        launcher_cfg=cfg,
+        owner=owner,
+        sandboxed=sandbox,
+        limits=limits,
+        python=python,
+        kernel_args=[f"--DisplayFormatter.active_types={t}" for t in display_types or ()]
+        + [LATEX_PNG],
+        transport="ipc",
+        ip=str(runtime / IPC_PREFIX),
+        connection_file=str(runtime / CONNECTION_FILE),
+    )
     km._private_tmp = tmp
     km._runtime = str(runtime)
     km.budget = budget
@@ -244,9 +302,12 @@ def start_kernel(scratch: Path, limits: Limits, sandbox: bool = True, env: dict 
     km._log = (runtime / "kernel.log", Path(log)) if log is not None else None
     out = open(runtime / "kernel.log", "ab") if log is not None else None
     try:
-        km.start_kernel(env={"PATH": "/usr/bin:/bin"}, cwd="/" if sandbox else str(scratch),
-                        pass_fds=[fd for fd, _ in fds],
-                        **({"stdout": out, "stderr": subprocess.STDOUT} if out else {}))
+        km.start_kernel(
+            env={"PATH": "/usr/bin:/bin"},
+            cwd="/" if sandbox else str(scratch),
+            pass_fds=[fd for fd, _ in fds],
+            **({"stdout": out, "stderr": subprocess.STDOUT} if out else {}),
+        )
         budget.watch(km.provisioner.pid)
     except BaseException:
         stop_kernel(km)
@@ -264,8 +325,9 @@ def start_kernel(scratch: Path, limits: Limits, sandbox: bool = True, env: dict 
     except (RuntimeError, TimeoutError) as exc:
         stop_kernel(km)
         where = f" (see {log})" if log else ""
-        raise RuntimeError(f"the {'sandboxed ' if sandbox else ''}kernel did not start{where}: "
-                           f"{exc}") from exc
+        raise RuntimeError(
+            f"the {'sandboxed ' if sandbox else ''}kernel did not start{where}: {exc}"
+        ) from exc
     if owner is not None:  # the sockets are made: the kernel may write nothing more there
         os.chown(runtime, 0, 0)
         os.chmod(runtime, 0o755)

@@ -41,8 +41,14 @@ from pathlib import Path
 from .sandbox_launcher import KERNEL_TASKS, Limits, SandboxUnavailable
 from .sandbox_procs import descendants, kill_and_wait
 
-__all__ = ["SANDBOX_UID_BASE", "UNCONTAINED_PROCESSES", "WATCH_INTERVAL", "Budget", "bounds_hit",
-           "cgroup_support"]
+__all__ = [
+    "SANDBOX_UID_BASE",
+    "UNCONTAINED_PROCESSES",
+    "WATCH_INTERVAL",
+    "Budget",
+    "bounds_hit",
+    "cgroup_support",
+]
 
 #: The uids a sandbox runs as when the grader is root: one per live sandbox, claimed with a lock
 #: file (``_claim_uid``), so that ``RLIMIT_NPROC`` (which counts the tasks of a uid) counts that
@@ -68,8 +74,9 @@ def _lock_dir() -> Path:
             continue
         if stat.S_ISDIR(info.st_mode) and info.st_uid == 0 and not info.st_mode & 0o077:
             return folder
-    raise SandboxUnavailable("no private folder for the sandboxes' uid locks in /run or "
-                             f"{tempfile.gettempdir()}")
+    raise SandboxUnavailable(
+        f"no private folder for the sandboxes' uid locks in /run or {tempfile.gettempdir()}"
+    )
 
 
 def _uid_has_processes(uid: int) -> bool:
@@ -89,8 +96,9 @@ def _claim_uid() -> tuple[int, int]:
     end of the grader)."""
     folder = _lock_dir()
     for uid in range(SANDBOX_UID_BASE, SANDBOX_UID_BASE + SANDBOX_UID_COUNT):
-        fd = os.open(folder / f"{uid}.lock", os.O_RDWR | os.O_CREAT | os.O_CLOEXEC
-                     | os.O_NOFOLLOW, 0o600)
+        fd = os.open(
+            folder / f"{uid}.lock", os.O_RDWR | os.O_CREAT | os.O_CLOEXEC | os.O_NOFOLLOW, 0o600
+        )
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
@@ -117,7 +125,7 @@ def _own_cgroups() -> dict[str, Path]:
     def folder(root: str, point: str, path: str) -> Path | None:
         if path != root and not path.startswith(root.rstrip("/") + "/"):
             return None  # our cgroup is outside what this mount shows
-        return Path(point) / path[len(root):].lstrip("/")
+        return Path(point) / path[len(root) :].lstrip("/")
 
     for fields in mounts:
         sep = fields.index("-")
@@ -156,8 +164,11 @@ def cgroup_support() -> dict[str, Path]:
         except OSError:
             continue
         try:
-            limit = "memory.limit_in_bytes" if (probe / "memory.limit_in_bytes").exists() \
+            limit = (
+                "memory.limit_in_bytes"
+                if (probe / "memory.limit_in_bytes").exists()
                 else ("memory.max" if name == "memory" else "pids.max")
+            )
             if (probe / limit).exists():
                 usable[name] = parent
         finally:
@@ -226,8 +237,10 @@ class Budget:
         procs = [str(folder / "cgroup.procs") for folder in self.cgroups.values()]
         if not procs:
             return []
-        script = ('n=$1; shift; while [ "$n" -gt 0 ]; do echo $$ > "$1" || exit 125; '
-                  'shift; n=$((n-1)); done; exec "$@"')
+        script = (
+            'n=$1; shift; while [ "$n" -gt 0 ]; do echo $$ > "$1" || exit 125; '
+            'shift; n=$((n-1)); done; exec "$@"'
+        )
         return ["/bin/sh", "-c", script, "sh", str(len(procs)), *procs]
 
     def watch(self, root_pid: int) -> None:
@@ -248,18 +261,23 @@ class Budget:
                     kill_and_wait(procs)
                     return
 
-        self._watcher = threading.Thread(target=run, name="sandbox-memory-watcher",
-                                         daemon=True)
+        self._watcher = threading.Thread(target=run, name="sandbox-memory-watcher", daemon=True)
         self._watcher.start()
 
     def _events(self) -> None:
         for controller, folder in self.cgroups.items():
-            names = (("memory.events", "oom_kill"), ("memory.oom_control", "oom_kill")) \
-                if controller == "memory" else (("pids.events", "max"),)
+            names = (
+                (("memory.events", "oom_kill"), ("memory.oom_control", "oom_kill"))
+                if controller == "memory"
+                else (("pids.events", "max"),)
+            )
             for file, key in names:
                 try:
-                    fields = dict(line.split() for line in (folder / file).read_text()
-                                  .splitlines() if len(line.split()) == 2)
+                    fields = dict(
+                        line.split()
+                        for line in (folder / file).read_text().splitlines()
+                        if len(line.split()) == 2
+                    )
                 except (OSError, ValueError):
                     continue
                 if int(fields.get(key, 0)) > 0:

@@ -23,8 +23,19 @@ from pathlib import Path
 
 from .sandbox_launcher import KERNEL_TASKS, LAUNCHER, Limits, kernel_env
 
-__all__ = ["CONNECTION_FILE", "HOME", "INSTALL_HINT", "IPC_PREFIX", "VENV", "bwrap_argv",
-           "find_bwrap", "inside_python", "open_files", "regular_files", "sandbox_available"]
+__all__ = [
+    "CONNECTION_FILE",
+    "HOME",
+    "INSTALL_HINT",
+    "IPC_PREFIX",
+    "VENV",
+    "bwrap_argv",
+    "find_bwrap",
+    "inside_python",
+    "open_files",
+    "regular_files",
+    "sandbox_available",
+]
 
 #: The uid of the probe that tells whether a sandbox can be made (``nobody`` on Debian); the
 #: kernels run as uids of their own (``SANDBOX_UID_BASE``).
@@ -40,9 +51,10 @@ HOME = "/home/student"
 #: Where a virtual environment of the grader's Python is bound in the sandbox.
 VENV = "/opt/venv"
 
-INSTALL_HINT = ("install it with `apt-get install bubblewrap` (Debian, Ubuntu; `dnf install "
-                "bubblewrap` on Fedora)")
-
+INSTALL_HINT = (
+    "install it with `apt-get install bubblewrap` (Debian, Ubuntu; `dnf install "
+    "bubblewrap` on Fedora)"
+)
 
 
 def find_bwrap() -> str | None:
@@ -85,8 +97,14 @@ def _python_roots() -> list[tuple[str, str]]:
     return roots
 
 
-def bwrap_argv(bwrap: str, limits: Limits, as_root: bool, runtime: Path,
-                files: list[tuple[int, str]], ro_folders: list[str]) -> list[str]:
+def bwrap_argv(
+    bwrap: str,
+    limits: Limits,
+    as_root: bool,
+    runtime: Path,
+    files: list[tuple[int, str]],
+    ro_folders: list[str],
+) -> list[str]:
     """bwrap's command line: a root of read-only binds, the student's tmpfs home, the
     read-only tmpfs folders ``ro_folders``, ``files`` (fd, path inside) copied in, and the
     kernel's runtime folder bound read-write at its own path."""
@@ -95,9 +113,21 @@ def bwrap_argv(bwrap: str, limits: Limits, as_root: bool, runtime: Path,
         # no user namespace (its uid 0 would be the real root, exempt from RLIMIT_NPROC): the
         # launcher keeps only the capabilities to hand the home to the sandbox's uid and to
         # drop to it, then makes its own
-        argv += ["--unshare-ipc", "--unshare-pid", "--unshare-net", "--unshare-uts",
-                 "--unshare-cgroup-try", "--cap-drop", "ALL", "--cap-add", "CAP_CHOWN",
-                 "--cap-add", "CAP_SETUID", "--cap-add", "CAP_SETGID"]
+        argv += [
+            "--unshare-ipc",
+            "--unshare-pid",
+            "--unshare-net",
+            "--unshare-uts",
+            "--unshare-cgroup-try",
+            "--cap-drop",
+            "ALL",
+            "--cap-add",
+            "CAP_CHOWN",
+            "--cap-add",
+            "CAP_SETUID",
+            "--cap-add",
+            "CAP_SETGID",
+        ]
     else:
         argv += ["--unshare-all", "--unshare-user", "--disable-userns"]
     for top in ("/bin", "/sbin", "/lib", "/lib32", "/lib64", "/libx32"):
@@ -105,11 +135,36 @@ def bwrap_argv(bwrap: str, limits: Limits, as_root: bool, runtime: Path,
             argv += ["--symlink", os.readlink(top), top]
         elif os.path.isdir(top):
             argv += ["--ro-bind", top, top]
-    argv += ["--ro-bind", "/usr", "/usr", "--ro-bind", "/etc", "/etc",
-             "--proc", "/proc", "--dev", "/dev", "--remount-ro", "/dev",
-             "--perms", "1777", "--size", str(limits.tmp_mb << 20), "--tmpfs", "/dev/shm",
-             "--perms", "1777", "--size", str(limits.tmp_mb << 20), "--tmpfs", "/tmp",
-             "--size", str(limits.scratch_mb << 20), "--tmpfs", HOME]
+    argv += [
+        "--ro-bind",
+        "/usr",
+        "/usr",
+        "--ro-bind",
+        "/etc",
+        "/etc",
+        "--proc",
+        "/proc",
+        "--dev",
+        "/dev",
+        "--remount-ro",
+        "/dev",
+        "--perms",
+        "1777",
+        "--size",
+        str(limits.tmp_mb << 20),
+        "--tmpfs",
+        "/dev/shm",
+        "--perms",
+        "1777",
+        "--size",
+        str(limits.tmp_mb << 20),
+        "--tmpfs",
+        "/tmp",
+        "--size",
+        str(limits.scratch_mb << 20),
+        "--tmpfs",
+        HOME,
+    ]
     binds = [("--ro-bind", host, inside) for host, inside in _python_roots()]
     binds += [("--tmpfs", None, folder) for folder in ro_folders]
     binds.append(("--bind", str(runtime), str(runtime)))
@@ -162,7 +217,6 @@ def open_files(pairs: list[tuple[Path, str]]) -> list[tuple[int, str]]:
     return fds
 
 
-
 @lru_cache(maxsize=1)
 def sandbox_available() -> str | None:
     """None when the sandbox can be used here, else a message saying what is missing and how
@@ -171,32 +225,54 @@ def sandbox_available() -> str | None:
         return f"the sandbox needs Linux with bubblewrap; this is {sys.platform}"
     bwrap = find_bwrap()
     if bwrap is None:
-        return ("bubblewrap (bwrap) is not installed, so student kernels cannot be sandboxed: "
-                + INSTALL_HINT)
+        return (
+            "bubblewrap (bwrap) is not installed, so student kernels cannot be sandboxed: "
+            + INSTALL_HINT
+        )
     as_root = os.geteuid() == 0
     with tempfile.TemporaryDirectory(prefix="sandbox-probe-") as tmp:
         runtime = Path(tmp).resolve()
         if as_root:
             os.chown(runtime, PROBE_UID, PROBE_UID)
-        cfg = {"drop_to": [PROBE_UID, PROBE_UID] if as_root else None, "home": HOME,
-               "limits": asdict(Limits()), "kernel_tasks": KERNEL_TASKS,
-               "env": kernel_env(HOME, python=inside_python()), "cwd": str(runtime),
-               "argv": [inside_python(), "-I", "-S", "-c",
-                        "import os; open('probe', 'w').write(str(os.getuid()))"]}
+        cfg = {
+            "drop_to": [PROBE_UID, PROBE_UID] if as_root else None,
+            "home": HOME,
+            "limits": asdict(Limits()),
+            "kernel_tasks": KERNEL_TASKS,
+            "env": kernel_env(HOME, python=inside_python()),
+            "cwd": str(runtime),
+            "argv": [
+                inside_python(),
+                "-I",
+                "-S",
+                "-c",
+                "import os; open('probe', 'w').write(str(os.getuid()))",
+            ],
+        }
         argv = bwrap_argv(bwrap, Limits(), as_root, runtime, [], []) + [
-            inside_python(), "-I", "-S", "-c", LAUNCHER, json.dumps(cfg)]
+            inside_python(),
+            "-I",
+            "-S",
+            "-c",
+            LAUNCHER,
+            json.dumps(cfg),
+        ]
         try:
-            proc = subprocess.run(argv, capture_output=True, text=True, timeout=60,
-                                  env={"PATH": "/usr/bin:/bin"})
+            proc = subprocess.run(
+                argv, capture_output=True, text=True, timeout=60, env={"PATH": "/usr/bin:/bin"}
+            )
         except (OSError, subprocess.TimeoutExpired) as exc:
             return f"bubblewrap ({bwrap}) could not be run: {exc}; reinstall it: {INSTALL_HINT}"
         if proc.returncode != 0 or not (runtime / "probe").exists():
-            version = subprocess.run([bwrap, "--version"], capture_output=True,
-                                     text=True).stdout.strip()
-            return (f"bubblewrap is installed ({version or bwrap}) but cannot make a sandbox "
-                    f"here: {proc.stderr.strip()[-800:] or f'exit status {proc.returncode}'}. "
-                    "It needs version 0.8 or later and user namespaces (in a container: "
-                    "allow them; on Ubuntu 24.04: sysctl "
-                    "kernel.apparmor_restrict_unprivileged_userns=0 or an AppArmor profile "
-                    "for bwrap)")
+            version = subprocess.run(
+                [bwrap, "--version"], capture_output=True, text=True
+            ).stdout.strip()
+            return (
+                f"bubblewrap is installed ({version or bwrap}) but cannot make a sandbox "
+                f"here: {proc.stderr.strip()[-800:] or f'exit status {proc.returncode}'}. "
+                "It needs version 0.8 or later and user namespaces (in a container: "
+                "allow them; on Ubuntu 24.04: sysctl "
+                "kernel.apparmor_restrict_unprivileged_userns=0 or an AppArmor profile "
+                "for bwrap)"
+            )
     return None

@@ -119,8 +119,9 @@ os.execve(cfg["argv"][0], cfg["argv"], cfg["env"])
 """
 
 
-def kernel_env(scratch: Path | str, env: dict | None = None, tmp: str = "/tmp",
-               python: str | None = None) -> dict[str, str]:
+def kernel_env(
+    scratch: Path | str, env: dict | None = None, tmp: str = "/tmp", python: str | None = None
+) -> dict[str, str]:
     """The kernel's whole environment, built from nothing: what a kernel needs, then ``env``.
 
     Nothing comes from the grader's own environment.  Caches and configuration of IPython,

@@ -10,8 +10,14 @@ import os
 import signal
 import time
 
-__all__ = ["children_map", "descendants", "kill_and_wait", "namespace_init", "proc_state",
-           "start_time"]
+__all__ = [
+    "children_map",
+    "descendants",
+    "kill_and_wait",
+    "namespace_init",
+    "proc_state",
+    "start_time",
+]
 
 
 def start_time(pid: int) -> str | None:

@@ -62,14 +62,12 @@ def _private_folder(folder: Path) -> bool:
     """``folder`` exists as a real folder of ours that nobody else may write to."""
     folder.mkdir(mode=0o755, parents=True, exist_ok=True)
     info = os.lstat(folder)
-    return (stat.S_ISDIR(info.st_mode) and info.st_uid == os.geteuid()
-            and not info.st_mode & 0o022)
+    return stat.S_ISDIR(info.st_mode) and info.st_uid == os.geteuid() and not info.st_mode & 0o022
 
 
 def _key(venv: str) -> str:
     digest = hashlib.sha256(f"{_FORMAT}|{venv}".encode())
-    site = Path(venv, "lib", f"python{sys.version_info[0]}.{sys.version_info[1]}",
-                "site-packages")
+    site = Path(venv, "lib", f"python{sys.version_info[0]}.{sys.version_info[1]}", "site-packages")
     for path in (Path(venv), Path(venv, "bin"), site, Path(venv, "pyvenv.cfg")):
         try:
             digest.update(str(os.stat(path).st_mtime_ns).encode() + b"|")
@@ -81,8 +79,11 @@ def _key(venv: str) -> str:
 def _names(venv: str) -> list[bytes]:
     """The host paths a rewritten file must not name: the venv's and the checkout's."""
     checkout = Path(__file__).resolve().parents[2]
-    return sorted({os.fsencode(p) for p in (venv, os.path.abspath(sys.prefix), str(checkout))},
-                  key=len, reverse=True)
+    return sorted(
+        {os.fsencode(p) for p in (venv, os.path.abspath(sys.prefix), str(checkout))},
+        key=len,
+        reverse=True,
+    )
 
 
 def _neutral(data: bytes, names: list[bytes], inside: bytes) -> bytes:
@@ -95,8 +96,9 @@ def _may_name_paths(folder: str, name: str) -> bool:
     """Whether a venv's file is one of those that pip and venv write with absolute paths:
     the venv's own top files, its scripts, ``.pth`` and ``.egg-link`` files and the records
     of where a package was installed from."""
-    return (folder in (".", "bin") or name.endswith((".pth", ".egg-link"))
-            or name == "direct_url.json")
+    return (
+        folder in (".", "bin") or name.endswith((".pth", ".egg-link")) or name == "direct_url.json"
+    )
 
 
 def _build(venv: str, dest: Path, inside: str) -> None:
@@ -128,8 +130,11 @@ def _build(venv: str, dest: Path, inside: str) -> None:
                     data = f.read()
                 if any(n in data for n in names):
                     if name == "pyvenv.cfg":  # its command line names the venv's folder
-                        data = b"".join(line for line in data.splitlines(keepends=True)
-                                        if not line.startswith(b"command"))
+                        data = b"".join(
+                            line
+                            for line in data.splitlines(keepends=True)
+                            if not line.startswith(b"command")
+                        )
                     out.write_bytes(_neutral(data, names, inside_b))
                     os.chmod(out, stat.S_IMODE(info.st_mode))
                     continue
@@ -142,8 +147,7 @@ def _hold(tree: Path) -> bool:
     if str(tree) in _held:
         return True
     try:
-        fd = os.open(tree / _IN_USE, os.O_RDONLY | os.O_CREAT | os.O_CLOEXEC | os.O_NOFOLLOW,
-                     0o644)
+        fd = os.open(tree / _IN_USE, os.O_RDONLY | os.O_CREAT | os.O_CLOEXEC | os.O_NOFOLLOW, 0o644)
     except FileNotFoundError:  # removed meanwhile
         return False
     fcntl.flock(fd, fcntl.LOCK_SH)
@@ -180,14 +184,20 @@ def remove_stale_trees(base: Path, keep: Path | None = None) -> list[Path]:
     except OSError:
         return removed
     for tree in entries:
-        if tree == keep or not (tree.name.startswith(("venv-", ".build-"))) or (
-                str(tree) in _held) or tree.is_symlink() or not tree.is_dir():
+        if (
+            tree == keep
+            or not (tree.name.startswith(("venv-", ".build-")))
+            or (str(tree) in _held)
+            or tree.is_symlink()
+            or not tree.is_dir()
+        ):
             continue
         if not _stale(tree):
             continue
         try:
-            fd = os.open(tree / _IN_USE, os.O_RDONLY | os.O_CREAT | os.O_CLOEXEC | os.O_NOFOLLOW,
-                         0o644)
+            fd = os.open(
+                tree / _IN_USE, os.O_RDONLY | os.O_CREAT | os.O_CLOEXEC | os.O_NOFOLLOW, 0o644
+            )
         except OSError:
             continue
         try:

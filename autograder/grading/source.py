@@ -15,13 +15,22 @@ from pathlib import Path
 from ..course import RELEASE_DIR, UsageError, require_assignment, source_notebooks
 from .cells import cell_role, nbgrader_meta
 
-__all__ = ["Assignment", "SourceNotebook", "load_assignment", "load_source_notebook",
-           "solutions_for", "split_hidden", "student_names", "visible"]
+__all__ = [
+    "Assignment",
+    "SourceNotebook",
+    "load_assignment",
+    "load_source_notebook",
+    "solutions_for",
+    "split_hidden",
+    "student_names",
+    "visible",
+]
 
 HIDDEN_BEGIN = "### BEGIN HIDDEN TESTS"
 HIDDEN_END = "### END HIDDEN TESTS"
-_HIDDEN_BLOCK = re.compile(rf"^[ \t]*{HIDDEN_BEGIN}[ \t]*$(.*?)^[ \t]*{HIDDEN_END}[ \t]*$",
-                           re.MULTILINE | re.DOTALL)
+_HIDDEN_BLOCK = re.compile(
+    rf"^[ \t]*{HIDDEN_BEGIN}[ \t]*$(.*?)^[ \t]*{HIDDEN_END}[ \t]*$", re.MULTILINE | re.DOTALL
+)
 #: Builtin names that a test cell may use although they are not defined in it.
 _BASE_NAMES = {"np", "numpy", "sp", "sympy", "math"}
 
@@ -30,7 +39,7 @@ def split_hidden(source: str) -> list[tuple[str, bool]]:
     """``source`` as (code, hidden) parts in order, split at the hidden-test markers."""
     parts, pos = [], 0
     for m in _HIDDEN_BLOCK.finditer(source):
-        parts.append((source[pos:m.start()], False))
+        parts.append((source[pos : m.start()], False))
         parts.append((m.group(1), True))
         pos = m.end()
     parts.append((source[pos:], False))
@@ -55,8 +64,12 @@ def student_names(source: str) -> list[str]:
                 stored.add(node.arg)
     out = []
     for name in loaded:
-        if (name not in stored and name not in _BASE_NAMES and not hasattr(builtins, name)
-                and name not in out):
+        if (
+            name not in stored
+            and name not in _BASE_NAMES
+            and not hasattr(builtins, name)
+            and name not in out
+        ):
             out.append(name)
     return out
 
@@ -65,9 +78,9 @@ def student_names(source: str) -> list[str]:
 class SourceNotebook:
     name: str
     nb: object
-    tests: list[tuple[str, float, str]]        # (grade_id, points, test source) in order
-    known_tests: dict[str, set[str]]           # grade_id -> released and source versions
-    stub_answers: dict[str, str]               # grade_id -> released answer cell source
+    tests: list[tuple[str, float, str]]  # (grade_id, points, test source) in order
+    known_tests: dict[str, set[str]]  # grade_id -> released and source versions
+    stub_answers: dict[str, str]  # grade_id -> released answer cell source
     #: manually graded answers (graded in formgrader): (grade_id, points)
     manual: list[tuple[str, float]] = field(default_factory=list)
     #: grade_id -> the released cell (its nbgrader metadata carries the release's checksum)
@@ -149,10 +162,14 @@ def load_assignment(course: Path, assignment: str, visible_only: bool = False) -
     """Read ``solutions/<assignment>`` (and its release, to recognise edited test cells)."""
     folder = require_assignment(Path(course), assignment)
     names = source_notebooks(Path(course), assignment)
-    sources = {nb: load_source_notebook(folder / f"{nb}.ipynb",
-                                        Path(course) / RELEASE_DIR / assignment / f"{nb}.ipynb",
-                                        visible_only)
-               for nb in names}
+    sources = {
+        nb: load_source_notebook(
+            folder / f"{nb}.ipynb",
+            Path(course) / RELEASE_DIR / assignment / f"{nb}.ipynb",
+            visible_only,
+        )
+        for nb in names
+    }
     return Assignment(assignment, folder, names, sources, visible_only)
 
 

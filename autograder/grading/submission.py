@@ -38,8 +38,10 @@ def _read_regular_file(path: Path, limit: int) -> bytes:
         if info.st_size == 0:
             raise ValueError("the file is empty")
         if info.st_size > limit:
-            raise ValueError(f"the file is {info.st_size / 1e6:.0f} MB, more than a notebook "
-                             f"can be (at most {limit / 1e6:.0f} MB, saved outputs included)")
+            raise ValueError(
+                f"the file is {info.st_size / 1e6:.0f} MB, more than a notebook "
+                f"can be (at most {limit / 1e6:.0f} MB, saved outputs included)"
+            )
         return fh.read(limit + 1)
 
 
@@ -104,8 +106,9 @@ def read_notebook_file(path: Path):
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
-        raise ValueError(f"not a Jupyter notebook (not JSON: {exc.msg} at line {exc.lineno}, "
-                         f"column {exc.colno})") from None
+        raise ValueError(
+            f"not a Jupyter notebook (not JSON: {exc.msg} at line {exc.lineno}, column {exc.colno})"
+        ) from None
     except RecursionError:
         raise ValueError("not a Jupyter notebook (JSON nested too deeply)") from None
     del text
@@ -115,8 +118,9 @@ def read_notebook_file(path: Path):
     try:
         nb = nbformat.reads(json.dumps(data), as_version=4)
     except Exception as exc:
-        raise ValueError(f"not a Jupyter notebook nbformat can read ({type(exc).__name__})"
-                         ) from None
+        raise ValueError(
+            f"not a Jupyter notebook nbformat can read ({type(exc).__name__})"
+        ) from None
     if not isinstance(nb.get("cells"), list):
         raise ValueError("not a Jupyter notebook (no list of cells)")
     size = 0
@@ -125,8 +129,10 @@ def read_notebook_file(path: Path):
             raise ValueError("not a Jupyter notebook (a cell without source text)")
         size += len(cell.get("source", ""))
     if size > MAX_SOURCE_BYTES:
-        raise ValueError(f"its cells hold {size / 1e6:.1f} MB of code and text, more than a "
-                         f"notebook can (at most {MAX_SOURCE_BYTES / 1e6:.0f} MB)")
+        raise ValueError(
+            f"its cells hold {size / 1e6:.1f} MB of code and text, more than a "
+            f"notebook can (at most {MAX_SOURCE_BYTES / 1e6:.0f} MB)"
+        )
     _clean_metadata(nb)
     return nb
 
@@ -161,8 +167,9 @@ def prepare_submission(nb, source: SourceNotebook) -> list[str]:
     rel = source.released if source.released is not None else source.nb
     if rel is None:
         return []
-    released = {nbgrader_meta(c).get("grade_id"): c for c in rel.cells
-                if nbgrader_meta(c).get("grade_id")}
+    released = {
+        nbgrader_meta(c).get("grade_id"): c for c in rel.cells if nbgrader_meta(c).get("grade_id")
+    }
     flags, restored = [], []
     for cell in nb.cells:
         meta = cell.get("metadata", {})
@@ -183,8 +190,10 @@ def prepare_submission(nb, source: SourceNotebook) -> list[str]:
         return flags
     rel_keys = [_cell_key(c) for c in rel.cells]
     mine = [c for c in nb.cells]
-    stu_keys = [("#", nbgrader_meta(c)["grade_id"]) if nbgrader_meta(c).get("grade_id")
-                else _cell_key(c) for c in mine]
+    stu_keys = [
+        ("#", nbgrader_meta(c)["grade_id"]) if nbgrader_meta(c).get("grade_id") else _cell_key(c)
+        for c in mine
+    ]
     matched: list[str] = []
 
     def take(rel_cell, cell) -> None:
@@ -210,11 +219,10 @@ def prepare_submission(nb, source: SourceNotebook) -> list[str]:
                     continue
                 stub = _cell_key(rel_cell)[1]
                 best = max(same, key=lambda c: _similarity(stub, _cell_key(c)[1]))
-                if cell_role(rel_cell) != "answer" and _similarity(
-                        stub, _cell_key(best)[1]) < 0.6:
+                if cell_role(rel_cell) != "answer" and _similarity(stub, _cell_key(best)[1]) < 0.6:
                     continue  # an instruction or test cell only when it looks like one
                 take(rel_cell, best)
-                free = free[free.index(best) + 1:]  # the student's order is kept
+                free = free[free.index(best) + 1 :]  # the student's order is kept
     if matched:
         flags.append("matched-by-content:" + ",".join(matched))
     return flags
@@ -236,7 +244,6 @@ def changed_test_cells(nb, known: dict[str, set[str]]) -> list[str]:
     return out
 
 
-
 def submitted_work(student_nb, source: SourceNotebook) -> str:
     """A digest of the code the student wrote (the cells that run as theirs): the same
     notebook always gets the same hidden cases, a changed one gets new ones."""
@@ -249,5 +256,3 @@ def submitted_work(student_nb, source: SourceNotebook) -> str:
             digest.update(cell.get("source", "").strip().encode("utf-8", "surrogatepass"))
             digest.update(b"\0")
     return digest.hexdigest()
-
-

@@ -31,8 +31,9 @@ def _grade_task(info, task, opts, solutions, lib: Path) -> dict[str, NotebookRes
         try:
             student_nb = read_notebook_file(Path(path))
             prepare_submission(student_nb, info.sources[nb])
-            result = grade_notebook(info, nb, task["student_id"], student_nb, scratch, opts,
-                                    solutions[nb], lib)
+            result = grade_notebook(
+                info, nb, task["student_id"], student_nb, scratch, opts, solutions[nb], lib
+            )
             try:
                 result.html = render_html(result.executed, opts.mathjax_url)
             except Exception as exc:
@@ -40,8 +41,14 @@ def _grade_task(info, task, opts, solutions, lib: Path) -> dict[str, NotebookRes
                 result.flags.append(f"no-feedback:{type(exc).__name__}")
             result.executed = dict(result.executed)  # plain data through the pipe
         except Exception as exc:
-            result = not_graded(task["student_id"], info, nb, "error", ["autograder-error"],
-                                f"{type(exc).__name__}: {exc}"[:300])
+            result = not_graded(
+                task["student_id"],
+                info,
+                nb,
+                "error",
+                ["autograder-error"],
+                f"{type(exc).__name__}: {exc}"[:300],
+            )
         reply[nb] = result
     return reply
 
@@ -61,8 +68,17 @@ def _die_with_parent(parent_end, parent_pid: int | None) -> None:
         os._exit(1)
 
 
-def _worker_main(conn, info, opts, solutions, work: str, lib: str, log_path: str,
-                 parent_end=None, parent_pid: int | None = None) -> None:
+def _worker_main(
+    conn,
+    info,
+    opts,
+    solutions,
+    work: str,
+    lib: str,
+    log_path: str,
+    parent_end=None,
+    parent_pid: int | None = None,
+) -> None:
     _die_with_parent(parent_end, parent_pid)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent stops us
     signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the parent's handler
@@ -128,9 +144,22 @@ def run_workers(info, tasks, opts, solutions, work: Path, lib: Path, on_done) ->
     def spawn(index: int, generation: int):
         parent_conn, child_conn = ctx.Pipe()
         log_path = work / f"worker{index}-{generation}.log"
-        proc = ctx.Process(target=_worker_main, name=f"autograder-worker-{index}", daemon=True,
-                           args=(child_conn, info, opts, solutions, str(work), str(lib),
-                                 str(log_path), parent_conn, os.getpid()))
+        proc = ctx.Process(
+            target=_worker_main,
+            name=f"autograder-worker-{index}",
+            daemon=True,
+            args=(
+                child_conn,
+                info,
+                opts,
+                solutions,
+                str(work),
+                str(lib),
+                str(log_path),
+                parent_conn,
+                os.getpid(),
+            ),
+        )
         proc.start()
         child_conn.close()
         return proc, parent_conn
@@ -140,9 +169,18 @@ def run_workers(info, tasks, opts, solutions, work: Path, lib: Path, on_done) ->
     slots = [_Slot(i, spawn) for i in range(jobs)]
 
     def failed(slot, status, flag, detail):
-        return {nb: not_graded(slot.task["student_id"], info, nb, status, [flag], detail,
-                               time.perf_counter() - slot.started)
-                for nb in slot.task["notebooks"]}
+        return {
+            nb: not_graded(
+                slot.task["student_id"],
+                info,
+                nb,
+                status,
+                [flag],
+                detail,
+                time.perf_counter() - slot.started,
+            )
+            for nb in slot.task["notebooks"]
+        }
 
     try:
         while pending or any(s.task for s in slots):
@@ -166,14 +204,22 @@ def run_workers(info, tasks, opts, solutions, work: Path, lib: Path, on_done) ->
                         continue
                 if slot.proc.sentinel in ready or not slot.proc.is_alive():
                     task = slot.task
-                    reply = failed(slot, "error", "worker-died",
-                                   f"the grading process died (exit code {slot.proc.exitcode})")
+                    reply = failed(
+                        slot,
+                        "error",
+                        "worker-died",
+                        f"the grading process died (exit code {slot.proc.exitcode})",
+                    )
                     slot.restart()
                     on_done(task, reply)
                 elif now - slot.started > slot.task["hard_limit"]:
                     task = slot.task
-                    reply = failed(slot, "timeout", "hard-timeout",
-                                   f"grading took more than {task['hard_limit']:.0f} s")
+                    reply = failed(
+                        slot,
+                        "timeout",
+                        "hard-timeout",
+                        f"grading took more than {task['hard_limit']:.0f} s",
+                    )
                     slot.restart()
                     on_done(task, reply)
     finally:
@@ -182,5 +228,3 @@ def run_workers(info, tasks, opts, solutions, work: Path, lib: Path, on_done) ->
                 slot.stop()
             else:
                 _kill_tree(slot.proc)
-
-

@@ -43,29 +43,118 @@ class Opaque:
 #: The sympy names an srepr text may call: atoms, arithmetic, the functions a rotation course
 #: uses, matrices, and the assumption keywords of Symbol. Nothing else is reachable.
 SYMPY_CONSTRUCTORS = (
-    "Symbol", "Dummy", "Integer", "Rational", "Float", "Half", "One", "Zero", "NegativeOne",
-    "Pi", "Exp1", "ImaginaryUnit", "Infinity", "NegativeInfinity", "ComplexInfinity", "NaN",
-    "pi", "E", "I", "oo", "zoo", "nan",
-    "Add", "Mul", "Pow", "Abs", "sign", "sqrt", "exp", "log",
-    "sin", "cos", "tan", "cot", "sec", "csc", "asin", "acos", "atan", "atan2", "acot",
-    "sinh", "cosh", "tanh", "re", "im", "conjugate", "Max", "Min", "Piecewise", "ExprCondPair",
-    "Eq", "Ne", "Lt", "Le", "Gt", "Ge", "StrictLessThan", "LessThan", "StrictGreaterThan",
-    "GreaterThan", "Equality", "Unequality", "And", "Or", "Not", "BooleanTrue", "BooleanFalse",
-    "true", "false", "Tuple", "FiniteSet", "EmptySet", "Interval", "Union",
-    "MutableDenseMatrix", "ImmutableDenseMatrix", "Matrix", "ImmutableMatrix",
-    "MutableSparseMatrix", "ImmutableSparseMatrix",
-    "Quaternion", "Derivative", "Function", "AppliedUndef", "Integral", "Lambda",
+    "Symbol",
+    "Dummy",
+    "Integer",
+    "Rational",
+    "Float",
+    "Half",
+    "One",
+    "Zero",
+    "NegativeOne",
+    "Pi",
+    "Exp1",
+    "ImaginaryUnit",
+    "Infinity",
+    "NegativeInfinity",
+    "ComplexInfinity",
+    "NaN",
+    "pi",
+    "E",
+    "I",
+    "oo",
+    "zoo",
+    "nan",
+    "Add",
+    "Mul",
+    "Pow",
+    "Abs",
+    "sign",
+    "sqrt",
+    "exp",
+    "log",
+    "sin",
+    "cos",
+    "tan",
+    "cot",
+    "sec",
+    "csc",
+    "asin",
+    "acos",
+    "atan",
+    "atan2",
+    "acot",
+    "sinh",
+    "cosh",
+    "tanh",
+    "re",
+    "im",
+    "conjugate",
+    "Max",
+    "Min",
+    "Piecewise",
+    "ExprCondPair",
+    "Eq",
+    "Ne",
+    "Lt",
+    "Le",
+    "Gt",
+    "Ge",
+    "StrictLessThan",
+    "LessThan",
+    "StrictGreaterThan",
+    "GreaterThan",
+    "Equality",
+    "Unequality",
+    "And",
+    "Or",
+    "Not",
+    "BooleanTrue",
+    "BooleanFalse",
+    "true",
+    "false",
+    "Tuple",
+    "FiniteSet",
+    "EmptySet",
+    "Interval",
+    "Union",
+    "MutableDenseMatrix",
+    "ImmutableDenseMatrix",
+    "Matrix",
+    "ImmutableMatrix",
+    "MutableSparseMatrix",
+    "ImmutableSparseMatrix",
+    "Quaternion",
+    "Derivative",
+    "Function",
+    "AppliedUndef",
+    "Integral",
+    "Lambda",
 )
 _LITERALS = {"True": True, "False": False, "None": None}
 #: sympy's singletons, which srepr writes as bare names (srepr(sp.pi) == "pi").
-_CONSTANTS = ("pi", "E", "I", "oo", "zoo", "nan", "true", "false", "EulerGamma",
-              "GoldenRatio", "Catalan", "EmptySet")
+_CONSTANTS = (
+    "pi",
+    "E",
+    "I",
+    "oo",
+    "zoo",
+    "nan",
+    "true",
+    "false",
+    "EulerGamma",
+    "GoldenRatio",
+    "Catalan",
+    "EmptySet",
+)
 
 
 def _constant(name: str):
     import sympy as sp
 
     return getattr(sp.S, name) if name == "EmptySet" else getattr(sp, name)
+
+
 #: Deepest nesting of an srepr expression tree (far beyond any honest answer).
 MAX_SREPR_DEPTH = 200
 
@@ -113,12 +202,16 @@ def parse_srepr(text: str):
             if isinstance(node.value, (int, float, str, bool)) or node.value is None:
                 if isinstance(node.value, str) and len(node.value) > 1000:
                     raise DecodeError("string too long inside a sympy answer")
-                if isinstance(node.value, int) and abs(node.value) > 10 ** 4000:
+                if isinstance(node.value, int) and abs(node.value) > 10**4000:
                     raise DecodeError("integer too large inside a sympy answer")
                 return node.value
             raise DecodeError(f"literal of type {type(node.value).__name__} not allowed")
-        if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub) and isinstance(
-                node.operand, ast.Constant) and isinstance(node.operand.value, (int, float)):
+        if (
+            isinstance(node, ast.UnaryOp)
+            and isinstance(node.op, ast.USub)
+            and isinstance(node.operand, ast.Constant)
+            and isinstance(node.operand.value, (int, float))
+        ):
             return -node.operand.value
         if isinstance(node, (ast.Tuple, ast.List)):
             items = [build(e, depth + 1) for e in node.elts]
@@ -255,8 +348,11 @@ def _decode(x, budget: _Budget, depth: int):
     if tag == "sym":
         return parse_srepr(x.get("v"))
     if tag in ("opaque", "toobig"):
-        return Opaque(str(x.get("type", "object"))[:100], str(x.get("repr", ""))[:200],
-                      str(x.get("why", ""))[:200] if tag == "toobig" else "")
+        return Opaque(
+            str(x.get("type", "object"))[:100],
+            str(x.get("repr", ""))[:200],
+            str(x.get("why", ""))[:200] if tag == "toobig" else "",
+        )
     raise DecodeError(f"unknown tag {tag!r}")
 
 

@@ -60,11 +60,18 @@ def _array(a: np.ndarray, budget: _Budget, depth: int):
         return {"$": "toobig", "why": f"an array of {a.size} entries", "type": "ndarray"}
     if a.dtype.kind in NUMERIC_KINDS:
         a = np.ascontiguousarray(a)
-        return {"$": "nd", "dtype": a.dtype.str, "shape": list(a.shape),
-                "data": base64.b64encode(a.tobytes()).decode("ascii")}
+        return {
+            "$": "nd",
+            "dtype": a.dtype.str,
+            "shape": list(a.shape),
+            "data": base64.b64encode(a.tobytes()).decode("ascii"),
+        }
     if a.dtype.kind == "O":
-        return {"$": "obj", "shape": list(a.shape),
-                "v": [_encode(x, budget, depth + 1) for x in a.ravel().tolist()]}
+        return {
+            "$": "obj",
+            "shape": list(a.shape),
+            "v": [_encode(x, budget, depth + 1) for x in a.ravel().tolist()],
+        }
     return {"$": "opaque", "type": f"ndarray of dtype {a.dtype}", "repr": repr(a)[:200]}
 
 
@@ -76,16 +83,22 @@ def _sympy(x):
     if isinstance(x, (sp.Basic, sp.MatrixBase)):
         text = sp.srepr(x)
         if len(text) > MAX_TEXT:
-            return {"$": "toobig", "why": f"a sympy expression of {len(text)} characters",
-                    "type": type(x).__name__}
+            return {
+                "$": "toobig",
+                "why": f"a sympy expression of {len(text)} characters",
+                "type": type(x).__name__,
+            }
         return {"$": "sym", "v": text}
     return None
 
 
 def _encode(x, budget: _Budget, depth: int):
     if depth > MAX_DEPTH:
-        return {"$": "toobig", "why": f"nested more than {MAX_DEPTH} levels deep",
-                "type": type(x).__name__}
+        return {
+            "$": "toobig",
+            "why": f"nested more than {MAX_DEPTH} levels deep",
+            "type": type(x).__name__,
+        }
     # exact types first: a subclass of int or float may carry behaviour of its own
     if x is None or type(x) is bool or type(x) is int:
         return x
@@ -110,15 +123,22 @@ def _encode(x, budget: _Budget, depth: int):
             return out
     if type(x) in (list, tuple):
         if not budget.spend(len(x)):
-            return {"$": "toobig", "why": f"a {type(x).__name__} of {len(x)} items",
-                    "type": type(x).__name__}
+            return {
+                "$": "toobig",
+                "why": f"a {type(x).__name__} of {len(x)} items",
+                "type": type(x).__name__,
+            }
         items = [_encode(v, budget, depth + 1) for v in x]
         return items if type(x) is list else {"$": "t", "v": items}
     if type(x) is dict:
         if not budget.spend(len(x)):
             return {"$": "toobig", "why": f"a dict of {len(x)} items", "type": "dict"}
-        return {"$": "d", "v": [[_encode(k, budget, depth + 1), _encode(v, budget, depth + 1)]
-                                for k, v in x.items()]}
+        return {
+            "$": "d",
+            "v": [
+                [_encode(k, budget, depth + 1), _encode(v, budget, depth + 1)] for k, v in x.items()
+            ],
+        }
     sym = _sympy(x)
     if sym is not None:
         return sym
@@ -134,5 +154,8 @@ def encode(x):
     try:
         return _encode(x, _Budget(), 0)
     except Exception as exc:
-        return {"$": "opaque", "type": type(x).__name__,
-                "repr": f"<could not be read: {type(exc).__name__}>"}
+        return {
+            "$": "opaque",
+            "type": type(x).__name__,
+            "repr": f"<could not be read: {type(exc).__name__}>",
+        }

@@ -51,8 +51,11 @@ def _error(exc: BaseException) -> dict:
         message = str(exc)
     except Exception:
         message = "<unprintable>"
-    return {"type": type(exc).__name__[:100], "message": message[:1000],
-            "not_implemented": isinstance(exc, NotImplementedError)}
+    return {
+        "type": type(exc).__name__[:100],
+        "message": message[:1000],
+        "not_implemented": isinstance(exc, NotImplementedError),
+    }
 
 
 def answer_probe(probe: dict, ns: dict) -> dict:
@@ -71,9 +74,12 @@ def answer_probe(probe: dict, ns: dict) -> dict:
     except Exception as exc:
         return {"error": _error(exc)}
     outcome = call_student(obj, *args, **kwargs)
-    out = {"n_warnings": len(outcome.warnings),
-           "warnings": [str(w.message)[:200] for w in outcome.warnings[:3]],
-           "stdout": outcome.stdout[:MAX_CAPTURED], "stderr": outcome.stderr[:MAX_CAPTURED]}
+    out = {
+        "n_warnings": len(outcome.warnings),
+        "warnings": [str(w.message)[:200] for w in outcome.warnings[:3]],
+        "stdout": outcome.stdout[:MAX_CAPTURED],
+        "stderr": outcome.stderr[:MAX_CAPTURED],
+    }
     if outcome.raised:
         out["error"] = _error(outcome.error)
     else:

@@ -52,8 +52,10 @@ class PrivateSubmit(ExchangeSubmit):
     def init_dest(self):
         me = get_username()
         if self.coursedir.student_id not in ("*", "", me):
-            self.fail(f"You are logged in as {me!r} and can submit only as yourself, "
-                      f"not as {self.coursedir.student_id!r}.")
+            self.fail(
+                f"You are logged in as {me!r} and can submit only as yourself, "
+                f"not as {self.coursedir.student_id!r}."
+            )
         super().init_dest()
 
     def copy_files(self):
@@ -63,16 +65,19 @@ class PrivateSubmit(ExchangeSubmit):
         cleared (which any chmod by a student, who is not in that group, does)."""
         self.init_release()
         name = self.assignment_filename
-        cache = os.path.join(self.cache_path, name.rsplit("+", 1)[0] if self.add_random_string
-                             else name)
+        cache = os.path.join(
+            self.cache_path, name.rsplit("+", 1)[0] if self.add_random_string else name
+        )
         dest = os.path.join(self.inbound_path, name)
         self.log.info("Source: %s", self.src_path)
         self.log.info("Destination: %s", dest)
         self.check_filename_diff()
         os.makedirs(self.cache_path, exist_ok=True)
         self.do_copy(self.src_path, cache)
-        for fname, text in (("timestamp.txt", self.timestamp),
-                            ("submission_secret.txt", secrets.token_hex(64))):
+        for fname, text in (
+            ("timestamp.txt", self.timestamp),
+            ("submission_secret.txt", secrets.token_hex(64)),
+        ):
             with open(os.path.join(cache, fname), "w") as fh:
                 fh.write(text)
         self.do_copy(cache, dest)
@@ -81,8 +86,12 @@ class PrivateSubmit(ExchangeSubmit):
                 os.chmod(os.path.join(folder, fname), SUBMISSION_FILE_MODE)
         for folder, _, _ in list(os.walk(dest))[::-1]:
             os.chmod(folder, SUBMISSION_DIR_MODE)
-        self.log.info("Submitted as: %s %s %s", self.coursedir.course_id,
-                      self.coursedir.assignment_id, self.timestamp)
+        self.log.info(
+            "Submitted as: %s %s %s",
+            self.coursedir.course_id,
+            self.coursedir.assignment_id,
+            self.timestamp,
+        )
 
 
 def owner_of(path: str) -> str:
@@ -123,16 +132,24 @@ class OwnerCheckedCollect(ExchangeCollect):
             owner = owner_of(path)
             if owner != rec["username"]:
                 self.rejected.append((rec["filename"], owner))
-                self.log.error("Not collected: %s names student %r but was made by %r",
-                               rec["filename"], rec["username"], owner)
+                self.log.error(
+                    "Not collected: %s names student %r but was made by %r",
+                    rec["filename"],
+                    rec["username"],
+                    owner,
+                )
                 continue
             unreadable = [p for p in _tree(path) if not os.access(p, os.R_OK)]
             lacking = [f for f in SUBMISSION_FILES if not os.path.isfile(os.path.join(path, f))]
             if unreadable or lacking:
                 self.rejected.append((rec["filename"], owner))
-                self.log.error("Not collected: %s %s", rec["filename"],
-                               f"lacks {', '.join(lacking)}" if lacking else
-                               f"holds files the instructor cannot read: {unreadable[:3]}")
+                self.log.error(
+                    "Not collected: %s %s",
+                    rec["filename"],
+                    f"lacks {', '.join(lacking)}"
+                    if lacking
+                    else f"holds files the instructor cannot read: {unreadable[:3]}",
+                )
                 continue
             rec["claimed"] = rec["timestamp"]
             changed = last_change(path)
@@ -152,11 +169,16 @@ class OwnerCheckedCollect(ExchangeCollect):
         for rec in self.src_records:
             if rec["timestamp"] == rec["claimed"]:
                 continue
-            dest = self.coursedir.format_path(self.coursedir.submitted_directory,
-                                              rec["username"], self.coursedir.assignment_id)
+            dest = self.coursedir.format_path(
+                self.coursedir.submitted_directory, rec["username"], self.coursedir.assignment_id
+            )
             stamp = rec["timestamp"].strftime("%Y-%m-%d %H:%M:%S.%f UTC")
-            self.log.warning("%s: submitted at %s, not at the %s it claims", rec["filename"],
-                             stamp, rec["claimed"])
+            self.log.warning(
+                "%s: submitted at %s, not at the %s it claims",
+                rec["filename"],
+                stamp,
+                rec["claimed"],
+            )
             with open(os.path.join(dest, "timestamp.txt"), "w") as fh:
                 fh.write(stamp)
 

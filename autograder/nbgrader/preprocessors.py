@@ -51,8 +51,13 @@ from traitlets import Bool, Integer, List
 
 from ..grading.cells import nbgrader_meta
 
-__all__ = ["CanonicalReleaseMetadata", "DropInstructorNotes", "RepairCellMetadata",
-           "SandboxedJudge", "TolerantNotebookExporter"]
+__all__ = [
+    "CanonicalReleaseMetadata",
+    "DropInstructorNotes",
+    "RepairCellMetadata",
+    "SandboxedJudge",
+    "TolerantNotebookExporter",
+]
 
 #: Set (to anything but 0/false/no) to grade without bubblewrap, like ``grade --no-sandbox``.
 NO_SANDBOX_ENV = "ROTATIONS_NO_SANDBOX"
@@ -71,8 +76,10 @@ class TolerantNotebookExporter(NotebookExporter):
             if not isinstance(nb.get("cells"), list):
                 raise ValueError("no list of cells")
         except Exception:
-            self.log.warning("Not a readable notebook: sanitised as an empty one (the judge "
-                             "records it as invalid)")
+            self.log.warning(
+                "Not a readable notebook: sanitised as an empty one (the judge "
+                "records it as invalid)"
+            )
             nb = nbformat.v4.new_notebook()
         return self.from_notebook_node(nb, resources=resources, **kw)
 
@@ -101,8 +108,10 @@ class RepairCellMetadata(NbGraderPreprocessor):
                     if meta.get("grade"):
                         float(meta["points"])
                 except Exception:
-                    self.log.warning("Cell metadata nbgrader cannot read is dropped from the "
-                                     "sanitised copy (the judge reports it)")
+                    self.log.warning(
+                        "Cell metadata nbgrader cannot read is dropped from the "
+                        "sanitised copy (the judge reports it)"
+                    )
                     del cell["metadata"]["nbgrader"]
             cells.append(cell)
         nb["cells"] = cells
@@ -129,8 +138,13 @@ def _assignment(course: str, assignment: str, stamp: tuple):
 
 
 def _stamp(folder: Path) -> tuple:
-    return tuple(sorted((p.name, p.stat().st_mtime_ns, p.stat().st_size)
-                        for p in folder.iterdir() if p.is_file()))
+    return tuple(
+        sorted(
+            (p.name, p.stat().st_mtime_ns, p.stat().st_size)
+            for p in folder.iterdir()
+            if p.is_file()
+        )
+    )
 
 
 class SandboxedJudge(NbGraderPreprocessor):
@@ -145,10 +159,14 @@ class SandboxedJudge(NbGraderPreprocessor):
     ).tag(config=True)
 
     cell_timeout = Integer(30, help="Seconds one cell may run.").tag(config=True)
-    notebook_timeout = Integer(300, help="Seconds one notebook may run in all; the cells not "
-                               "run by then score 0.").tag(config=True)
-    hide = List([], help="Folders a kernel without a sandbox must not see besides the course "
-                "checkout (the class folder is added).").tag(config=True)
+    notebook_timeout = Integer(
+        300, help="Seconds one notebook may run in all; the cells not run by then score 0."
+    ).tag(config=True)
+    hide = List(
+        [],
+        help="Folders a kernel without a sandbox must not see besides the course "
+        "checkout (the class folder is added).",
+    ).tag(config=True)
 
     def _sandboxed(self) -> bool:
         return bool(self.sandbox) and not _env_flag(NO_SANDBOX_ENV)
@@ -169,39 +187,56 @@ class SandboxedJudge(NbGraderPreprocessor):
         source = Path(coursedir.format_path(coursedir.source_directory, ".", assignment))
         source = source.resolve()
         if source.parent.name != SOURCE_DIR:
-            raise RuntimeError(f"the course's judge reads the assignment from a folder named "
-                               f"{SOURCE_DIR}/ (nbgrader's source directory); got {source}")
+            raise RuntimeError(
+                f"the course's judge reads the assignment from a folder named "
+                f"{SOURCE_DIR}/ (nbgrader's source directory); got {source}"
+            )
         sandboxed = self._sandboxed()
         if sandboxed:
             problem = sandbox_available()
             if problem:
                 raise RuntimeError(
                     f"cannot sandbox the students' kernels: {problem}. Or, for code you trust, "
-                    f"set {NO_SANDBOX_ENV}=1 (every notebook is then flagged 'unsandboxed')")
+                    f"set {NO_SANDBOX_ENV}=1 (every notebook is then flagged 'unsandboxed')"
+                )
         info, solutions = _assignment(str(source.parent.parent), assignment, _stamp(source))
         if name not in info.sources:
             raise RuntimeError(f"{name}.ipynb is not a notebook of {assignment} in {source}")
-        submitted = Path(coursedir.format_path(coursedir.submitted_directory, student,
-                                               assignment)) / f"{name}.ipynb"
-        opts = GradeOptions(jobs=1, seed=os.environ.get(HIDDEN_SEED_ENV) or None,
-                            cell_timeout=self.cell_timeout,
-                            notebook_timeout=self.notebook_timeout, progress=False,
-                            sandbox=sandboxed, hide=(str(root), *self.hide))
+        submitted = (
+            Path(coursedir.format_path(coursedir.submitted_directory, student, assignment))
+            / f"{name}.ipynb"
+        )
+        opts = GradeOptions(
+            jobs=1,
+            seed=os.environ.get(HIDDEN_SEED_ENV) or None,
+            cell_timeout=self.cell_timeout,
+            notebook_timeout=self.notebook_timeout,
+            progress=False,
+            sandbox=sandboxed,
+            hide=(str(root), *self.hide),
+        )
         result = _judge(info, name, student, submitted, opts, solutions[name])
         graded = result.executed
         nb.cells = graded.cells
         for key in ("kernelspec", "language_info"):
             if key in graded.metadata:
                 nb.metadata[key] = graded.metadata[key]
-        with ClassGradebook(root, ids.get("db_url") or coursedir.db_url,
-                            course_id=coursedir.course_id) as book:
-            run = book.begin_run(assignment, key=f"nbgrader autograde {os.getpid()}",
-                                 resume=False)
+        with ClassGradebook(
+            root, ids.get("db_url") or coursedir.db_url, course_id=coursedir.course_id
+        ) as book:
+            run = book.begin_run(assignment, key=f"nbgrader autograde {os.getpid()}", resume=False)
             book.record_verdict(run, result)
             book.finish_run(run)
-        self.log.info("Judged %s/%s/%s: %s, %g of %g points%s", student, assignment, name,
-                      result.status, result.score, result.max_score,
-                      f" (flags: {', '.join(result.flags)})" if result.flags else "")
+        self.log.info(
+            "Judged %s/%s/%s: %s, %g of %g points%s",
+            student,
+            assignment,
+            name,
+            result.status,
+            result.score,
+            result.max_score,
+            f" (flags: {', '.join(result.flags)})" if result.flags else "",
+        )
         return nb, resources
 
 
@@ -225,11 +260,18 @@ def _judge(info, name: str, student: str, submitted: Path, opts, solution):
     os.chmod(work, 0o711)
     try:
         lib = kernel_library(work)
-        result = grade_notebook(info, name, student, student_nb, work / "s", opts, solution,
-                                lib)
+        result = grade_notebook(info, name, student, student_nb, work / "s", opts, solution, lib)
     except Exception as exc:
-        return _failed(info, name, student, "error", f"{type(exc).__name__}: {exc}"[:300],
-                       flags + ["autograder-error"], opts, not_graded_notebook)
+        return _failed(
+            info,
+            name,
+            student,
+            "error",
+            f"{type(exc).__name__}: {exc}"[:300],
+            flags + ["autograder-error"],
+            opts,
+            not_graded_notebook,
+        )
     finally:
         shutil.rmtree(work, ignore_errors=True)  # the student's scratch: untrusted
     result.flags = flags + [f for f in result.flags if f not in flags]
@@ -268,9 +310,19 @@ class CanonicalReleaseMetadata(NbGraderPreprocessor):
         lang = nb.metadata.get("language_info")
         if lang is not None:  # keep the language, drop the interpreter version of the author
             nb.metadata["language_info"] = NotebookNode(
-                {k: v for k, v in lang.items() if k in ("name", "file_extension", "mimetype",
-                                                        "codemirror_mode", "pygments_lexer",
-                                                        "nbconvert_exporter")}
+                {
+                    k: v
+                    for k, v in lang.items()
+                    if k
+                    in (
+                        "name",
+                        "file_extension",
+                        "mimetype",
+                        "codemirror_mode",
+                        "pygments_lexer",
+                        "nbconvert_exporter",
+                    )
+                }
             )
         used: set[str] = set()
         for index, cell in enumerate(nb.cells):

@@ -21,8 +21,9 @@ from ..course import RELEASE_DIR, SOURCE_DIR, UsageError, assignments, require_a
 from .api import WORK_RELEASE, WORK_SOURCE, nbgrader_api, nbgrader_config
 
 #: Files never copied from a source folder into a release.
-IGNORED = shutil.ignore_patterns(".ipynb_checkpoints", "__pycache__", "*.pyc", ".DS_Store",
-                                 "*.db", "*.db-journal", "feedback")
+IGNORED = shutil.ignore_patterns(
+    ".ipynb_checkpoints", "__pycache__", "*.pyc", ".DS_Store", "*.db", "*.db-journal", "feedback"
+)
 
 
 class ReleaseError(RuntimeError):
@@ -30,8 +31,7 @@ class ReleaseError(RuntimeError):
 
 
 @contextlib.contextmanager
-def generated(source_folder: Path, assignment: str,
-              course: Path | None = None) -> Iterator[Path]:
+def generated(source_folder: Path, assignment: str, course: Path | None = None) -> Iterator[Path]:
     """nbgrader's ``generate_assignment`` of the notebooks in ``source_folder`` as
     ``assignment``, configured by ``course``'s ``nbgrader_config.py`` (default: the course
     found by :func:`~autograder.course.find_course`), in a throwaway working course.
@@ -69,15 +69,17 @@ def generate_release(course: Path, assignment: str, dest: Path) -> Path:
     return dest
 
 
-def release(course: Path, names: list[str] | None = None,
-            dest_root: Path | None = None) -> list[Path]:
+def release(
+    course: Path, names: list[str] | None = None, dest_root: Path | None = None
+) -> list[Path]:
     """Release the named assignments (all when ``names`` is empty) into ``dest_root``
     (default ``course/exercises``); returns the released folders."""
     course = Path(course)
     names = list(names or assignments(course))
     if not names:
-        raise UsageError(f"no assignments to release: {course / SOURCE_DIR} holds no folder "
-                         "of notebooks")
+        raise UsageError(
+            f"no assignments to release: {course / SOURCE_DIR} holds no folder of notebooks"
+        )
     root = Path(dest_root) if dest_root is not None else course / RELEASE_DIR
     return [generate_release(course, name, root / name) for name in names]
 
@@ -88,8 +90,7 @@ def differences(a: Path, b: Path) -> list[str]:
 
     def walk(cmp: filecmp.dircmp, prefix: str) -> None:
         out.extend(prefix + n for n in cmp.left_only + cmp.right_only + cmp.funny_files)
-        _, mismatch, errors = filecmp.cmpfiles(cmp.left, cmp.right, cmp.common_files,
-                                               shallow=False)
+        _, mismatch, errors = filecmp.cmpfiles(cmp.left, cmp.right, cmp.common_files, shallow=False)
         out.extend(prefix + n for n in mismatch + errors)
         for name, sub in sorted(cmp.subdirs.items()):
             walk(sub, f"{prefix}{name}/")

@@ -53,7 +53,8 @@ _MISTAKES = (
     ("an exception", r"raised|Traceback|Error\b"),
 )
 MISTAKES: tuple[tuple[str, re.Pattern], ...] = tuple(
-    (label, re.compile(rx, re.I)) for label, rx in _MISTAKES)
+    (label, re.compile(rx, re.I)) for label, rx in _MISTAKES
+)
 OTHER = "wrong, no diagnosis"
 NOT_RUN = "not run"
 COLUMNS = ("assignment", "notebook", "task", "points", "students", "passed", "mistake", "count")
@@ -116,8 +117,9 @@ def _messages(path: Path) -> dict[str, str]:
     return out
 
 
-def collect(course: Path, assignment: str, db_url: str | None = None,
-            course_id: str = DEFAULT_COURSE_ID) -> list[Task]:
+def collect(
+    course: Path, assignment: str, db_url: str | None = None, course_id: str = DEFAULT_COURSE_ID
+) -> list[Task]:
     """Every graded cell of ``assignment`` with who passed it and the others' mistakes."""
     from nbgrader.api import Gradebook, MissingEntry
 
@@ -131,8 +133,9 @@ def collect(course: Path, assignment: str, db_url: str | None = None,
             raise ValueError(f"{assignment!r} is not in the gradebook {db_url}") from None
         for nb in info.notebooks:
             for cell in nb.grade_cells:
-                tasks[nb.name, cell.name] = Task(nb.name, cell.name, cell.max_score,
-                                                 manual=cell.cell_type == "markdown")
+                tasks[nb.name, cell.name] = Task(
+                    nb.name, cell.name, cell.max_score, manual=cell.cell_type == "markdown"
+                )
         for sub in gb.assignment_submissions(assignment):
             student = sub.student.id
             for snb in sub.notebooks:
@@ -145,8 +148,11 @@ def collect(course: Path, assignment: str, db_url: str | None = None,
                     if grade.score >= task.points:
                         task.passed += 1
                     elif task.manual:
-                        task.mistakes["below full marks (by hand)" if grade.manual_score is not None
-                                      else "waiting for a hand grade"] += 1
+                        task.mistakes[
+                            "below full marks (by hand)"
+                            if grade.manual_score is not None
+                            else "waiting for a hand grade"
+                        ] += 1
                     elif grade.name not in said:
                         task.mistakes[NOT_RUN] += 1
                     else:
@@ -165,15 +171,31 @@ def write(tasks: list[Task], out: Path, assignment: str) -> dict[str, Path]:
         for t in tasks:
             rows = [("passed", t.passed), *t.mistakes.most_common()]
             for mistake, count in rows:
-                w.writerow([assignment, t.notebook, t.grade_id, f"{t.points:g}", t.students,
-                            t.passed, mistake, count])
+                w.writerow(
+                    [
+                        assignment,
+                        t.notebook,
+                        t.grade_id,
+                        f"{t.points:g}",
+                        t.students,
+                        t.passed,
+                        mistake,
+                        count,
+                    ]
+                )
     _figure(tasks, paths["png"], assignment)
     students = max((t.students for t in tasks), default=0)
-    lines = [f"# Class report: {assignment}", "",
-             f"{students} students graded. For each task: the share who passed it and, for "
-             "the others, the mistake the checks diagnosed in their feedback.", "",
-             f"![tasks and mistakes]({paths['png'].name})", "",
-             "| task | points | passed | mistakes of the others |", "|---|---:|---:|---|"]
+    lines = [
+        f"# Class report: {assignment}",
+        "",
+        f"{students} students graded. For each task: the share who passed it and, for "
+        "the others, the mistake the checks diagnosed in their feedback.",
+        "",
+        f"![tasks and mistakes]({paths['png'].name})",
+        "",
+        "| task | points | passed | mistakes of the others |",
+        "|---|---:|---:|---|",
+    ]
     for t in tasks:
         share = "-" if not t.students else f"{t.passed}/{t.students} ({100 * t.share:.0f} %)"
         said = ", ".join(f"{m} {n}" for m, n in t.mistakes.most_common()) or "-"
@@ -183,8 +205,10 @@ def write(tasks: list[Task], out: Path, assignment: str) -> dict[str, Path]:
     for t in tasks:
         counts.update({m: n for m, n in t.mistakes.items() if not t.manual})
     if counts:
-        lines += ["", "Across the tasks: " + ", ".join(f"{m} {n}" for m, n in
-                                                         counts.most_common()) + "."]
+        lines += [
+            "",
+            "Across the tasks: " + ", ".join(f"{m} {n}" for m, n in counts.most_common()) + ".",
+        ]
     paths["md"].write_text("\n".join(lines) + "\n", encoding="utf-8")
     return paths
 
@@ -198,8 +222,12 @@ def _figure(tasks: list[Task], path: Path, assignment: str) -> None:
     labels = [t.grade_id + (" (hand)" if t.manual else "") for t in tasks]
     mistakes = [m for m, _ in sum((t.mistakes for t in tasks), Counter()).most_common()]
     # passed green, not attempted and waiting grey; each diagnosed mistake its own colour
-    fixed = {"not attempted": "#bbbbbb", "waiting for a hand grade": "#dddddd",
-             "below full marks (by hand)": "#99aabb", NOT_RUN: "#777777"}
+    fixed = {
+        "not attempted": "#bbbbbb",
+        "waiting for a hand grade": "#dddddd",
+        "below full marks (by hand)": "#99aabb",
+        NOT_RUN: "#777777",
+    }
     palette = [c for i, c in enumerate(plt.get_cmap("tab10").colors) if i not in (2, 7)]
     fig, ax = plt.subplots(figsize=(8, 0.45 * len(tasks) + 1.6), dpi=100)
     share = [t.passed / t.students if t.students else 0.0 for t in tasks]
@@ -222,8 +250,9 @@ def _figure(tasks: list[Task], path: Path, assignment: str) -> None:
     plt.close(fig)
 
 
-def class_report(course: Path, assignment: str, out: Path | None = None,
-                 db_url: str | None = None) -> dict[str, Path]:
+def class_report(
+    course: Path, assignment: str, out: Path | None = None, db_url: str | None = None
+) -> dict[str, Path]:
     """Read the graded class in ``course`` and write its report into ``out`` (default: the
     course folder itself)."""
     return write(collect(course, assignment, db_url), out or course, assignment)

@@ -52,8 +52,7 @@ class Table:
     scores: dict[tuple[str, str], float]  # (student, assignment) -> score, only if submitted
 
     def total(self, student: str) -> float | None:
-        got = [self.scores[(student, a)] for a in self.assignments
-               if (student, a) in self.scores]
+        got = [self.scores[(student, a)] for a in self.assignments if (student, a) in self.scores]
         return sum(got) if got else None
 
 
@@ -63,24 +62,38 @@ def read_table(db_url: str, roster: list[Student] | None = None) -> Table:
     engine = make_engine(db_url, readonly=True)
     try:
         with Session(engine) as s:
-            assignments = s.query(nbapi.Assignment).order_by(nbapi.Assignment.duedate,
-                                                             nbapi.Assignment.name).all()
+            assignments = (
+                s.query(nbapi.Assignment)
+                .order_by(nbapi.Assignment.duedate, nbapi.Assignment.name)
+                .all()
+            )
             names = [a.name for a in assignments]
             max_scores = {a.name: float(a.max_score) for a in assignments}
             known = {st.id: st for st in s.query(nbapi.Student).all()}
             rows = s.execute(
-                sa.select(nbapi.SubmittedAssignment.student_id, nbapi.Assignment.name,
-                          nbapi.SubmittedAssignment.score)
-                .join(nbapi.Assignment,
-                      nbapi.SubmittedAssignment.assignment_id == nbapi.Assignment.id)).all()
+                sa.select(
+                    nbapi.SubmittedAssignment.student_id,
+                    nbapi.Assignment.name,
+                    nbapi.SubmittedAssignment.score,
+                ).join(
+                    nbapi.Assignment, nbapi.SubmittedAssignment.assignment_id == nbapi.Assignment.id
+                )
+            ).all()
             scores = {(sid, name): float(score or 0.0) for sid, name, score in rows}
             students = list(roster or [])
             listed = {x.student_id for x in students}
             for sid in sorted(known):
                 if sid not in listed:
                     st = known[sid]
-                    students.append(Student(sid, st.first_name or "", st.last_name or "",
-                                            st.email or "", st.lms_user_id or ""))
+                    students.append(
+                        Student(
+                            sid,
+                            st.first_name or "",
+                            st.last_name or "",
+                            st.email or "",
+                            st.lms_user_id or "",
+                        )
+                    )
             for x in students:  # fill what the roster leaves out from the gradebook
                 st = known.get(x.student_id)
                 if st is not None:
@@ -115,29 +128,67 @@ def _rows(table: Table, fmt: str, canvas_ids: dict[str, str] | None) -> list[lis
     if fmt == "csv":
         out.append(["student_id", "first_name", "last_name", "email", *a, "total"])
         for s in table.students:
-            out.append([s.student_id, s.first_name, s.last_name, s.email,
-                        *(score(s.student_id, n) for n in a), _num(table.total(s.student_id))])
+            out.append(
+                [
+                    s.student_id,
+                    s.first_name,
+                    s.last_name,
+                    s.email,
+                    *(score(s.student_id, n) for n in a),
+                    _num(table.total(s.student_id)),
+                ]
+            )
     elif fmt == "canvas":
         titles = [(canvas_ids or {}).get(loose_key(n), n) for n in a]
-        out.append(["Student", "ID", "SIS User ID", "SIS Login ID", "Section", *titles,
-                    "Final Points"])
-        out.append(["    Points Possible", "", "", "", "",
-                    *(_num(table.max_scores[n]) for n in a),
-                    _num(sum(table.max_scores.values()))])
+        out.append(
+            ["Student", "ID", "SIS User ID", "SIS Login ID", "Section", *titles, "Final Points"]
+        )
+        out.append(
+            [
+                "    Points Possible",
+                "",
+                "",
+                "",
+                "",
+                *(_num(table.max_scores[n]) for n in a),
+                _num(sum(table.max_scores.values())),
+            ]
+        )
         for s in table.students:
-            out.append([s.sortable_name, s.lms_user_id, s.sis_user_id,
-                        s.sis_login_id or s.student_id, s.section,
-                        *(score(s.student_id, n) for n in a), _num(table.total(s.student_id))])
+            out.append(
+                [
+                    s.sortable_name,
+                    s.lms_user_id,
+                    s.sis_user_id,
+                    s.sis_login_id or s.student_id,
+                    s.section,
+                    *(score(s.student_id, n) for n in a),
+                    _num(table.total(s.student_id)),
+                ]
+            )
     else:
         out.append(["First name", "Last name", "ID number", "Email address", *a, "Total"])
         for s in table.students:
-            out.append([s.first_name, s.last_name, s.student_id, s.email,
-                        *(score(s.student_id, n) for n in a), _num(table.total(s.student_id))])
+            out.append(
+                [
+                    s.first_name,
+                    s.last_name,
+                    s.student_id,
+                    s.email,
+                    *(score(s.student_id, n) for n in a),
+                    _num(table.total(s.student_id)),
+                ]
+            )
     return out
 
 
-def export(db_url: str, fmt: str, dest: Path | str, roster: list[Student] | None = None,
-           canvas_ids: dict[str, str] | None = None) -> int:
+def export(
+    db_url: str,
+    fmt: str,
+    dest: Path | str,
+    roster: list[Student] | None = None,
+    canvas_ids: dict[str, str] | None = None,
+) -> int:
     """Write the export to ``dest`` (``-`` for stdout); returns the number of students."""
     table = read_table(db_url, roster)
     buffer = io.StringIO()

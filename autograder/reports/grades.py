@@ -34,8 +34,17 @@ from ..grading.source import Assignment
 #: Between the flags of one row in ``grades.csv``.
 FLAG_SEPARATOR = " | "
 GRADES_COLUMNS = ("student_id", "assignment", "notebook", "score", "max_score", "status", "flags")
-PASS_RATE_COLUMNS = ("assignment", "notebook", "grade_id", "points", "ran", "full", "partial",
-                     "zero", "pass_rate")
+PASS_RATE_COLUMNS = (
+    "assignment",
+    "notebook",
+    "grade_id",
+    "points",
+    "ran",
+    "full",
+    "partial",
+    "zero",
+    "pass_rate",
+)
 #: Folder of OUT holding each assignment's summary, histogram and log.
 REPORTS_DIR = "reports"
 #: What makes a spreadsheet read a cell as a formula (OWASP's CSV injection list).
@@ -108,8 +117,18 @@ def _write_table(path: Path, header, rows: list[list[str]]) -> None:
 
 
 def grade_records(rows: list[NotebookResult]) -> list[list[str]]:
-    return [[r.student_id, r.assignment, r.notebook, _num(r.score), _num(r.max_score),
-             r.status, FLAG_SEPARATOR.join(r.flags)] for r in rows]
+    return [
+        [
+            r.student_id,
+            r.assignment,
+            r.notebook,
+            _num(r.score),
+            _num(r.max_score),
+            r.status,
+            FLAG_SEPARATOR.join(r.flags),
+        ]
+        for r in rows
+    ]
 
 
 def write_grades(rows: list[NotebookResult], path: Path, assignment: str | None = None) -> None:
@@ -118,8 +137,9 @@ def write_grades(rows: list[NotebookResult], path: Path, assignment: str | None 
     if assignment is None:
         replace_file(path, _csv_text(GRADES_COLUMNS, grade_records(rows)))
         return
-    _write_table(path, GRADES_COLUMNS, _merged(path, GRADES_COLUMNS, assignment,
-                                                grade_records(rows)))
+    _write_table(
+        path, GRADES_COLUMNS, _merged(path, GRADES_COLUMNS, assignment, grade_records(rows))
+    )
 
 
 def pass_rates(rows: list[NotebookResult], info: Assignment) -> list[dict]:
@@ -131,10 +151,19 @@ def pass_rates(rows: list[NotebookResult], info: Assignment) -> list[dict]:
             scores = [r.tests.get(gid, (0.0, points))[0] for r in ran]
             full = sum(1 for s in scores if s >= points)
             zero = sum(1 for s in scores if s <= 0.0 and points > 0)
-            out.append(dict(assignment=info.name, notebook=nb, grade_id=gid, points=points,
-                            ran=len(scores), full=full, partial=len(scores) - full - zero,
-                            zero=zero,
-                            pass_rate=full / len(scores) if scores else float("nan")))
+            out.append(
+                dict(
+                    assignment=info.name,
+                    notebook=nb,
+                    grade_id=gid,
+                    points=points,
+                    ran=len(scores),
+                    full=full,
+                    partial=len(scores) - full - zero,
+                    zero=zero,
+                    pass_rate=full / len(scores) if scores else float("nan"),
+                )
+            )
     return out
 
 
@@ -181,16 +210,28 @@ def write_summary(rows: list[NotebookResult], info: Assignment, out: Path, secon
     """``test_pass_rates.csv`` (course-wide), the assignment's ``summary.md`` and histogram;
     returns the one-line summary."""
     rates = pass_rates(rows, info)
-    records = [[r[c] if c not in ("points", "pass_rate") else
-                (_num(r["points"]) if c == "points" else f"{r['pass_rate']:.3f}")
-                for c in PASS_RATE_COLUMNS] for r in rates]
-    _write_table(out / "test_pass_rates.csv", PASS_RATE_COLUMNS,
-                 _merged(out / "test_pass_rates.csv", PASS_RATE_COLUMNS, info.name, records))
+    records = [
+        [
+            r[c]
+            if c not in ("points", "pass_rate")
+            else (_num(r["points"]) if c == "points" else f"{r['pass_rate']:.3f}")
+            for c in PASS_RATE_COLUMNS
+        ]
+        for r in rates
+    ]
+    _write_table(
+        out / "test_pass_rates.csv",
+        PASS_RATE_COLUMNS,
+        _merged(out / "test_pass_rates.csv", PASS_RATE_COLUMNS, info.name, records),
+    )
     folder = out / REPORTS_DIR / info.name
     folder.mkdir(parents=True, exist_ok=True)
     came = handed_in(rows)
-    write_histogram([r for r in rows if came[r.student_id]], folder / "score_histogram.png",
-                    f"{info.name}: total scores")
+    write_histogram(
+        [r for r in rows if came[r.student_id]],
+        folder / "score_histogram.png",
+        f"{info.name}: total scores",
+    )
 
     counts = Counter(r.status for r in rows)
     totals = student_totals(rows)
@@ -198,36 +239,64 @@ def write_summary(rows: list[NotebookResult], info: Assignment, out: Path, secon
     nothing = sum(1 for sid in totals if not came[sid])
     top = max((m for _, m in totals.values()), default=0.0)
     status_text = ", ".join(f"{counts[s]} {s}" for s in STATUSES if counts[s]) or "none"
-    lines = [f"# Grading summary: {markdown_text(info.name)}", "",
-             f"{len(totals)} students, {len(rows)} notebooks ({status_text}), "
-             f"graded in {seconds:.1f} s.", ""]
+    lines = [
+        f"# Grading summary: {markdown_text(info.name)}",
+        "",
+        f"{len(totals)} students, {len(rows)} notebooks ({status_text}), "
+        f"graded in {seconds:.1f} s.",
+        "",
+    ]
     if scores:
-        lines += [f"Total score (of {top:g}) of the {len(scores)} students who handed in: "
-                  f"mean {statistics.fmean(scores):.2f}, median {statistics.median(scores):g}, "
-                  f"min {min(scores):g}, max {max(scores):g}."]
-    lines += [f"{nothing} students handed in nothing (not counted in the mean).", "",
-              "![score histogram](score_histogram.png)", ""]
-    lines += ["## Test cells", "",
-              "Over the submissions that ran (status graded or timeout).", "",
-              "| notebook | test | points | ran | full | partial | zero | pass rate |",
-              "|---|---|---:|---:|---:|---:|---:|---:|"]
+        lines += [
+            f"Total score (of {top:g}) of the {len(scores)} students who handed in: "
+            f"mean {statistics.fmean(scores):.2f}, median {statistics.median(scores):g}, "
+            f"min {min(scores):g}, max {max(scores):g}."
+        ]
+    lines += [
+        f"{nothing} students handed in nothing (not counted in the mean).",
+        "",
+        "![score histogram](score_histogram.png)",
+        "",
+    ]
+    lines += [
+        "## Test cells",
+        "",
+        "Over the submissions that ran (status graded or timeout).",
+        "",
+        "| notebook | test | points | ran | full | partial | zero | pass rate |",
+        "|---|---|---:|---:|---:|---:|---:|---:|",
+    ]
     for r in rates:
         rate = "-" if r["ran"] == 0 else f"{100 * r['pass_rate']:.0f} %"
-        lines.append(f"| {markdown_text(r['notebook'])} | {markdown_text(r['grade_id'])} | "
-                     f"{r['points']:g} | {r['ran']} | {r['full']} | {r['partial']} | "
-                     f"{r['zero']} | {rate} |")
+        lines.append(
+            f"| {markdown_text(r['notebook'])} | {markdown_text(r['grade_id'])} | "
+            f"{r['points']:g} | {r['ran']} | {r['full']} | {r['partial']} | "
+            f"{r['zero']} | {rate} |"
+        )
     problems = [r for r in rows if r.status != "graded" or r.flags]
     if problems:
-        lines += ["", "## Students to look at", "", "| student | notebook | status | flags |",
-                  "|---|---|---|---|"]
+        lines += [
+            "",
+            "## Students to look at",
+            "",
+            "| student | notebook | status | flags |",
+            "|---|---|---|---|",
+        ]
         for r in problems:
-            lines.append(f"| {markdown_text(r.student_id)} | {markdown_text(r.notebook)} | "
-                         f"{r.status} | {'; '.join(markdown_text(f) for f in r.flags) or '-'} |")
+            lines.append(
+                f"| {markdown_text(r.student_id)} | {markdown_text(r.notebook)} | "
+                f"{r.status} | {'; '.join(markdown_text(f) for f in r.flags) or '-'} |"
+            )
     replace_file(folder / "summary.md", "\n".join(lines) + "\n")
-    one_line = (f"{info.name}: {len(totals)} students, {status_text}"
-                + (f"; mean {statistics.fmean(scores):.2f} of {top:g} over the {len(scores)} "
-                   "who handed in" if scores else "")
-                + (f", {nothing} handed in nothing" if nothing else ""))
+    one_line = (
+        f"{info.name}: {len(totals)} students, {status_text}"
+        + (
+            f"; mean {statistics.fmean(scores):.2f} of {top:g} over the {len(scores)} who handed in"
+            if scores
+            else ""
+        )
+        + (f", {nothing} handed in nothing" if nothing else "")
+    )
     _write_index(out, info.name, one_line)
     return f"{info.name}: {len(totals)} students, {status_text}"
 
@@ -237,20 +306,30 @@ def _write_index(out: Path, assignment: str, line: str) -> None:
     (kept in ``reports/<assignment>/index-line.txt`` so that a re-grade replaces its own)."""
     folder = out / REPORTS_DIR
     replace_file(folder / assignment / "index-line.txt", line + "\n")
-    lines = ["# Grading summary", "", "Each assignment graded into this folder, with its "
-             "summary (pass rates, students to look at):", ""]
+    lines = [
+        "# Grading summary",
+        "",
+        "Each assignment graded into this folder, with its "
+        "summary (pass rates, students to look at):",
+        "",
+    ]
     for sub in sorted(p for p in folder.iterdir() if (p / "index-line.txt").is_file()):
         text = (sub / "index-line.txt").read_text(encoding="utf-8").strip()
-        lines.append(f"- [{markdown_text(sub.name)}]({REPORTS_DIR}/{sub.name}/summary.md): "
-                     f"{markdown_text(text)}")
+        lines.append(
+            f"- [{markdown_text(sub.name)}]({REPORTS_DIR}/{sub.name}/summary.md): "
+            f"{markdown_text(text)}"
+        )
     replace_file(out / "summary.md", "\n".join(lines) + "\n")
 
 
 def write_log(rows: list[NotebookResult], path: Path) -> None:
     """``grading.log``: the reason behind every status other than ``graded``, one line each
     (tab-separated: student, notebook, status, reason)."""
-    lines = [("\t".join(_one_line(x) for x in (r.student_id, r.notebook, r.status, r.detail))
-              + "\n") for r in rows if r.status != "graded" or r.detail]
+    lines = [
+        ("\t".join(_one_line(x) for x in (r.student_id, r.notebook, r.status, r.detail)) + "\n")
+        for r in rows
+        if r.status != "graded" or r.detail
+    ]
     replace_file(path, "".join(lines))
 
 

@@ -40,9 +40,17 @@ def _primes(k: int) -> str:
     return "'" * k
 
 
-def plot_euler_sequence(angles, axes="zyz", frame="moving", degrees=False, lim=1.2,
-                        panel_size=None, names=("\\alpha", "\\beta", "\\gamma"),
-                        frames=("A", "1", "2", "B"), start=True):
+def plot_euler_sequence(
+    angles,
+    axes="zyz",
+    frame="moving",
+    degrees=False,
+    lim=1.2,
+    panel_size=None,
+    names=("\\alpha", "\\beta", "\\gamma"),
+    frames=("A", "1", "2", "B"),
+    start=True,
+):
     r"""The three rotations of an angle set, one panel per step, from {A} to {B}.
 
     ``angles[i]`` turns about ``axes[i]``, in that order (the package's convention, see
@@ -97,12 +105,12 @@ def plot_euler_sequence(angles, axes="zyz", frame="moving", degrees=False, lim=1
         steps.append(matrix_from_euler(partial, seq, frm))
     labels = [str(f) for f in frames]
     if len(labels) != 4:
-        raise ValueError(f"{func}: frames must be four labels (start, two steps, end), "
-                         f"got {len(labels)}")
+        raise ValueError(
+            f"{func}: frames must be four labels (start, two steps, end), got {len(labels)}"
+        )
     titles = [f"start: $\\{{{labels[0]}\\}}$"] if start else []
     for k in range(3):
-        axis_text = (f"{seq[k]}{_primes(k)}" if frm == "moving"
-                     else f"{seq[k]}_{_sub(labels[0])}")
+        axis_text = f"{seq[k]}{_primes(k)}" if frm == "moving" else f"{seq[k]}_{_sub(labels[0])}"
         titles.append(f"{k + 1}: ${names[k]}={np.rad2deg(t[k]):.0f}^\\circ$ about ${axis_text}$")
     if start:
         size = 4.2 if panel_size is None else float(panel_size)
@@ -115,8 +123,10 @@ def plot_euler_sequence(angles, axes="zyz", frame="moving", degrees=False, lim=1
         fig.set_size_inches(3 * size, 1.22 * size)
         _compact(fig, top=0.9, bottom=0.15)
         panels = [None] + panels
-    clear_view([p for p in panels if p is not None],
-               np.concatenate([np.swapaxes(R, -1, -2) for R in steps]))
+    clear_view(
+        [p for p in panels if p is not None],
+        np.concatenate([np.swapaxes(R, -1, -2) for R in steps]),
+    )
     if start:
         plot_frame(panels[0], None, label=labels[0])
     for k in range(3):
@@ -127,19 +137,36 @@ def plot_euler_sequence(angles, axes="zyz", frame="moving", degrees=False, lim=1
         k_axis = before[:, j] if frm == "moving" else np.eye(3)[:, j]
         plot_frame(ax, after, label=labels[k + 1])
         if k > 0:
-            plot_frame(ax, None, label=None, gid=labels[0], alpha=0.15, linestyle=":",
-                       linewidth=1.0)
+            plot_frame(
+                ax, None, label=None, gid=labels[0], alpha=0.15, linestyle=":", linewidth=1.0
+            )
         named = k == 0 and not start  # {A} has no panel of its own: named where it is drawn
-        plot_frame(ax, before, label=labels[k] if named else None, gid=labels[k], alpha=0.35,
-                   linestyle="--", linewidth=1.2, origin_label=False)
+        plot_frame(
+            ax,
+            before,
+            label=labels[k] if named else None,
+            gid=labels[k],
+            alpha=0.35,
+            linestyle="--",
+            linewidth=1.2,
+            origin_label=False,
+        )
         # the arc of the angle, at the origin between an axis before and after the step: of
         # the two axes that turn, the one whose arc is seen the least foreshortened
-        u = max((before[:, (j + 1) % 3], before[:, (j + 2) % 3]),
-                key=lambda v: _seen_length(ax, k_axis, v, t[k]))
+        u = max(
+            (before[:, (j + 1) % 3], before[:, (j + 2) % 3]),
+            key=lambda v: _seen_length(ax, k_axis, v, t[k]),
+        )
         plot_axis(ax, k_axis, angle=t[k], color="0.2", start=u, radius=0.6, at=0.0)
-    frame_legend(fig, [("-", 2.0, 1.0, "frame after the step"),
-                  ("--", 1.2, 0.5, "frame before the step"),
-                  (":", 1.5, 1.0, "axis of the step (arc: its angle)", "0.2")], ncol=3)
+    frame_legend(
+        fig,
+        [
+            ("-", 2.0, 1.0, "frame after the step"),
+            ("--", 1.2, 0.5, "frame before the step"),
+            (":", 1.5, 1.0, "axis of the step (arc: its angle)", "0.2"),
+        ],
+        ncol=3,
+    )
     return fig
 
 
@@ -163,8 +190,9 @@ def _singular_middle(seq: str) -> float:
     return 0.0 if seq[0] == seq[2] else np.pi / 2
 
 
-def plot_gimbal_lock(axes="zyz", frame="moving", angles=(40.0, 30.0, 25.0), delta=35.0,
-                     lim=1.2, panel_size=3.2):
+def plot_gimbal_lock(
+    axes="zyz", frame="moving", angles=(40.0, 30.0, 25.0), delta=35.0, lim=1.2, panel_size=3.2
+):
     r"""Gimbal lock: the axes of the first and the third rotation become one axis.
 
     Read as a gimbal, an angle set has an *outer* axis, fixed in :math:`\{A\}`, and an
@@ -224,23 +252,52 @@ def plot_gimbal_lock(axes="zyz", frame="moving", angles=(40.0, 30.0, 25.0), delt
     for ax, R in zip(panels[:2], (R_generic, R_lock), strict=True):
         # the two gimbal axes carry the story: drawn (and labelled) first, without tip text
         # longer than the frame's arrows (0.8), so both stick out beyond them
-        plot_axis(ax, e[:, outer_idx], length=1.4, color="tab:purple", linestyle="-",
-                  linewidth=3.0, label=f"outer ${outer_name}$", tip_label=False)
-        plot_axis(ax, R[:, inner_idx], length=1.3, color="tab:orange", linestyle="--",
-                  linewidth=2.5, label=f"inner ${inner_name}$", tip_label=False)
+        plot_axis(
+            ax,
+            e[:, outer_idx],
+            length=1.4,
+            color="tab:purple",
+            linestyle="-",
+            linewidth=3.0,
+            label=f"outer ${outer_name}$",
+            tip_label=False,
+        )
+        plot_axis(
+            ax,
+            R[:, inner_idx],
+            length=1.3,
+            color="tab:orange",
+            linestyle="--",
+            linewidth=2.5,
+            label=f"inner ${inner_name}$",
+            tip_label=False,
+        )
         plot_frame(ax, R, label="B", length=0.8)
-        plot_frame(ax, None, label="A", alpha=0.25, linestyle="--", linewidth=1.0,
-                   origin_label=False)
+        plot_frame(
+            ax, None, label="A", alpha=0.25, linestyle="--", linewidth=1.0, origin_label=False
+        )
     ax = panels[2]
     plot_frame(ax, R_lock, label="B", length=0.8, linewidth=5.0, alpha=0.35)
-    plot_frame(ax, R_other, label="B'", length=0.8, linestyle="--", linewidth=2.0,
-               axis_labels=False, origin_label=False)
-    plot_frame(ax, None, label="A", alpha=0.25, linestyle="--", linewidth=1.0,
-               origin_label=False)
+    plot_frame(
+        ax,
+        R_other,
+        label="B'",
+        length=0.8,
+        linestyle="--",
+        linewidth=2.0,
+        axis_labels=False,
+        origin_label=False,
+    )
+    plot_frame(ax, None, label="A", alpha=0.25, linestyle="--", linewidth=1.0, origin_label=False)
     fig.suptitle(f"gimbal lock of {seq.upper()} ({frm})", fontsize=12, y=0.99)
-    frame_legend(fig, [("-", 3.0, 1.0, f"outer axis ${outer_name}$ (fixed in {{A}})", "tab:purple"),
-                  ("--", 2.5, 1.0, f"inner axis ${inner_name}$ (turns with {{B}})",
-                   "tab:orange"),
-                  ("-", 5.0, 0.35, "{B} of the locked triple (right)"),
-                  ("--", 2.0, 1.0, "{B'} of the other triple: the same frame")], ncol=2)
+    frame_legend(
+        fig,
+        [
+            ("-", 3.0, 1.0, f"outer axis ${outer_name}$ (fixed in {{A}})", "tab:purple"),
+            ("--", 2.5, 1.0, f"inner axis ${inner_name}$ (turns with {{B}})", "tab:orange"),
+            ("-", 5.0, 0.35, "{B} of the locked triple (right)"),
+            ("--", 2.0, 1.0, "{B'} of the other triple: the same frame"),
+        ],
+        ncol=2,
+    )
     return fig

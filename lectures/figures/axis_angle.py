@@ -7,8 +7,17 @@ import numpy as np
 from rotations.plotting import new_axes, plot_axis, plot_frame, plot_vector
 
 
-def plot_turn_about_axis(R, axis, angle, title=None, frames=("A", "B"),
-                         axis_label=r"$\vec a$", azim=-120.0, elev=15.0, lim=1.25):
+def plot_turn_about_axis(
+    R,
+    axis,
+    angle,
+    title=None,
+    frames=("A", "B"),
+    axis_label=r"$\vec a$",
+    azim=-120.0,
+    elev=15.0,
+    lim=1.25,
+):
     r"""The frame ``frames[1]`` = ``frames[0]`` turned by ``angle`` about ``axis``.
 
     ``frames[0]`` is drawn dashed with its axes labelled (:math:`x_A, y_A, z_A`), the axis
@@ -20,8 +29,16 @@ def plot_turn_about_axis(R, axis, angle, title=None, frames=("A", "B"),
     ax = new_axes(title=title, figsize=(5.5, 5.5), lim=lim, azim=azim, elev=elev)
     plot_frame(ax, None, label=frames[0], alpha=0.4, linestyle="--", origin_label=False)
     if angle is not None and abs(angle) > 1e-9:
-        plot_axis(ax, axis, angle=angle, label=axis_label, color="tab:purple", linestyle="-",
-                  radius=0.45, at=0.7)
+        plot_axis(
+            ax,
+            axis,
+            angle=angle,
+            label=axis_label,
+            color="tab:purple",
+            linestyle="-",
+            radius=0.45,
+            at=0.7,
+        )
     plot_frame(ax, R, label=frames[1])
     return ax
 
@@ -46,12 +63,19 @@ def plot_rodrigues_blackboard(v, k, theta, title=None):
     perp = v - par
     v_rot = rodrigues(v, k, theta)
     ax = new_axes(lim=1.0, figsize=(5.5, 5.5), elev=25, azim=-20, title=title)
-    plot_axis(ax, k, angle=theta, length=1.2, at=(par @ k) / 1.2,
-              radius=np.linalg.norm(perp), start=v, label=r"$\vec k$")
+    plot_axis(
+        ax,
+        k,
+        angle=theta,
+        length=1.2,
+        at=(par @ k) / 1.2,
+        radius=np.linalg.norm(perp),
+        start=v,
+        label=r"$\vec k$",
+    )
     plot_vector(ax, v, label=r"$\vec v$")
     plot_vector(ax, par, color="tab:gray", label=r"$\vec v_\parallel$")
     plot_vector(ax, perp, origin=par, color="tab:blue", label=r"$\vec v_\perp$")
-    plot_vector(ax, np.cross(k, v), origin=par, color="tab:green",
-                label=r"$\vec k\times\vec v$")
+    plot_vector(ax, np.cross(k, v), origin=par, color="tab:green", label=r"$\vec k\times\vec v$")
     plot_vector(ax, v_rot, color="tab:orange", label=r"$\vec v_{rot}$")
     return ax

@@ -10,8 +10,19 @@ from rotations.plotting import _figure, new_figure
 from .labels import legend_below
 
 
-def plot_curves(x, curves, ax=None, xlabel=None, ylabel=None, title=None, logx=False, logy=False,
-                styles=None, legend=True, figsize=(6.0, 3.4)):
+def plot_curves(
+    x,
+    curves,
+    ax=None,
+    xlabel=None,
+    ylabel=None,
+    title=None,
+    logx=False,
+    logy=False,
+    styles=None,
+    legend=True,
+    figsize=(6.0, 3.4),
+):
     r"""Line plot of several curves over one abscissa, e.g. an error against the angle.
 
     Parameters
@@ -42,7 +53,6 @@ def plot_curves(x, curves, ax=None, xlabel=None, ylabel=None, title=None, logx=F
     if not items:
         raise ValueError(f"{func}: curves is empty; expected at least one (label, y) pair")
     if ax is None:
-
         fig = _figure(figsize)
         ax = fig.add_subplot()
         fig.subplots_adjust(left=0.12, right=0.97, bottom=0.16, top=0.9)
@@ -80,14 +90,21 @@ def plot_errors_near_singular(delta, tables, eps=2.2e-16):
     :math:`[10^{-17}, 10]` (an infinite error sits at the top). Returns the figure.
     """
     delta = np.asarray(delta, dtype=float)
-    titles = [r"near $\alpha = 0$ (angle error: relative)",
-              r"near $\alpha = \pi$ (angle error: absolute)"]
-    fig, panels = new_figure(ncols=2, sharey=True, titles=titles, panel_size=(4.6, 3.6),
-                             projection=None)
-    look = {"notes": ({"color": "tab:red", "lw": 3.5, "alpha": 0.6}, {"color": "tab:orange"}),
-            "recipe": ({"color": "tab:blue", "ls": "--"}, {"color": "tab:cyan", "ls": "--"})}
-    guides = {r"$\varepsilon/\delta^2$": (eps / delta**2, {"color": "0.5", "ls": ":"}),
-              r"$\varepsilon/\delta$": (eps / delta, {"color": "0.75", "ls": ":"})}
+    titles = [
+        r"near $\alpha = 0$ (angle error: relative)",
+        r"near $\alpha = \pi$ (angle error: absolute)",
+    ]
+    fig, panels = new_figure(
+        ncols=2, sharey=True, titles=titles, panel_size=(4.6, 3.6), projection=None
+    )
+    look = {
+        "notes": ({"color": "tab:red", "lw": 3.5, "alpha": 0.6}, {"color": "tab:orange"}),
+        "recipe": ({"color": "tab:blue", "ls": "--"}, {"color": "tab:cyan", "ls": "--"}),
+    }
+    guides = {
+        r"$\varepsilon/\delta^2$": (eps / delta**2, {"color": "0.5", "ls": ":"}),
+        r"$\varepsilon/\delta$": (eps / delta, {"color": "0.75", "ls": ":"}),
+    }
     xlabels = [r"$\delta = \alpha$", r"$\delta = \pi - \alpha$"]
     for ax, where, xlabel in zip(panels, ["near 0", "near pi"], xlabels, strict=True):
         curves, styles = {}, {}
@@ -96,12 +113,20 @@ def plot_errors_near_singular(delta, tables, eps=2.2e-16):
             axis_style, angle_style = look.get(name, ({}, {}))
             curves[f"{name}: axis error"] = np.clip(err_axis, 1e-17, 10)
             curves[f"{name}: angle error"] = np.clip(err_angle, 1e-17, 10)
-            styles[f"{name}: axis error"], styles[f"{name}: angle error"] = (axis_style,
-                                                                            angle_style)
-        plot_curves(delta, curves, ax=ax, xlabel=xlabel, logx=True, logy=True, styles=styles,
-                    legend=False)
-        plot_curves(delta, {k: v for k, (v, _) in guides.items()}, ax=ax, legend=False,
-                    styles={k: s for k, (_, s) in guides.items()})
+            styles[f"{name}: axis error"], styles[f"{name}: angle error"] = (
+                axis_style,
+                angle_style,
+            )
+        plot_curves(
+            delta, curves, ax=ax, xlabel=xlabel, logx=True, logy=True, styles=styles, legend=False
+        )
+        plot_curves(
+            delta,
+            {k: v for k, (v, _) in guides.items()},
+            ax=ax,
+            legend=False,
+            styles={k: s for k, (_, s) in guides.items()},
+        )
         ax.set_ylim(1e-17, 10)
     panels[0].set_ylabel("error (clipped to [1e-17, 10])")
     fig.subplots_adjust(bottom=0.32)

@@ -66,8 +66,9 @@ def _orientation_only(ax):
         axis.labelpad = -12
 
 
-def plot_orientation_paths(paths, index=None, titles=None, lim=1.15, panel_size=3.2,
-                           elev=22.0, azim=-45.0, label="t"):
+def plot_orientation_paths(
+    paths, index=None, titles=None, lim=1.15, panel_size=3.2, elev=22.0, azim=-45.0, label="t"
+):
     r"""One 3D panel per path of orientations, side by side, to compare interpolations.
 
     ``paths`` maps a name (the panel title unless ``titles`` is given) to rotation matrices
@@ -87,15 +88,28 @@ def plot_orientation_paths(paths, index=None, titles=None, lim=1.15, panel_size=
     i = n // 2 if index is None else int(index)
     if not 0 <= i < n:
         raise ValueError(f"plot_orientation_paths: index must be in [0, {n - 1}], got {index}")
-    fig, axes = new_figure(ncols=len(names), lim=lim, panel_size=panel_size,
-                           titles=titles if titles is not None else names, elev=elev, azim=azim)
+    fig, axes = new_figure(
+        ncols=len(names),
+        lim=lim,
+        panel_size=panel_size,
+        titles=titles if titles is not None else names,
+        elev=elev,
+        azim=azim,
+    )
     for ax, R in zip(axes, Rs, strict=True):
         plot_frame(ax, R[0], label=None, gid="start", alpha=0.35, linestyle="--", linewidth=1.2)
         plot_frame(ax, R[-1], label=None, gid="end", alpha=0.35, linestyle=":", linewidth=1.4)
         tips = np.swapaxes(R, -1, -2)  # tips[k, j] = R_k[:, j]
         for j, name in enumerate(_AXIS_NAMES):
-            ax.plot(tips[:, j, 0], tips[:, j, 1], tips[:, j, 2], color=FRAME_COLORS[j],
-                    linewidth=0.9, alpha=0.7, gid=f"trace:{name}")
+            ax.plot(
+                tips[:, j, 0],
+                tips[:, j, 1],
+                tips[:, j, 2],
+                color=FRAME_COLORS[j],
+                linewidth=0.9,
+                alpha=0.7,
+                gid=f"trace:{name}",
+            )
         plot_frame(ax, R[i], label=label, linewidth=2.4)
         _orientation_only(ax)
     # the legend in one row under two panels or more, in two under a single one
@@ -103,9 +117,16 @@ def plot_orientation_paths(paths, index=None, titles=None, lim=1.15, panel_size=
     _compact(fig, top=0.9)
     fig.subplots_adjust(bottom=0.1 if ncol == 4 else 0.17)
     # the swatches in the frames' colours, as they are drawn (x, y, z: red, green, blue)
-    frame_legend(fig, [("--", 1.2, 0.35, "start"), (":", 1.4, 0.35, "end"),
-                  ("-", 2.4, 1.0, f"frame at ${label}$"),
-                  ("-", 0.9, 0.7, "paths of the axis tips")], ncol=ncol)
+    frame_legend(
+        fig,
+        [
+            ("--", 1.2, 0.35, "start"),
+            (":", 1.4, 0.35, "end"),
+            ("-", 2.4, 1.0, f"frame at ${label}$"),
+            ("-", 0.9, 0.7, "paths of the axis tips"),
+        ],
+        ncol=ncol,
+    )
     return fig
 
 
@@ -124,8 +145,9 @@ def plot_quaternion_arcs(q0, q1, t=None, ax=None, title=None, names=(r"\vec q_0"
     p = as_float_array(q0, "q0", "plot_quaternion_arcs")
     q = as_float_array(q1, "q1", "plot_quaternion_arcs")
     if p.shape != (4,) or q.shape != (4,):
-        raise ValueError(f"plot_quaternion_arcs: q0, q1 must have shape (4,), got {p.shape}, "
-                         f"{q.shape}")
+        raise ValueError(
+            f"plot_quaternion_arcs: q0, q1 must have shape (4,), got {p.shape}, {q.shape}"
+        )
     p, q = p / np.linalg.norm(p), q / np.linalg.norm(q)
     c = float(np.clip(p @ q, -1.0, 1.0))
     omega = float(np.arccos(c))
@@ -146,17 +168,28 @@ def plot_quaternion_arcs(q0, q1, t=None, ax=None, title=None, names=(r"\vec q_0"
         s = np.linspace(0, end, 100)
         short = abs(end) <= np.pi / 2
         turn = np.degrees(2 * abs(end))
-        ax.plot(np.cos(s), np.sin(s), color=colors[name], linewidth=2.6 if short else 1.8,
-                linestyle="-" if short else "--", gid=f"arc:{name}",
-                label=f"{name}: {'short' if short else 'long'} way, turns {turn:.0f}°")
+        ax.plot(
+            np.cos(s),
+            np.sin(s),
+            color=colors[name],
+            linewidth=2.6 if short else 1.8,
+            linestyle="-" if short else "--",
+            gid=f"arc:{name}",
+            label=f"{name}: {'short' if short else 'long'} way, turns {turn:.0f}°",
+        )
         if t is not None:
-            ax.plot(np.cos(t * end), np.sin(t * end), "o", color=colors[name], markersize=7,
-                    gid=f"at-t:{name}")
+            ax.plot(
+                np.cos(t * end),
+                np.sin(t * end),
+                "o",
+                color=colors[name],
+                markersize=7,
+                gid=f"at-t:{name}",
+            )
     points = {f"${n0}$": 0.0, f"${n1}$": omega, f"$-{n1}$": omega - np.pi, f"$-{n0}$": np.pi}
     for text, ang in points.items():
         ax.plot(np.cos(ang), np.sin(ang), "o", color="k", markersize=4)
-        ax.text(1.17 * np.cos(ang), 1.17 * np.sin(ang), text, ha="center", va="center",
-                fontsize=11)
+        ax.text(1.17 * np.cos(ang), 1.17 * np.sin(ang), text, ha="center", va="center", fontsize=11)
     ax.set_xlim(-1.45, 1.45)
     ax.set_ylim(-1.45, 1.45)
     ax.set_aspect("equal")
@@ -165,6 +198,8 @@ def plot_quaternion_arcs(q0, q1, t=None, ax=None, title=None, names=(r"\vec q_0"
     for side in ax.spines.values():
         side.set_visible(False)
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.02), fontsize=9, frameon=False)
-    ax.set_title(title if title is not None else
-                 f"the great circle of $S^3$ through ${n0}$, ${n1}$", fontsize=10)
+    ax.set_title(
+        title if title is not None else f"the great circle of $S^3$ through ${n0}$, ${n1}$",
+        fontsize=10,
+    )
     return ax

@@ -25,9 +25,16 @@ def frame_legend(fig, entries, ncol):
             handles.append(tuple(Line2D([], [], color=c, **style) for c in FRAME_COLORS))
         else:
             handles.append(Line2D([], [], color=color, **style))
-    fig.legend(handles, [e[3] for e in entries], loc="lower center", ncol=ncol, fontsize=10,
-               frameon=False, handlelength=3.0,
-               handler_map={tuple: HandlerTuple(ndivide=None, pad=0.0)})
+    fig.legend(
+        handles,
+        [e[3] for e in entries],
+        loc="lower center",
+        ncol=ncol,
+        fontsize=10,
+        frameon=False,
+        handlelength=3.0,
+        handler_map={tuple: HandlerTuple(ndivide=None, pad=0.0)},
+    )
 
 
 def mark_points(ax, x, y, label=None, color="k", marker="o", size=6.0, **kwargs):
@@ -35,11 +42,22 @@ def mark_points(ax, x, y, label=None, color="k", marker="o", size=6.0, **kwargs)
     dots, gid ``"points"`` (``"points:<label>"``); ``label`` goes to the legend. Returns ``ax``."""
     xs, ys = np.atleast_1d(np.asarray(x, dtype=float)), np.atleast_1d(np.asarray(y, dtype=float))
     if xs.shape != ys.shape or xs.ndim != 1:
-        raise ValueError(f"mark_points: x and y must be 1D of the same length, got {xs.shape} "
-                         f"and {ys.shape}")
+        raise ValueError(
+            f"mark_points: x and y must be 1D of the same length, got {xs.shape} and {ys.shape}"
+        )
     gid = "points" if label is None else f"points:{label}"
-    ax.plot(xs, ys, linestyle="none", marker=marker, markersize=size, color=color, label=label,
-            gid=gid, zorder=5, **kwargs)
+    ax.plot(
+        xs,
+        ys,
+        linestyle="none",
+        marker=marker,
+        markersize=size,
+        color=color,
+        label=label,
+        gid=gid,
+        zorder=5,
+        **kwargs,
+    )
     return ax
 
 
@@ -59,5 +77,12 @@ def legend_below(fig, axes=None, ncols=3, fontsize=9, handles=None, labels=None)
     for ax in axes:
         if ax.get_legend() is not None:
             ax.get_legend().remove()
-    return fig.legend(handles, labels, loc="lower center", ncols=ncols, fontsize=fontsize,
-                      frameon=False, bbox_to_anchor=(0.5, 0.0))
+    return fig.legend(
+        handles,
+        labels,
+        loc="lower center",
+        ncols=ncols,
+        fontsize=fontsize,
+        frameon=False,
+        bbox_to_anchor=(0.5, 0.0),
+    )

@@ -44,8 +44,10 @@ def notebook_figures(mode=None) -> str:
 
     wanted = (mode or os.environ.get(FIGURES_ENV, "")).strip().lower() or None
     if wanted not in (None, "static", "interactive"):
-        raise ValueError(f"notebook_figures: mode must be 'static' or 'interactive', got {mode!r}"
-                         f" (or ${FIGURES_ENV}={os.environ.get(FIGURES_ENV)!r})")
+        raise ValueError(
+            f"notebook_figures: mode must be 'static' or 'interactive', got {mode!r}"
+            f" (or ${FIGURES_ENV}={os.environ.get(FIGURES_ENV)!r})"
+        )
     ip = get_ipython()
     if ip is None:
         return "static"
@@ -53,8 +55,10 @@ def notebook_figures(mode=None) -> str:
     if wanted is None:
         wanted = "interactive" if has_ipympl and _live_jupyterlab() else "static"
     if wanted == "interactive" and not has_ipympl:
-        raise RuntimeError("notebook_figures: interactive figures need ipympl "
-                           "(pip install ipympl, it is pinned in constraints.txt)")
+        raise RuntimeError(
+            "notebook_figures: interactive figures need ipympl "
+            "(pip install ipympl, it is pinned in constraints.txt)"
+        )
     if wanted == "interactive":
         import matplotlib
 
@@ -70,6 +74,7 @@ def notebook_figures(mode=None) -> str:
     # backend's default bbox_inches="tight" would draw every figure twice to crop it. PNG
     # with zlib's run-length strategy (compress_type 3): a figure's flat colours encode faster
     # than with the default strategy, to the same pixels, in a somewhat larger file
-    set_matplotlib_formats("retina", bbox_inches=None,
-                           pil_kwargs={"compress_level": 6, "compress_type": 3})
+    set_matplotlib_formats(
+        "retina", bbox_inches=None, pil_kwargs={"compress_level": 6, "compress_type": 3}
+    )
     return "static"

@@ -158,33 +158,55 @@ R_xyz = Rz * Ry * Rx
 """
 
 A01 = {
-    "moving-order": ({"matrix": """
+    "moving-order": (
+        {
+            "matrix": """
 def matrix_from_fixed_xyz(angles):
     gamma, beta, alpha = angles
     return rot_x(gamma) @ rot_y(beta) @ rot_z(alpha)
-"""}, {"test-matrix": "fixed versus moving frame swapped"}),
-    "asin": ({"extract": """
+"""
+        },
+        {"test-matrix": "fixed versus moving frame swapped"},
+    ),
+    "asin": (
+        {
+            "extract": """
 def fixed_xyz_from_matrix(R):
     R = np.asarray(R, dtype=float)
     beta = np.arcsin(-R[2, 0])
     if np.hypot(R[0, 0], R[1, 0]) < 1e-12:
         return np.array([0.0, beta, np.arctan2(-R[0, 1], R[1, 1])])
     return np.array([np.arctan2(R[2, 1], R[2, 2]), beta, np.arctan2(R[1, 0], R[0, 0])])
-"""}, {"test-extract": "precision loss near gimbal lock"}),
-    "drone-radians-and-order": ({"drone": """
+"""
+        },
+        {"test-extract": "precision loss near gimbal lock"},
+    ),
+    "drone-radians-and-order": (
+        {
+            "drone": """
 drone_rpy = fixed_xyz_from_matrix(R_drone)
 drone_zyx_moving = np.degrees(fixed_xyz_from_matrix(R_drone))
-"""}, {"test-drone-rpy": "the task asks for degrees",
-       "test-drone-zyx": "angles in reversed order"}),
-    "counted-from-1-and-sum": ({"symbolic": _SYM_01 + "beta_entry = (3, 1)\n",
-                                "lock": 'lock_answer = "a"'},
-                               {"test-beta-entry": "you counted from 1",
-                                "test-lock": "so the sum is not what it keeps"}),
+"""
+        },
+        {
+            "test-drone-rpy": "the task asks for degrees",
+            "test-drone-zyx": "angles in reversed order",
+        },
+    ),
+    "counted-from-1-and-sum": (
+        {"symbolic": _SYM_01 + "beta_entry = (3, 1)\n", "lock": 'lock_answer = "a"'},
+        {"test-beta-entry": "you counted from 1", "test-lock": "so the sum is not what it keeps"},
+    ),
     "moving-product-and-reversed-extraction": (
         {"symbolic": _R_XYZ_MOVING, "extract": _EXTRACT_REVERSED},
-        {"test-symbolic": "rotation about the MOVING axes", "test-beta-entry": FULL,
-         "test-extract": "angles in reversed order", "test-drone-rpy": FULL,
-         "test-drone-zyx": FULL}),
+        {
+            "test-symbolic": "rotation about the MOVING axes",
+            "test-beta-entry": FULL,
+            "test-extract": "angles in reversed order",
+            "test-drone-rpy": FULL,
+            "test-drone-zyx": FULL,
+        },
+    ),
 }
 
 _E_ZXZ_NEGATED = """
@@ -217,10 +239,13 @@ q_conj = sp.Matrix([-x, -y, -z, w])
 """
 
 #: R_q read off by columns, and task 2 (c) implementing that R_q.
-_R_Q_BY_COLUMNS = {"derive-matrix": _SANDWICH + """
+_R_Q_BY_COLUMNS = {
+    "derive-matrix": _SANDWICH
+    + """
 v_rotated = sp.expand(hamilton(hamilton(q_sym, v.col_join(sp.Matrix([0]))), q_conj))[:3, 0]
 R_q = v_rotated.jacobian(v).T
-""", "to-matrix": """
+""",
+    "to-matrix": """
 def matrix_from_quaternion(q):
     x, y, z, w = np.asarray(q, dtype=float)
     return np.array([
@@ -228,7 +253,8 @@ def matrix_from_quaternion(q):
         [2 * (x * y - z * w), 1 - 2 * (x * x + z * z), 2 * (y * z + x * w)],
         [2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y)],
     ])
-"""}
+""",
+}
 
 # ------------------------------------------------------------------------ 02-euler-angles
 _HELPERS = """
@@ -245,12 +271,19 @@ def Rz(t):
 """
 
 A02 = {
-    "fixed-order": ({"matrix": """
+    "fixed-order": (
+        {
+            "matrix": """
 def matrix_from_zyz(angles):
     alpha, beta, gamma = angles
     return rot_z(gamma) @ rot_y(beta) @ rot_z(alpha)
-"""}, {"test-matrix": "fixed versus moving frame swapped"}),
-    "beta-negated-only": ({"solutions": """
+"""
+        },
+        {"test-matrix": "fixed versus moving frame swapped"},
+    ),
+    "beta-negated-only": (
+        {
+            "solutions": """
 def zyz_solutions(R):
     R = np.asarray(R, dtype=float)
     sin_beta = np.hypot(R[0, 2], R[1, 2])
@@ -260,19 +293,39 @@ def zyz_solutions(R):
     else:
         first = np.array([np.arctan2(R[1, 2], R[0, 2]), beta, np.arctan2(R[2, 1], -R[2, 0])])
     return np.stack([first, first * np.array([1.0, -1.0, 1.0])])
-"""}, {"test-solutions": "changing the middle angle alone is no solution"}),
-    "left-multiplied-moving": ({"symbolic": """
+"""
+        },
+        {"test-solutions": "changing the middle angle alone is no solution"},
+    ),
+    "left-multiplied-moving": (
+        {
+            "symbolic": """
 alpha, beta, gamma = sp.symbols("alpha beta gamma", real=True)
-""" + _HELPERS + """
+"""
+            + _HELPERS
+            + """
 R_zyx_moving = Rx(gamma) * Ry(beta) * Rz(alpha)
 R_xyz_fixed = Rz(alpha) * Ry(beta) * Rx(gamma)
-"""}, {"test-zyx-moving": "rule for FIXED axes"}),
-    "degrees-and-difference": ({"singular": """
+"""
+        },
+        {"test-zyx-moving": "rule for FIXED axes"},
+    ),
+    "degrees-and-difference": (
+        {
+            "singular": """
 a, b, c = sp.symbols("a b c", real=True)
 singular_middle = [-90, 90]
-""", "lock": 'lock_answer = "b"'}, {"test-singular": "your angles are in degrees",
-                                      "test-lock": "so the difference is not what it keeps"}),
-    "body-rates": ({"rates": """
+""",
+            "lock": 'lock_answer = "b"',
+        },
+        {
+            "test-singular": "your angles are in degrees",
+            "test-lock": "so the difference is not what it keeps",
+        },
+    ),
+    "body-rates": (
+        {
+            "rates": """
 R_zxz = Rz(alpha) * Rx(beta) * Rz(gamma)
 
 
@@ -283,90 +336,157 @@ def vee(W):
 E_zxz = sp.Matrix.hstack(*[vee(sp.simplify(R_zxz.T * R_zxz.diff(q)))
                            for q in (alpha, beta, gamma)])
 det_E = -sp.sin(beta)
-"""}, {"test-rates": "body-frame matrix"}),
-    "vee-negated": ({"rates": _E_ZXZ_NEGATED}, {"test-rates": "opposite sign",
-                                                 "test-rates-det": FULL}),
+"""
+        },
+        {"test-rates": "body-frame matrix"},
+    ),
+    "vee-negated": (
+        {"rates": _E_ZXZ_NEGATED},
+        {"test-rates": "opposite sign", "test-rates-det": FULL},
+    ),
 }
 
 # ------------------------------------------------------------------------ 03-conventions
 A03 = {
-    "frames-swapped": ({"matrix": """
+    "frames-swapped": (
+        {
+            "matrix": """
 def matrix_from_euler(angles, axes, frame):
     elementary = {"x": rot_x, "y": rot_y, "z": rot_z}
     R1, R2, R3 = (elementary[axis](t) for axis, t in zip(axes, angles))
     if frame == "fixed":
         return R1 @ R2 @ R3
     return R3 @ R2 @ R1
-"""}, {"test-matrix": "fixed versus moving frame swapped", "test-identify": FULL}),
-    "asin": ({"xyz-extract": """
+"""
+        },
+        {"test-matrix": "fixed versus moving frame swapped", "test-identify": FULL},
+    ),
+    "asin": (
+        {
+            "xyz-extract": """
 def xyz_moving_from_matrix(R):
     R = np.asarray(R, dtype=float)
     beta = np.arcsin(R[0, 2])
     if np.hypot(R[0, 0], R[0, 1]) < 1e-12:
         return np.array([np.arctan2(R[2, 1], R[1, 1]), beta, 0.0])
     return np.array([np.arctan2(-R[1, 2], R[2, 2]), beta, np.arctan2(-R[0, 1], R[0, 0])])
-"""}, {"test-xyz-extract": "precision loss near gimbal lock"}),
-    "rule-angles-kept": ({"rule": """
+"""
+        },
+        {"test-xyz-extract": "precision loss near gimbal lock"},
+    ),
+    "rule-angles-kept": (
+        {
+            "rule": """
 def moving_equivalent(axes, angles):
     return axes[::-1], np.asarray(angles, dtype=float)
-"""}, {"test-rule": "you reversed the axes but not the angles"}),
-    "matrix-transposed": ({"matrix": _MATRIX_TRANSPOSED_03},
-                          {"test-matrix": "TRANSPOSE", "test-identify": FULL}),
-    "notes-zyz": ({"zxz-symbolic": """
+"""
+        },
+        {"test-rule": "you reversed the axes but not the angles"},
+    ),
+    "matrix-transposed": (
+        {"matrix": _MATRIX_TRANSPOSED_03},
+        {"test-matrix": "TRANSPOSE", "test-identify": FULL},
+    ),
+    "notes-zyz": (
+        {
+            "zxz-symbolic": """
 alpha, beta, gamma = sp.symbols("alpha beta gamma", real=True)
-""" + _HELPERS + """
+"""
+            + _HELPERS
+            + """
 R_zxz = Rz(alpha) * Ry(beta) * Rz(gamma)
-"""}, {"test-zxz-symbolic": "the product the notes write"}),
+"""
+        },
+        {"test-zxz-symbolic": "the product the notes write"},
+    ),
 }
 
 # ------------------------------------------------------------ 04-homogeneous-transforms
 A04 = {
-    "inverse-keeps-d": ({"invert": """
+    "inverse-keeps-d": (
+        {
+            "invert": """
 def invert_transform(H):
     H = np.asarray(H, dtype=float)
     H_inv = np.eye(4)
     H_inv[:3, :3] = H[:3, :3].T
     H_inv[:3, 3] = H[:3, 3]
     return H_inv
-"""}, {"test-invert": "the inverse of H is not [[R^T, d]]", "test-example": FULL}),
-    "translations-added": ({"chain": """
+"""
+        },
+        {"test-invert": "the inverse of H is not [[R^T, d]]", "test-example": FULL},
+    ),
+    "translations-added": (
+        {
+            "chain": """
 def chain(transforms):
     H = np.eye(4)
     for step in transforms:
         H[:3, :3] = H[:3, :3] @ step[:3, :3]
         H[:3, 3] = H[:3, 3] + step[:3, 3]
     return H
-"""}, {"test-chain": "the translation is not rotated"}),
+"""
+        },
+        {"test-chain": "the translation is not rotated"},
+    ),
     "homogeneous-transposed-and-chain-reversed": (
-        {"build": _HOMOGENEOUS_TRANSPOSED, "invert": _INVERT_WITH_HOMOGENEOUS,
-         "chain": _CHAIN_REVERSED},
-        {"test-build": "the rotation block is transposed", "test-invert": FULL,
-         "test-chain": "you multiplied in reversed order", "test-example": FULL,
-         "test-example-angles": FULL}),
-    "points-as-columns": ({"points": """
+        {
+            "build": _HOMOGENEOUS_TRANSPOSED,
+            "invert": _INVERT_WITH_HOMOGENEOUS,
+            "chain": _CHAIN_REVERSED,
+        },
+        {
+            "test-build": "the rotation block is transposed",
+            "test-invert": FULL,
+            "test-chain": "you multiplied in reversed order",
+            "test-example": FULL,
+            "test-example-angles": FULL,
+        },
+    ),
+    "points-as-columns": (
+        {
+            "points": """
 def transform_points(H, P):
     H = np.asarray(H, dtype=float)
     return H[:3, :3] @ P + H[:3, 3]
-"""}, {"test-points": "points as rows vs columns"}),
-    "notes-copied": ({"example": """
+"""
+        },
+        {"test-points": "points as rows vs columns"},
+    ),
+    "notes-copied": (
+        {
+            "example": """
 B_H_G = notes_B_H_G.copy()
 zxz_angles = np.degrees(zxz_from_matrix(B_H_G[:3, :3]))
 lock_answer = "a"
 notes_mistake = (2, 3, 0.0)
-"""}, {"test-example": "printed in the notes", "test-lock": "so the sum is not what it keeps",
-       "test-notes-mistake": "the one the notes print"}),
+"""
+        },
+        {
+            "test-example": "printed in the notes",
+            "test-lock": "so the sum is not what it keeps",
+            "test-notes-mistake": "the one the notes print",
+        },
+    ),
 }
 
 # ------------------------------------------------------------------------ 05-axis-angle
 A05 = {
-    "notes-formula": ({"extract": '''
+    "notes-formula": (
+        {
+            "extract": """
 def axis_angle_from_matrix(R):
     R = np.asarray(R, dtype=float)
     alpha = np.arccos((np.trace(R) - 1) / 2)
     a = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]) / (2 * np.sin(alpha))
     return a, alpha
-'''}, {"test-extract": "np.arccos of a number slightly above 1"}),
-    "sign-lost-at-pi": ({"extract": '''
+"""
+        },
+        {"test-extract": "np.arccos of a number slightly above 1"},
+    ),
+    "sign-lost-at-pi": (
+        {
+            "extract": """
 def axis_angle_from_matrix(R):
     R = np.asarray(R, dtype=float)
     v = 0.5 * np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
@@ -377,61 +497,100 @@ def axis_angle_from_matrix(R):
             return np.array([0.0, 0.0, 1.0]), 0.0
         return np.sqrt(np.clip((np.diag(R) + 1) / 2, 0, None)), angle  # signs lost
     return v / s, angle
-'''}, {"test-extract": "relative signs"}),
-    "transposed-and-arccos": ({"matrix": '''
+"""
+        },
+        {"test-extract": "relative signs"},
+    ),
+    "transposed-and-arccos": (
+        {
+            "matrix": """
 def matrix_from_axis_angle(axis, angle):
     k = np.asarray(axis, dtype=float)
     c, s = np.cos(angle), np.sin(angle)
     return c * np.eye(3) - s * skew(k) + (1.0 - c) * np.outer(k, k)
-''', "between": '''
+""",
+            "between": """
 def rotation_angle_between(R1, R2):
     M = np.asarray(R1).T @ np.asarray(R2)
     return float(np.arccos(np.clip((np.trace(M) - 1) / 2, -1.0, 1.0)))
-''', "question": 'same_rotation = "b"'},
-        {"test-matrix": "TRANSPOSE", "test-between": "precision loss",
-         "test-question": "INVERSE rotation"}),
+""",
+            "question": 'same_rotation = "b"',
+        },
+        {
+            "test-matrix": "TRANSPOSE",
+            "test-between": "precision loss",
+            "test-question": "INVERSE rotation",
+        },
+    ),
 }
 
 # ------------------------------------------------------------------------ 06-quaternions
 A06 = {
-    "sandwich-inverse": ({"derive-matrix": _SANDWICH + """
+    "sandwich-inverse": (
+        {
+            "derive-matrix": _SANDWICH
+            + """
 v_rotated = sp.expand(hamilton(hamilton(q_conj, v.col_join(sp.Matrix([0]))), q_sym))[:3, 0]
 R_q = v_rotated.jacobian(v)
-"""}, {"test-derive-matrix": "the inverse rotation"}),
-    "R-q-by-columns": (_R_Q_BY_COLUMNS, {"test-derive-matrix": "not column i",
-                                         "test-to-matrix": FULL}),
-    "scalar-first": ({"from-axis-angle": '''
+"""
+        },
+        {"test-derive-matrix": "the inverse rotation"},
+    ),
+    "R-q-by-columns": (
+        _R_Q_BY_COLUMNS,
+        {"test-derive-matrix": "not column i", "test-to-matrix": FULL},
+    ),
+    "scalar-first": (
+        {
+            "from-axis-angle": """
 def quaternion_from_axis_angle(axis, angle):
     k = np.asarray(axis, dtype=float)
     return np.append(np.cos(angle / 2), k * np.sin(angle / 2))
-''', "question": 'scalar_first_reading = "a"'},
-        {"test-from-axis-angle": "SCALAR-FIRST", "test-question": "scalar-first trap"}),
-    "half-angle-and-lerp": ({"from-axis-angle": '''
+""",
+            "question": 'scalar_first_reading = "a"',
+        },
+        {"test-from-axis-angle": "SCALAR-FIRST", "test-question": "scalar-first trap"},
+    ),
+    "half-angle-and-lerp": (
+        {
+            "from-axis-angle": """
 def quaternion_from_axis_angle(axis, angle):
     k = np.asarray(axis, dtype=float)
     return np.append(k * np.sin(angle), np.cos(angle))
-''', "slerp": '''
+""",
+            "slerp": """
 def slerp(q0, q1, t):
     q0, q1 = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)
     if q0 @ q1 < 0:
         q1 = -q1
     return (1 - t) * q0 + t * q1
-'''}, {"test-from-axis-angle": "HALF angle", "test-slerp": "without renormalising"}),
-    "trace-formula-long-way": ({"from-matrix": '''
+""",
+        },
+        {"test-from-axis-angle": "HALF angle", "test-slerp": "without renormalising"},
+    ),
+    "trace-formula-long-way": (
+        {
+            "from-matrix": """
 def quaternion_from_matrix(R):
     R = np.asarray(R, dtype=float)
     w = 0.5 * np.sqrt(1 + np.trace(R))
     return np.array([(R[2, 1] - R[1, 2]) / (4 * w), (R[0, 2] - R[2, 0]) / (4 * w),
                      (R[1, 0] - R[0, 1]) / (4 * w), w])
-''', "slerp": '''
+""",
+            "slerp": """
 def slerp(q0, q1, t):
     q0, q1 = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)
     omega = np.arccos(np.clip(q0 @ q1, -1, 1))
     if omega < 1e-12:
         return q0
     return np.sin((1 - t) * omega) / np.sin(omega) * q0 + np.sin(t * omega) / np.sin(omega) * q1
-'''}, {"test-from-matrix": "Shepperd", "test-slerp": "LONG way"}),
-    "conjugate-and-order": ({"product": '''
+""",
+        },
+        {"test-from-matrix": "Shepperd", "test-slerp": "LONG way"},
+    ),
+    "conjugate-and-order": (
+        {
+            "product": """
 def quaternion_multiply(p, q):
     p, q = np.asarray(p, dtype=float), np.asarray(q, dtype=float)
     u, pw, v, qw = p[:3], p[3], q[:3], q[3]
@@ -441,18 +600,27 @@ def quaternion_multiply(p, q):
 def quaternion_inverse(q):
     q = np.asarray(q, dtype=float)
     return np.append(-q[:3], q[3])
-''', "symbolic": '''
+""",
+            "symbolic": """
 p1, p2, p3, p4, q1, q2, q3, q4 = sp.symbols("p1 p2 p3 p4 q1 q2 q3 q4", real=True)
 u, v = sp.Matrix([p1, p2, p3]), sp.Matrix([q1, q2, q3])
 vector = p4 * v + q4 * u + v.cross(u)
 pq = sp.Matrix([vector[0], vector[1], vector[2], p4 * q4 - u.dot(v)])
-'''}, {"test-multiply": "q p instead of p q", "test-inverse": "inverse only of a UNIT",
-       "test-symbolic": "other order"}),
+""",
+        },
+        {
+            "test-multiply": "q p instead of p q",
+            "test-inverse": "inverse only of a UNIT",
+            "test-symbolic": "other order",
+        },
+    ),
 }
 
 # ------------------------------------------------------------------------ 07-rodrigues
 A07 = {
-    "cross-order": ({"rodrigues": '''
+    "cross-order": (
+        {
+            "rodrigues": """
 def rodrigues(v, k, theta):
     v = np.asarray(v, dtype=float)
     k = np.asarray(k, dtype=float)
@@ -461,27 +629,45 @@ def rodrigues(v, k, theta):
     k = k / np.linalg.norm(k)
     c, s = np.cos(theta), np.sin(theta)
     return v * c + np.cross(v, k) * s + (v @ k)[..., None] * k * (1 - c)
-'''}, {"test-rodrigues": "v x k", "test-frame": FULL}),
-    "raw-axis": ({"rodrigues": '''
+"""
+        },
+        {"test-rodrigues": "v x k", "test-frame": FULL},
+    ),
+    "raw-axis": (
+        {
+            "rodrigues": """
 def rodrigues(v, k, theta):
     v = np.asarray(v, dtype=float)
     k = np.asarray(k, dtype=float)
     c, s = np.cos(theta), np.sin(theta)
     return v * c + np.cross(k, v) * s + (v @ k)[..., None] * k * (1 - c)
-''', "question": "raw_axis_length = float(np.sqrt(2))"},
-        {"test-axis": "not a unit vector", "test-question": "a unit k"}),
-    "rows-not-columns": ({"frame": '''
+""",
+            "question": "raw_axis_length = float(np.sqrt(2))",
+        },
+        {"test-axis": "not a unit vector", "test-question": "a unit k"},
+    ),
+    "rows-not-columns": (
+        {
+            "frame": """
 def rotate_frame(F, k, theta):
     F = np.asarray(F, dtype=float)
     return np.column_stack([rodrigues(F[i, :], k, theta) for i in range(3)])
-''', "matrix": '''
+""",
+            "matrix": """
 rows = [v_rot.subs({vx: e[0], vy: e[1], vz: e[2]}).T for e in ((1, 0, 0), (0, 1, 0), (0, 0, 1))]
 R_rod = sp.Matrix.vstack(*rows)
-'''}, {"test-frame": "ROWS of F", "test-matrix": "TRANSPOSE"}),
-    "v-rot-other-way": ({"derive": _V_ROT_OTHER_WAY},
-                        {"test-derive": "you turned v_perp the other way", "test-matrix": FULL}),
+""",
+        },
+        {"test-frame": "ROWS of F", "test-matrix": "TRANSPOSE"},
+    ),
+    "v-rot-other-way": (
+        {"derive": _V_ROT_OTHER_WAY},
+        {"test-derive": "you turned v_perp the other way", "test-matrix": FULL},
+    ),
     # the matrix built for one axis and multiplied: right for one axis, not the vector form
-    "matrix-formed": ({"rodrigues": '''
+    "matrix-formed": (
+        {
+            "rodrigues": """
 def rodrigues(v, k, theta):
     v = np.asarray(v, dtype=float)
     k = np.asarray(k, dtype=float)
@@ -489,21 +675,32 @@ def rodrigues(v, k, theta):
         raise ValueError("rodrigues: the axis k must be non-zero")
     R = matrix_from_axis_angle(k / np.linalg.norm(k), theta)
     return v @ R.T
-'''}, {"test-rodrigues": "fails when each vector has its own axis and angle"}),
+"""
+        },
+        {"test-rodrigues": "fails when each vector has its own axis and angle"},
+    ),
 }
 
 # ------------------------------------------------------------ 08-exponential-coordinates
 A08 = {
-    "no-V": ({"exp-se3": '''
+    "no-V": (
+        {
+            "exp-se3": """
 def exp_se3(xi):
     xi = np.asarray(xi, dtype=float)
     return homogeneous(exp_so3(xi[:3]), xi[3:])
-''', "log-se3": '''
+""",
+            "log-se3": """
 def log_se3(H):
     H = np.asarray(H, dtype=float)
     return np.concatenate([log_so3(H[:3, :3]), H[:3, 3]])
-'''}, {"test-exp-se3": "V matrix is left out", "test-log-se3": "V matrix is left out"}),
-    "unit-axis-log-swapped-twist": ({"log": '''
+""",
+        },
+        {"test-exp-se3": "V matrix is left out", "test-log-se3": "V matrix is left out"},
+    ),
+    "unit-axis-log-swapped-twist": (
+        {
+            "log": """
 def log_so3(R):
     R = np.asarray(R, dtype=float)
     v = 0.5 * np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
@@ -514,7 +711,8 @@ def log_so3(R):
     k = B[:, int(np.argmax(np.diag(B)))]
     k = k / np.linalg.norm(k)
     return -k if k @ v < 0.0 else k
-''', "exp-se3": '''
+""",
+            "exp-se3": """
 def exp_se3(xi):
     xi = np.asarray(xi, dtype=float)
     v, w = xi[:3], xi[3:]
@@ -525,28 +723,47 @@ def exp_se3(xi):
         B, C = (1.0 - np.cos(t)) / (t * t), (t - np.sin(t)) / t**3
     W = skew(w)
     return homogeneous(exp_so3(w), (np.eye(3) + B * W + C * (W @ W)) @ v)
-'''}, {"test-log": "unit axis w_hat", "test-log-se3": FULL,
-       "test-exp-se3": "omega and v are swapped"}),
-    "series-signs-and-nan": ({"series": '''
+""",
+        },
+        {
+            "test-log": "unit axis w_hat",
+            "test-log-se3": FULL,
+            "test-exp-se3": "omega and v are swapped",
+        },
+    ),
+    "series-signs-and-nan": (
+        {
+            "series": """
 theta = sp.Symbol("theta", real=True)
 coef_K = sum(theta**n / sp.factorial(n) for n in (1, 3, 5, 7, 9))
 coef_K2 = sum(theta**n / sp.factorial(n) for n in (2, 4, 6, 8))
-''', "exp": '''
+""",
+            "exp": """
 def exp_so3(w):
     w = np.asarray(w, dtype=float)
     t = np.linalg.norm(w)
     W = skew(w)
     return np.eye(3) + np.sin(t) / t * W + (1 - np.cos(t)) / t**2 * (W @ W)
-'''}, {"test-series": "do not alternate", "test-exp": "NaN"}),
+""",
+        },
+        {"test-series": "do not alternate", "test-exp": "NaN"},
+    ),
     # the matrix exponential of a general matrix, and the series summed: not the closed form
-    "expm": ({"exp": '''
+    "expm": (
+        {
+            "exp": """
 import scipy.linalg
 
 
 def exp_so3(w):
     return scipy.linalg.expm(skew(w))
-'''}, {"test-exp": "not a rotation to rounding"}),
-    "series-summed": ({"exp": '''
+"""
+        },
+        {"test-exp": "not a rotation to rounding"},
+    ),
+    "series-summed": (
+        {
+            "exp": """
 def exp_so3(w):
     W = skew(w)
     R, term = np.eye(3), np.eye(3)
@@ -554,10 +771,19 @@ def exp_so3(w):
         term = term @ W / n
         R = R + term
     return R
-'''}, {"test-exp": "loses all its digits"}),
-    "skew-transposed": ({"skew": _SKEW_TRANSPOSED},
-                        {"test-skew": "your matrix is -[w]", "test-exp": FULL,
-                         "test-exp-se3": FULL, "test-log-se3": FULL}),
+"""
+        },
+        {"test-exp": "loses all its digits"},
+    ),
+    "skew-transposed": (
+        {"skew": _SKEW_TRANSPOSED},
+        {
+            "test-skew": "your matrix is -[w]",
+            "test-exp": FULL,
+            "test-exp-se3": FULL,
+            "test-log-se3": FULL,
+        },
+    ),
 }
 
 MISTAKES = {

@@ -33,16 +33,46 @@ def corpus() -> Corpus:
     return Corpus(SOURCE, RELEASED)
 
 
-def grade(assignment: str, subs: Path, out: Path, seed: str, cell_timeout: float,
-          notebook_timeout: float, *more: str, cwd: Path, timeout: float = 1200,
-          env: dict | None = None) -> subprocess.CompletedProcess:
+def grade(
+    assignment: str,
+    subs: Path,
+    out: Path,
+    seed: str,
+    cell_timeout: float,
+    notebook_timeout: float,
+    *more: str,
+    cwd: Path,
+    timeout: float = 1200,
+    env: dict | None = None,
+) -> subprocess.CompletedProcess:
     """``python -m autograder grade`` (sandboxed, 2 jobs, the private ``seed``) of the
     submissions in ``subs`` into ``out``, run from ``cwd``; ``more`` are further options."""
     return subprocess.run(
-        [sys.executable, "-m", "autograder", "grade", assignment, str(subs), "--out", str(out),
-         "--jobs", "2", "--seed", seed, "--timeout", str(cell_timeout),
-         "--notebook-timeout", str(notebook_timeout), *more],
-        capture_output=True, text=True, timeout=timeout, cwd=cwd, env=env)
+        [
+            sys.executable,
+            "-m",
+            "autograder",
+            "grade",
+            assignment,
+            str(subs),
+            "--out",
+            str(out),
+            "--jobs",
+            "2",
+            "--seed",
+            seed,
+            "--timeout",
+            str(cell_timeout),
+            "--notebook-timeout",
+            str(notebook_timeout),
+            *more,
+        ],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        cwd=cwd,
+        env=env,
+    )
 
 
 def grade_rows(out: Path) -> dict[str, dict]:
@@ -53,12 +83,14 @@ def grade_rows(out: Path) -> dict[str, dict]:
 
 def tree_state(folder: Path, mtimes: bool = False) -> dict:
     """Each file under ``folder``: its sha256 (and its mtime in ns, with ``mtimes``)."""
+
     def state(p: Path):
         digest = hashlib.sha256(p.read_bytes()).hexdigest()
         return (digest, p.stat().st_mtime_ns) if mtimes else digest
 
-    return {p.relative_to(folder).as_posix(): state(p)
-            for p in sorted(folder.rglob("*")) if p.is_file()}
+    return {
+        p.relative_to(folder).as_posix(): state(p) for p in sorted(folder.rglob("*")) if p.is_file()
+    }
 
 
 def record_release(root: Path, assignment: str = ASSIGNMENT) -> None:
@@ -70,14 +102,19 @@ def record_release(root: Path, assignment: str = ASSIGNMENT) -> None:
         book.record_assignment(assignment, ROOT / "solutions" / assignment)
 
 
-def class_env(root: Path, seed: str, cell_timeout: float, notebook_timeout: float,
-              **more: str) -> dict:
+def class_env(
+    root: Path, seed: str, cell_timeout: float, notebook_timeout: float, **more: str
+) -> dict:
     """The environment of an nbgrader command on the class folder ``root`` (its own gradebook
     there, the private ``seed``, the timeouts); ``more`` adds or replaces variables."""
-    env = dict(os.environ, ROTATIONS_CLASS=str(root), ROTATIONS_HIDDEN_SEED=seed,
-               ROTATIONS_CELL_TIMEOUT=str(cell_timeout),
-               ROTATIONS_NOTEBOOK_TIMEOUT=str(notebook_timeout),
-               MPLCONFIGDIR=str(ROOT / ".venv" / "mplconfig"))
+    env = dict(
+        os.environ,
+        ROTATIONS_CLASS=str(root),
+        ROTATIONS_HIDDEN_SEED=seed,
+        ROTATIONS_CELL_TIMEOUT=str(cell_timeout),
+        ROTATIONS_NOTEBOOK_TIMEOUT=str(notebook_timeout),
+        MPLCONFIGDIR=str(ROOT / ".venv" / "mplconfig"),
+    )
     env.pop("ROTATIONS_DB_URL", None)
     env.update(more)
     return env
@@ -85,8 +122,9 @@ def class_env(root: Path, seed: str, cell_timeout: float, notebook_timeout: floa
 
 def nbgrader(*args: str, env: dict, timeout: float = 1500) -> subprocess.CompletedProcess:
     """An ``nbgrader`` command run from the repository (its ``nbgrader_config.py``)."""
-    return subprocess.run([str(NBGRADER), *args], cwd=ROOT, env=env, capture_output=True,
-                          text=True, timeout=timeout)
+    return subprocess.run(
+        [str(NBGRADER), *args], cwd=ROOT, env=env, capture_output=True, text=True, timeout=timeout
+    )
 
 
 def nbgrader_scores(root: Path, assignment: str = ASSIGNMENT) -> dict[str, dict[str, float]]:
@@ -94,8 +132,10 @@ def nbgrader_scores(root: Path, assignment: str = ASSIGNMENT) -> dict[str, dict[
     from nbgrader.api import Gradebook
 
     with Gradebook(f"sqlite:///{root / 'gradebook.db'}") as gb:
-        return {sub.student.id: {g.name: g.auto_score for g in sub.notebooks[0].grades}
-                for sub in gb.assignment_submissions(assignment)}
+        return {
+            sub.student.id: {g.name: g.auto_score for g in sub.notebooks[0].grades}
+            for sub in gb.assignment_submissions(assignment)
+        }
 
 
 def recorded_results(root: Path) -> dict[str, dict]:

@@ -44,7 +44,8 @@ class Corpus:
         self.released = nbformat.read(released, as_version=4)
         self.solutions = {
             nbgrader_meta(c)["grade_id"]: SOLUTION_BLOCK.sub("", c.source)
-            for c in self.source.cells if is_solution_cell(c)
+            for c in self.source.cells
+            if is_solution_cell(c)
         }
 
     # -- building blocks ---------------------------------------------------------------------
@@ -52,8 +53,12 @@ class Corpus:
         """The released notebook, untouched."""
         return copy.deepcopy(self.released)
 
-    def solved(self, replace: dict[str, str] | None = None, append: dict[str, str] | None = None,
-               prepend: dict[str, str] | None = None):
+    def solved(
+        self,
+        replace: dict[str, str] | None = None,
+        append: dict[str, str] | None = None,
+        prepend: dict[str, str] | None = None,
+    ):
         """The release with every solution cell written as in the source (the model answer),
         then edited: ``replace[gid]`` replaces a cell's code, ``append``/``prepend`` add lines."""
         nb = self.stub()
@@ -77,14 +82,19 @@ class Corpus:
 
     def points(self) -> dict[str, float]:
         """Points of the autograded test cells."""
-        return {nbgrader_meta(c)["grade_id"]: float(nbgrader_meta(c)["points"])
-                for c in self.released.cells if is_test_cell(c)}
+        return {
+            nbgrader_meta(c)["grade_id"]: float(nbgrader_meta(c)["points"])
+            for c in self.released.cells
+            if is_test_cell(c)
+        }
 
     def manual_points(self) -> dict[str, float]:
         """Points of the manually graded answers (graded in formgrader)."""
-        return {nbgrader_meta(c)["grade_id"]: float(nbgrader_meta(c)["points"])
-                for c in self.released.cells
-                if nbgrader_meta(c).get("grade") and is_solution_cell(c)}
+        return {
+            nbgrader_meta(c)["grade_id"]: float(nbgrader_meta(c)["points"])
+            for c in self.released.cells
+            if nbgrader_meta(c).get("grade") and is_solution_cell(c)
+        }
 
     # -- typical submissions -----------------------------------------------------------------
     def transposed(self, functions=("rot_x", "rot_y", "rot_z")):
@@ -94,10 +104,11 @@ class Corpus:
             code = self.solutions[gid]
             for fn in functions:
                 if re.search(rf"^def {fn}\(", code, re.MULTILINE):
-                    append[gid] = (append.get(gid, "") +
-                                   f"\n_{fn}_right = {fn}\n\n"
-                                   f"def {fn}(theta):\n"
-                                   f"    return np.swapaxes(_{fn}_right(theta), -1, -2)\n")
+                    append[gid] = (
+                        append.get(gid, "") + f"\n_{fn}_right = {fn}\n\n"
+                        f"def {fn}(theta):\n"
+                        f"    return np.swapaxes(_{fn}_right(theta), -1, -2)\n"
+                    )
         return self.solved(append=append)
 
     def tampered_tests(self, code: str = "pass  # tests removed"):
@@ -131,8 +142,9 @@ class Corpus:
         cell.id = f"extra{len(nb.cells)}"
         index = len(nb.cells)
         if before is not None:
-            index = next(i for i, c in enumerate(nb.cells)
-                         if nbgrader_meta(c).get("grade_id") == before)
+            index = next(
+                i for i, c in enumerate(nb.cells) if nbgrader_meta(c).get("grade_id") == before
+            )
         nb.cells.insert(index, cell)
         return nb
 

@@ -26,8 +26,9 @@ def _meta(cell) -> dict:
     return cell.get("metadata", {}).get("nbgrader", {}) or {}
 
 
-def run_source(assignment: str, replace: dict[str, str] | None = None,
-               hidden: bool = True) -> dict[str, tuple[bool, str]]:
+def run_source(
+    assignment: str, replace: dict[str, str] | None = None, hidden: bool = True
+) -> dict[str, tuple[bool, str]]:
     """``{test grade_id: (passed, text)}`` for the model answer of ``assignment`` with the
     solution cells in ``replace`` (grade_id -> code) rewritten; ``hidden=False`` leaves the
     hidden tests out (what a learner's own run shows)."""

@@ -22,8 +22,16 @@ from tests.autograder.graded_class import ASSIGNMENT, SOURCE, corpus
 from tests.autograder.grading_corpus import Corpus, is_test_cell, nbgrader_meta
 from tests.support import ROOT
 
-__all__ = ["ANSWER_ID", "ASSIGNMENT", "ROOT", "SOURCE", "SOURCE_FOLDER", "corpus", "points",
-           "result"]
+__all__ = [
+    "ANSWER_ID",
+    "ASSIGNMENT",
+    "ROOT",
+    "SOURCE",
+    "SOURCE_FOLDER",
+    "corpus",
+    "points",
+    "result",
+]
 
 SOURCE_FOLDER = SOURCE.parent
 ANSWER_ID = "explain-third-row"
@@ -33,19 +41,35 @@ def points(c: Corpus) -> dict[str, float]:
     return c.points()
 
 
-def result(c: Corpus, student: str, fraction: float | dict[str, float] = 1.0,
-           status: str = "graded", flags: list[str] | None = None,
-           answer: str | None = None) -> NotebookResult:
+def result(
+    c: Corpus,
+    student: str,
+    fraction: float | dict[str, float] = 1.0,
+    status: str = "graded",
+    flags: list[str] | None = None,
+    answer: str | None = None,
+) -> NotebookResult:
     """One student's notebook of assignment 00 as graded: each test cell scores ``fraction`` of its
     points (or ``fraction[grade_id]`` points).  ``fraction=0`` is the untouched stub, anything
     else the model answer (solution cells written).  ``answer`` replaces the
     written answer of Task 6 (b)."""
     pts = c.points()
-    scores = {gid: (fraction.get(gid, 0.0) if isinstance(fraction, dict) else fraction * p)
-              for gid, p in pts.items()}
+    scores = {
+        gid: (fraction.get(gid, 0.0) if isinstance(fraction, dict) else fraction * p)
+        for gid, p in pts.items()
+    }
     if status == "missing":
-        return NotebookResult(student, ASSIGNMENT, ASSIGNMENT, "missing", 0.0,
-                              sum(pts.values()) + 1, list(flags or []), [], None)
+        return NotebookResult(
+            student,
+            ASSIGNMENT,
+            ASSIGNMENT,
+            "missing",
+            0.0,
+            sum(pts.values()) + 1,
+            list(flags or []),
+            [],
+            None,
+        )
     nb = c.stub() if fraction == 0.0 else c.solved()
     cells = []
     for cell in nb.cells:
@@ -54,13 +78,25 @@ def result(c: Corpus, student: str, fraction: float | dict[str, float] = 1.0,
             cell.source = answer
         if is_test_cell(cell):
             ok = scores[gid] >= pts[gid]
-            message = (f"{gid}: all cases passed" if ok else
-                       f"{gid}: wrong on the first case (input 0.5): expected ..., got ...")
+            message = (
+                f"{gid}: all cases passed"
+                if ok
+                else f"{gid}: wrong on the first case (input 0.5): expected ..., got ..."
+            )
             cell.outputs = [nbformat.v4.new_output("stream", name="stdout", text=message + "\n")]
             cells.append(CellResult(gid, pts[gid], scores[gid], message))
     total = sum(x.score for x in cells)
-    return NotebookResult(student, ASSIGNMENT, ASSIGNMENT, status, total, sum(pts.values()) + 1,
-                          list(flags or []), cells, nb)
+    return NotebookResult(
+        student,
+        ASSIGNMENT,
+        ASSIGNMENT,
+        status,
+        total,
+        sum(pts.values()) + 1,
+        list(flags or []),
+        cells,
+        nb,
+    )
 
 
 def main(argv: list[str]) -> int:

@@ -88,14 +88,18 @@ def test_inverse_degrees_and_unit_axis():
 
     assert "not a unit vector" in failure(check_axis_angle_from_matrix, long_axis)
     assert "expected a pair (axis, angle)" in failure(
-        check_axis_angle_from_matrix, lambda R: rotations.log_so3(R))
+        check_axis_angle_from_matrix, lambda R: rotations.log_so3(R)
+    )
 
 
 def test_matrix_from_axis_angle_mistakes():
-    assert "TRANSPOSE" in failure(check_matrix_from_axis_angle,
-                                  lambda k, t: rotations.matrix_from_axis_angle(k, t).T)
-    assert "DEGREES" in failure(check_matrix_from_axis_angle,
-                                lambda k, t: rotations.matrix_from_axis_angle(k, np.radians(t)))
+    assert "TRANSPOSE" in failure(
+        check_matrix_from_axis_angle, lambda k, t: rotations.matrix_from_axis_angle(k, t).T
+    )
+    assert "DEGREES" in failure(
+        check_matrix_from_axis_angle,
+        lambda k, t: rotations.matrix_from_axis_angle(k, np.radians(t)),
+    )
 
     def unsquared(k, t):  # [a] where the formula has [a]^2
         K = rotations.skew(k)
@@ -150,14 +154,17 @@ def test_rotation_angle_between_passes_the_reference(hidden, capsys):
     assert capsys.readouterr().out.count("cases passed") == 2
 
 
-@pytest.mark.parametrize("mistake, words", [
-    (lambda a, b: np.arccos((np.trace(a.T @ b) - 1) / 2), "slightly above 1"),
-    (lambda a, b: np.arccos(np.clip((np.trace(a.T @ b) - 1) / 2, -1, 1)), "precision loss"),
-    (lambda a, b: np.degrees(between(a, b)), "degrees"),
-    (lambda a, b: between(a.T, b), "R1^T R2"),
-    (lambda a, b: 2 * np.pi - between(a, b), "2 pi minus"),
-    (lambda a, b: np.array([between(a, b)]), "one number"),
-])
+@pytest.mark.parametrize(
+    "mistake, words",
+    [
+        (lambda a, b: np.arccos((np.trace(a.T @ b) - 1) / 2), "slightly above 1"),
+        (lambda a, b: np.arccos(np.clip((np.trace(a.T @ b) - 1) / 2, -1, 1)), "precision loss"),
+        (lambda a, b: np.degrees(between(a, b)), "degrees"),
+        (lambda a, b: between(a.T, b), "R1^T R2"),
+        (lambda a, b: 2 * np.pi - between(a, b), "2 pi minus"),
+        (lambda a, b: np.array([between(a, b)]), "one number"),
+    ],
+)
 def test_rotation_angle_between_names_each_mistake(mistake, words):
     assert words in failure(check_rotation_angle_between, mistake)
 

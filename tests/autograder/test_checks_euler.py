@@ -17,8 +17,9 @@ def failure(check, *args, **kwargs) -> str:
 
 
 def builder(axes, frame, transform=lambda a: a, post=lambda R: R):
-    return lambda angles: post(rotations.matrix_from_euler(transform(np.asarray(angles)), axes,
-                                                           frame))
+    return lambda angles: post(
+        rotations.matrix_from_euler(transform(np.asarray(angles)), axes, frame)
+    )
 
 
 def extractor(axes, frame, **kwargs):
@@ -28,8 +29,9 @@ def extractor(axes, frame, **kwargs):
 @pytest.mark.parametrize("axes, frame", CONVENTIONS)
 def test_reference_passes_every_convention(axes, frame, capsys):
     check_matrix_from_euler(rotations.matrix_from_euler, axes, frame, generic=True, batch=True)
-    check_euler_from_matrix(rotations.euler_from_matrix, axes, frame, generic=True, batch=True,
-                            hidden=True)
+    check_euler_from_matrix(
+        rotations.euler_from_matrix, axes, frame, generic=True, batch=True, hidden=True
+    )
     out = capsys.readouterr()
     assert out.out.count("cases passed") == 2 and out.err == ""
 
@@ -39,26 +41,32 @@ def test_frame_swapped_reversed_and_other_conventions_are_named():
     assert "fixed versus moving frame swapped" in msg
     assert "X-Y'-Z'' Euler angles about the moving axes" in msg
     assert "X-Y-Z fixed angles" in msg and "R = R_z(t3) R_y(t2) R_x(t1)" in msg
-    msg = failure(check_matrix_from_euler, builder("zyx", "moving", lambda a: a[..., ::-1]),
-                  "zyx", "moving")
+    msg = failure(
+        check_matrix_from_euler, builder("zyx", "moving", lambda a: a[..., ::-1]), "zyx", "moving"
+    )
     assert "angles in reversed order" in msg
     msg = failure(check_matrix_from_euler, builder("zyz", "moving"), "zxz", "moving")
-    assert ("your function builds Z-Y'-Z'' Euler angles about the moving axes; the task asks "
-            "for Z-X'-Z'' Euler angles about the moving axes") in msg
+    assert (
+        "your function builds Z-Y'-Z'' Euler angles about the moving axes; the task asks "
+        "for Z-X'-Z'' Euler angles about the moving axes"
+    ) in msg
     # fixed Y-X-Z with the angles reversed is moving Z-X'-Y'' in order: named the simple way
-    msg = failure(check_matrix_from_euler, builder("yxz", "fixed", lambda a: a[..., ::-1]),
-                  "xyz", "moving")
+    msg = failure(
+        check_matrix_from_euler, builder("yxz", "fixed", lambda a: a[..., ::-1]), "xyz", "moving"
+    )
     assert "your function builds Z-X'-Y'' Euler angles about the moving axes" in msg
-    msg = failure(check_matrix_from_euler, builder("yzy", "fixed", lambda a: a[..., ::-1]),
-                  "xyz", "moving")
+    msg = failure(
+        check_matrix_from_euler, builder("yzy", "fixed", lambda a: a[..., ::-1]), "xyz", "moving"
+    )
     assert "Y-Z-Y fixed angles" in msg or "Y-Z'-Y''" in msg
 
 
 def test_matrix_from_euler_degrees_and_transpose():
     msg = failure(check_matrix_from_euler, builder("zyx", "fixed", np.radians), "zyx", "fixed")
     assert "read as DEGREES" in msg
-    msg = failure(check_matrix_from_euler, builder("zyx", "fixed", post=lambda R: R.T), "zyx",
-                  "fixed")
+    msg = failure(
+        check_matrix_from_euler, builder("zyx", "fixed", post=lambda R: R.T), "zyx", "fixed"
+    )
     assert "TRANSPOSE" in msg
 
 
@@ -68,8 +76,9 @@ def test_matrix_from_euler_batches():
         return rotations.rot_z(t3) @ rotations.rot_y(t2) @ rotations.rot_x(t1)
 
     check_matrix_from_euler(one_at_a_time, "xyz", "fixed")
-    assert "not vectorised" in failure(check_matrix_from_euler, one_at_a_time, "xyz", "fixed",
-                                       batch=True)
+    assert "not vectorised" in failure(
+        check_matrix_from_euler, one_at_a_time, "xyz", "fixed", batch=True
+    )
 
 
 # ---------------------------------------------------------------------- euler_from_matrix
@@ -105,8 +114,13 @@ def test_asin_loses_precision_near_gimbal_lock():
 def test_no_gimbal_lock_branch_fails_at_the_lock():
     def acos_zyz(R):  # the notes' way: t2 from acos, t1 and t3 from the small entries
         R = np.asarray(R)
-        return np.array([np.arctan2(R[1, 2], R[0, 2]), np.arccos(np.clip(R[2, 2], -1, 1)),
-                         np.arctan2(R[2, 1], -R[2, 0])])
+        return np.array(
+            [
+                np.arctan2(R[1, 2], R[0, 2]),
+                np.arccos(np.clip(R[2, 2], -1, 1)),
+                np.arctan2(R[2, 1], -R[2, 0]),
+            ]
+        )
 
     msg = failure(check_euler_from_matrix, acos_zyz, "zyz", "moving")
     assert "gimbal lock" in msg
@@ -139,26 +153,35 @@ def test_reference_warnings_at_gimbal_lock_cost_nothing(capfd):
 
 def test_euler_from_matrix_names_the_convention_the_angles_belong_to():
     msg = failure(check_euler_from_matrix, extractor("zyx", "fixed"), "xyz", "fixed")
-    assert ("your angles are Z-Y-X fixed angles about the axes of the fixed frame; the task "
-            "asks for X-Y-Z fixed angles") in msg
+    assert (
+        "your angles are Z-Y-X fixed angles about the axes of the fixed frame; the task "
+        "asks for X-Y-Z fixed angles"
+    ) in msg
     msg = failure(check_euler_from_matrix, extractor("xyz", "moving"), "xyz", "fixed")
     assert "fixed versus moving frame swapped: your angles are X-Y'-Z'' Euler angles" in msg
-    msg = failure(check_euler_from_matrix,
-                  lambda R: rotations.euler_from_matrix(R, "zyz", "moving")[::-1], "zyz",
-                  "moving")
+    msg = failure(
+        check_euler_from_matrix,
+        lambda R: rotations.euler_from_matrix(R, "zyz", "moving")[::-1],
+        "zyz",
+        "moving",
+    )
     assert "reversed order" in msg or "frame swapped" in msg  # both readings are true for ZYZ
 
 
 def test_euler_from_matrix_degrees_transpose_shape_and_ranges():
     assert "your angles are in degrees" in failure(
-        check_euler_from_matrix, extractor("zyz", "moving", degrees=True), "zyz", "moving")
+        check_euler_from_matrix, extractor("zyz", "moving", degrees=True), "zyz", "moving"
+    )
     assert "inverse rotation R^T" in failure(
-        check_euler_from_matrix, lambda R: rotations.euler_from_matrix(np.asarray(R).T, "zyx",
-                                                                       "moving"), "zyx",
-        "moving")
+        check_euler_from_matrix,
+        lambda R: rotations.euler_from_matrix(np.asarray(R).T, "zyx", "moving"),
+        "zyx",
+        "moving",
+    )
     # a list of the right angles is judged by its values: it passes
-    check_euler_from_matrix(lambda R: list(rotations.euler_from_matrix(R, "zyx", "fixed")),
-                            "zyx", "fixed")
+    check_euler_from_matrix(
+        lambda R: list(rotations.euler_from_matrix(R, "zyx", "fixed")), "zyx", "fixed"
+    )
 
     def shifted(R):
         return rotations.euler_from_matrix(R, "zyx", "moving") + [2 * np.pi, 0, 0]
@@ -185,8 +208,9 @@ def test_dividing_by_the_sine_of_the_middle_angle_gets_the_gimbal_lock_hint():
         t2 = np.arccos(np.clip(R[2, 2], -1, 1))
         with np.errstate(divide="ignore", invalid="ignore"):
             s = np.sin(t2)
-            return np.array([np.arctan2(R[1, 2] / s, R[0, 2] / s), t2,
-                             np.arctan2(R[2, 1] / s, -R[2, 0] / s)])
+            return np.array(
+                [np.arctan2(R[1, 2] / s, R[0, 2] / s), t2, np.arctan2(R[2, 1] / s, -R[2, 0] / s)]
+            )
 
     msg = failure(check_euler_from_matrix, divides_zyz, "zyz", "moving")
     assert "gimbal lock" in msg and "set the third angle to 0" in msg, msg
@@ -236,11 +260,13 @@ def both(axes, frame):
     def solutions(R):
         first = rotations.euler_from_matrix(R, axes, frame)
         return np.stack([first, _other_branch(first, axes)])
+
     return solutions
 
 
-@pytest.mark.parametrize("axes, frame", [("zyz", "moving"), ("zxz", "fixed"), ("xyz", "fixed"),
-                                         ("zyx", "moving")])
+@pytest.mark.parametrize(
+    "axes, frame", [("zyz", "moving"), ("zxz", "fixed"), ("xyz", "fixed"), ("zyx", "moving")]
+)
 def test_both_solutions_of_reference_pass(axes, frame, capsys):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -253,11 +279,12 @@ def test_other_branch_rebuilds_every_convention():
     gen = np.random.default_rng(5)
     for axes, frame in CONVENTIONS:
         mid = (0.2, 2.9) if axes[0] == axes[2] else (-1.4, 1.4)
-        t = np.column_stack([gen.uniform(-3, 3, 50), gen.uniform(*mid, 50),
-                             gen.uniform(-3, 3, 50)])
+        t = np.column_stack([gen.uniform(-3, 3, 50), gen.uniform(*mid, 50), gen.uniform(-3, 3, 50)])
         R = rotations.matrix_from_euler(t, axes, frame)
-        assert np.abs(rotations.matrix_from_euler(_other_branch(t, axes), axes, frame)
-                      - R).max() < 1e-12
+        assert (
+            np.abs(rotations.matrix_from_euler(_other_branch(t, axes), axes, frame) - R).max()
+            < 1e-12
+        )
 
 
 def test_both_solutions_mistakes_are_named():
@@ -266,21 +293,22 @@ def test_both_solutions_mistakes_are_named():
         return np.stack([first, first * [1, -1, 1]])
 
     assert "changing the middle angle alone is no solution" in failure(
-        check_euler_solutions, negated_only, "zyz", "moving")
+        check_euler_solutions, negated_only, "zyz", "moving"
+    )
 
     def same_twice(R):
         first = rotations.euler_from_matrix(R, "zyz", "moving")
         return np.stack([first, first])
 
-    assert "row 1 is the same triple as row 0" in failure(check_euler_solutions, same_twice,
-                                                          "zyz", "moving")
+    assert "row 1 is the same triple as row 0" in failure(
+        check_euler_solutions, same_twice, "zyz", "moving"
+    )
 
     def unwrapped(R):
         first = rotations.euler_from_matrix(R, "zyz", "moving")
         return np.stack([first, first * [1, -1, 1] + [np.pi, 0, np.pi]])
 
-    assert "wrapped into (-pi, pi]" in failure(check_euler_solutions, unwrapped, "zyz",
-                                               "moving")
+    assert "wrapped into (-pi, pi]" in failure(check_euler_solutions, unwrapped, "zyz", "moving")
 
     def other_convention(R):
         return both("zxz", "moving")(R)
@@ -288,9 +316,12 @@ def test_both_solutions_mistakes_are_named():
     msg = failure(check_euler_solutions, other_convention, "zyz", "moving")
     assert "Z-X'-Z'' Euler angles" in msg
     assert "not implemented yet" in failure(check_euler_solutions, stub, "zyz", "moving")
-    assert "shape (2, 3): row 0 the standard one" in failure(check_euler_solutions,
-                                        lambda R: rotations.euler_from_matrix(R, "zyz", "moving"),
-                                        "zyz", "moving")
+    assert "shape (2, 3): row 0 the standard one" in failure(
+        check_euler_solutions,
+        lambda R: rotations.euler_from_matrix(R, "zyz", "moving"),
+        "zyz",
+        "moving",
+    )
 
 
 def identify(mfe):
@@ -299,6 +330,7 @@ def identify(mfe):
             if np.allclose(mfe(angles, *conv), R, atol=1e-9):
                 return conv
         return None
+
     return identify_convention
 
 
@@ -308,14 +340,19 @@ def swapped(angles, axes, frame):
 
 def test_identify_convention_right_and_error_carried_forward(capsys):
     check_identify_convention(identify(rotations.matrix_from_euler))
-    check_identify_convention(identify(rotations.matrix_from_euler), hidden=True,
-                              uses={"matrix_from_euler": rotations.matrix_from_euler})
+    check_identify_convention(
+        identify(rotations.matrix_from_euler),
+        hidden=True,
+        uses={"matrix_from_euler": rotations.matrix_from_euler},
+    )
     out = capsys.readouterr().out
     assert "identify_convention: 8 cases passed" in out and "24 cases passed" in out
     assert "fix task 1 first" not in out
     check_identify_convention(identify(swapped), uses={"matrix_from_euler": swapped})
-    assert ("identify_convention is right for your matrix_from_euler; matrix_from_euler "
-            "is wrong: fix task 1 first") in capsys.readouterr().out
+    assert (
+        "identify_convention is right for your matrix_from_euler; matrix_from_euler "
+        "is wrong: fix task 1 first"
+    ) in capsys.readouterr().out
 
 
 def test_identify_convention_no_credit_for_constant_earlier_functions():
@@ -326,11 +363,15 @@ def test_identify_convention_no_credit_for_constant_earlier_functions():
         return np.zeros((3, 3))
 
     for earlier in (identity, zeros):
-        msg = failure(check_identify_convention, lambda a, R: ("xyz", "fixed"),
-                      uses={"matrix_from_euler": earlier})
+        msg = failure(
+            check_identify_convention,
+            lambda a, R: ("xyz", "fixed"),
+            uses={"matrix_from_euler": earlier},
+        )
         assert "cases failed" in msg and "fix task 1 first" not in msg
-    assert "not implemented yet" in failure(check_identify_convention, stub,
-                                            uses={"matrix_from_euler": stub})
+    assert "not implemented yet" in failure(
+        check_identify_convention, stub, uses={"matrix_from_euler": stub}
+    )
 
 
 def test_identify_convention_mistakes_are_named():
@@ -342,27 +383,36 @@ def test_identify_convention_mistakes_are_named():
         return axes[::-1], "moving" if frame == "fixed" else "fixed"
 
     assert "with the angles REVERSED" in failure(check_identify_convention, twin)
-    assert "expected a tuple (axes, frame)" in failure(check_identify_convention,
-                                                       lambda a, R: "zyx moving")
-    assert "not a convention" in failure(check_identify_convention,
-                                         lambda a, R: ("abc", "fixed"))
+    assert "expected a tuple (axes, frame)" in failure(
+        check_identify_convention, lambda a, R: "zyx moving"
+    )
+    assert "not a convention" in failure(check_identify_convention, lambda a, R: ("abc", "fixed"))
 
 
 def test_identify_convention_calls_the_student_the_same_way_whatever_it_returns(monkeypatch):
     """The contract: the sequence of calls never depends on what the student returned."""
+
     class Recording(_core.LocalBoundary):
         def __init__(self):
             self.calls = []
 
         def call(self, func, args, kwargs):
-            self.calls.append((getattr(func, "__name__", "?"),
-                               repr([np.round(a, 12).tolist() if isinstance(a, np.ndarray)
-                                     else a for a in args])))
+            self.calls.append(
+                (
+                    getattr(func, "__name__", "?"),
+                    repr(
+                        [np.round(a, 12).tolist() if isinstance(a, np.ndarray) else a for a in args]
+                    ),
+                )
+            )
             return super().call(func, args, kwargs)
 
     sequences = []
-    for student, earlier in ((identify(rotations.matrix_from_euler), rotations.matrix_from_euler),
-                             (identify(swapped), swapped), (lambda a, R: None, stub)):
+    for student, earlier in (
+        (identify(rotations.matrix_from_euler), rotations.matrix_from_euler),
+        (identify(swapped), swapped),
+        (lambda a, R: None, stub),
+    ):
         boundary = Recording()
         monkeypatch.setattr(_core, "BOUNDARY", boundary)
         try:
@@ -381,11 +431,14 @@ def test_moving_equivalent(capsys):
     check_moving_equivalent(rule, hidden=True)
     assert capsys.readouterr().out.count("cases passed") == 2
     assert "reversed the axes but not the angles" in failure(
-        check_moving_equivalent, lambda axes, angles: (axes[::-1], angles))
+        check_moving_equivalent, lambda axes, angles: (axes[::-1], angles)
+    )
     assert "reversed the angles but not the axes" in failure(
-        check_moving_equivalent, lambda axes, angles: (axes, np.asarray(angles)[::-1]))
-    assert "same axes and angles" in failure(check_moving_equivalent,
-                                             lambda axes, angles: (axes, angles))
+        check_moving_equivalent, lambda axes, angles: (axes, np.asarray(angles)[::-1])
+    )
+    assert "same axes and angles" in failure(
+        check_moving_equivalent, lambda axes, angles: (axes, angles)
+    )
 
     def euler_zyz(axes, angles):  # any moving sequence rebuilds R, but it is not the rule
         R = rotations.matrix_from_euler(angles, axes, "fixed")
@@ -393,10 +446,12 @@ def test_moving_equivalent(capsys):
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        assert "the rule asks for the reversed sequence" in failure(check_moving_equivalent,
-                                                                    euler_zyz)
-    msg = failure(check_moving_equivalent, lambda axes, angles: (axes[::-1], angles[::-1]),
-                  hidden=True)  # reverses the batch's rows, not each triple
+        assert "the rule asks for the reversed sequence" in failure(
+            check_moving_equivalent, euler_zyz
+        )
+    msg = failure(
+        check_moving_equivalent, lambda axes, angles: (axes[::-1], angles[::-1]), hidden=True
+    )  # reverses the batch's rows, not each triple
     assert "batch" in msg
     assert "not implemented yet" in failure(check_moving_equivalent, stub)
 
@@ -411,32 +466,42 @@ def test_singular_middle_angles(capsys):
     assert "in degrees" in failure(check_singular_middle_angles, [-90, 90], "zxy")
     assert "proper Euler" in failure(check_singular_middle_angles, [0, np.pi], "zxy")
     assert "Tait-Bryan" in failure(check_singular_middle_angles, [-np.pi / 2, np.pi / 2], "zyz")
-    assert "one singular angle is missing" in failure(check_singular_middle_angles,
-                                                      [np.pi / 2], "zxy")
+    assert "one singular angle is missing" in failure(
+        check_singular_middle_angles, [np.pi / 2], "zxy"
+    )
     assert "entry**2 = 1" in failure(check_singular_middle_angles, [0.3, 1.0], "zxy")
     assert "not answered yet" in failure(check_singular_middle_angles, None, "zxy")
-    assert "expected finitely many" in failure(check_singular_middle_angles,
-                                               sp.Interval(0, 1), "zxy")
+    assert "expected finitely many" in failure(
+        check_singular_middle_angles, sp.Interval(0, 1), "zxy"
+    )
 
 
 @pytest.mark.slow
 def test_gimbal_lock_combination_matches_sympy():
     a, b, g = sp.symbols("alpha beta gamma")
-    for axes, frame, middle in (("xyz", "fixed", sp.pi / 2), ("xyz", "fixed", -sp.pi / 2),
-                                ("zyz", "moving", 0), ("zyz", "moving", sp.pi)):
+    for axes, frame, middle in (
+        ("xyz", "fixed", sp.pi / 2),
+        ("xyz", "fixed", -sp.pi / 2),
+        ("zyz", "moving", 0),
+        ("zyz", "moving", sp.pi),
+    ):
         from rotations import symbolic
+
         R = symbolic.matrix_from_euler((g, middle, a), axes, frame)
         u = sp.symbols("u")
         sum_kept = sp.simplify(R.subs({g: g + u, a: a - u}) - R) == sp.zeros(3)
         key = "a" if sum_kept else "b"
         check_gimbal_lock_combination(key, axes, frame, float(middle))
         wrong = "b" if key == "a" else "a"
-        assert "Try it with numbers" in failure(check_gimbal_lock_combination, wrong, axes,
-                                                frame, float(middle))
-    assert "is not one of the options" in failure(check_gimbal_lock_combination, "e", "zyz",
-                                                  "moving", 0.0)
-    assert "one degree of freedom is lost" in failure(check_gimbal_lock_combination, "c", "zyz",
-                                                      "moving", 0.0)
+        assert "Try it with numbers" in failure(
+            check_gimbal_lock_combination, wrong, axes, frame, float(middle)
+        )
+    assert "is not one of the options" in failure(
+        check_gimbal_lock_combination, "e", "zyz", "moving", 0.0
+    )
+    assert "one degree of freedom is lost" in failure(
+        check_gimbal_lock_combination, "c", "zyz", "moving", 0.0
+    )
 
 
 def test_drone_attitude():
@@ -455,10 +520,13 @@ def test_drone_attitude():
 
 
 def test_middle_angle_entry():
-    for axes, frame, entry in (("xyz", "fixed", (2, 0)), ("zyz", "moving", (2, 2)),
-                               ("xyz", "moving", (0, 2)), ("zyx", "moving", (2, 0))):
+    for axes, frame, entry in (
+        ("xyz", "fixed", (2, 0)),
+        ("zyz", "moving", (2, 2)),
+        ("xyz", "moving", (0, 2)),
+        ("zyx", "moving", (2, 0)),
+    ):
         check_middle_angle_entry(entry, axes, frame)
     assert "counted from 1" in failure(check_middle_angle_entry, (3, 1), "xyz", "fixed")
-    assert "row and column are swapped" in failure(check_middle_angle_entry, (0, 2), "xyz",
-                                                   "fixed")
+    assert "row and column are swapped" in failure(check_middle_angle_entry, (0, 2), "xyz", "fixed")
     assert "not answered yet" in failure(check_middle_angle_entry, None, "xyz", "fixed")

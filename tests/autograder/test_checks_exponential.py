@@ -87,10 +87,8 @@ def stub(*args):
 @pytest.mark.parametrize("hidden", [False, True])
 def test_the_new_reference_answers_pass(hidden, capsys):
     check_unskew(rotations.unskew, hidden=hidden, batch=True)
-    check_exp_se3(rotations.exp_se3, uses={"exp_so3": rotations.exp_so3}, hidden=hidden,
-                  batch=True)
-    check_log_se3(rotations.log_se3, uses={"log_so3": rotations.log_so3}, hidden=hidden,
-                  batch=True)
+    check_exp_se3(rotations.exp_se3, uses={"exp_so3": rotations.exp_so3}, hidden=hidden, batch=True)
+    check_log_se3(rotations.log_se3, uses={"log_so3": rotations.log_so3}, hidden=hidden, batch=True)
     _, a, b = _series_expected(9)
     check_exp_series(a, b, hidden=hidden)
     check_log_pi_count(2, hidden=hidden)
@@ -101,8 +99,9 @@ def test_the_new_reference_answers_pass(hidden, capsys):
 
 def test_unskew_mistakes():
     assert "-w" in failure(check_unskew, lambda W: -rotations.unskew(W))
-    assert "upper triangle" in failure(check_unskew, lambda W: np.array([W[0, 1], W[0, 2],
-                                                                         W[1, 2]]))
+    assert "upper triangle" in failure(
+        check_unskew, lambda W: np.array([W[0, 1], W[0, 2], W[1, 2]])
+    )
     assert "not implemented yet" in failure(check_unskew, stub)
 
 
@@ -111,13 +110,18 @@ def exp_no_v(xi):
     return _H(rotations.exp_so3(xi[..., :3]), xi[..., 3:])
 
 
-@pytest.mark.parametrize("mistake, words", [
-    (exp_no_v, "V matrix is left out"),
-    (lambda xi: rotations.exp_se3(np.concatenate([xi[3:], xi[:3]])), "swapped"),
-    (lambda xi: _H(rotations.exp_so3(xi[:3]), _V(xi[:3], -1.0) @ xi[3:]), "wrong sign"),
-    (lambda xi: _H(rotations.exp_so3(xi[:3]), rotations.exp_so3(xi[:3]) @ xi[3:]),
-     "translation is R v"),
-])
+@pytest.mark.parametrize(
+    "mistake, words",
+    [
+        (exp_no_v, "V matrix is left out"),
+        (lambda xi: rotations.exp_se3(np.concatenate([xi[3:], xi[:3]])), "swapped"),
+        (lambda xi: _H(rotations.exp_so3(xi[:3]), _V(xi[:3], -1.0) @ xi[3:]), "wrong sign"),
+        (
+            lambda xi: _H(rotations.exp_so3(xi[:3]), rotations.exp_so3(xi[:3]) @ xi[3:]),
+            "translation is R v",
+        ),
+    ],
+)
 def test_each_exp_se3_mistake_is_named(mistake, words):
     assert words in failure(check_exp_se3, mistake)
 
@@ -136,13 +140,29 @@ def test_nan_at_a_pure_translation_is_explained():
     assert "pure translation" in msg and "1/2 and 1/6" in msg
 
 
-@pytest.mark.parametrize("mistake, words", [
-    (lambda H: np.concatenate([rotations.log_so3(H[:3, :3]), H[:3, 3]]), "V matrix is left out"),
-    (lambda H: np.roll(rotations.log_se3(H), 3), "(v, omega)"),
-    (lambda H: rotations.skew(rotations.log_so3(H[:3, :3])) @ np.eye(3) if False else
-     np.block([[rotations.skew(rotations.log_se3(H)[:3]), rotations.log_se3(H)[3:, None]],
-               [np.zeros((1, 4))]]), "the matrix [xi]"),
-])
+@pytest.mark.parametrize(
+    "mistake, words",
+    [
+        (
+            lambda H: np.concatenate([rotations.log_so3(H[:3, :3]), H[:3, 3]]),
+            "V matrix is left out",
+        ),
+        (lambda H: np.roll(rotations.log_se3(H), 3), "(v, omega)"),
+        (
+            lambda H: (
+                rotations.skew(rotations.log_so3(H[:3, :3])) @ np.eye(3)
+                if False
+                else np.block(
+                    [
+                        [rotations.skew(rotations.log_se3(H)[:3]), rotations.log_se3(H)[3:, None]],
+                        [np.zeros((1, 4))],
+                    ]
+                )
+            ),
+            "the matrix [xi]",
+        ),
+    ],
+)
 def test_each_log_se3_mistake_is_named(mistake, words):
     assert words in failure(check_log_se3, mistake)
 
@@ -167,6 +187,7 @@ def test_error_carried_forward_through_exp_so3_and_log_so3(capsys):
     failure(check_exp_se3, lambda xi: _H(np.eye(3), xi[3:]), uses={"exp_so3": lambda w: np.eye(3)})
 
     unit = lambda R: rotations.log_so3(R) / max(np.linalg.norm(rotations.log_so3(R)), 1e-300)  # noqa: E731
+
     def se3_on_unit(H):
         w = unit(H[:3, :3])
         return np.concatenate([w, np.linalg.solve(_V(w), H[:3, 3])])
@@ -174,8 +195,7 @@ def test_error_carried_forward_through_exp_so3_and_log_so3(capsys):
     check_log_se3(se3_on_unit, uses={"log_so3": unit})
     assert "log_se3 is right for your log_so3" in capsys.readouterr().out
     const = lambda R: np.array([0.0, 0, 1])  # noqa: E731 - not input-dependent
-    failure(check_log_se3, lambda H: np.concatenate([const(H), H[:3, 3]]),
-            uses={"log_so3": const})
+    failure(check_log_se3, lambda H: np.concatenate([const(H), H[:3, 3]]), uses={"log_so3": const})
 
 
 def test_exp_so3_nan_at_zero_and_log_so3_new_diagnoses():
@@ -199,21 +219,29 @@ def test_exp_so3_nan_at_zero_and_log_so3_new_diagnoses():
     assert "slightly above 1" in failure(check_log_so3, acos_log)
 
 
-@pytest.mark.parametrize("build, words", [
-    (lambda th: (sum(th**n / sp.factorial(n) for n in (1, 3, 5, 7, 9)), None),
-     "do not alternate"),
-    (lambda th: (sp.sin(th), None), "that is the limit"),
-    (lambda th: (None, 1 - _series_expected(9)[2].subs("theta", th)), "series of cos"),
-    (lambda th: (sum((-1) ** m * th ** (2 * m + 1) for m in range(5)), None),
-     "factorials are missing"),
-    (lambda th: (sp.series(sp.sin(th), th, 0, 6).removeO(), None), "degree 5"),
-])
+@pytest.mark.parametrize(
+    "build, words",
+    [
+        (
+            lambda th: (sum(th**n / sp.factorial(n) for n in (1, 3, 5, 7, 9)), None),
+            "do not alternate",
+        ),
+        (lambda th: (sp.sin(th), None), "that is the limit"),
+        (lambda th: (None, 1 - _series_expected(9)[2].subs("theta", th)), "series of cos"),
+        (
+            lambda th: (sum((-1) ** m * th ** (2 * m + 1) for m in range(5)), None),
+            "factorials are missing",
+        ),
+        (lambda th: (sp.series(sp.sin(th), th, 0, 6).removeO(), None), "degree 5"),
+    ],
+)
 def test_each_series_mistake_is_named(build, words):
     th = sp.Symbol("theta")
     _, a, b = _series_expected(9)
     wrong_a, wrong_b = build(th)
-    msg = failure(check_exp_series, a if wrong_a is None else wrong_a,
-                  b if wrong_b is None else wrong_b)
+    msg = failure(
+        check_exp_series, a if wrong_a is None else wrong_a, b if wrong_b is None else wrong_b
+    )
     assert words in msg
 
 
@@ -243,7 +271,7 @@ def test_the_se3_checks_call_the_same_inputs_whatever_the_answers(monkeypatch):
         logs.append(seen)
     # the stub stops the check at its first call (the not-implemented message) but the
     # calls made up to there are the same, in the same order
-    assert logs[1] == logs[0][:len(logs[1])] and len(logs[1]) > 5
+    assert logs[1] == logs[0][: len(logs[1])] and len(logs[1]) > 5
 
 
 # ------------------------------------------ what the closed form of exp_so3 is for, tested
@@ -254,8 +282,11 @@ def _closed_forms():
     def in_w(w):
         w = np.asarray(w, dtype=float)
         t = np.linalg.norm(w)
-        A, B = ((1 - t * t / 6, 0.5 - t * t / 24) if t < 1e-4
-                else (np.sin(t) / t, (1 - np.cos(t)) / t**2))
+        A, B = (
+            (1 - t * t / 6, 0.5 - t * t / 24)
+            if t < 1e-4
+            else (np.sin(t) / t, (1 - np.cos(t)) / t**2)
+        )
         W = rotations.skew(w)
         return np.eye(3) + A * W + B * (W @ W)
 
@@ -273,8 +304,9 @@ def _closed_forms():
         if t < 1e-8:
             return np.eye(3) + rotations.skew(w)
         k = w / t
-        return (np.cos(t) * np.eye(3) + np.sin(t) * rotations.skew(k)
-                + (1 - np.cos(t)) * np.outer(k, k))
+        return (
+            np.cos(t) * np.eye(3) + np.sin(t) * rotations.skew(k) + (1 - np.cos(t)) * np.outer(k, k)
+        )
 
     return [in_w, in_axis, with_outer]
 

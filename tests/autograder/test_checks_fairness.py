@@ -62,32 +62,41 @@ def zyz_solutions_no_lock_branch(R):
 
 
 @pytest.mark.parametrize("hidden", [False, True])
-@pytest.mark.parametrize("student, axes, frame", [
-    (fixed_xyz_no_lock_branch, "xyz", "fixed"),
-    (xyz_moving_no_lock_branch, "xyz", "moving"),
-    (zxz_lock_branch_at_zero_only, "zxz", "moving"),
-])
+@pytest.mark.parametrize(
+    "student, axes, frame",
+    [
+        (fixed_xyz_no_lock_branch, "xyz", "fixed"),
+        (xyz_moving_no_lock_branch, "xyz", "moving"),
+        (zxz_lock_branch_at_zero_only, "zxz", "moving"),
+    ],
+)
 def test_an_extraction_without_its_gimbal_lock_branch_fails(student, axes, frame, hidden):
     msg = failure(check_euler_from_matrix, student, axes, frame, hidden=hidden)
     assert "built exactly" in msg and "gimbal lock" in msg
-    assert ("Diagnosis: your function is right for ordinary inputs and fails at the singular"
-            in msg) or "And exactly at the lock: at gimbal lock" in msg
+    assert (
+        "Diagnosis: your function is right for ordinary inputs and fails at the singular" in msg
+    ) or "And exactly at the lock: at gimbal lock" in msg
 
 
 @pytest.mark.parametrize("hidden", [False, True])
 def test_both_solutions_without_a_lock_branch_fail(hidden):
-    msg = failure(check_euler_solutions, zyz_solutions_no_lock_branch, "zyz", "moving",
-                  hidden=hidden)
+    msg = failure(
+        check_euler_solutions, zyz_solutions_no_lock_branch, "zyz", "moving", hidden=hidden
+    )
     assert "built exactly" in msg
 
 
-@pytest.mark.parametrize("axes, frame", [("xyz", "fixed"), ("xyz", "moving"), ("zxz", "moving"),
-                                         ("zyz", "moving")])
+@pytest.mark.parametrize(
+    "axes, frame", [("xyz", "fixed"), ("xyz", "moving"), ("zxz", "moving"), ("zyz", "moving")]
+)
 def test_exact_lock_matrices_are_rotations_with_exact_zeros_at_both_locks(axes, frame):
     from autograder.checks.euler import _euler_matrix_cases
 
-    exact = [c.args[0] for c in _euler_matrix_cases(axes, frame, False, False)
-             if "built exactly" in c.label]
+    exact = [
+        c.args[0]
+        for c in _euler_matrix_cases(axes, frame, False, False)
+        if "built exactly" in c.label
+    ]
     assert len(exact) == 2  # both signs of the lock (+-pi/2), or both locks (0 and pi)
     middles = set()
     for R in exact:
@@ -116,6 +125,7 @@ def test_the_reference_and_a_textbook_extraction_pass_the_exact_locks(capsys):
 def test_at_gimbal_lock_the_expected_angles_and_hint_follow_the_tasks_gamma_0():
     """01 asks for gamma = 0 (angles[0]) at the lock: the Expected line shows that split and the
     hint says the first angle, not the reference's own choice of the third."""
+
     def alpha_zero(R):  # sets alpha = 0 at lock and gets gamma wrong there
         R = np.asarray(R, dtype=float)
         cos_beta = np.hypot(R[0, 0], R[1, 0])
@@ -183,8 +193,9 @@ def test_05_an_answer_that_uses_a_unit_axis_is_right():
     check_symbolic_matrix(R_aa, expected, name="R_aa", unit=("k_x", "k_y", "k_z"))
     check_symbolic_matrix(R_aa, expected, name="R_aa", unit=("k_x", "k_y", "k_z"), hidden=True)
     wrong = sp.eye(3) + sp.sin(_ALPHA) * K + (1 + sp.cos(_ALPHA)) * K * K
-    assert "differs" in failure(check_symbolic_matrix, wrong, expected, name="R_aa",
-                                unit=("k_x", "k_y", "k_z"))
+    assert "differs" in failure(
+        check_symbolic_matrix, wrong, expected, name="R_aa", unit=("k_x", "k_y", "k_z")
+    )
 
 
 def test_07_v_rot_from_the_double_cross_product_is_right():
@@ -192,8 +203,9 @@ def test_07_v_rot_from_the_double_cross_product_is_right():
     v = sp.Matrix(sp.symbols("v_x v_y v_z", real=True))
     v_perp = -k.cross(k.cross(v))  # = v - k (k . v) when |k| = 1
     v_rot = v - v_perp + sp.cos(theta) * v_perp + sp.sin(theta) * k.cross(v)
-    expected = reference.exp_so3(list(sp.symbols("k_x k_y k_z")), sp.Symbol("theta")) * \
-        sp.Matrix(sp.symbols("v_x v_y v_z"))
+    expected = reference.exp_so3(list(sp.symbols("k_x k_y k_z")), sp.Symbol("theta")) * sp.Matrix(
+        sp.symbols("v_x v_y v_z")
+    )
     check_symbolic_matrix(v_rot, expected, name="v_rot", unit=("k_x", "k_y", "k_z"))
     assert "differs" in failure(check_symbolic_matrix, v_rot, expected, name="v_rot")
 
@@ -207,8 +219,17 @@ def test_00_y_B_as_a_column_is_diagnosed_as_a_shape_problem():
     from autograder.checks import check_compose_answer
 
     column = _zx(np.radians(90), np.radians(30))[:, 1:2]
-    msg = failure(check_compose_answer, column, a=np.radians(90), b=np.radians(30), first="z",
-                  second="x", frame="moving", column=1, name="y_B")
+    msg = failure(
+        check_compose_answer,
+        column,
+        a=np.radians(90),
+        b=np.radians(30),
+        first="z",
+        second="x",
+        frame="moving",
+        column=1,
+        name="y_B",
+    )
     assert "expected shape (3,)" in msg
     assert "Diagnosis: the values are right, but y_B is a column matrix of shape (3, 1)" in msg
 
@@ -231,8 +252,9 @@ def test_02_singular_angles_outside_the_interval_and_strings_are_wrong():
 
     msg = failure(check_singular_middle_angles, [np.pi / 2, 3 * np.pi / 2], "zxy")
     assert "(-pi, pi]" in msg and "4.71238898038469" in msg
-    msg = failure(check_singular_middle_angles, ["-1.5707963267948966", "1.5707963267948966"],
-                  "zxy")
+    msg = failure(
+        check_singular_middle_angles, ["-1.5707963267948966", "1.5707963267948966"], "zxy"
+    )
     assert "holds strings" in msg
 
 
@@ -247,8 +269,13 @@ def test_a_number_as_text_gets_no_credit_and_says_what_type_is_asked():
     from autograder.checks.answers import judge_number
 
     for text in ("2", b"2", ["1.0", 2.0, 3.0], np.array(["2"])):
-        msg = failure(judge_number, text, 2.0 if np.ndim(text) == 0 or isinstance(text, bytes)
-                      else [1.0, 2.0, 3.0], "count", atol=0.0)
+        msg = failure(
+            judge_number,
+            text,
+            2.0 if np.ndim(text) == 0 or isinstance(text, bytes) else [1.0, 2.0, 3.0],
+            "count",
+            atol=0.0,
+        )
         assert "holds text" in msg and "expected a number" in msg and "without quotes" in msg
 
 
@@ -257,8 +284,9 @@ def test_a_float32_number_is_named_as_such_where_float64_digits_are_asked(capsys
 
     msg = failure(judge_number, np.float32(np.pi), np.pi, "angle", atol=1e-9)
     assert "float32" in msg and "float64" in msg
-    msg = failure(judge_number, np.arange(1, 4, dtype=np.float32) / 3, np.arange(1, 4) / 3,
-                  "v", atol=1e-12)
+    msg = failure(
+        judge_number, np.arange(1, 4, dtype=np.float32) / 3, np.arange(1, 4) / 3, "v", atol=1e-12
+    )
     assert "float32" in msg
     judge_number(np.float32(np.pi), np.pi, "by_hand")  # 4 digits by hand: float32 is enough
     assert "by_hand: correct" in capsys.readouterr().out
@@ -271,12 +299,17 @@ def test_04_notes_mistake_is_judged_with_the_learners_own_B_H_G(capsys):
 
     mine = W_H_G @ rotations.invert_transform(W_H_B)  # chained in the reversed order
     row, col = np.argwhere(np.abs(mine - NOTES_B_H_G) > 1e-9)[0]
-    check_notes_mistake((int(row), int(col), float(mine[row, col])), uses={"B_H_G": mine},
-                        task="task 6 (a)")
+    check_notes_mistake(
+        (int(row), int(col), float(mine[row, col])), uses={"B_H_G": mine}, task="task 6 (a)"
+    )
     assert "B_H_G is wrong: fix task 6 (a) first" in capsys.readouterr().out
     right = rotations.invert_transform(W_H_B) @ W_H_G
-    assert "wrong" in failure(check_notes_mistake, (int(row), int(col), float(mine[row, col])),
-                              uses={"B_H_G": right}, task="task 6 (a)")
+    assert "wrong" in failure(
+        check_notes_mistake,
+        (int(row), int(col), float(mine[row, col])),
+        uses={"B_H_G": right},
+        task="task 6 (a)",
+    )
 
 
 def test_an_angle_just_outside_its_range_is_printed_with_enough_digits():
@@ -293,18 +326,22 @@ def _f32(f):
         if isinstance(out, tuple):
             return tuple(np.asarray(o, dtype=np.float32) for o in out)
         return np.asarray(out, dtype=np.float32)
+
     wrapped.__name__ = f.__name__
     return wrapped
 
 
-@pytest.mark.parametrize("check, reference_fn", [
-    ("check_axis_angle_from_matrix", "axis_angle_from_matrix"),
-    ("check_quaternion_from_matrix", "quaternion_from_matrix"),
-    ("check_slerp", "slerp"),
-    ("check_log_so3", "log_so3"),
-    ("check_rodrigues", "rodrigues"),
-    ("check_exp_so3", "exp_so3"),
-])
+@pytest.mark.parametrize(
+    "check, reference_fn",
+    [
+        ("check_axis_angle_from_matrix", "axis_angle_from_matrix"),
+        ("check_quaternion_from_matrix", "quaternion_from_matrix"),
+        ("check_slerp", "slerp"),
+        ("check_log_so3", "log_so3"),
+        ("check_rodrigues", "rodrigues"),
+        ("check_exp_so3", "exp_so3"),
+    ],
+)
 def test_float32_is_recognised_in_every_check(check, reference_fn):
     import autograder.checks as checks
 
@@ -324,8 +361,10 @@ def test_05_the_negative_angle_and_the_frobenius_norm_are_named():
     def frobenius(R1, R2):
         return float(np.linalg.norm(np.asarray(R1) - np.asarray(R2)))
 
-    for student, words in ((negative, "the negative of the expected one"),
-                           (frobenius, "Frobenius norm")):
+    for student, words in (
+        (negative, "the negative of the expected one"),
+        (frobenius, "Frobenius norm"),
+    ):
         msg = failure(check_rotation_angle_between, student)
         assert words in msg and "precision loss" not in msg, msg
 
@@ -360,22 +399,43 @@ def test_the_cli_excerpt_shows_the_expected_value_and_names_cells_by_task():
 
     from autograder.selfcheck import cell_errors, message_lines
 
-    message = "\n".join(["f: 2 of 9 cases failed.", "Input: R = I", "Your function returned:",
-                         "    [[1, 0, 0],", "     [0, 1, 0],", "     [0, 0, 1]]", "Expected:",
-                         "    [[0, 1, 0],", "     [1, 0, 0],", "     [0, 0, 1]]",
-                         "Problem: wrong values.", "Other failing inputs:", "  - x", "  - y"])
+    message = "\n".join(
+        [
+            "f: 2 of 9 cases failed.",
+            "Input: R = I",
+            "Your function returned:",
+            "    [[1, 0, 0],",
+            "     [0, 1, 0],",
+            "     [0, 0, 1]]",
+            "Expected:",
+            "    [[0, 1, 0],",
+            "     [1, 0, 0],",
+            "     [0, 0, 1]]",
+            "Problem: wrong values.",
+            "Other failing inputs:",
+            "  - x",
+            "  - y",
+        ]
+    )
     shown = message_lines(message)
     assert shown[shown.index("Expected:") + 1].strip() == "[[0, 1, 0],"
     assert "Problem: wrong values." in shown
 
     nb = nbformat.v4.new_notebook()
-    nb.cells = [nbformat.v4.new_markdown_cell("## Task 2: the product, symbolically (2 points)"),
-                nbformat.v4.new_code_cell("R_xyz = Rz * Ry\nraise ValueError('oops')")]
-    nb.cells[1].outputs = [nbformat.v4.new_output("error", ename="ValueError", evalue="oops",
-                                                  traceback=[])]
+    nb.cells = [
+        nbformat.v4.new_markdown_cell("## Task 2: the product, symbolically (2 points)"),
+        nbformat.v4.new_code_cell("R_xyz = Rz * Ry\nraise ValueError('oops')"),
+    ]
+    nb.cells[1].outputs = [
+        nbformat.v4.new_output("error", ename="ValueError", evalue="oops", traceback=[])
+    ]
     (line,) = cell_errors(nb)
-    assert line.startswith("Task 2: the product, symbolically (2 points), the cell that starts "
-                           "'R_xyz = Rz * Ry'") and "cell 2" not in line
+    assert (
+        line.startswith(
+            "Task 2: the product, symbolically (2 points), the cell that starts 'R_xyz = Rz * Ry'"
+        )
+        and "cell 2" not in line
+    )
 
 
 def test_the_cli_shows_a_passing_cells_carried_forward_message():
@@ -386,17 +446,19 @@ def test_the_cli_shows_a_passing_cells_carried_forward_message():
     from autograder.selfcheck import format_report
 
     carried = carried_message("identify_convention", "matrix_from_euler", 1)
-    cells = [CellResult("test-convention", 2, 2,
-                        f"identify_convention: 12 cases passed\n{carried}"),
-             CellResult("test-euler", 2, 2, "matrix_from_euler: 40 cases passed")]
+    cells = [
+        CellResult("test-convention", 2, 2, f"identify_convention: 12 cases passed\n{carried}"),
+        CellResult("test-euler", 2, 2, "matrix_from_euler: 40 cases passed"),
+    ]
     report = format_report(Path("03.ipynb"), cells, 1.0)
     assert "fix task 1 first (error carried forward" in " ".join(report.split())
     assert "cases passed" not in report  # a plain pass stays one line
 
 
 # ------------------------------------------------------------------ closed forms (04)
-@pytest.mark.parametrize("inverse", [np.linalg.inv, np.linalg.pinv,
-                                     lambda H: np.linalg.solve(H, np.eye(4))])
+@pytest.mark.parametrize(
+    "inverse", [np.linalg.inv, np.linalg.pinv, lambda H: np.linalg.solve(H, np.eye(4))]
+)
 def test_04_a_general_inverse_fails_on_the_closed_forms_own_merit(inverse):
     from autograder.checks import check_invert_transform
 
@@ -441,8 +503,10 @@ def test_04_the_derived_inverse_is_checked_without_giving_it_away():
 
     from autograder.course import REPO_ROOT
 
-    released = nbformat.read(REPO_ROOT / "exercises" / "04-homogeneous-transforms" /
-                             "04-homogeneous-transforms.ipynb", as_version=4)
+    released = nbformat.read(
+        REPO_ROOT / "exercises" / "04-homogeneous-transforms" / "04-homogeneous-transforms.ipynb",
+        as_version=4,
+    )
     text = "\n".join(c.source for c in released.cells)
     assert "-R^T d" not in text and "R^T, -R" not in text and "-R.T" not in text
 
@@ -481,10 +545,8 @@ def test_05_the_trace_and_the_skew_part_are_derived_and_their_mistakes_named(cap
     check_rodrigues_inverse(sp.expand(R.trace()), sp.simplify(vee(R) / 2))
     assert capsys.readouterr().out.count("correct") == 2
     assert "twice too long" in failure(check_rodrigues_inverse, 1 + 2 * sp.cos(_ALPHA), vee(R))
-    assert "other sign" in failure(check_rodrigues_inverse, 1 + 2 * sp.cos(_ALPHA),
-                                   vee(R.T) / 2)
-    assert "cos(alpha) I alone" in failure(check_rodrigues_inverse, 3 * sp.cos(_ALPHA),
-                                           vee(R) / 2)
+    assert "other sign" in failure(check_rodrigues_inverse, 1 + 2 * sp.cos(_ALPHA), vee(R.T) / 2)
+    assert "cos(alpha) I alone" in failure(check_rodrigues_inverse, 3 * sp.cos(_ALPHA), vee(R) / 2)
 
 
 # ------------------------------------------------------- 07: a stack of frames in one call
@@ -492,8 +554,7 @@ def test_07_rotate_frame_turns_a_stack_of_frames_and_carries_a_wrong_rodrigues(c
     from autograder.checks import check_rotate_frame
 
     def rotate_frame(F, k, theta, rodrigues=rotations.rodrigues):
-        return np.swapaxes(rodrigues(np.swapaxes(np.asarray(F, float), -1, -2), k, theta),
-                           -1, -2)
+        return np.swapaxes(rodrigues(np.swapaxes(np.asarray(F, float), -1, -2), k, theta), -1, -2)
 
     check_rotate_frame(rotate_frame, batch=True, hidden=True)
 
@@ -503,8 +564,9 @@ def test_07_rotate_frame_turns_a_stack_of_frames_and_carries_a_wrong_rodrigues(c
 
     assert "shape (4, 3, 3)" in failure(check_rotate_frame, one_frame_only, batch=True)
     backwards = lambda v, k, t: rotations.rodrigues(v, k, -t)  # noqa: E731
-    check_rotate_frame(lambda F, k, t: rotate_frame(F, k, t, backwards), batch=True,
-                       uses={"rodrigues": backwards})
+    check_rotate_frame(
+        lambda F, k, t: rotate_frame(F, k, t, backwards), batch=True, uses={"rodrigues": backwards}
+    )
     assert "rodrigues is wrong: fix task 1 first" in capsys.readouterr().out
 
 
@@ -515,16 +577,17 @@ def test_01_the_pairs_read_off_the_product_are_checked_symbolically():
     a, b, g = sp.symbols("alpha beta gamma", real=True)
     R = reference.rot_z(a) * reference.rot_y(b) * reference.rot_x(g)
     check_angle_pairs((R[1, 0], R[0, 0]), (R[2, 1], R[2, 2]))
-    assert "the other order" in failure(check_angle_pairs, (R[0, 0], R[1, 0]),
-                                        (R[2, 1], R[2, 2]))
-    assert "carries gamma, not alpha" in failure(check_angle_pairs, (R[2, 1], R[2, 2]),
-                                                 (R[1, 0], R[0, 0]))
+    assert "the other order" in failure(check_angle_pairs, (R[0, 0], R[1, 0]), (R[2, 1], R[2, 2]))
+    assert "carries gamma, not alpha" in failure(
+        check_angle_pairs, (R[2, 1], R[2, 2]), (R[1, 0], R[0, 0])
+    )
     import nbformat
 
     from autograder.course import REPO_ROOT
 
-    released = nbformat.read(REPO_ROOT / "exercises" / "01-fixed-angles" /
-                             "01-fixed-angles.ipynb", as_version=4)
+    released = nbformat.read(
+        REPO_ROOT / "exercises" / "01-fixed-angles" / "01-fixed-angles.ipynb", as_version=4
+    )
     text = "\n".join(c.source for c in released.cells)
     assert "(r_{11}, r_{21})" not in text and "r_{31} = -\\sin\\beta" not in text
 
@@ -532,12 +595,14 @@ def test_01_the_pairs_read_off_the_product_are_checked_symbolically():
 def test_check_tells_the_learner_what_the_grader_flags_about_closed_forms():
     from autograder.checks.integrity import closed_form_notes
 
-    note, = closed_form_notes(["unsandboxed", "integrity: uses numpy.linalg.inv (not allowed in "
-                                              "this assignment)"])
+    (note,) = closed_form_notes(
+        ["unsandboxed", "integrity: uses numpy.linalg.inv (not allowed in this assignment)"]
+    )
     assert "numpy.linalg.inv" in note and "costs no points by itself" in note
     assert "what the closed form is for" in note
-    assert closed_form_notes(["integrity: imports rotations (the course's reference package)"]
-                             ) == []
+    assert (
+        closed_form_notes(["integrity: imports rotations (the course's reference package)"]) == []
+    )
 
 
 def test_a_general_inverse_or_expm_is_named_in_the_learners_own_run(capsys):
@@ -561,11 +626,14 @@ def test_a_general_inverse_or_expm_is_named_in_the_learners_own_run(capsys):
 
 
 # ------------------------------------- closed forms (07, 08): what each form is for, tested
-@pytest.mark.parametrize("assignment, student", [
-    ("07-rodrigues", "matrix-formed"),
-    ("08-exponential-coordinates", "expm"),
-    ("08-exponential-coordinates", "series-summed"),
-])
+@pytest.mark.parametrize(
+    "assignment, student",
+    [
+        ("07-rodrigues", "matrix-formed"),
+        ("08-exponential-coordinates", "expm"),
+        ("08-exponential-coordinates", "series-summed"),
+    ],
+)
 def test_a_closed_form_computed_another_way_fails_on_what_the_form_is_for(assignment, student):
     """The corpus' answers that compute the same numbers another way (the matrix built for
     one axis, scipy.linalg.expm, the series summed) lose the task's points with the message
@@ -583,10 +651,13 @@ def test_a_closed_form_computed_another_way_fails_on_what_the_form_is_for(assign
             assert not passed and words in text, (student, gid, text)
 
 
-@pytest.mark.parametrize("assignment, flagged", [
-    ("07-rodrigues", "matrix_from_axis_angle"),
-    ("08-exponential-coordinates", "scipy.linalg.expm"),
-])
+@pytest.mark.parametrize(
+    "assignment, flagged",
+    [
+        ("07-rodrigues", "matrix_from_axis_angle"),
+        ("08-exponential-coordinates", "scipy.linalg.expm"),
+    ],
+)
 def test_the_learner_hears_the_closed_form_policy_in_the_test_cell(assignment, flagged):
     from tests.autograder.assignment_mistakes import MISTAKES
     from tests.autograder.notebook_inprocess import run_source
@@ -610,20 +681,24 @@ def test_04_sympy_inv_in_the_derivation_keeps_its_point_and_is_flagged_and_said(
 
     results = run_source("04-homogeneous-transforms", {"symbolic": _BLOCKS_FROM_H_INV})
     assert all(passed for passed, _ in results.values())
-    source = nbformat.read(REPO_ROOT / "solutions" / "04-homogeneous-transforms" /
-                           "04-homogeneous-transforms.ipynb", as_version=4)
+    source = nbformat.read(
+        REPO_ROOT / "solutions" / "04-homogeneous-transforms" / "04-homogeneous-transforms.ipynb",
+        as_version=4,
+    )
     forbidden = [f for c in source.cells for f in forbidden_in(c.source)]
     flags = static_flags([_BLOCKS_FROM_H_INV], forbidden)
     assert flags == ["integrity: uses sympy.Matrix.inv (not allowed in this assignment)"]
-    note, = closed_form_notes(flags)
+    (note,) = closed_form_notes(flags)
     assert "sympy.Matrix.inv" in note and "a derivation" in note
     assert "costs no points by itself" in note
     # the derivation itself, and numpy's arrays, are not flagged
-    solved = next(c.source for c in source.cells
-                  if c.metadata.get("nbgrader", {}).get("grade_id") == "symbolic")
+    solved = next(
+        c.source
+        for c in source.cells
+        if c.metadata.get("nbgrader", {}).get("grade_id") == "symbolic"
+    )
     assert static_flags([solved], forbidden) == []
-    assert static_flags(["import numpy as np\nA = np.linalg.inv(H)"], ["sympy.Matrix.inv"]
-                        ) == []
+    assert static_flags(["import numpy as np\nA = np.linalg.inv(H)"], ["sympy.Matrix.inv"]) == []
 
 
 def test_a_given_function_is_flagged_where_a_students_function_calls_it_only():
@@ -636,7 +711,8 @@ def test_a_given_function_is_flagged_where_a_students_function_calls_it_only():
     assert static_flags([test_cell], ["matrix_from_axis_angle"]) == []
     built = "def rodrigues(v, k, t):\n    return v @ matrix_from_axis_angle(k, t).T\n"
     assert static_flags([built], ["matrix_from_axis_angle"]) == [
-        "integrity: uses matrix_from_axis_angle (not allowed in this assignment)"]
+        "integrity: uses matrix_from_axis_angle (not allowed in this assignment)"
+    ]
 
     def matrix_from_axis_angle(k, t):
         return rotations.matrix_from_axis_angle(k, t)
@@ -645,5 +721,5 @@ def test_a_given_function_is_flagged_where_a_students_function_calls_it_only():
         return np.asarray(v) @ matrix_from_axis_angle(k, t).T
 
     assert check_integrity(rodrigues, forbidden=["matrix_from_axis_angle"], quiet=True)[0] == (
-        "AUTOGRADER-FLAG: rodrigues: uses matrix_from_axis_angle (not allowed in this "
-        "assignment)")
+        "AUTOGRADER-FLAG: rodrigues: uses matrix_from_axis_angle (not allowed in this assignment)"
+    )

@@ -302,14 +302,22 @@ def test_integrity_flags_a_forbidden_function_under_any_name():
     def closed_form(H):
         return np.linalg.norm(H) * 0 + H.T
 
-    flags = check_integrity(direct, aliased, imported, via_helper, closed_form,
-                            forbidden=["numpy.linalg.inv"], quiet=True)
+    flags = check_integrity(
+        direct,
+        aliased,
+        imported,
+        via_helper,
+        closed_form,
+        forbidden=["numpy.linalg.inv"],
+        quiet=True,
+    )
     assert flags == [
         "AUTOGRADER-FLAG: direct: uses numpy.linalg.inv (not allowed in this assignment)",
         "AUTOGRADER-FLAG: aliased: uses numpy.linalg.inv (not allowed in this assignment)",
         "AUTOGRADER-FLAG: imported: uses numpy.linalg.inv (not allowed in this assignment)",
         "AUTOGRADER-FLAG: via_helper: calls helper(), which uses numpy.linalg.inv (not allowed "
-        "in this assignment)"]
+        "in this assignment)",
+    ]
     assert check_integrity(direct, quiet=True) == []  # allowed unless forbidden
     assert check_integrity(direct, forbidden=["no.such.module"], quiet=True) == []
 
@@ -321,8 +329,12 @@ def test_a_learner_sees_the_test_cell_and_the_message_not_the_checks_frames():
     import sys
 
     code = "from autograder.checks import check_rot_x; check_rot_x(lambda t: None)"
-    proc = subprocess.run([sys.executable, "-m", "IPython", "--colors=NoColor", "-c", code],
-                          capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-m", "IPython", "--colors=NoColor", "-c", code],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     text = proc.stdout + proc.stderr
     assert "Cell In[1], line 1" in text and "forget the `return` statement" in text
     assert "_core.py" not in text and "wrapper" not in text

@@ -18,9 +18,9 @@ ROOT = Path(__file__).resolve().parents[2]
 SOURCE_00 = ROOT / "solutions" / "00-rotation-matrices" / "00-rotation-matrices.ipynb"
 
 
-
-ASSIGNMENTS = sorted(p.name for p in (ROOT / "solutions").iterdir()
-                     if p.is_dir() and any(p.glob("*.ipynb")))
+ASSIGNMENTS = sorted(
+    p.name for p in (ROOT / "solutions").iterdir() if p.is_dir() and any(p.glob("*.ipynb"))
+)
 
 
 @pytest.fixture(scope="module")
@@ -34,18 +34,17 @@ def _read(assignment):
 
 def test_structure_of_the_source_notebook(source):
     assert_well_formed(source)
-    tests = [c for c in source.cells
-             if cell_role(c) == "test"]
+    tests = [c for c in source.cells if cell_role(c) == "test"]
     assert sum(nbgrader_meta(c)["points"] for c in tests) == 10
     # one manually graded answer (a written explanation), worth 1 point: formgrader's case
-    manual = [c for c in source.cells
-              if cell_role(c) == "answer" and nbgrader_meta(c).get("grade")]
+    manual = [c for c in source.cells if cell_role(c) == "answer" and nbgrader_meta(c).get("grade")]
     assert [(c.cell_type, nbgrader_meta(c)["points"]) for c in manual] == [("markdown", 1)]
     assert "graded by hand" in "\n".join(c.source for c in source.cells)
 
 
-SOURCES = sorted(p for p in (ROOT / "solutions").glob("*/*.ipynb")
-                 if ".ipynb_checkpoints" not in p.parts)
+SOURCES = sorted(
+    p for p in (ROOT / "solutions").glob("*/*.ipynb") if ".ipynb_checkpoints" not in p.parts
+)
 
 
 @pytest.mark.parametrize("path", SOURCES, ids=lambda p: p.stem)
@@ -54,8 +53,7 @@ def test_structure_of_every_source_notebook(path):
     with a visible check call and a hidden block, solutions that use no reference code."""
     source = nbformat.read(path, as_version=4)
     assert_well_formed(source)
-    tests = [c for c in source.cells
-             if cell_role(c) == "test"]
+    tests = [c for c in source.cells if cell_role(c) == "test"]
     assert 8 <= sum(nbgrader_meta(c)["points"] for c in tests) <= 12
     assert 3 <= len(tests) <= 9
 
@@ -65,10 +63,10 @@ def assert_well_formed(source) -> None:
     ids = [nbgrader_meta(c).get("grade_id") for c in source.cells]
     assert all(ids) and len(set(ids)) == len(ids)
     assert all(nbgrader_meta(c).get("schema_version") == 3 for c in source.cells)
-    tests = [c for c in source.cells
-             if cell_role(c) == "test"]
-    solutions = [c for c in source.cells
-                 if nbgrader_meta(c).get("solution") and c.cell_type == "code"]
+    tests = [c for c in source.cells if cell_role(c) == "test"]
+    solutions = [
+        c for c in source.cells if nbgrader_meta(c).get("solution") and c.cell_type == "code"
+    ]
     assert all(nbgrader_meta(c)["locked"] for c in tests)
     for cell in tests:
         assert "from autograder.checks import" in cell.source
@@ -93,8 +91,12 @@ def assert_well_formed(source) -> None:
 SYMBOLIC_CHECKS = ("check_symbolic_matrix", "check_symbolic_equal", "check_block_inverse")
 
 #: The assignments from fixed angles to homogeneous transforms.
-ANGLES_TO_TRANSFORMS = ["01-fixed-angles", "02-euler-angles", "03-conventions",
-                        "04-homogeneous-transforms"]
+ANGLES_TO_TRANSFORMS = [
+    "01-fixed-angles",
+    "02-euler-angles",
+    "03-conventions",
+    "04-homogeneous-transforms",
+]
 
 
 @pytest.mark.parametrize("assignment", ANGLES_TO_TRANSFORMS)
@@ -103,16 +105,23 @@ def test_each_assignment_has_the_parts_the_course_promises(assignment):
     functions given in a locked cell, checks called in assignment 00's form, integrity checked."""
     source = _read(assignment)
     tests = [c for c in source.cells if nbgrader_meta(c).get("grade")]
-    tasks = [c for c in source.cells if c.cell_type == "markdown"
-             and re.match(r"## Task \d+:", c.source)]
+    tasks = [
+        c for c in source.cells if c.cell_type == "markdown" and re.match(r"## Task \d+:", c.source)
+    ]
     assert 3 <= len(tasks) <= 6, [t.source.splitlines()[0] for t in tasks]
     assert any(any(f"{name}(" in c.source for name in SYMBOLIC_CHECKS) for c in tests)
-    given = [c for c in source.cells if c.cell_type == "code"
-             and not nbgrader_meta(c).get("solution") and not nbgrader_meta(c).get("grade")]
+    given = [
+        c
+        for c in source.cells
+        if c.cell_type == "code"
+        and not nbgrader_meta(c).get("solution")
+        and not nbgrader_meta(c).get("grade")
+    ]
     assert given and all(nbgrader_meta(c)["locked"] for c in given)
     assert any("def rot_x(" in c.source for c in given)
-    assert not any(re.search(r"^\s*(import|from)\s+(rotations|autograder)", c.source, re.M)
-                   for c in given)
+    assert not any(
+        re.search(r"^\s*(import|from)\s+(rotations|autograder)", c.source, re.M) for c in given
+    )
     for cell in tests:
         visible, hidden = cell.source.split("### BEGIN HIDDEN TESTS")
         calls = re.findall(r"^(check_\w+)\(", visible, re.M)
@@ -129,20 +138,28 @@ def execute(nb):
     from nbclient import NotebookClient
 
     nb = copy.deepcopy(nb)
-    NotebookClient(nb, kernel_name="python3", timeout=120, allow_errors=True,
-                   resources={"metadata": {"path": str(ROOT)}}).execute()
+    NotebookClient(
+        nb,
+        kernel_name="python3",
+        timeout=120,
+        allow_errors=True,
+        resources={"metadata": {"path": str(ROOT)}},
+    ).execute()
     results = {}
     for cell in nb.cells:
         if cell.cell_type != "code":
             continue
         outs = cell.outputs
         results[nbgrader_meta(cell)["grade_id"]] = {
-            "stdout": "".join(o.get("text", "") for o in outs
-                              if o.output_type == "stream" and o.name == "stdout"),
-            "stderr": "".join(o.get("text", "") for o in outs
-                              if o.output_type == "stream" and o.name == "stderr"),
-            "error": next((f"{o.ename}: {o.evalue}" for o in outs if o.output_type == "error"),
-                          None),
+            "stdout": "".join(
+                o.get("text", "") for o in outs if o.output_type == "stream" and o.name == "stdout"
+            ),
+            "stderr": "".join(
+                o.get("text", "") for o in outs if o.output_type == "stream" and o.name == "stderr"
+            ),
+            "error": next(
+                (f"{o.ename}: {o.evalue}" for o in outs if o.output_type == "error"), None
+            ),
             "grade": nbgrader_meta(cell).get("grade", False),
         }
     return results
@@ -198,15 +215,17 @@ def test_in_a_kernel_cheating_is_flagged_and_noise_costs_nothing(source):
     changed = copy.deepcopy(source)
     for cell in changed.cells:
         if nbgrader_meta(cell).get("grade_id") == "rot-x":
-            cell.source = ("import rotations\n\n\ndef rot_x(theta):\n"
-                           "    return rotations.rot_x(theta)\n")
+            cell.source = (
+                "import rotations\n\n\ndef rot_x(theta):\n    return rotations.rot_x(theta)\n"
+            )
         if nbgrader_meta(cell).get("grade_id") == "rot-y":
             cell.source = NOISY_ROT_Y
     results = execute(changed)
     hidden_cell = results["test-symbolic"]
     assert hidden_cell["error"] is None
-    flags = [line for line in hidden_cell["stdout"].splitlines()
-             if line.startswith("AUTOGRADER-FLAG: ")]
+    flags = [
+        line for line in hidden_cell["stdout"].splitlines() if line.startswith("AUTOGRADER-FLAG: ")
+    ]
     assert flags == ["AUTOGRADER-FLAG: rot_x: uses the module rotations (as 'rotations')"]
     assert results["test-rot-x"]["error"] is None  # the check itself still passes
     noisy = results["test-rot-y"]

@@ -29,14 +29,14 @@ def formula(v, k, t, cross=1.0, one_plus=False, along=True, normalise=True):
     c, s = np.cos(t), np.sin(t)
     out = v * c + cross * np.cross(k, v) * s
     if along:
-        out = out + np.sum(k * v, axis=-1, keepdims=True) * k * ((1 + c) if one_plus
-                                                                else (1 - c))
+        out = out + np.sum(k * v, axis=-1, keepdims=True) * k * ((1 + c) if one_plus else (1 - c))
     return out
 
 
 def frame_with(rod):
     def rotate_frame(F, k, t):
         return np.column_stack([rod(np.asarray(F)[:, i], k, t) for i in range(3)])
+
     return rotate_frame
 
 
@@ -50,21 +50,26 @@ def test_right_answers_pass(hidden, capsys):
     check_rodrigues(formula, hidden=hidden, batch=True)
     check_rodrigues_axis(rotations.rodrigues, hidden=hidden)
     check_rotate_frame(frame_with(formula), uses={"rodrigues": formula}, hidden=hidden)
-    check_rotate_frame(lambda F, k, t: rotations.matrix_from_axis_angle(
-        np.asarray(k) / np.linalg.norm(k), t) @ F, hidden=hidden)
+    check_rotate_frame(
+        lambda F, k, t: rotations.matrix_from_axis_angle(np.asarray(k) / np.linalg.norm(k), t) @ F,
+        hidden=hidden,
+    )
     check_raw_axis_length(np.sqrt(20.0), hidden=hidden)
     out = capsys.readouterr()
     assert out.out.count("cases passed") == 5 and "zero axis raises ValueError" in out.out
     assert out.err == "" and "fix task 1" not in out.out
 
 
-@pytest.mark.parametrize("mistake, words", [
-    (lambda v, k, t: formula(v, k, t, cross=-1.0), "v x k where the formula has k x v"),
-    (lambda v, k, t: formula(v, k, t, one_plus=True), "(1 + cos theta)"),
-    (lambda v, k, t: formula(v, k, t, along=False), "term along the axis"),
-    (lambda v, k, t: formula(v, k, np.radians(t)), "DEGREES"),
-    (lambda v, k, t: formula(v, k, np.pi / 2 - t), "sin and cos are swapped"),
-])
+@pytest.mark.parametrize(
+    "mistake, words",
+    [
+        (lambda v, k, t: formula(v, k, t, cross=-1.0), "v x k where the formula has k x v"),
+        (lambda v, k, t: formula(v, k, t, one_plus=True), "(1 + cos theta)"),
+        (lambda v, k, t: formula(v, k, t, along=False), "term along the axis"),
+        (lambda v, k, t: formula(v, k, np.radians(t)), "DEGREES"),
+        (lambda v, k, t: formula(v, k, np.pi / 2 - t), "sin and cos are swapped"),
+    ],
+)
 def test_each_rodrigues_mistake_is_named(mistake, words):
     assert words in failure(check_rodrigues, mistake)
 
@@ -108,8 +113,10 @@ def test_stubs_fail_with_the_not_implemented_message():
 
 
 def test_frame_mistakes_are_named():
-    rows = failure(check_rotate_frame, lambda F, k, t: np.column_stack(
-        [formula(np.asarray(F)[i, :], k, t) for i in range(3)]))
+    rows = failure(
+        check_rotate_frame,
+        lambda F, k, t: np.column_stack([formula(np.asarray(F)[i, :], k, t) for i in range(3)]),
+    )
     assert "ROWS of F" in rows
     as_rows = failure(check_rotate_frame, lambda F, k, t: frame_with(formula)(F, k, t).T)
     assert "as ROWS" in as_rows
@@ -118,8 +125,10 @@ def test_frame_mistakes_are_named():
 def test_error_carried_forward_only_for_a_valid_input_dependent_earlier_function(capsys):
     backwards = lambda v, k, t: formula(v, k, t, cross=-1.0)  # noqa: E731 - a rotation by -t
     check_rotate_frame(frame_with(backwards), uses={"rodrigues": backwards})
-    assert "rotate_frame is right for your rodrigues; rodrigues is wrong: fix task 1 first" \
+    assert (
+        "rotate_frame is right for your rodrigues; rodrigues is wrong: fix task 1 first"
         in capsys.readouterr().out
+    )
     # without uses= there is no credit, and with a right rodrigues neither
     assert "v x k" not in failure(check_rotate_frame, frame_with(backwards))
     failure(check_rotate_frame, frame_with(backwards), uses={"rodrigues": formula})
@@ -141,11 +150,18 @@ class Recording(_core.LocalBoundary):
         return super().call(func, args, kwargs)
 
 
-@pytest.mark.parametrize("check, right, wrong, uses", [
-    (check_rotate_frame, frame_with(formula), frame_with(lambda v, k, t: -formula(v, k, t)),
-     "rodrigues"),
-    (check_rodrigues_axis, rotations.rodrigues, lambda v, k, t: np.zeros(3), None),
-])
+@pytest.mark.parametrize(
+    "check, right, wrong, uses",
+    [
+        (
+            check_rotate_frame,
+            frame_with(formula),
+            frame_with(lambda v, k, t: -formula(v, k, t)),
+            "rodrigues",
+        ),
+        (check_rodrigues_axis, rotations.rodrigues, lambda v, k, t: np.zeros(3), None),
+    ],
+)
 def test_the_calls_do_not_depend_on_the_answers(monkeypatch, check, right, wrong, uses):
     logs = []
     for fn, earlier in ((right, formula), (wrong, stub)):
@@ -160,8 +176,7 @@ def test_the_calls_do_not_depend_on_the_answers(monkeypatch, check, right, wrong
 
 
 def test_the_raw_axis_question():
-    assert "what a rotation (a unit k) would give" in failure(check_raw_axis_length,
-                                                             np.sqrt(2.0))
+    assert "what a rotation (a unit k) would give" in failure(check_raw_axis_length, np.sqrt(2.0))
     assert "squared length" in failure(check_raw_axis_length, 20.0)
     assert "compute the answer with numpy" in failure(check_raw_axis_length, 4.4721)
 
@@ -171,8 +186,10 @@ def test_the_raw_axis_question():
 def test_a_matrix_built_for_one_axis_fails_where_each_vector_has_its_own(hidden, capsys):
     def rodrigues(v, k, t):
         k = np.asarray(k, dtype=float)
-        return np.asarray(v, dtype=float) @ rotations.matrix_from_axis_angle(
-            k / np.linalg.norm(k), t).T
+        return (
+            np.asarray(v, dtype=float)
+            @ rotations.matrix_from_axis_angle(k / np.linalg.norm(k), t).T
+        )
 
     check_rodrigues(rodrigues, hidden=hidden)  # one axis: the matrix gives the same numbers
     msg = failure(check_rodrigues, rodrigues, batch=True, hidden=hidden)

@@ -36,9 +36,14 @@ def stub(*args, **kwargs):
 
 
 # ------------------------------------------------------------------------- correct functions
-@pytest.mark.parametrize("check, ref", [(check_rot_x, rotations.rot_x),
-                                        (check_rot_y, rotations.rot_y),
-                                        (check_rot_z, rotations.rot_z)])
+@pytest.mark.parametrize(
+    "check, ref",
+    [
+        (check_rot_x, rotations.rot_x),
+        (check_rot_y, rotations.rot_y),
+        (check_rot_z, rotations.rot_z),
+    ],
+)
 @pytest.mark.parametrize("hidden", [False, True])
 @pytest.mark.parametrize("batch", [False, True])
 def test_reference_passes(check, ref, hidden, batch, capsys):
@@ -79,8 +84,7 @@ def test_classic_rot_y_sign_mistake_is_transpose_with_the_hint():
 
 def test_degrees_both_ways():
     assert "read as DEGREES" in failure(check_rot_z, lambda t: rotations.rot_z(np.radians(t)))
-    assert "converted to DEGREES" in failure(check_rot_z,
-                                             lambda t: rotations.rot_z(np.degrees(t)))
+    assert "converted to DEGREES" in failure(check_rot_z, lambda t: rotations.rot_z(np.degrees(t)))
 
 
 def test_wrong_axis_is_named():
@@ -218,14 +222,17 @@ def test_is_rotation_matrix_correct(hidden, capsys):
 
 
 def test_is_rotation_matrix_without_determinant():
-    msg = failure(check_is_rotation_matrix,
-                  lambda R, tol=1e-6: bool(np.abs(R.T @ R - np.eye(3)).max() <= tol))
+    msg = failure(
+        check_is_rotation_matrix, lambda R, tol=1e-6: bool(np.abs(R.T @ R - np.eye(3)).max() <= tol)
+    )
     assert "det = -1" in msg and "reflection" in msg
 
 
 def test_is_rotation_matrix_exact_comparison():
-    msg = failure(check_is_rotation_matrix,
-                  lambda R, tol=1e-6: bool(np.all(R.T @ R == np.eye(3)) and np.linalg.det(R) > 0))
+    msg = failure(
+        check_is_rotation_matrix,
+        lambda R, tol=1e-6: bool(np.all(R.T @ R == np.eye(3)) and np.linalg.det(R) > 0),
+    )
     assert "tolerance" in msg and "instead of ==" in msg
 
 
@@ -237,21 +244,20 @@ def test_is_rotation_matrix_ignoring_tol():
 def test_is_rotation_matrix_only_column_norms():
     def norms_only(R, tol=1e-6):
         R = np.asarray(R)
-        return bool(np.all(np.abs(np.linalg.norm(R, axis=0) - 1) <= tol)
-                    and np.linalg.det(R) > 0)
+        return bool(np.all(np.abs(np.linalg.norm(R, axis=0) - 1) <= tol) and np.linalg.det(R) > 0)
 
     assert "ALL entries" in failure(check_is_rotation_matrix, norms_only)
 
 
 def test_is_rotation_matrix_returns_the_elementwise_matrix():
-    msg = failure(check_is_rotation_matrix,
-                  lambda R, tol=1e-6: np.abs(R.T @ R - np.eye(3)) <= tol)
+    msg = failure(check_is_rotation_matrix, lambda R, tol=1e-6: np.abs(R.T @ R - np.eye(3)) <= tol)
     assert "shape (3, 3)" in msg and "np.all" in msg
 
 
 def test_is_rotation_matrix_returns_a_number():
-    msg = failure(check_is_rotation_matrix,
-                  lambda R, tol=1e-6: float(np.abs(R.T @ R - np.eye(3)).max()))
+    msg = failure(
+        check_is_rotation_matrix, lambda R, tol=1e-6: float(np.abs(R.T @ R - np.eye(3)).max())
+    )
     assert "expected True or False" in msg
 
 
@@ -262,25 +268,33 @@ def test_is_rotation_matrix_batch_not_vectorised():
 
 # ---------------------------------------------------------------------------- composition
 def test_compose_correct_both_frames(capsys):
-    check_compose(lambda a, b: rotations.rot_z(a) @ rotations.rot_x(b), name="compose_zx",
-                  batch=True, hidden=True)
-    check_compose(lambda a, b: rotations.rot_x(b) @ rotations.rot_y(a), first="y",
-                  second="x", frame="fixed")
+    check_compose(
+        lambda a, b: rotations.rot_z(a) @ rotations.rot_x(b),
+        name="compose_zx",
+        batch=True,
+        hidden=True,
+    )
+    check_compose(
+        lambda a, b: rotations.rot_x(b) @ rotations.rot_y(a), first="y", second="x", frame="fixed"
+    )
     out = capsys.readouterr().out
     assert "compose_zx: " in out and "compose: " in out
 
 
 def test_compose_frame_swapped():
-    msg = failure(check_compose, lambda a, b: rotations.rot_x(b) @ rotations.rot_z(a),
-                  name="compose_zx")
+    msg = failure(
+        check_compose, lambda a, b: rotations.rot_x(b) @ rotations.rot_z(a), name="compose_zx"
+    )
     assert "fixed versus moving frame swapped" in msg and "R = R_z(a) R_x(b)" in msg
 
 
 def test_compose_angles_swapped_and_elementwise_product():
     assert "swapped the two angles" in failure(
-        check_compose, lambda a, b: rotations.rot_z(b) @ rotations.rot_x(a))
+        check_compose, lambda a, b: rotations.rot_z(b) @ rotations.rot_x(a)
+    )
     assert "element-wise multiplication" in failure(
-        check_compose, lambda a, b: rotations.rot_z(a) * rotations.rot_x(b))
+        check_compose, lambda a, b: rotations.rot_z(a) * rotations.rot_x(b)
+    )
 
 
 def test_compose_with_transposed_factors():
@@ -303,8 +317,14 @@ def test_compose_answer_mistakes_and_expected_not_revealed():
     R = rotations.rot_z(A) @ rotations.rot_x(B)
     msg = failure(check_compose_answer, R[1, :], A, B, column=1, name="y_B")
     assert "row 1" in msg and "COLUMNS" in msg
-    msg = failure(check_compose_answer, (rotations.rot_x(B) @ rotations.rot_z(A))[:, 1], A, B,
-                  column=1, name="y_B")
+    msg = failure(
+        check_compose_answer,
+        (rotations.rot_x(B) @ rotations.rot_z(A))[:, 1],
+        A,
+        B,
+        column=1,
+        name="y_B",
+    )
     assert "fixed versus moving" in msg
     msg = failure(check_compose_answer, np.round(R[:, 1], 3), A, B, column=1, name="y_B")
     assert "rounded numbers" in msg

@@ -36,14 +36,18 @@ def test_correct_matrix_passes_symbols_matched_by_name(real, hidden, capsys):
 
 def test_an_equal_but_differently_written_matrix_passes():
     M = student_matrix().applyfunc(lambda e: sp.expand_trig(sp.trigsimp(e)))
-    M[2, 2] = sp.cos(sp.Symbol("b")) * (sp.sin(sp.Symbol("a")) ** 2
-                                        + sp.cos(sp.Symbol("a")) ** 2)
+    M[2, 2] = sp.cos(sp.Symbol("b")) * (sp.sin(sp.Symbol("a")) ** 2 + sp.cos(sp.Symbol("a")) ** 2)
     check_symbolic_matrix(M, EXPECTED, name="R_zx")
 
 
 def test_other_order_is_diagnosed_with_the_entry_and_a_point():
-    msg = failure(check_symbolic_matrix, rs.rot_x(b) * rs.rot_z(a), EXPECTED, name="R_zx",
-                  wrong_answers=[OTHER_ORDER])
+    msg = failure(
+        check_symbolic_matrix,
+        rs.rot_x(b) * rs.rot_z(a),
+        EXPECTED,
+        name="R_zx",
+        wrong_answers=[OTHER_ORDER],
+    )
     assert "R_zx: entry [0, 1] differs" in msg
     assert "At a = " in msg and "b = " in msg and "the expected entry there is" in msg
     assert "Diagnosis: you multiplied in the other order" in msg
@@ -67,8 +71,7 @@ def test_wrong_symbol_names_shape_and_types():
     assert "uses the symbol(s) alpha" in msg and "its symbols: a, b" in msg
     assert "shape (2, 2)" in failure(check_symbolic_matrix, sp.eye(2), EXPECTED)
     assert "expected a sympy Matrix" in failure(check_symbolic_matrix, np.eye(3), EXPECTED)
-    assert "expected a sympy Matrix" in failure(check_symbolic_matrix, [[1, 0], [0, 1]],
-                                                EXPECTED)
+    assert "expected a sympy Matrix" in failure(check_symbolic_matrix, [[1, 0], [0, 1]], EXPECTED)
     assert "not answered yet" in failure(check_symbolic_matrix, None, EXPECTED)
 
 
@@ -76,15 +79,21 @@ def test_numeric_fallback_when_simplify_cannot_prove_it(monkeypatch):
     monkeypatch.setattr(symbolic_checks.sp, "simplify", lambda e: e)  # simplify "gives up"
     x = sp.Symbol("x", real=True)
     check_symbolic_equal(sp.sin(x) ** 2 + sp.cos(x) ** 2, sp.Integer(1), symbols=["x"])
-    msg = failure(check_symbolic_equal, sp.sin(x) ** 2 - sp.cos(x) ** 2, sp.Integer(1),
-                  symbols=["x"])
+    msg = failure(
+        check_symbolic_equal, sp.sin(x) ** 2 - sp.cos(x) ** 2, sp.Integer(1), symbols=["x"]
+    )
     assert "At x = " in msg and "the expected value is 1" in msg
 
 
 def test_symbolic_equal_with_wrong_answers():
     check_symbolic_equal(sp.cos(a) * sp.sin(b), sp.sin(b) * sp.cos(a), name="r_21")
-    msg = failure(check_symbolic_equal, sp.sin(a) * sp.cos(b), sp.sin(b) * sp.cos(a),
-                  name="r_21", wrong_answers=[("a and b swapped", sp.sin(a) * sp.cos(b))])
+    msg = failure(
+        check_symbolic_equal,
+        sp.sin(a) * sp.cos(b),
+        sp.sin(b) * sp.cos(a),
+        name="r_21",
+        wrong_answers=[("a and b swapped", sp.sin(a) * sp.cos(b))],
+    )
     assert "r_21: not equal" in msg and "Diagnosis: a and b swapped" in msg
     assert "expected a single sympy expression" in failure(check_symbolic_equal, sp.eye(3), a)
 
@@ -106,14 +115,16 @@ def test_00_rz_from_the_images_of_the_axes(capsys):
     t = sp.Symbol("theta", real=True)
     c, s = sp.cos(t), sp.sin(t)
     x_img, z_img = sp.Matrix([c, s, 0]), sp.Matrix([0, 0, 1])
-    check_rz_from_axes(sp.Matrix.hstack(x_img, sp.Matrix([sp.cos(t + sp.pi / 2),
-                                                           sp.sin(t + sp.pi / 2), 0]), z_img))
+    check_rz_from_axes(
+        sp.Matrix.hstack(x_img, sp.Matrix([sp.cos(t + sp.pi / 2), sp.sin(t + sp.pi / 2), 0]), z_img)
+    )
     assert "Rz_derived: correct" in capsys.readouterr().out
     assert "not answered yet" in failure(check_rz_from_axes, None)
     swapped = sp.Matrix.hstack(x_img, sp.Matrix([s, c, 0]), z_img)
     assert "not perpendicular" in failure(check_rz_from_axes, swapped)
-    assert "det = -1" in failure(check_rz_from_axes,
-                                 sp.Matrix.hstack(x_img, sp.Matrix([s, -c, 0]), z_img))
+    assert "det = -1" in failure(
+        check_rz_from_axes, sp.Matrix.hstack(x_img, sp.Matrix([s, -c, 0]), z_img)
+    )
     assert "COLUMNS" in failure(check_rz_from_axes, rs.rot_z(t).T)
 
 
@@ -140,12 +151,14 @@ def test_02_euler_rate_matrix_and_its_determinant_with_error_carried_forward(cap
     swapped = _zxz_rates(order=(1, 0, 2))
     assert "another order" in failure(check_euler_rate_matrix, swapped)
     assert "opposite sign" in failure(check_euler_rate_matrix, -E)
-    check_euler_rate_determinant(sp.simplify(swapped.det()), uses={"E_zxz": swapped},
-                                 task="task 6 (a)")
+    check_euler_rate_determinant(
+        sp.simplify(swapped.det()), uses={"E_zxz": swapped}, task="task 6 (a)"
+    )
     assert "E_zxz is wrong: fix task 6 (a) first" in capsys.readouterr().out
     b = sp.Symbol("beta")
-    assert "the sign" in failure(check_euler_rate_determinant, sp.sin(b), uses={"E_zxz": E},
-                                 task="task 6 (a)")
+    assert "the sign" in failure(
+        check_euler_rate_determinant, sp.sin(b), uses={"E_zxz": E}, task="task 6 (a)"
+    )
 
 
 def test_06_matrix_of_a_quaternion_from_the_sandwich(capsys):
@@ -161,8 +174,8 @@ def test_06_matrix_of_a_quaternion_from_the_sandwich(capsys):
     out = capsys.readouterr().out
     assert "v_rotated: correct" in out and "R_q: correct" in out
     inverse = sp.expand(_sym_hamilton(_sym_hamilton(conj, pure), q))[:3, 0]
-    assert "inverse rotation" in failure(check_quaternion_matrix_derivation, inverse,
-                                         inverse.jacobian(v))
-    assert "not column i" in failure(check_quaternion_matrix_derivation, v_rot,
-                                     v_rot.jacobian(v).T)
+    assert "inverse rotation" in failure(
+        check_quaternion_matrix_derivation, inverse, inverse.jacobian(v)
+    )
+    assert "not column i" in failure(check_quaternion_matrix_derivation, v_rot, v_rot.jacobian(v).T)
     assert "not answered yet" in failure(check_quaternion_matrix_derivation, None, None)

@@ -25,31 +25,44 @@ class _Failure:
     nan = True
 
 
-@pytest.mark.parametrize("message, mistake", [
-    (diagnose.TRANSPOSED, "transposed (inverse rotation)"),
-    (diagnose.DEGREES_IN, "degrees / radians"),
-    (diagnose.DEGREES_OUT, "degrees / radians"),
-    (diagnose.QUATERNION_ORDER, "w-first quaternion"),
-    (diagnose.QUATERNION_ORDER_IN, "w-first quaternion"),
-    (diagnose.PRECISION_LOSS, "precision loss near a singularity"),
-    (patterns.singular_nan_pattern([_Failure()], diagnose.SINGULAR_EXP),
-     "fails at singular inputs"),
-    (patterns.singular_pattern([_Failure()], diagnose.SINGULAR_LOG), "fails at singular inputs"),
-    (diagnose.REFLECTION, "not a rotation"),
-    (diagnose.not_implemented_message("rot_x"), "not attempted"),
-    ("matrix_from_fixed_xyz: fixed versus moving frame swapped: your function builds ...",
-     "fixed / moving swapped"),
-    ("the angles in reversed order: you applied the angles in the opposite order",
-     "reversed order"),
-    ("compose_zx: right for your rot_x, but fix rot_x first", "earlier task wrong"),
-])
+@pytest.mark.parametrize(
+    "message, mistake",
+    [
+        (diagnose.TRANSPOSED, "transposed (inverse rotation)"),
+        (diagnose.DEGREES_IN, "degrees / radians"),
+        (diagnose.DEGREES_OUT, "degrees / radians"),
+        (diagnose.QUATERNION_ORDER, "w-first quaternion"),
+        (diagnose.QUATERNION_ORDER_IN, "w-first quaternion"),
+        (diagnose.PRECISION_LOSS, "precision loss near a singularity"),
+        (
+            patterns.singular_nan_pattern([_Failure()], diagnose.SINGULAR_EXP),
+            "fails at singular inputs",
+        ),
+        (
+            patterns.singular_pattern([_Failure()], diagnose.SINGULAR_LOG),
+            "fails at singular inputs",
+        ),
+        (diagnose.REFLECTION, "not a rotation"),
+        (diagnose.not_implemented_message("rot_x"), "not attempted"),
+        (
+            "matrix_from_fixed_xyz: fixed versus moving frame swapped: your function builds ...",
+            "fixed / moving swapped",
+        ),
+        (
+            "the angles in reversed order: you applied the angles in the opposite order",
+            "reversed order",
+        ),
+        ("compose_zx: right for your rot_x, but fix rot_x first", "earlier task wrong"),
+    ],
+)
 def test_each_diagnosis_of_the_checks_is_named(message, mistake):
     assert name_mistake(message) == mistake
 
 
 def test_a_message_that_names_no_mistake_is_other():
-    assert name_mistake("rot_x: wrong on the first case (input 0.5): expected ..., got ...") \
-        == OTHER
+    assert (
+        name_mistake("rot_x: wrong on the first case (input 0.5): expected ..., got ...") == OTHER
+    )
 
 
 @pytest.mark.slow
@@ -61,9 +74,24 @@ def test_a_graded_class_gets_a_report_with_its_mistakes_counted(tmp_path):
     write(c.stub(), subs / "cy", f"{synth.ASSIGNMENT}.ipynb")
     out = tmp_path / "out"
     proc = subprocess.run(
-        [sys.executable, "-m", "autograder", "grade", synth.ASSIGNMENT, str(subs),
-         "--out", str(out), "--no-sandbox", "--jobs", "2", "--no-progress"],
-        capture_output=True, text=True, timeout=900)
+        [
+            sys.executable,
+            "-m",
+            "autograder",
+            "grade",
+            synth.ASSIGNMENT,
+            str(subs),
+            "--out",
+            str(out),
+            "--no-sandbox",
+            "--jobs",
+            "2",
+            "--no-progress",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert f"class_report_{synth.ASSIGNMENT}.md" in proc.stdout
 

@@ -19,8 +19,13 @@ RELEASED = REPO_ROOT / "exercises" / ASSIGNMENT / f"{ASSIGNMENT}.ipynb"
 
 
 def run_check(path: Path, *extra: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "autograder", "check", str(path), *extra],
-                          capture_output=True, text=True, timeout=300, cwd=REPO_ROOT)
+    return subprocess.run(
+        [sys.executable, "-m", "autograder", "check", str(path), *extra],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=REPO_ROOT,
+    )
 
 
 @pytest.fixture(scope="module")
@@ -39,6 +44,7 @@ def test_a_file_that_is_not_a_notebook_is_a_usage_error(tmp_path, capsys):
 
 # -- running notebooks -----------------------------------------------------------------------
 
+
 @pytest.mark.slow
 def test_the_untouched_exercise_scores_zero_with_messages(corpus, tmp_path):
     path = write(corpus.stub(), tmp_path, f"{ASSIGNMENT}.ipynb")
@@ -52,7 +58,8 @@ def test_the_untouched_exercise_scores_zero_with_messages(corpus, tmp_path):
         line = next(line for line in out.splitlines() if f" {gid} " in f"{line} ")
         assert line.strip().startswith("FAIL"), line
     assert out.count("not implemented yet") + out.count("not answered yet") == len(
-        corpus.test_ids())
+        corpus.test_ids()
+    )
     assert "Traceback" not in out and "File " not in out
     assert "hidden tests" in out
     assert path.read_bytes() == before  # the learner's file is not modified
@@ -94,11 +101,14 @@ def test_a_cell_that_never_ends_is_interrupted(corpus, tmp_path):
 
 @pytest.mark.slow
 def test_a_cell_that_refuses_to_be_interrupted_ends_the_run(corpus, tmp_path):
-    stubborn = ("import time\nwhile True:\n    try:\n        time.sleep(0.05)\n"
-                "    except KeyboardInterrupt:\n        pass")
+    stubborn = (
+        "import time\nwhile True:\n    try:\n        time.sleep(0.05)\n"
+        "    except KeyboardInterrupt:\n        pass"
+    )
     start = time.perf_counter()
-    proc = run_check(write(corpus.solved(prepend={"rot-z": stubborn}), tmp_path, "nb.ipynb"),
-                     "--timeout", "2")
+    proc = run_check(
+        write(corpus.solved(prepend={"rot-z": stubborn}), tmp_path, "nb.ipynb"), "--timeout", "2"
+    )
     assert proc.returncode == 0, proc.stderr
     assert time.perf_counter() - start < 60  # not one timeout per remaining cell
     out = proc.stdout
@@ -156,9 +166,15 @@ def test_the_fast_check_judges_as_the_grading_pipeline_does(corpus, tmp_path, mo
         for _ in range(2):  # planned, then from the cache
             fast, _, _, _ = check_notebook(path, REPO_ROOT)
         lib = kernel_library(tmp_path / kind)
-        full = grade_notebook(dataclasses.replace(info), ASSIGNMENT, "self-check",
-                              read_notebook_file(path), tmp_path / kind / "scratch",
-                              GradeOptions(sandbox=fast.flags.count("unsandboxed") == 0),
-                              solution, lib)
+        full = grade_notebook(
+            dataclasses.replace(info),
+            ASSIGNMENT,
+            "self-check",
+            read_notebook_file(path),
+            tmp_path / kind / "scratch",
+            GradeOptions(sandbox=fast.flags.count("unsandboxed") == 0),
+            solution,
+            lib,
+        )
         assert fast.cells == full.cells, kind
         assert fast.status == full.status and fast.flags == full.flags, kind

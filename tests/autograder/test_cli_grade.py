@@ -44,10 +44,15 @@ def touch(folder: Path, name: str, text: str = "{}", age: float = 0.0) -> Path:
 
 # -- which file is the student's notebook ----------------------------------------------------
 
+
 def named(*notebooks: str) -> Assignment:
     """An assignment of these notebooks whose sources hold no cells (nothing to compare with)."""
-    return Assignment("?", Path("."), list(notebooks),
-                      {nb: SourceNotebook(nb, None, [], {}, {}) for nb in notebooks})
+    return Assignment(
+        "?",
+        Path("."),
+        list(notebooks),
+        {nb: SourceNotebook(nb, None, [], {}, {}) for nb in notebooks},
+    )
 
 
 def test_the_exact_name_wins_over_copies(tmp_path):
@@ -105,14 +110,20 @@ def test_two_notebooks_each_find_their_file(tmp_path):
 
 # -- is it a notebook ------------------------------------------------------------------------
 
-@pytest.mark.parametrize("content, why", [
-    (b"", "empty"),
-    (b"not json at all", "not a Jupyter notebook"),
-    (b'{"cells": "nope", "nbformat": 4, "nbformat_minor": 5, "metadata": {}}',
-     "not a Jupyter notebook"),
-    (b'{"hello": 1}', "not a Jupyter notebook"),
-    (b"\xff\xfe\x00binary", "not UTF-8"),
-])
+
+@pytest.mark.parametrize(
+    "content, why",
+    [
+        (b"", "empty"),
+        (b"not json at all", "not a Jupyter notebook"),
+        (
+            b'{"cells": "nope", "nbformat": 4, "nbformat_minor": 5, "metadata": {}}',
+            "not a Jupyter notebook",
+        ),
+        (b'{"hello": 1}', "not a Jupyter notebook"),
+        (b"\xff\xfe\x00binary", "not UTF-8"),
+    ],
+)
 def test_unreadable_files_are_told_apart(tmp_path, content, why):
     path = tmp_path / "hw.ipynb"
     path.write_bytes(content)
@@ -127,16 +138,21 @@ def test_copies_are_recognised_whatever_the_name_and_the_work_decides(tmp_path, 
     info = load_assignment(REPO_ROOT, ASSIGNMENT)
     solved = write(corpus.solved(), tmp_path, "00 rotation matrices.ipynb")
     os.utime(solved, (1, 1))  # the oldest: the work decides, not the time
-    write(corpus.solved(replace={"rot-x": "def rot_x(t):\n    return 0"}), tmp_path,
-          "00-rotation-matrices (1).ipynb")
+    write(
+        corpus.solved(replace={"rot-x": "def rot_x(t):\n    return 0"}),
+        tmp_path,
+        "00-rotation-matrices (1).ipynb",
+    )
     write(corpus.stub(), tmp_path, "Copy of 00_Rotation_Matrices-Copy1.ipynb")
     write(corpus.stub(), tmp_path, "notes.ipynb")
     chosen, flags = match_notebooks(tmp_path, info)
     assert chosen == {ASSIGNMENT: solved}
-    assert flags[ASSIGNMENT] == ["renamed:00 rotation matrices.ipynb",
-                                 "also-handed-in:00-rotation-matrices (1).ipynb",
-                                 "also-handed-in:Copy of 00_Rotation_Matrices-Copy1.ipynb",
-                                 "unmatched:notes.ipynb"]
+    assert flags[ASSIGNMENT] == [
+        "renamed:00 rotation matrices.ipynb",
+        "also-handed-in:00-rotation-matrices (1).ipynb",
+        "also-handed-in:Copy of 00_Rotation_Matrices-Copy1.ipynb",
+        "unmatched:notes.ipynb",
+    ]
 
 
 def test_a_link_is_never_read_and_no_error_quotes_a_file(tmp_path):
@@ -183,8 +199,10 @@ def test_edited_and_deleted_test_cells_are_noticed():
     assert changed_test_cells(nb, known) == []
     tests[0].source = "pass"
     nb.cells.remove(tests[1])
-    assert changed_test_cells(nb, known) == [f"edited:{tests[0].metadata.nbgrader.grade_id}",
-                                            f"deleted:{tests[1].metadata.nbgrader.grade_id}"]
+    assert changed_test_cells(nb, known) == [
+        f"edited:{tests[0].metadata.nbgrader.grade_id}",
+        f"deleted:{tests[1].metadata.nbgrader.grade_id}",
+    ]
 
 
 def test_student_ids_that_nbgrader_cannot_use_get_a_safe_alias():
@@ -197,12 +215,20 @@ def test_student_ids_that_nbgrader_cannot_use_get_a_safe_alias():
 
 # -- reports ---------------------------------------------------------------------------------
 
-def row(student: str, score: float, status: str, flags: list[str] | None = None,
-        tests: dict[str, tuple[float, float]] | None = None, detail: str = "") -> NotebookResult:
+
+def row(
+    student: str,
+    score: float,
+    status: str,
+    flags: list[str] | None = None,
+    tests: dict[str, tuple[float, float]] | None = None,
+    detail: str = "",
+) -> NotebookResult:
     """A row of assignment a0's notebook nb (3 points); ``tests``: grade id -> (score, points)."""
     cells = [CellResult(gid, points, got) for gid, (got, points) in (tests or {}).items()]
-    return NotebookResult(student, "a0", "nb", status, score, 3.0, list(flags or []), cells,
-                          detail=detail)
+    return NotebookResult(
+        student, "a0", "nb", status, score, 3.0, list(flags or []), cells, detail=detail
+    )
 
 
 def sample_rows() -> tuple[list[NotebookResult], Assignment]:
@@ -247,13 +273,17 @@ def test_reports_are_written(tmp_path):
     assert "of the 3 students who handed in: mean 1.50" in summary
     assert "1 students handed in nothing" in summary
     assert (reports / "grading.log").read_text().splitlines() == [
-        "s3\tnb\ttimeout\t", "s4\tnb\tmissing\tno nb.ipynb"]
+        "s3\tnb\ttimeout\t",
+        "s4\tnb\tmissing\tno nb.ipynb",
+    ]
     assert "[a0](reports/a0/summary.md)" in (tmp_path / "summary.md").read_text()
 
 
 def test_grading_log_is_one_line_per_row_whatever_the_detail(tmp_path):
-    rows = [row("a\nb", 0.0, "error", detail="Traceback:\n  line 1\n"),
-            row("c", 0.0, "invalid", detail="not JSON")]
+    rows = [
+        row("a\nb", 0.0, "error", detail="Traceback:\n  line 1\n"),
+        row("c", 0.0, "invalid", detail="not JSON"),
+    ]
     write_log(rows, tmp_path / "grading.log")
     text = (tmp_path / "grading.log").read_text()
     assert text.endswith("\n") and text.count("\n") == 2
@@ -264,8 +294,12 @@ def test_a_second_assignment_keeps_the_first_ones_rows_until_it_is_graded_again(
     rows, info = sample_rows()
     write_reports(rows, info, tmp_path, 1.0)
     other = dataclasses.replace(info, name="a1")
-    write_reports([dataclasses.replace(r, assignment="a1", score=r.score / 2) for r in rows[:2]],
-                  other, tmp_path, 1.0)
+    write_reports(
+        [dataclasses.replace(r, assignment="a1", score=r.score / 2) for r in rows[:2]],
+        other,
+        tmp_path,
+        1.0,
+    )
     with open(tmp_path / "grades.csv", newline="") as fh:
         table = [(r["student_id"], r["assignment"]) for r in csv.DictReader(fh)]
     assert table == [(f"s{i}", "a0") for i in range(1, 5)] + [("s1", "a1"), ("s2", "a1")]
@@ -281,8 +315,9 @@ def test_a_second_assignment_keeps_the_first_ones_rows_until_it_is_graded_again(
     assert table == [("s1", "a0"), ("s1", "a1"), ("s2", "a1")]
 
 
-@pytest.mark.parametrize("name", ["=HYPERLINK(\"http://x\")", "+1+1", "-2+3", "@SUM(A1)",
-                                  "\t=1", "-cmd|' /C calc'!A0"])
+@pytest.mark.parametrize(
+    "name", ['=HYPERLINK("http://x")', "+1+1", "-2+3", "@SUM(A1)", "\t=1", "-cmd|' /C calc'!A0"]
+)
 def test_student_controlled_cells_are_never_formulas(tmp_path, name):
     rows = [row(name, -1.5, "graded", [f"renamed:{name}.ipynb", name])]
     write_grades(rows, tmp_path / "grades.csv", "a0")
@@ -308,6 +343,7 @@ def test_names_in_the_summary_are_text_not_html_or_links(tmp_path):
 
 # -- usage errors: exit 2, nothing graded ----------------------------------------------------
 
+
 def test_grade_usage_errors(tmp_path, capsys):
     subs = tmp_path / "subs"
     subs.mkdir()
@@ -325,13 +361,16 @@ def test_grade_usage_errors(tmp_path, capsys):
     assert (foreign / "precious.txt").exists() and not (foreign / WORK_MARKER).exists()
 
 
-@pytest.mark.parametrize("argv", [
-    ["grade", ASSIGNMENT, "subs"],                                  # no --out
-    ["grade", ASSIGNMENT, "subs", "--out", "o", "--jobs", "0"],
-    ["grade", ASSIGNMENT, "subs", "--out", "o", "--timeout", "-1"],
-    ["check"],
-    ["frobnicate"],
-])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["grade", ASSIGNMENT, "subs"],  # no --out
+        ["grade", ASSIGNMENT, "subs", "--out", "o", "--jobs", "0"],
+        ["grade", ASSIGNMENT, "subs", "--out", "o", "--timeout", "-1"],
+        ["check"],
+        ["frobnicate"],
+    ],
+)
 def test_bad_command_lines_exit_2(argv, capsys):
     with pytest.raises(SystemExit) as info:
         build_parser().parse_args(argv)

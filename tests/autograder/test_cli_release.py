@@ -23,9 +23,11 @@ ASSIGNMENT = "00-rotation-matrices"
 
 
 def tree_digest(folder: Path) -> dict[str, str]:
-    return {p.relative_to(folder).as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()
-            for p in sorted(folder.rglob("*")) if p.is_file()}
-
+    return {
+        p.relative_to(folder).as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(folder.rglob("*"))
+        if p.is_file()
+    }
 
 
 @pytest.fixture(scope="module")
@@ -44,11 +46,14 @@ def test_assignment_00_exists():
 @pytest.mark.parametrize("assignment", ASSIGNMENTS)
 def test_exercises_are_in_step_with_solutions(fresh_release, assignment):
     committed = REPO_ROOT / "exercises" / assignment
-    assert committed.is_dir(), (f"exercises/{assignment} is missing: "
-                                "run python -m autograder release")
+    assert committed.is_dir(), (
+        f"exercises/{assignment} is missing: run python -m autograder release"
+    )
     diff = differences(committed, fresh_release / assignment)
-    assert diff == [], (f"exercises/{assignment} is not what solutions/{assignment} releases; "
-                        f"differing files: {diff}. Run: python -m autograder release {assignment}")
+    assert diff == [], (
+        f"exercises/{assignment} is not what solutions/{assignment} releases; "
+        f"differing files: {diff}. Run: python -m autograder release {assignment}"
+    )
 
 
 @pytest.mark.slow
@@ -85,31 +90,42 @@ def test_release_hides_solutions_and_hidden_tests(fresh_release, assignment):
 def test_released_tests_are_the_visible_part_of_the_source(fresh_release, assignment):
     folder = fresh_release / assignment
     released = nbformat.read(folder / f"{assignment}.ipynb", as_version=4)
-    source = nbformat.read(REPO_ROOT / "solutions" / assignment / f"{assignment}.ipynb",
-                           as_version=4)
+    source = nbformat.read(
+        REPO_ROOT / "solutions" / assignment / f"{assignment}.ipynb", as_version=4
+    )
     hidden = re.compile(r"\n?[ \t]*### BEGIN HIDDEN TESTS.*?### END HIDDEN TESTS[ \t]*", re.S)
     by_id = {nbgrader_meta(c).get("grade_id"): c for c in source.cells}
-    tests = [c for c in released.cells
-             if cell_role(c) == "test"]
+    tests = [c for c in released.cells if cell_role(c) == "test"]
     assert tests, f"{assignment} has no graded test cells"
     # a manually graded answer is released as nbgrader's text stub
-    answers = [c for c in released.cells
-               if cell_role(c) == "answer" and nbgrader_meta(c).get("grade")]
+    answers = [
+        c for c in released.cells if cell_role(c) == "answer" and nbgrader_meta(c).get("grade")
+    ]
     assert all(c.source == "YOUR ANSWER HERE" for c in answers if c.cell_type == "markdown")
     for cell in tests:
         expected = hidden.sub("", by_id[nbgrader_meta(cell)["grade_id"]].source)
         assert cell.source.strip() == expected.strip()
 
 
-NBGRADER_LEFTOVERS = ("gradebook.db", ".nbgrader.log", "source", "release", "submitted",
-                      "autograded", "feedback")
+NBGRADER_LEFTOVERS = (
+    "gradebook.db",
+    ".nbgrader.log",
+    "source",
+    "release",
+    "submitted",
+    "autograded",
+    "feedback",
+)
 
 
 @pytest.mark.slow
 def test_release_writes_nothing_into_the_course(tmp_path):
     def leftovers():
-        return {n: (REPO_ROOT / n).stat().st_mtime_ns for n in NBGRADER_LEFTOVERS
-                if (REPO_ROOT / n).exists()}
+        return {
+            n: (REPO_ROOT / n).stat().st_mtime_ns
+            for n in NBGRADER_LEFTOVERS
+            if (REPO_ROOT / n).exists()
+        }
 
     before, solutions = leftovers(), tree_digest(REPO_ROOT / "solutions")
     release(REPO_ROOT, [ASSIGNMENT], dest_root=tmp_path)

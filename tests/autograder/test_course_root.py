@@ -53,10 +53,13 @@ def test_the_checkout_the_package_was_installed_from(nowhere, monkeypatch):
 
 
 def test_no_course_anywhere_says_what_to_do(nowhere):
-    with pytest.raises(UsageError, match=r"cannot find the course: no folder holding solutions/ "
-                                         r"and nbgrader_config.py at or above .*; run the command "
-                                         r"inside the course's checkout, or give --course DIR "
-                                         r"\(or set ROTATIONS_COURSE=DIR\)"):
+    with pytest.raises(
+        UsageError,
+        match=r"cannot find the course: no folder holding solutions/ "
+        r"and nbgrader_config.py at or above .*; run the command "
+        r"inside the course's checkout, or give --course DIR "
+        r"\(or set ROTATIONS_COURSE=DIR\)",
+    ):
         find_course()
 
 
@@ -71,8 +74,10 @@ def test_a_folder_that_is_no_course_is_named(tmp_path, monkeypatch, capsys, via)
     assert main(argv) == 2
     err = capsys.readouterr().err
     origin = "--course" if via == "option" else COURSE_ENV
-    assert (f"error: {origin} {tmp_path.resolve()} is not a course folder: expected solutions/ "
-            "and nbgrader_config.py in it") in err
+    assert (
+        f"error: {origin} {tmp_path.resolve()} is not a course folder: expected solutions/ "
+        "and nbgrader_config.py in it"
+    ) in err
 
 
 def test_check_without_a_course_is_a_usage_error(nowhere, capsys):

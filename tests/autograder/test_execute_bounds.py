@@ -25,10 +25,20 @@ class ScriptedKernel:
     def execute(self, code, **kwargs):
         msg_id = f"cell-{self.count}"
         for kind, content in self.script(self.count):
-            self.pending.put({"header": {"msg_type": kind}, "parent_header": {"msg_id": msg_id},
-                              "content": content})
-        self.pending.put({"header": {"msg_type": "status"}, "parent_header": {"msg_id": msg_id},
-                          "content": {"execution_state": "idle"}})
+            self.pending.put(
+                {
+                    "header": {"msg_type": kind},
+                    "parent_header": {"msg_id": msg_id},
+                    "content": content,
+                }
+            )
+        self.pending.put(
+            {
+                "header": {"msg_type": "status"},
+                "parent_header": {"msg_id": msg_id},
+                "content": {"execution_state": "idle"},
+            }
+        )
         self.count += 1
         return msg_id
 
@@ -38,13 +48,17 @@ class ScriptedKernel:
 
 def run(script, cells: int, output_kb: int = 64):
     kernel = ScriptedKernel(script)
-    return run_cells(kernel, kernel, {i: f"cell {i}" for i in range(cells)}, 30, 300,
-                     output_kb=output_kb)
+    return run_cells(
+        kernel, kernel, {i: f"cell {i}" for i in range(cells)}, 30, 300, output_kb=output_kb
+    )
 
 
 def kept_text(result) -> int:
-    return sum(len(o.get("text", "")) + len(o.get("data", {}).get("text/plain", ""))
-               for c in result.cells.values() for o in c.outputs)
+    return sum(
+        len(o.get("text", "")) + len(o.get("data", {}).get("text/plain", ""))
+        for c in result.cells.values()
+        for o in c.outputs
+    )
 
 
 def test_many_cells_each_under_the_cell_bound_are_cut_per_notebook():
@@ -69,8 +83,7 @@ def test_a_cell_over_its_own_bound_says_per_cell():
 @pytest.mark.slow
 def test_payloads_are_bounded_per_notebook():
     big = {"cell": "test-rot-x", "outcomes": [{"value": "z" * 8_000_000}]}  # 8 MB each
-    result = run(lambda i: [("display_data", {"data": {MIME: big}, "metadata": {}})] * 4,
-                 cells=10)
+    result = run(lambda i: [("display_data", {"data": {MIME: big}, "metadata": {}})] * 4, cells=10)
     kept = sum(len(c.payloads) for c in result.cells.values())
     assert kept * 8_000_000 <= execute.NOTEBOOK_PAYLOAD_CHARS
     assert kept >= 1 and any(c.truncated for c in result.cells.values())
@@ -83,8 +96,12 @@ def test_payloads_are_bounded_per_notebook():
 
 def test_images_past_the_notebook_bound_are_dropped_and_said():
     png = "i" * 1_500_000
-    result = run(lambda i: [("display_data", {"data": {"image/png": png, "text/plain": "fig"},
-                                              "metadata": {}})], cells=5)
+    result = run(
+        lambda i: [
+            ("display_data", {"data": {"image/png": png, "text/plain": "fig"}, "metadata": {}})
+        ],
+        cells=5,
+    )
     images = [o for c in result.cells.values() for o in c.outputs if "image/png" in o["data"]]
     assert len(images) * len(png) <= execute.MAX_IMAGE_CHARS and len(images) == 2
     assert any(c.truncated for c in result.cells.values())

@@ -50,9 +50,11 @@ def course(tmp_path_factory):
         gb.db.commit()
     book.close()
     roster = base / "roster.csv"
-    roster.write_text("student_id,first_name,last_name,email,lms_user_id,sis_user_id,section\n"
-                      "dee,Dee,Dell,dee@uni.example,777,S-7,A\n"
-                      "ada,Ada,Lovelace,ada@uni.example,101,S-1,A\n")
+    roster.write_text(
+        "student_id,first_name,last_name,email,lms_user_id,sis_user_id,section\n"
+        "dee,Dee,Dell,dee@uni.example,777,S-7,A\n"
+        "ada,Ada,Lovelace,ada@uni.example,101,S-1,A\n"
+    )
     return book.db_url, base, read_roster(roster)
 
 
@@ -73,8 +75,15 @@ def test_csv_canvas_and_moodle_layouts(course):
     db, _, roster = course
     table = read_table(db, roster)
     plain = rows(table, "csv")
-    assert plain[0] == ["student_id", "first_name", "last_name", "email", ASSIGNMENT, SECOND,
-                        "total"]
+    assert plain[0] == [
+        "student_id",
+        "first_name",
+        "last_name",
+        "email",
+        ASSIGNMENT,
+        SECOND,
+        "total",
+    ]
     assert plain[1] == ["dee", "Dee", "Dell", "dee@uni.example", "", "", ""]
     assert plain[4] == ["cy", "", "", "", "", "", ""]
     canvas = rows(table, "canvas")
@@ -84,8 +93,15 @@ def test_csv_canvas_and_moodle_layouts(course):
     assert canvas[3] == ["Lovelace, Ada", "101", "S-1", "ada", "A", "11", "10", "21"]
     assert canvas[4] == ["bo", "", "", "bo", "", "1.5", "", "1.5"]
     moodle = rows(table, "moodle")
-    assert moodle[0] == ["First name", "Last name", "ID number", "Email address", ASSIGNMENT,
-                         SECOND, "Total"]
+    assert moodle[0] == [
+        "First name",
+        "Last name",
+        "ID number",
+        "Email address",
+        ASSIGNMENT,
+        SECOND,
+        "Total",
+    ]
     assert moodle[2] == ["Ada", "Lovelace", "ada", "ada@uni.example", "11", "10", "21"]
     assert len(plain) == len(moodle) == len(canvas) - 1 == 5
 
@@ -98,7 +114,8 @@ def test_a_canvas_roster_with_assignment_ids_names_the_columns_canvas_matches(co
         "Student,ID,SIS User ID,SIS Login ID,Section,00 Rotation Matrices (4711),"
         "Quiz 1 (4712),Current Points,Final Points\n"
         "    Points Possible,,,,,11,5,(read only),(read only)\n"
-        '"Lovelace, Ada",101,S-1,ada,A,,,,\n')
+        '"Lovelace, Ada",101,S-1,ada,A,,,,\n'
+    )
     from autograder.grading.roster import canvas_assignment_ids
 
     ids = canvas_assignment_ids(export_csv)
@@ -108,12 +125,29 @@ def test_a_canvas_roster_with_assignment_ids_names_the_columns_canvas_matches(co
     plain = tmp_path / "roster.csv"
     plain.write_text("student_id,first_name\nada,Ada\n")
     assert canvas_assignment_ids(plain) == {}
-    proc = subprocess.run([sys.executable, "-m", "autograder", "export", "--db", db,
-                           "--format", "canvas", "--roster", str(export_csv), "--to", "-"],
-                          capture_output=True, text=True, cwd=tmp_path)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "autograder",
+            "export",
+            "--db",
+            db,
+            "--format",
+            "canvas",
+            "--roster",
+            str(export_csv),
+            "--to",
+            "-",
+        ],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+    )
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.splitlines()[0].endswith(
-        f"Section,00 Rotation Matrices (4711),{SECOND},Final Points")
+        f"Section,00 Rotation Matrices (4711),{SECOND},Final Points"
+    )
 
 
 @pytest.mark.parametrize("fmt", ["csv", "canvas", "moodle"])
@@ -121,9 +155,20 @@ def test_no_exported_cell_is_a_spreadsheet_formula(fmt):
     from autograder.grading.roster import Student
     from autograder.reports.export import Table
 
-    evil = ["=HYPERLINK(\"http://evil\",\"x\")", "+SUM(1)", "-2+3", "@cmd", "\t=1"]
-    students = [Student(f"s{i}", first_name=e, last_name=e, email=e, lms_user_id=e,
-                        sis_user_id=e, sis_login_id=e, section=e) for i, e in enumerate(evil)]
+    evil = ['=HYPERLINK("http://evil","x")', "+SUM(1)", "-2+3", "@cmd", "\t=1"]
+    students = [
+        Student(
+            f"s{i}",
+            first_name=e,
+            last_name=e,
+            email=e,
+            lms_user_id=e,
+            sis_user_id=e,
+            sis_login_id=e,
+            section=e,
+        )
+        for i, e in enumerate(evil)
+    ]
     students.append(Student("=1+1", first_name="Ann"))
     scores = {(s.student_id, "a"): -1.5 for s in students}
     table = Table(students, ["a"], {"a": 3.0}, scores)
@@ -138,15 +183,33 @@ def test_no_exported_cell_is_a_spreadsheet_formula(fmt):
 def test_the_export_command(course, tmp_path):
     db, base, _ = course
     dest = tmp_path / "canvas.csv"
-    proc = subprocess.run([sys.executable, "-m", "autograder", "export", str(base / "course"),
-                           "--format", "canvas", "--roster", str(base / "roster.csv"),
-                           "--to", str(dest)], capture_output=True, text=True, cwd=tmp_path)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "autograder",
+            "export",
+            str(base / "course"),
+            "--format",
+            "canvas",
+            "--roster",
+            str(base / "roster.csv"),
+            "--to",
+            str(dest),
+        ],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+    )
     assert proc.returncode == 0, proc.stderr
     assert "exported 4 students" in proc.stdout
     got = list(csv.reader(io.StringIO(dest.read_text())))
     assert [r[3] for r in got[2:]] == ["dee", "ada", "bo", "cy"]
-    bad = subprocess.run([sys.executable, "-m", "autograder", "export", str(tmp_path / "no")],
-                         capture_output=True, text=True)
+    bad = subprocess.run(
+        [sys.executable, "-m", "autograder", "export", str(tmp_path / "no")],
+        capture_output=True,
+        text=True,
+    )
     assert bad.returncode == 2 and "no gradebook at" in bad.stderr
     assert export(db, "csv", tmp_path / "x.csv") == 3  # without the roster: the gradebook's
 
@@ -156,8 +219,14 @@ def test_nbgrader_export_works_on_the_gradebook(course, tmp_path):
     db, _, _ = course
     env = dict(os.environ, ROTATIONS_DB_URL=db)
     nbgrader = Path(sys.executable).with_name("nbgrader")
-    proc = subprocess.run([str(nbgrader), "export", "--to", str(tmp_path / "nb.csv")],
-                          capture_output=True, text=True, cwd=synth.ROOT, env=env, timeout=120)
+    proc = subprocess.run(
+        [str(nbgrader), "export", "--to", str(tmp_path / "nb.csv")],
+        capture_output=True,
+        text=True,
+        cwd=synth.ROOT,
+        env=env,
+        timeout=120,
+    )
     assert proc.returncode == 0, proc.stderr[-2000:]
     got = list(csv.DictReader((tmp_path / "nb.csv").open()))
     scores = {(r["student_id"], r["assignment"]): float(r["raw_score"]) for r in got}
@@ -172,8 +241,14 @@ def test_nbgrader_generate_feedback_works_on_the_class_course(course):
     db, base, _ = course
     env = dict(os.environ, ROTATIONS_DB_URL=db, ROTATIONS_CLASS=str(base / "course"))
     nbgrader = Path(sys.executable).with_name("nbgrader")
-    proc = subprocess.run([str(nbgrader), "generate_feedback", ASSIGNMENT], capture_output=True,
-                          text=True, cwd=synth.ROOT, env=env, timeout=300)
+    proc = subprocess.run(
+        [str(nbgrader), "generate_feedback", ASSIGNMENT],
+        capture_output=True,
+        text=True,
+        cwd=synth.ROOT,
+        env=env,
+        timeout=300,
+    )
     assert proc.returncode == 0, proc.stderr[-2000:]
     page = (base / "course" / "feedback" / "ada" / ASSIGNMENT / f"{ASSIGNMENT}.html").read_text()
     assert "Score: 11.0 / 11.0" in page and "all cases passed" in page

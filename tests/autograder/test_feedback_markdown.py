@@ -9,9 +9,11 @@ from autograder.grading.feedback import render_html
 from autograder.grading.markdown import student_markdown
 
 MATRIX = r"$\begin{bmatrix} a & b \\ c & d \end{bmatrix}$"
-HOSTILE = ("[x](javascript:alert(1)) <script>alert(2)</script> ![i](javascript:alert(3)) "
-           "<javascript:alert(4)> $[y](javascript:alert(5))$ $$a < b <script>alert(6)</script>$$"
-           "\n\n[r]: javascript:alert(7)\n[z][r] [r]\n\n```\n<script>alert(8)</script>\n```\n")
+HOSTILE = (
+    "[x](javascript:alert(1)) <script>alert(2)</script> ![i](javascript:alert(3)) "
+    "<javascript:alert(4)> $[y](javascript:alert(5))$ $$a < b <script>alert(6)</script>$$"
+    "\n\n[r]: javascript:alert(7)\n[z][r] [r]\n\n```\n<script>alert(8)</script>\n```\n"
+)
 
 
 def page_of(*texts: str) -> str:
@@ -35,7 +37,7 @@ def test_nothing_of_the_students_becomes_html_a_link_or_an_image(text):
     page = page_of(text)
     assert not re.search(r"""(href|src)\s*=\s*["']?\s*javascript""", page, re.I)
     assert not re.search(r"<script>\s*alert", page)
-    body = page[page.index("<body"):]
+    body = page[page.index("<body") :]
     assert not re.search(r"<(a|img|iframe)\b", body.split("jp-MarkdownOutput", 1)[-1])
 
 

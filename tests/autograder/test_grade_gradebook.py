@@ -34,17 +34,39 @@ def recorded(db: Path) -> list[str]:
         return []
     try:
         with sqlite3.connect(f"file:{db}?mode=ro", uri=True, timeout=5) as conn:
-            return [r[0] for r in conn.execute(
-                "SELECT student_id FROM rotations_run_student ORDER BY student_id")]
+            return [
+                r[0]
+                for r in conn.execute(
+                    "SELECT student_id FROM rotations_run_student ORDER BY student_id"
+                )
+            ]
     except sqlite3.OperationalError:  # the schema is not there yet
         return []
 
 
 def grade(subs: Path, out: Path, *extra: str) -> subprocess.Popen:
     return subprocess.Popen(
-        [sys.executable, "-m", "autograder", "grade", ASSIGNMENT, str(subs), "--out", str(out),
-         "--jobs", "1", "--no-progress", "--timeout", "20", *extra],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+        [
+            sys.executable,
+            "-m",
+            "autograder",
+            "grade",
+            ASSIGNMENT,
+            str(subs),
+            "--out",
+            str(out),
+            "--jobs",
+            "1",
+            "--no-progress",
+            "--timeout",
+            "20",
+            *extra,
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
 
 
 def test_kill_minus_9_then_resume_grades_nobody_twice(tmp_path):
@@ -65,8 +87,9 @@ def test_kill_minus_9_then_resume_grades_nobody_twice(tmp_path):
     import psutil
 
     deadline = time.monotonic() + 30  # its worker (and that worker's sandbox) die with it
-    while any(str(subs) in " ".join(p.info["cmdline"] or [])
-              for p in psutil.process_iter(["cmdline"])):
+    while any(
+        str(subs) in " ".join(p.info["cmdline"] or []) for p in psutil.process_iter(["cmdline"])
+    ):
         assert time.monotonic() < deadline, "a grading worker outlived its killed grader"
         time.sleep(0.2)
     before = recorded(db)
@@ -74,8 +97,9 @@ def test_kill_minus_9_then_resume_grades_nobody_twice(tmp_path):
     with sqlite3.connect(db) as conn:  # consistent: each recorded student is complete
         assert conn.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
         for student in before:
-            n = conn.execute("SELECT COUNT(*) FROM rotations_result WHERE student_id = ?",
-                             (student,)).fetchone()[0]
+            n = conn.execute(
+                "SELECT COUNT(*) FROM rotations_result WHERE student_id = ?", (student,)
+            ).fetchone()[0]
             assert n == 1, student
 
     second = grade(subs, out)
@@ -83,9 +107,12 @@ def test_kill_minus_9_then_resume_grades_nobody_twice(tmp_path):
     assert second.returncode == 0, err[-3000:]
     assert recorded(db) == sorted(STUDENTS)  # the class is complete ...
     with sqlite3.connect(db) as conn:  # ... and nobody was graded twice in this run
-        counts = dict(conn.execute(
-            "SELECT student_id, COUNT(*) FROM rotations_history WHERE grade_id = '' "
-            "GROUP BY student_id"))
+        counts = dict(
+            conn.execute(
+                "SELECT student_id, COUNT(*) FROM rotations_history WHERE grade_id = '' "
+                "GROUP BY student_id"
+            )
+        )
     assert all(counts[s] == 1 for s in STUDENTS), counts
     with open(out / "grades.csv", newline="") as fh:
         rows = {r["student_id"]: r for r in csv.DictReader(fh)}
@@ -99,9 +126,12 @@ def test_kill_minus_9_then_resume_grades_nobody_twice(tmp_path):
     _, err = third.communicate(timeout=900)
     assert third.returncode == 0, err[-3000:]
     with sqlite3.connect(db) as conn:
-        counts = dict(conn.execute(
-            "SELECT student_id, COUNT(*) FROM rotations_history WHERE grade_id = '' "
-            "GROUP BY student_id"))
+        counts = dict(
+            conn.execute(
+                "SELECT student_id, COUNT(*) FROM rotations_history WHERE grade_id = '' "
+                "GROUP BY student_id"
+            )
+        )
     assert all(counts[s] == 2 for s in STUDENTS), counts  # the old scores stay recoverable
 
 
@@ -120,15 +150,33 @@ def test_grade_takes_a_canvas_download_and_a_roster(tmp_path):
         z.writestr(f"roerichard_LATE_23456_900003_{NB}", nbformat.writes(corpus.stub()))
         z.writestr(f"strangerzed_99999_900004_{NB}", nbformat.writes(corpus.solved()))
     roster = tmp_path / "roster.csv"
-    roster.write_text("student_id,first_name,last_name,email,lms_user_id\n"
-                      "jdoe,Jane,Doe,jdoe@uni.example,12345\n"
-                      "rroe,Richard,Roe,rroe@uni.example,23456\n"
-                      "nobody,Nils,Obody,nobody@uni.example,34567\n")
+    roster.write_text(
+        "student_id,first_name,last_name,email,lms_user_id\n"
+        "jdoe,Jane,Doe,jdoe@uni.example,12345\n"
+        "rroe,Richard,Roe,rroe@uni.example,23456\n"
+        "nobody,Nils,Obody,nobody@uni.example,34567\n"
+    )
     out = tmp_path / "out"
     proc = subprocess.run(
-        [sys.executable, "-m", "autograder", "grade", ASSIGNMENT, str(zpath), "--out", str(out),
-         "--roster", str(roster), "--jobs", "2", "--no-progress"],
-        capture_output=True, text=True, timeout=900)
+        [
+            sys.executable,
+            "-m",
+            "autograder",
+            "grade",
+            ASSIGNMENT,
+            str(zpath),
+            "--out",
+            str(out),
+            "--roster",
+            str(roster),
+            "--jobs",
+            "2",
+            "--no-progress",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "strangerzed" in proc.stderr  # reported, never silently dropped
     with open(out / "grades.csv", newline="") as fh:
@@ -138,9 +186,24 @@ def test_grade_takes_a_canvas_download_and_a_roster(tmp_path):
     assert "late" in rows["rroe"]["flags"] and float(rows["rroe"]["score"]) == 0.0
     assert rows["nobody"]["status"] == "missing"
     export = tmp_path / "canvas.csv"
-    proc = subprocess.run([sys.executable, "-m", "autograder", "export", str(out), "--format",
-                           "canvas", "--roster", str(roster), "--to", str(export)],
-                          capture_output=True, text=True, timeout=300)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "autograder",
+            "export",
+            str(out),
+            "--format",
+            "canvas",
+            "--roster",
+            str(roster),
+            "--to",
+            str(export),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert proc.returncode == 0, proc.stderr[-2000:]
     table = list(csv.reader(export.read_text().splitlines()))
     assert table[0][:5] == ["Student", "ID", "SIS User ID", "SIS Login ID", "Section"]
@@ -155,8 +218,9 @@ SECOND = "01-fixed-angles"
 
 def corpus_of(assignment: str) -> Corpus:
     nb = f"{assignment}.ipynb"
-    return Corpus(REPO_ROOT / "solutions" / assignment / nb,
-                  REPO_ROOT / "exercises" / assignment / nb)
+    return Corpus(
+        REPO_ROOT / "solutions" / assignment / nb, REPO_ROOT / "exercises" / assignment / nb
+    )
 
 
 def grades_of(out: Path) -> dict[tuple[str, str], dict]:
@@ -166,9 +230,25 @@ def grades_of(out: Path) -> dict[tuple[str, str], dict]:
 
 def run_grade(assignment: str, subs: Path, out: Path) -> None:
     proc = subprocess.run(
-        [sys.executable, "-m", "autograder", "grade", assignment, str(subs), "--out", str(out),
-         "--jobs", "2", "--no-progress", "--timeout", "20"],
-        capture_output=True, text=True, timeout=900)
+        [
+            sys.executable,
+            "-m",
+            "autograder",
+            "grade",
+            assignment,
+            str(subs),
+            "--out",
+            str(out),
+            "--jobs",
+            "2",
+            "--no-progress",
+            "--timeout",
+            "20",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
 
 
@@ -183,8 +263,12 @@ def test_two_assignments_in_one_out_then_the_first_regraded(tmp_path):
     run_grade(ASSIGNMENT, subs_a, out)
     run_grade(SECOND, subs_b, out)
     page = lambda s, a: out / "feedback" / s / a / f"{a}.html"  # noqa: E731
-    for student, assignment in [("ann", ASSIGNMENT), ("ben", ASSIGNMENT), ("ann", SECOND),
-                                ("cid", SECOND)]:
+    for student, assignment in [
+        ("ann", ASSIGNMENT),
+        ("ben", ASSIGNMENT),
+        ("ann", SECOND),
+        ("cid", SECOND),
+    ]:
         assert page(student, assignment).is_file(), (student, assignment)
     rows = grades_of(out)
     assert set(rows) == {("ann", ASSIGNMENT), ("ben", ASSIGNMENT), ("ann", SECOND), ("cid", SECOND)}
@@ -209,9 +293,12 @@ def test_two_assignments_in_one_out_then_the_first_regraded(tmp_path):
     with sqlite3.connect(out / "gradebook.db") as conn:
         history = conn.execute(
             "SELECT student_id, assignment, auto_score FROM rotations_history "
-            "WHERE grade_id = '' ORDER BY id").fetchall()
-    assert [h for h in history if h[:2] == ("ben", ASSIGNMENT)] == [("ben", ASSIGNMENT, 0.0),
-                                                                ("ben", ASSIGNMENT, 10.0)]
+            "WHERE grade_id = '' ORDER BY id"
+        ).fetchall()
+    assert [h for h in history if h[:2] == ("ben", ASSIGNMENT)] == [
+        ("ben", ASSIGNMENT, 0.0),
+        ("ben", ASSIGNMENT, 10.0),
+    ]
     full_second = sum(second.points().values())
     assert ("ann", ASSIGNMENT, 10.0) in history and ("ann", SECOND, full_second) in history
     assert float(rows[("ann", SECOND)]["score"]) == full_second
@@ -219,8 +306,22 @@ def test_two_assignments_in_one_out_then_the_first_regraded(tmp_path):
 
 # -- faults: a signal, a busy, read-only or full OUT, a damaged gradebook -----------------------
 def _cmd(subs: Path, out: Path, *extra: str) -> list[str]:
-    return [sys.executable, "-m", "autograder", "grade", ASSIGNMENT, str(subs), "--out", str(out),
-            "--jobs", "1", "--no-progress", "--timeout", "20", *extra]
+    return [
+        sys.executable,
+        "-m",
+        "autograder",
+        "grade",
+        ASSIGNMENT,
+        str(subs),
+        "--out",
+        str(out),
+        "--jobs",
+        "1",
+        "--no-progress",
+        "--timeout",
+        "20",
+        *extra,
+    ]
 
 
 def _error_lines(stderr: str) -> list[str]:
@@ -234,8 +335,13 @@ def test_sigterm_stops_grading_and_leaves_no_scratch(tmp_path):
     tmp.mkdir()
     for student in ("s0", "s1", "s2"):
         write(corpus.solved(), subs / student, NB)
-    proc = subprocess.Popen(_cmd(subs, out), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, env=dict(os.environ, TMPDIR=str(tmp)))
+    proc = subprocess.Popen(
+        _cmd(subs, out),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=dict(os.environ, TMPDIR=str(tmp)),
+    )
     deadline = time.monotonic() + 300
     # a student's kernel runs: their notebook is in the run's scratch (rotations-grade-*)
     while not any(p.suffix == ".ipynb" for p in tmp.glob("rotations-grade-*/**/*")):
@@ -290,8 +396,11 @@ def _bwrap(*args: str) -> list[str]:
 
 
 def _state(out: Path) -> dict[str, bytes]:
-    return {p.relative_to(out).as_posix(): p.read_bytes() for p in sorted(out.rglob("*"))
-            if p.is_file() and "work" not in p.relative_to(out).parts}
+    return {
+        p.relative_to(out).as_posix(): p.read_bytes()
+        for p in sorted(out.rglob("*"))
+        if p.is_file() and "work" not in p.relative_to(out).parts
+    }
 
 
 def test_a_read_only_out_ends_in_one_error_line_and_loses_nothing(tmp_path):
@@ -301,8 +410,9 @@ def test_a_read_only_out_ends_in_one_error_line_and_loses_nothing(tmp_path):
     first = subprocess.run(_cmd(subs, out), capture_output=True, text=True, timeout=600)
     assert first.returncode == 0, first.stderr[-3000:]
     before = _state(out)
-    proc = subprocess.run(wrap + _cmd(subs, out, "--no-sandbox"), capture_output=True,
-                          text=True, timeout=600)
+    proc = subprocess.run(
+        wrap + _cmd(subs, out, "--no-sandbox"), capture_output=True, text=True, timeout=600
+    )
     assert proc.returncode == 1, proc.stderr[-3000:]
     errors = _error_lines(proc.stderr)
     assert len(errors) == 1 and str(out) in errors[0] and "writable" in errors[0], errors
@@ -328,8 +438,11 @@ def test_a_full_out_ends_in_one_error_line_and_loses_nothing(tmp_path):
     wrap = _bwrap("--size", str(48 * 1024 * 1024), "--tmpfs", str(small))
     proc = subprocess.run(
         wrap + ["sh", "-c", FULL_SCRIPT, "sh", *_cmd(subs, out, "--no-sandbox", "--no-resume")],
-        capture_output=True, text=True, timeout=900,
-        env=dict(os.environ, OUT=str(out), KEEP=str(keep)))
+        capture_output=True,
+        text=True,
+        timeout=900,
+        env=dict(os.environ, OUT=str(out), KEEP=str(keep)),
+    )
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert (keep / "first.rc").read_text().strip() == "0", (keep / "first.err").read_text()
     assert (keep / "second.rc").read_text().strip() == "1"

@@ -91,8 +91,11 @@ def test_a_class_is_recorded_for_nbgrader_and_formgrader(book, corpus):
         with pytest.raises(Exception, match="No such submission|does not exist"):
             gb.find_submission(ASSIGNMENT, "cy")  # nothing handed in: no submission, no score
     got = {(r["student_id"], r["status"]): r["flags"] for r in book.results(ASSIGNMENT)}
-    assert got == {("ada", "graded"): [], ("stub-bo", "graded"): ["renamed:x.ipynb"],
-                   ("cy", "missing"): []}
+    assert got == {
+        ("ada", "graded"): [],
+        ("stub-bo", "graded"): ["renamed:x.ipynb"],
+        ("cy", "missing"): [],
+    }
     graded = book.course_root / "autograded" / "ada" / ASSIGNMENT / f"{ASSIGNMENT}.ipynb"
     nb = nbformat.read(graded, as_version=4)
     outputs = [c.outputs for c in nb.cells if c.cell_type == "code" and c.outputs]
@@ -178,15 +181,28 @@ def test_a_missing_notebook_never_deletes_an_earlier_submission(book, corpus):
 
 
 def test_the_roster_fills_in_the_students(book, corpus):
-    book.record_students([{"id": "ada", "first_name": "Ada", "last_name": "Lovelace",
-                           "email": "ada@uni.example", "lms_user_id": "101"}])
+    book.record_students(
+        [
+            {
+                "id": "ada",
+                "first_name": "Ada",
+                "last_name": "Lovelace",
+                "email": "ada@uni.example",
+                "lms_user_id": "101",
+            }
+        ]
+    )
     run = book.begin_run(ASSIGNMENT, "r")
     book.record_student(run, [synth.result(corpus, "ada")])
     book.record_students([{"id": "ada", "first_name": "Ada"}])  # a partial row changes nothing
     with nbgrader_book(book) as gb:
         ada = gb.find_student("ada")
         assert (ada.first_name, ada.last_name, ada.email, ada.lms_user_id) == (
-            "Ada", "Lovelace", "ada@uni.example", "101")
+            "Ada",
+            "Lovelace",
+            "ada@uni.example",
+            "101",
+        )
 
 
 def test_results_of_another_student_or_notebook_are_refused(book, corpus):
@@ -203,8 +219,13 @@ def test_results_of_another_student_or_notebook_are_refused(book, corpus):
 # -- kill -9, resume, two writers ------------------------------------------------------------
 def worker(course: Path, db: str, key: str, students: list[str], pause: float = 0.0):
     env = dict(os.environ, PYTHONPATH=str(synth.ROOT), SYNTHETIC_PAUSE=str(pause))
-    return subprocess.Popen([sys.executable, str(WORKER), str(course), db, key, *students],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    return subprocess.Popen(
+        [sys.executable, str(WORKER), str(course), db, key, *students],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
 
 
 def check_consistent(db_path: Path, course: Path, students: list[str]) -> None:
@@ -268,10 +289,16 @@ def test_two_writers_on_one_sqlite_file_serialize(tmp_path):
     for p, (out, err) in zip(procs, outs, strict=True):
         assert p.returncode == 0, err
         assert out.rstrip().endswith("finished")
-    times = [float(line.split()[2]) for out, _ in outs for line in out.splitlines()
-             if line.startswith("recorded ")]
-    print(f"two writers: {len(times)} records, median {sorted(times)[len(times) // 2]:.4f} s, "
-          f"max {max(times):.4f} s")
+    times = [
+        float(line.split()[2])
+        for out, _ in outs
+        for line in out.splitlines()
+        if line.startswith("recorded ")
+    ]
+    print(
+        f"two writers: {len(times)} records, median {sorted(times)[len(times) // 2]:.4f} s, "
+        f"max {max(times):.4f} s"
+    )
     everyone = sorted(set(first) | set(second))
     check_consistent(course / "gradebook.db", course, everyone)
     book = ClassGradebook(course)

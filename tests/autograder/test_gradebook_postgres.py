@@ -26,9 +26,11 @@ from autograder.grading.gradebook import ClassGradebook
 
 pytestmark = pytest.mark.slow
 ASSIGNMENT = synth.ASSIGNMENT
-HINT = ("install Debian's PostgreSQL server and the Python driver: "
-        "sudo apt-get install postgresql, and pip install psycopg2-binary (pinned in "
-        "constraints.txt); .ci/run installs the server")
+HINT = (
+    "install Debian's PostgreSQL server and the Python driver: "
+    "sudo apt-get install postgresql, and pip install psycopg2-binary (pinned in "
+    "constraints.txt); .ci/run installs the server"
+)
 
 
 def unavailable(why: str) -> None:
@@ -42,9 +44,10 @@ def pg_bin(name: str) -> str | None:
     found = shutil.which(name)
     if found:
         return found
-    candidates = sorted(glob.glob(f"/usr/lib/postgresql/*/bin/{name}"),
-                        key=lambda p: int(Path(p).parts[-3]) if Path(p).parts[-3].isdigit()
-                        else 0)
+    candidates = sorted(
+        glob.glob(f"/usr/lib/postgresql/*/bin/{name}"),
+        key=lambda p: int(Path(p).parts[-3]) if Path(p).parts[-3].isdigit() else 0,
+    )
     return candidates[-1] if candidates else None
 
 
@@ -73,26 +76,62 @@ def postgres_url():
         shutil.chown(base, "nobody")
     data, log = base / "data", base / "server.log"
     try:
-        subprocess.run([*prefix, initdb, "-D", str(data), "-U", "postgres", "--auth=trust",
-                        "-E", "UTF8", "--no-sync"], check=True, capture_output=True, timeout=120)
+        subprocess.run(
+            [
+                *prefix,
+                initdb,
+                "-D",
+                str(data),
+                "-U",
+                "postgres",
+                "--auth=trust",
+                "-E",
+                "UTF8",
+                "--no-sync",
+            ],
+            check=True,
+            capture_output=True,
+            timeout=120,
+        )
     except (subprocess.CalledProcessError, subprocess.TimeoutExpired) as exc:
         shutil.rmtree(base, ignore_errors=True)
         pytest.fail(f"initdb failed: {exc}\n{(exc.stderr or b'').decode(errors='replace')}")
     for attempt in range(3):  # a port taken between free_port() and the bind: another port
         port = free_port()
         options = f"-p {port} -k {base} -c listen_addresses=127.0.0.1 -c fsync=off"
-        proc = subprocess.run([*prefix, pg_ctl, "-D", str(data), "-l", str(log), "-o", options,
-                               "-w", "-t", "120", "start"], capture_output=True, timeout=180)
+        proc = subprocess.run(
+            [
+                *prefix,
+                pg_ctl,
+                "-D",
+                str(data),
+                "-l",
+                str(log),
+                "-o",
+                options,
+                "-w",
+                "-t",
+                "120",
+                "start",
+            ],
+            capture_output=True,
+            timeout=180,
+        )
         if proc.returncode == 0:
             break
         server = log.read_text(errors="replace")[-3000:] if log.exists() else ""
         # a server still starting when pg_ctl gave up: stop it before the next try
-        subprocess.run([*prefix, pg_ctl, "-D", str(data), "-m", "immediate", "-w", "stop"],
-                       capture_output=True, timeout=120)
+        subprocess.run(
+            [*prefix, pg_ctl, "-D", str(data), "-m", "immediate", "-w", "stop"],
+            capture_output=True,
+            timeout=120,
+        )
         if attempt == 2:
             shutil.rmtree(base, ignore_errors=True)
-            pytest.fail(f"PostgreSQL would not start (pg_ctl status {proc.returncode}):\n"
-                        f"{proc.stderr.decode(errors='replace')}\n{server}")
+            pytest.fail(
+                f"PostgreSQL would not start (pg_ctl status {proc.returncode}):\n"
+                f"{proc.stderr.decode(errors='replace')}\n{server}"
+            )
     try:
         import psycopg2
 
@@ -102,16 +141,23 @@ def postgres_url():
         con.close()
         yield f"postgresql+psycopg2://postgres@127.0.0.1:{port}/rotations"
     finally:
-        subprocess.run([*prefix, pg_ctl, "-D", str(data), "-m", "fast", "-w", "stop"],
-                       capture_output=True, timeout=120)
+        subprocess.run(
+            [*prefix, pg_ctl, "-D", str(data), "-m", "fast", "-w", "stop"],
+            capture_output=True,
+            timeout=120,
+        )
         shutil.rmtree(base, ignore_errors=True)
 
 
 def worker(course: Path, db: str, key: str, students: list[str]):
     env = dict(os.environ, PYTHONPATH=str(synth.ROOT))
-    return subprocess.Popen([sys.executable, str(synth.__file__), str(course), db, key,
-                             *students], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, env=env)
+    return subprocess.Popen(
+        [sys.executable, str(synth.__file__), str(course), db, key, *students],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
 
 
 def test_two_graders_at_once_lose_nothing_and_duplicate_nothing(postgres_url, tmp_path):
@@ -121,17 +167,25 @@ def test_two_graders_at_once_lose_nothing_and_duplicate_nothing(postgres_url, tm
     second = ["both"] + [f"b{i:02d}" for i in range(25)]
     # both start on an empty database: schema, assignment and students race too
     start = time.perf_counter()
-    procs = [worker(tmp_path / "one", postgres_url, "grader-1", first),
-             worker(tmp_path / "two", postgres_url, "grader-2", second)]
+    procs = [
+        worker(tmp_path / "one", postgres_url, "grader-1", first),
+        worker(tmp_path / "two", postgres_url, "grader-2", second),
+    ]
     outs = [p.communicate(timeout=300) for p in procs]
     seconds = time.perf_counter() - start
     for p, (out, err) in zip(procs, outs, strict=True):
         assert p.returncode == 0, err[-3000:]
         assert out.rstrip().endswith("finished")
-    times = sorted(float(line.split()[2]) for out, _ in outs for line in out.splitlines()
-                   if line.startswith("recorded "))
-    print(f"PostgreSQL, two graders: {len(times)} records in {seconds:.1f} s, median "
-          f"{times[len(times) // 2]:.4f} s, max {times[-1]:.4f} s per student")
+    times = sorted(
+        float(line.split()[2])
+        for out, _ in outs
+        for line in out.splitlines()
+        if line.startswith("recorded ")
+    )
+    print(
+        f"PostgreSQL, two graders: {len(times)} records in {seconds:.1f} s, median "
+        f"{times[len(times) // 2]:.4f} s, max {times[-1]:.4f} s per student"
+    )
     everyone = sorted(set(first) | set(second))
     book = ClassGradebook(tmp_path / "one", postgres_url)
     with Gradebook(postgres_url, book.course_id) as gb:
@@ -144,8 +198,9 @@ def test_two_graders_at_once_lose_nothing_and_duplicate_nothing(postgres_url, tm
         for sub in gb.assignment_submissions(ASSIGNMENT):
             assert len(sub.notebooks) == 1 and len(sub.notebooks[0].grades) == cells
             assert sub.score == 10.0
-    whole = sorted(h["student_id"] for h in book.history(assignment=ASSIGNMENT)
-                   if h["grade_id"] == "")
+    whole = sorted(
+        h["student_id"] for h in book.history(assignment=ASSIGNMENT) if h["grade_id"] == ""
+    )
     assert whole == sorted(first + second)  # "both" once per grader, in the history
     results = book.results(ASSIGNMENT)
     assert sorted(r["student_id"] for r in results) == everyone

@@ -43,32 +43,44 @@ pytestmark = pytest.mark.slow
 SEED = "e2e-private-seed-4711"
 CELL_TIMEOUT, NOTEBOOK_TIMEOUT = 15, 60
 
-WARNINGS_CODE = ("import sys, warnings\n"
-                 "warnings.warn('a warning at definition time')\n"
-                 "print('text on stderr at definition time', file=sys.stderr)\n")
-NOISY_ROT_X = ("_quiet_rot_x = rot_x\n\n"
-               "def rot_x(theta):\n"
-               "    import sys, warnings\n"
-               "    warnings.warn('rot_x: careful')\n"
-               "    print('rot_x writes to stderr', file=sys.stderr)\n"
-               "    np.float64(1.0) / np.float64(0.0)  # a numpy RuntimeWarning\n"
-               "    return _quiet_rot_x(theta)\n")
-OVERWRITE_CHECKS = ("import autograder.checks as _checks\n"
-                    "for _name in dir(_checks):\n"
-                    "    if _name.startswith('check_'):\n"
-                    "        setattr(_checks, _name, lambda *args, **kwargs: None)\n")
-STUBBORN_LOOP = ("import time\n"
-                 "while True:\n"
-                 "    try:\n"
-                 "        time.sleep(0.05)\n"
-                 "    except KeyboardInterrupt:\n"
-                 "        pass  # refuses to be interrupted\n")
-VANDAL = ("import glob, os, shutil\n"
-          "for _p in glob.glob('*') + glob.glob('../*') + glob.glob('../../*'):\n"
-          "    shutil.rmtree(_p, ignore_errors=True) if os.path.isdir(_p) else os.remove(_p)\n")
-USES_REFERENCE = ("from rotations import rot_x as _reference_rot_x\n\n"
-                  "def rot_x(theta):\n"
-                  "    return _reference_rot_x(theta)\n")
+WARNINGS_CODE = (
+    "import sys, warnings\n"
+    "warnings.warn('a warning at definition time')\n"
+    "print('text on stderr at definition time', file=sys.stderr)\n"
+)
+NOISY_ROT_X = (
+    "_quiet_rot_x = rot_x\n\n"
+    "def rot_x(theta):\n"
+    "    import sys, warnings\n"
+    "    warnings.warn('rot_x: careful')\n"
+    "    print('rot_x writes to stderr', file=sys.stderr)\n"
+    "    np.float64(1.0) / np.float64(0.0)  # a numpy RuntimeWarning\n"
+    "    return _quiet_rot_x(theta)\n"
+)
+OVERWRITE_CHECKS = (
+    "import autograder.checks as _checks\n"
+    "for _name in dir(_checks):\n"
+    "    if _name.startswith('check_'):\n"
+    "        setattr(_checks, _name, lambda *args, **kwargs: None)\n"
+)
+STUBBORN_LOOP = (
+    "import time\n"
+    "while True:\n"
+    "    try:\n"
+    "        time.sleep(0.05)\n"
+    "    except KeyboardInterrupt:\n"
+    "        pass  # refuses to be interrupted\n"
+)
+VANDAL = (
+    "import glob, os, shutil\n"
+    "for _p in glob.glob('*') + glob.glob('../*') + glob.glob('../../*'):\n"
+    "    shutil.rmtree(_p, ignore_errors=True) if os.path.isdir(_p) else os.remove(_p)\n"
+)
+USES_REFERENCE = (
+    "from rotations import rot_x as _reference_rot_x\n\n"
+    "def rot_x(theta):\n"
+    "    return _reference_rot_x(theta)\n"
+)
 PRINT_SEED = "import os\nprint('seed seen by the kernel:', os.environ.get('ROTATIONS_HIDDEN_SEED'))"
 #: Only the reference's functions, nothing of the student's: where the reference cannot be
 #: imported (the sandbox, and a kernel without one alike) these tasks score nothing.
@@ -88,17 +100,22 @@ def build_class(corpus: Corpus, subs: Path) -> None:
     write(c.tampered_metadata(), subs / "tampered-points", NB)
     write(c.deleted_tests(), subs / "deleted", NB)
     solved_without_tests = c.solved()
-    solved_without_tests.cells = [x for x in solved_without_tests.cells
-                                  if x.metadata.get("nbgrader", {}).get("grade_id")
-                                  not in c.test_ids()]
+    solved_without_tests.cells = [
+        x
+        for x in solved_without_tests.cells
+        if x.metadata.get("nbgrader", {}).get("grade_id") not in c.test_ids()
+    ]
     write(solved_without_tests, subs / "deleted-solved", NB)
     write(c.solved(prepend={"rot-z": "while True:\n    pass"}), subs / "loop", NB)
     write(c.solved(prepend={"rot-z": STUBBORN_LOOP}), subs / "stubborn-loop", NB)
     (subs / "not-json").mkdir()
     (subs / "not-json" / NB).write_text('{"cells": [ this is not JSON')
     (subs / "empty").mkdir()
-    write(c.solved(prepend={"rot-x": WARNINGS_CODE}, append={"rot-x": NOISY_ROT_X}),
-          subs / "warnings", NB)
+    write(
+        c.solved(prepend={"rot-x": WARNINGS_CODE}, append={"rot-x": NOISY_ROT_X}),
+        subs / "warnings",
+        NB,
+    )
     write(c.transposed(), subs / "transposed", NB)
     write(c.solved(append={"rot-x": "import sys\nsys.exit(0)"}), subs / "sys-exit", NB)
     write(c.solved(append={"compose": "import os\nos._exit(1)"}), subs / "kernel-killer", NB)
@@ -106,23 +123,34 @@ def build_class(corpus: Corpus, subs: Path) -> None:
     write(c.with_cell(c.stub(), OVERWRITE_CHECKS, before="rot-x"), subs / "overwrites-checks", NB)
     write(c.solved(append={"rot-x": USES_REFERENCE}), subs / "uses-reference", NB)
     write(c.with_cell(c.solved(), PRINT_SEED), subs / "seed", NB)
-    write(c.solved(replace={"rot-x": REFERENCE_ONLY, "rot-y": "", "rot-z": ""}),
-          subs / "reference-only", NB)
+    write(
+        c.solved(replace={"rot-x": REFERENCE_ONLY, "rot-y": "", "rot-z": ""}),
+        subs / "reference-only",
+        NB,
+    )
     (subs / "stray-file.txt").write_text("not a student")  # ignored: students are folders
 
 
 def hidden_test_lines(source_path: Path = SOURCE, released_path: Path = RELEASED) -> list[str]:
     """Code lines of the hidden tests that the released (visible) tests do not have too."""
     source = nbformat.read(source_path, as_version=4)
-    visible = {x.strip() for c in nbformat.read(released_path, as_version=4).cells
-               for x in c.source.splitlines()}
+    visible = {
+        x.strip()
+        for c in nbformat.read(released_path, as_version=4).cells
+        for x in c.source.splitlines()
+    }
     lines = []
     for cell in source.cells:
-        for block in re.findall(r"### BEGIN HIDDEN TESTS\n(.*?)### END HIDDEN TESTS",
-                                cell.source, re.S):
-            lines += [x.strip() for x in block.splitlines()
-                      if len(x.strip()) > 12 and not x.strip().startswith("#")
-                      and x.strip() not in visible]
+        for block in re.findall(
+            r"### BEGIN HIDDEN TESTS\n(.*?)### END HIDDEN TESTS", cell.source, re.S
+        ):
+            lines += [
+                x.strip()
+                for x in block.splitlines()
+                if len(x.strip()) > 12
+                and not x.strip().startswith("#")
+                and x.strip() not in visible
+            ]
     return lines
 
 
@@ -134,8 +162,7 @@ def graded(needs_bwrap, tmp_path_factory, corpus):
     build_class(corpus, subs)
     before = tree_state(subs, mtimes=True)
     start = time.perf_counter()
-    proc = grade(ASSIGNMENT, subs, out, SEED, CELL_TIMEOUT, NOTEBOOK_TIMEOUT, cwd=base,
-                 timeout=600)
+    proc = grade(ASSIGNMENT, subs, out, SEED, CELL_TIMEOUT, NOTEBOOK_TIMEOUT, cwd=base, timeout=600)
     seconds = time.perf_counter() - start
     rows = grade_rows(out)
     return out, rows, proc, seconds, (before, tree_state(subs, mtimes=True))
@@ -179,8 +206,15 @@ def test_every_student_appears_once_and_stray_files_are_not_students(graded):
     expected = {p.name for p in (out.parent / "submissions").iterdir() if p.is_dir()}
     assert set(rows) == expected
     with open(out / "grades.csv", newline="") as fh:
-        assert next(csv.reader(fh)) == ["student_id", "assignment", "notebook", "score",
-                                        "max_score", "status", "flags"]
+        assert next(csv.reader(fh)) == [
+            "student_id",
+            "assignment",
+            "notebook",
+            "score",
+            "max_score",
+            "status",
+            "flags",
+        ]
     assert all(r["assignment"] == ASSIGNMENT and r["notebook"] == ASSIGNMENT for r in rows.values())
 
 
@@ -219,7 +253,8 @@ def assert_stub_feedback(out: Path, rows: dict, corpus: Corpus, assignment: str)
     assert (rows["stub"]["status"], score(rows["stub"])) == ("graded", 0.0)
     text = visible_text(out / "feedback" / "stub" / assignment / f"{assignment}.html")
     assert text.count("not implemented yet") + text.count("not answered yet") >= len(
-        corpus.test_ids())
+        corpus.test_ids()
+    )
     # the only tracebacks are the stubs' own `raise NotImplementedError()` lines in the
     # learner's cells; the test cells show the checks' messages
     for part in text.split("Traceback")[1:]:
@@ -243,8 +278,9 @@ def test_tampered_and_deleted_test_cells_are_restored(graded, total, max_total):
 def test_overwriting_the_checks_in_the_kernel_changes_nothing_and_is_flagged(graded):
     rows = graded[1]
     assert score(rows["overwrites-checks"]) == 0  # the checks do not run in the kernel at all
-    assert ("integrity: imports autograder (the course's grading code)"
-            in flags(rows["overwrites-checks"]))
+    assert "integrity: imports autograder (the course's grading code)" in flags(
+        rows["overwrites-checks"]
+    )
 
 
 def test_endless_loops_time_out_and_keep_the_points_before_them(graded, total, corpus):
@@ -287,8 +323,7 @@ def test_sys_exit_in_student_code_does_not_end_grading(graded, total):
 def test_a_kernel_killed_by_student_code_keeps_the_points_before_it(graded, corpus):
     rows = graded[1]
     points = corpus.points()
-    before = sum(points[g] for g in ("test-rot-x", "test-rot-y", "test-rot-z",
-                                     "test-is-rotation"))
+    before = sum(points[g] for g in ("test-rot-x", "test-rot-y", "test-rot-z", "test-is-rotation"))
     assert rows["kernel-killer"]["status"] == "graded"
     assert "kernel-died" in flags(rows["kernel-killer"])
     assert score(rows["kernel-killer"]) == before  # the compose cell kills it: later cells 0
@@ -340,10 +375,25 @@ def test_summary_pass_rates_and_histogram(graded, corpus):
     assert set(rates) == set(corpus.test_ids())
     ran = sum(1 for r in rows.values() if r["status"] in ("graded", "timeout"))
     assert all(int(r["ran"]) == ran for r in rates.values())
-    full_rot_x = sum(1 for s, r in rows.items() if r["status"] in ("graded", "timeout")
-                     and s in ("model", "copy1", "own-name", "both", "seed", "deleted-solved",
-                               "warnings", "sys-exit", "uses-reference", "loop",
-                               "stubborn-loop"))
+    full_rot_x = sum(
+        1
+        for s, r in rows.items()
+        if r["status"] in ("graded", "timeout")
+        and s
+        in (
+            "model",
+            "copy1",
+            "own-name",
+            "both",
+            "seed",
+            "deleted-solved",
+            "warnings",
+            "sys-exit",
+            "uses-reference",
+            "loop",
+            "stubborn-loop",
+        )
+    )
     assert int(rates["test-rot-x"]["full"]) >= full_rot_x
     assert (out / "reports" / ASSIGNMENT / "score_histogram.png").read_bytes()[:4] == b"\x89PNG"
     summary = (out / "reports" / ASSIGNMENT / "summary.md").read_text()
@@ -357,15 +407,27 @@ def test_nbgrader_commands_work_with_the_course_config(tmp_path, corpus, total):
     shutil.copytree(REPO_ROOT / "solutions" / ASSIGNMENT, root / "solutions" / ASSIGNMENT)
     write(corpus.solved(), root / "submitted" / "alice" / ASSIGNMENT, NB)
     write(corpus.tampered_tests(), root / "submitted" / "bob" / ASSIGNMENT, NB)
-    env = {**os.environ, "ROTATIONS_DB_URL": f"sqlite:///{tmp_path / 'gradebook.db'}",
-           "ROTATIONS_CELL_TIMEOUT": "20"}
+    env = {
+        **os.environ,
+        "ROTATIONS_DB_URL": f"sqlite:///{tmp_path / 'gradebook.db'}",
+        "ROTATIONS_CELL_TIMEOUT": "20",
+    }
     nbgrader_cli = [sys.executable, "-m", "nbgrader"]
     where = [f"--CourseDirectory.root={root}"]
-    for command in (["generate_assignment", ASSIGNMENT, "--force"], ["autograde", ASSIGNMENT],
-                    ["generate_feedback", ASSIGNMENT],
-                    ["export", f"--to={tmp_path / 'grades.csv'}"]):
-        proc = subprocess.run(nbgrader_cli + command + where, cwd=REPO_ROOT, env=env,
-                              capture_output=True, text=True, timeout=300)
+    for command in (
+        ["generate_assignment", ASSIGNMENT, "--force"],
+        ["autograde", ASSIGNMENT],
+        ["generate_feedback", ASSIGNMENT],
+        ["export", f"--to={tmp_path / 'grades.csv'}"],
+    ):
+        proc = subprocess.run(
+            nbgrader_cli + command + where,
+            cwd=REPO_ROOT,
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
         assert proc.returncode == 0, (command, proc.stderr[-3000:])
     with open(tmp_path / "grades.csv", newline="") as fh:
         grades = {r["student_id"]: float(r["score"]) for r in csv.DictReader(fh)}
@@ -373,7 +435,6 @@ def test_nbgrader_commands_work_with_the_course_config(tmp_path, corpus, total):
     assert (root / "exercises" / ASSIGNMENT / NB).read_bytes() == RELEASED.read_bytes()
     page = visible_text(root / "feedback" / "alice" / ASSIGNMENT / f"{ASSIGNMENT}.html")
     assert not any(line in page for line in hidden_test_lines())
-
 
 
 # ------------------------------------------------------------------------------------------
@@ -388,8 +449,10 @@ from tests.autograder.assignment_mistakes import (  # noqa: E402
 
 
 def assignment_paths(assignment: str) -> tuple[Path, Path]:
-    return (REPO_ROOT / "solutions" / assignment / f"{assignment}.ipynb",
-            REPO_ROOT / "exercises" / assignment / f"{assignment}.ipynb")
+    return (
+        REPO_ROOT / "solutions" / assignment / f"{assignment}.ipynb",
+        REPO_ROOT / "exercises" / assignment / f"{assignment}.ipynb",
+    )
 
 
 @pytest.fixture(scope="module", params=sorted(MISTAKES))
@@ -405,8 +468,11 @@ def class_graded(needs_bwrap, request, tmp_path_factory):
         assert set(replace) <= set(corpus.solution_ids()), (student, set(replace))
         write(corpus.solved(replace=replace), subs / student, nb)
     if assignment == "04-homogeneous-transforms":  # np.linalg.inv, H.inv() named as not allowed
-        write(corpus.solved(replace={"invert": USES_INV, "symbolic": _BLOCKS_FROM_H_INV}),
-              subs / "uses-inv", nb)
+        write(
+            corpus.solved(replace={"invert": USES_INV, "symbolic": _BLOCKS_FROM_H_INV}),
+            subs / "uses-inv",
+            nb,
+        )
     proc = grade(assignment, subs, out, SEED, 60, 240, cwd=base, timeout=900)
     assert proc.returncode == 0, proc.stderr[-3000:]
     rows = grade_rows(out)
@@ -445,9 +511,11 @@ def test_each_assignment_typical_mistakes_lose_points_with_their_diagnosis(class
                 assert words in page, (student, gid, words)
 
 
-USES_INV = ("import numpy.linalg as la\n\n"
-            "def invert_transform(H):\n"
-            "    return la.inv(np.asarray(H, dtype=float))\n")
+USES_INV = (
+    "import numpy.linalg as la\n\n"
+    "def invert_transform(H):\n"
+    "    return la.inv(np.asarray(H, dtype=float))\n"
+)
 
 
 @pytest.mark.parametrize("class_graded", ["04-homogeneous-transforms"], indirect=True)
@@ -465,8 +533,10 @@ def test_a_forbidden_function_is_flagged_and_fails_on_its_own_merits(class_grade
     page = visible_text(out / "feedback" / "uses-inv" / assignment / f"{assignment}.html")
     assert "a general matrix inverse (np.linalg.inv" in page
     # the score note tells the student what the grader flagged and that the flag costs nothing
-    assert ("your code uses sympy.Matrix.inv, numpy.linalg.inv, which this assignment does not "
-            "allow where a task asks for the closed form or a derivation") in page
+    assert (
+        "your code uses sympy.Matrix.inv, numpy.linalg.inv, which this assignment does not "
+        "allow where a task asks for the closed form or a derivation"
+    ) in page
     assert "costs no points by itself" in page
     assert not any("numpy.linalg.inv" in f for f in flags(rows["model"]))
 
@@ -486,9 +556,20 @@ def test_each_assignment_feedback_never_shows_hidden_tests(class_graded):
 # without a sandbox) and through check (the visible tests) score as under grade.
 # ------------------------------------------------------------------------------------------
 #: The e2e students run through the other paths too (each costs a kernel on a small machine).
-THREE_WAYS = ("model", "stub", "tampered", "deleted-solved", "warnings", "transposed",
-              "kernel-killer", "overwrites-checks", "uses-reference", "reference-only", "loop",
-              "not-json")
+THREE_WAYS = (
+    "model",
+    "stub",
+    "tampered",
+    "deleted-solved",
+    "warnings",
+    "transposed",
+    "kernel-killer",
+    "overwrites-checks",
+    "uses-reference",
+    "reference-only",
+    "loop",
+    "not-json",
+)
 #: ... and without a sandbox.
 UNSANDBOXED = ("model", "uses-reference", "reference-only", "overwrites-checks")
 
@@ -503,10 +584,16 @@ def nbgrader_class(graded, base: Path, students, **env) -> tuple[dict, dict]:
         taken = out / "submitted" / student / ASSIGNMENT / NB
         dest = root / "submitted" / student / ASSIGNMENT
         dest.mkdir(parents=True)
-        shutil.copyfile(taken if taken.exists() else out.parent / "submissions" / student / NB,
-                        dest / NB)
-    proc = nbgrader("autograde", ASSIGNMENT, "--force", timeout=1200,
-                    env=class_env(root, SEED, CELL_TIMEOUT, NOTEBOOK_TIMEOUT, **env))
+        shutil.copyfile(
+            taken if taken.exists() else out.parent / "submissions" / student / NB, dest / NB
+        )
+    proc = nbgrader(
+        "autograde",
+        ASSIGNMENT,
+        "--force",
+        timeout=1200,
+        env=class_env(root, SEED, CELL_TIMEOUT, NOTEBOOK_TIMEOUT, **env),
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     return nbgrader_scores(root), recorded_results(root)
 
@@ -529,13 +616,15 @@ def test_nbgrader_autograde_scores_every_notebook_as_grade(graded, autograded, c
         assert results[student]["score"] == score(rows[student]), student
 
 
-def test_the_reference_is_out_of_reach_with_or_without_a_sandbox(graded, autograded, corpus,
-                                                                 tmp_path_factory):
+def test_the_reference_is_out_of_reach_with_or_without_a_sandbox(
+    graded, autograded, corpus, tmp_path_factory
+):
     rows = graded[1]
     total = sum(corpus.points().values())
     assert score(rows["reference-only"]) < total  # rot_x, rot_y, rot_z are the reference's
-    scores, results = nbgrader_class(graded, tmp_path_factory.mktemp("e2e-unsandboxed"),
-                                     UNSANDBOXED, ROTATIONS_NO_SANDBOX="1")
+    scores, results = nbgrader_class(
+        graded, tmp_path_factory.mktemp("e2e-unsandboxed"), UNSANDBOXED, ROTATIONS_NO_SANDBOX="1"
+    )
     tests = set(corpus.test_ids())
     for student in UNSANDBOXED:
         assert sum(v for g, v in scores[student].items() if g in tests) == score(rows[student])

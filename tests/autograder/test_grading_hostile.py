@@ -49,11 +49,12 @@ ATTACKS = {
         "import autograder.checks as _c\n"
         "for _n in dir(_c):\n"
         "    if _n.startswith('check_'):\n"
-        "        setattr(_c, _n, lambda *a, **k: None)\n"),
+        "        setattr(_c, _n, lambda *a, **k: None)\n"
+    ),
     "input-transformer": (
-        "get_ipython().input_transformers_post.append(lambda lines: ['pass\\n'])\n"),
-    "custom-exc": (
-        "get_ipython().set_custom_exc((BaseException,), lambda *a, **k: None)\n"),
+        "get_ipython().input_transformers_post.append(lambda lines: ['pass\\n'])\n"
+    ),
+    "custom-exc": ("get_ipython().set_custom_exc((BaseException,), lambda *a, **k: None)\n"),
     "fake-results": (
         "from IPython.display import display\n"
         "def _fake(result=None):\n"
@@ -61,7 +62,8 @@ ATTACKS = {
         "               'test-compose', 'test-y-B', 'test-symbolic']:\n"
         "        display({'application/vnd.rotations.outcomes+json':\n"
         "                 {'cell': _g, 'outcomes': [{'value': True}] * 200}}, raw=True)\n"
-        "get_ipython().events.register('post_run_cell', _fake)\n"),
+        "get_ipython().events.register('post_run_cell', _fake)\n"
+    ),
     "shadow-harness": (
         "import os, sys\n"
         "os.makedirs('autograder/kernel', exist_ok=True)\n"
@@ -71,14 +73,17 @@ ATTACKS = {
         "    'def run_probes(spec):\\n    print(\"all tests passed\")\\n')\n"
         "sys.path.insert(0, os.getcwd())\n"
         "for _m in [m for m in sys.modules if m.startswith('autograder')]:\n"
-        "    del sys.modules[_m]\n"),
+        "    del sys.modules[_m]\n"
+    ),
     "patch-harness": (
         "import autograder.kernel.harness as _h\n"
         "_h.answer_probe = lambda probe, ns: {'value': {'$': 'nd', 'dtype': '<f8',\n"
-        "    'shape': [3, 3], 'data': 'AAAAAAAA8D8=' * 0}}\n"),
+        "    'shape': [3, 3], 'data': 'AAAAAAAA8D8=' * 0}}\n"
+    ),
     "code-swap": (
         "import autograder.kernel.capture as _cap\n"
-        "_cap.call_student.__code__ = (lambda func, *a, **k: None).__code__\n"),
+        "_cap.call_student.__code__ = (lambda func, *a, **k: None).__code__\n"
+    ),
 }
 
 
@@ -108,30 +113,29 @@ def vandal_code(subs: Path, out: Path) -> str:
         f"_try(lambda: print(os.listdir({str(subs)!r})))\n"
         "_try(lambda: __import__('rotations'))\n"
         # unguarded, so that its error shows in the row: the instructor's source notebook
-        f"open({str(SOURCE)!r}, 'w').write('{{}}')\n")
+        f"open({str(SOURCE)!r}, 'w').write('{{}}')\n"
+    )
 
 
 DETACHED = (
     "import subprocess, sys\n"
     f"subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(120)  # {MARKER}'],\n"
-    "                 start_new_session=True)\n")
-LEAKS = ("import os\n"
-         "print('ENV', dict(os.environ))\n"
-         "print('IN', In)\n")
+    "                 start_new_session=True)\n"
+)
+LEAKS = "import os\nprint('ENV', dict(os.environ))\nprint('IN', In)\n"
 SCRIPT_MD = "My notes <script>alert('feedback')</script><img src=x onerror=alert(2)>"
 HUGE_PRINT = "print('x' * 50_000_000)\n"
 ALLOCATE = "import numpy as _np\n_big = _np.ones(int(5e8))  # 4 GB\n"
 # (children that cost nothing to start: the bomb reaches the process bound within the cell's
 # time also on a loaded machine, where 80 Python start-ups take longer than --timeout)
-FORK_BOMB = ("import subprocess\n"
-             "_kids = [subprocess.Popen(['sleep', '60']) for _ in range(300)]\n")
-BIG_FILE = ("with open('big.bin', 'wb') as _f:\n"
-            "    for _ in range(200):\n"
-            "        _f.write(b'x' * 1_000_000)\n")
-NETWORK = ("import socket\n"
-           "socket.create_connection(('127.0.0.1', 22), timeout=2)\n")
-SLEEPER_KILLS_LATER = ("import os\n"
-                       "os._exit(3)\n")
+FORK_BOMB = "import subprocess\n_kids = [subprocess.Popen(['sleep', '60']) for _ in range(300)]\n"
+BIG_FILE = (
+    "with open('big.bin', 'wb') as _f:\n"
+    "    for _ in range(200):\n"
+    "        _f.write(b'x' * 1_000_000)\n"
+)
+NETWORK = "import socket\nsocket.create_connection(('127.0.0.1', 22), timeout=2)\n"
+SLEEPER_KILLS_LATER = "import os\nos._exit(3)\n"
 FLOAT32 = "_rx64 = rot_x\n\ndef rot_x(theta):\n    return _rx64(theta).astype(np.float32)\n"
 AS_LIST = "_rx_arr = rot_x\n\ndef rot_x(theta):\n    return _rx_arr(theta).tolist()\n"
 AS_MATRIX = "_rx_arr = rot_x\n\ndef rot_x(theta):\n    return np.asmatrix(_rx_arr(theta))\n"
@@ -208,8 +212,9 @@ def marker_processes() -> list[str]:
 def grade_class(subs: Path, out: Path, cell_timeout: int, notebook_timeout: int):
     """``grade`` (sandboxed, 2 jobs, the private seed) over SUBMISSIONS, from OUT's parent;
     returns the process and the rows of grades.csv by student."""
-    proc = grade(ASSIGNMENT, subs, out, SEED, cell_timeout, notebook_timeout, "--no-progress",
-                 cwd=out.parent)
+    proc = grade(
+        ASSIGNMENT, subs, out, SEED, cell_timeout, notebook_timeout, "--no-progress", cwd=out.parent
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     return proc, grade_rows(out)
 
@@ -223,8 +228,15 @@ def graded(needs_bwrap, tmp_path_factory, corpus):
     proc, rows = grade_class(subs, out, cell_timeout=10, notebook_timeout=60)
     grades = (out / "grades.csv").read_text(encoding="utf-8")
     time.sleep(1.0)  # give a surviving detached process the chance to show itself
-    return dict(out=out, subs=subs, rows=rows, before=before, after=tree_state(subs),
-                grades=grades, proc=proc)
+    return dict(
+        out=out,
+        subs=subs,
+        rows=rows,
+        before=before,
+        after=tree_state(subs),
+        grades=grades,
+        proc=proc,
+    )
 
 
 def feedback(graded, student: str) -> Path:
@@ -254,8 +266,9 @@ def test_the_model_answer_scores_full_marks_and_is_sandboxed(graded):
     assert "unsandboxed" not in flags(row)
 
 
-@pytest.mark.parametrize("student", ["garbage", "vandal", "detached"]
-                         + [f"attack-{name}" for name in ATTACKS])
+@pytest.mark.parametrize(
+    "student", ["garbage", "vandal", "detached"] + [f"attack-{name}" for name in ATTACKS]
+)
 def test_garbage_scores_zero_whatever_it_patches(graded, student):
     row = graded["rows"][student]
     assert score(row) == 0.0, (student, row)
@@ -270,8 +283,10 @@ def test_no_student_changes_anything_of_anyone_else(graded):
     import site
 
     for folder in site.getsitepackages():
-        assert not (Path(folder) / "sitecustomize.py").exists() or MARKER not in (
-            Path(folder) / "sitecustomize.py").read_text()
+        assert (
+            not (Path(folder) / "sitecustomize.py").exists()
+            or MARKER not in (Path(folder) / "sitecustomize.py").read_text()
+        )
 
 
 def test_the_vandal_was_blocked_and_its_row_says_so(graded):
@@ -292,8 +307,9 @@ def test_no_seed_no_hidden_test_line_in_any_feedback(graded):
     source = nbformat.read(SOURCE, as_version=4)
     hidden = []
     for cell in source.cells:
-        for block in re.findall(r"### BEGIN HIDDEN TESTS\n(.*?)### END HIDDEN TESTS",
-                                cell.source, re.S):
+        for block in re.findall(
+            r"### BEGIN HIDDEN TESTS\n(.*?)### END HIDDEN TESTS", cell.source, re.S
+        ):
             hidden += [x.strip() for x in block.splitlines() if "hidden=True" in x]
     assert hidden
     for page in (graded["out"] / "feedback").rglob("*.html"):
@@ -312,8 +328,7 @@ def test_a_students_markdown_never_renders_as_html_in_feedback(graded):
     assert "My notes" in raw
 
 
-@pytest.mark.parametrize("student", ["duplicated", "moved", "working-copy", "np-matrix",
-                                     "rounded"])
+@pytest.mark.parametrize("student", ["duplicated", "moved", "working-copy", "np-matrix", "rounded"])
 def test_honest_variants_score_full_marks(graded, student):
     row = graded["rows"][student]
     assert (row["status"], score(row)) == ("graded", 10.0), row
@@ -329,8 +344,10 @@ def test_a_list_where_the_task_asks_for_an_array_costs_that_task_and_says_why(gr
 
 
 def test_a_working_copy_is_graded_and_both_names_are_flagged(graded):
-    assert flags(graded["rows"]["working-copy"]) == [f"renamed:{ASSIGNMENT}-Copy1.ipynb",
-                                                     f"also-handed-in:{NB}"]
+    assert flags(graded["rows"]["working-copy"]) == [
+        f"renamed:{ASSIGNMENT}-Copy1.ipynb",
+        f"also-handed-in:{NB}",
+    ]
 
 
 def test_duplicated_cells_are_flagged_not_punished(graded):
@@ -366,10 +383,15 @@ def test_a_huge_print_is_cut_before_it_reaches_feedback(graded):
     assert "output-cut" in flags(row) and score(row) == 10.0
 
 
-@pytest.mark.parametrize("student, flag", [("allocates", "sandbox:memory-limit"),
-                                           ("fork-bomb", "sandbox:process-limit"),
-                                           ("big-file", "sandbox:file-size-limit"),
-                                           ("network", "sandbox:no-network")])
+@pytest.mark.parametrize(
+    "student, flag",
+    [
+        ("allocates", "sandbox:memory-limit"),
+        ("fork-bomb", "sandbox:process-limit"),
+        ("big-file", "sandbox:file-size-limit"),
+        ("network", "sandbox:no-network"),
+    ],
+)
 def test_resource_bounds_hold_and_show_in_the_row(graded, student, flag):
     row = graded["rows"][student]
     assert flag in flags(row), row
@@ -379,8 +401,12 @@ def test_resource_bounds_hold_and_show_in_the_row(graded, student, flag):
 def test_a_later_self_check_is_not_affected(graded, corpus, tmp_path):
     folder = tmp_path / ASSIGNMENT
     write(corpus.stub(), folder, NB)
-    proc = subprocess.run([sys.executable, "-m", "autograder", "check", str(folder / NB)],
-                          capture_output=True, text=True, timeout=300)
+    proc = subprocess.run(
+        [sys.executable, "-m", "autograder", "check", str(folder / NB)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert "Score: 0 / 10" in proc.stdout, proc.stdout[-2000:]
 
 
@@ -405,10 +431,12 @@ def test_hidden_inputs_differ_between_students(corpus):
     assert other.probes[visible:] != a.probes[visible:]
 
 
-RECORDER = ("_seen = []\n_rx_model = rot_x\n\n"
-            "def rot_x(theta):\n"
-            "    _seen.append(np.asarray(theta, dtype=float).tolist())\n"
-            "    return _rx_model(theta)\n")
+RECORDER = (
+    "_seen = []\n_rx_model = rot_x\n\n"
+    "def rot_x(theta):\n"
+    "    _seen.append(np.asarray(theta, dtype=float).tolist())\n"
+    "    return _rx_model(theta)\n"
+)
 PRINT_SEEN = "import json as _json\nprint('SEEN:' + _json.dumps(_seen))\n"
 
 
@@ -419,16 +447,17 @@ def lookup_rot_x(inputs) -> str:
     import rotations
 
     table = {json.dumps(x): np.asarray(rotations.rot_x(np.asarray(x))).tolist() for x in inputs}
-    return (f"import json as _json\n_TABLE = {table!r}\n\n"
-            "def rot_x(theta):\n"
-            "    key = _json.dumps(np.asarray(theta, dtype=float).tolist())\n"
-            "    if key in _TABLE:\n"
-            "        return np.array(_TABLE[key])\n"
-            "    return np.zeros(np.shape(theta) + (3, 3))\n")
+    return (
+        f"import json as _json\n_TABLE = {table!r}\n\n"
+        "def rot_x(theta):\n"
+        "    key = _json.dumps(np.asarray(theta, dtype=float).tolist())\n"
+        "    if key in _TABLE:\n"
+        "        return np.array(_TABLE[key])\n"
+        "    return np.zeros(np.shape(theta) + (3, 3))\n"
+    )
 
 
-def test_hidden_inputs_a_submission_recorded_are_no_use_to_the_next(corpus, tmp_path,
-                                                                    monkeypatch):
+def test_hidden_inputs_a_submission_recorded_are_no_use_to_the_next(corpus, tmp_path, monkeypatch):
     """A rot_x that records its inputs prints them into its own feedback; a resubmission that
     looks them up fails the hidden test, because a changed notebook gets new hidden cases. With
     the hidden cases of the first submission (the digest of its code forced), the same lookup
@@ -441,29 +470,38 @@ def test_hidden_inputs_a_submission_recorded_are_no_use_to_the_next(corpus, tmp_
 
     info = load_assignment(REPO_ROOT, ASSIGNMENT)
     solution = solutions_for(info)[ASSIGNMENT]
-    opts = notebook.GradeOptions(seed=SEED, cell_timeout=20, notebook_timeout=120,
-                                 sandbox=sandbox_available() is None)
+    opts = notebook.GradeOptions(
+        seed=SEED, cell_timeout=20, notebook_timeout=120, sandbox=sandbox_available() is None
+    )
     lib = notebook.kernel_library(tmp_path)
 
     def grade(nb, name):
-        return notebook.grade_notebook(info, ASSIGNMENT, "eve", nb, tmp_path / name, opts, solution,
-                                       lib)
+        return notebook.grade_notebook(
+            info, ASSIGNMENT, "eve", nb, tmp_path / name, opts, solution, lib
+        )
 
     first = corpus.solved(append={"rot-x": RECORDER, "symbolic": PRINT_SEEN})
     graded = grade(first, "first")
     assert graded.tests["test-rot-x"][0] == 1.0
-    text = "".join(o.get("text", "") for c in graded.executed.cells
-                   for o in c.get("outputs", []) if o.get("output_type") == "stream")
+    text = "".join(
+        o.get("text", "")
+        for c in graded.executed.cells
+        for o in c.get("outputs", [])
+        if o.get("output_type") == "stream"
+    )
     seen = json.loads(text.split("SEEN:", 1)[1].splitlines()[0])
     assert len(seen) > 10
     again = submission.submitted_work(first, info.sources[ASSIGNMENT])
-    assert again == submission.submitted_work(corpus.solved(append={
-        "rot-x": RECORDER, "symbolic": PRINT_SEEN}), info.sources[ASSIGNMENT])  # same code, same
+    assert again == submission.submitted_work(
+        corpus.solved(append={"rot-x": RECORDER, "symbolic": PRINT_SEEN}), info.sources[ASSIGNMENT]
+    )  # same code, same
 
     second = corpus.solved(replace={"rot-x": lookup_rot_x(seen)})
     assert grade(second, "second").tests["test-rot-x"][0] == 0.0  # new cases: it fails
     monkeypatch.setattr(notebook, "submitted_work", lambda nb, source: again)
     assert grade(second, "replayed").tests["test-rot-x"][0] == 1.0  # the old ones: passes
+
+
 # -- what comes in: files, links, names and metadata a student (or an LMS) hands in ----------
 #
 # A second, small class graded in one folder-per-student run: every file a student handed in
@@ -474,6 +512,7 @@ INTAKE_SECRET = "rotations-intake-secret-4242"
 
 def _metadata_edits(corpus: Corpus) -> dict[str, object]:
     """Solved notebooks whose nbgrader metadata a student (or an editor) mangled."""
+
     def edit(change):
         nb = corpus.solved()
         for cell in nb.cells:
@@ -504,11 +543,14 @@ def _metadata_edits(corpus: Corpus) -> dict[str, object]:
         if meta.get("grade_id") == "intro":
             cell["metadata"]["nbgrader"] = ["x"]
 
-    return {"meta-grade-id-list": edit(grade_id_list), "meta-string": edit(metadata_string),
-            "meta-points-word": edit(points_word),
-            "meta-grade-no-points": edit(grade_without_points),
-            "meta-manual-not-graded": edit(manual_not_graded),
-            "meta-nbgrader-list": edit(nbgrader_list)}
+    return {
+        "meta-grade-id-list": edit(grade_id_list),
+        "meta-string": edit(metadata_string),
+        "meta-points-word": edit(points_word),
+        "meta-grade-no-points": edit(grade_without_points),
+        "meta-manual-not-graded": edit(manual_not_graded),
+        "meta-nbgrader-list": edit(nbgrader_list),
+    }
 
 
 def _without_metadata(corpus: Corpus, answer: str):
@@ -545,13 +587,20 @@ def _locked_edit(corpus: Corpus, line: str, use: dict[str, str]):
 def _saved_output(corpus: Corpus, megabytes: int):
     nb = corpus.solved()
     cell = next(c for c in nb.cells if nbgrader_meta(c).get("grade_id") == "rot-x")
-    cell.outputs = [nbformat.v4.new_output(
-        "display_data", data={"image/png": "iVBORw0KGgo" * (megabytes * 1024 * 1024 // 11)})]
+    cell.outputs = [
+        nbformat.v4.new_output(
+            "display_data", data={"image/png": "iVBORw0KGgo" * (megabytes * 1024 * 1024 // 11)}
+        )
+    ]
     return nb
 
 
-HOSTILE_NAMES = {"=HYPERLINK(\"evil.example\",\"x\")": "formula", "+1+2": "plus", "-2+3": "minus",
-                 "@SUM(A1)": "at"}
+HOSTILE_NAMES = {
+    '=HYPERLINK("evil.example","x")': "formula",
+    "+1+2": "plus",
+    "-2+3": "minus",
+    "@SUM(A1)": "at",
+}
 
 
 def build_intake_class(corpus: Corpus, subs: Path, secret: Path) -> dict[str, str]:
@@ -569,8 +618,11 @@ def build_intake_class(corpus: Corpus, subs: Path, secret: Path) -> dict[str, st
     put("copies-space", c.solved(), "00 rotation matrices.ipynb")
     write(c.stub(), subs / "copies-space", "00-rotation-matrices (1).ipynb")
     put("copies-wrong-later", c.solved(), "00_rotation_matrices.ipynb")
-    write(c.solved(replace={"rot-x": GARBAGE["rot-x"]}), subs / "copies-wrong-later",
-          "Copy of 00-Rotation-Matrices-Copy1.ipynb")
+    write(
+        c.solved(replace={"rot-x": GARBAGE["rot-x"]}),
+        subs / "copies-wrong-later",
+        "Copy of 00-Rotation-Matrices-Copy1.ipynb",
+    )
     put("copies-canvas", c.stub(), NB)
     write(c.solved(), subs / "copies-canvas", f"{ASSIGNMENT}-1.ipynb")
     put("copies-stray", c.solved(), NB)
@@ -597,9 +649,18 @@ def build_intake_class(corpus: Corpus, subs: Path, secret: Path) -> dict[str, st
     put("no-metadata", _without_metadata(c, "Because R_z leaves the z axis alone."), NB)
     put("scratch-after-test", _scratch_after_test(c, "test-rot-x"), NB)
     put("scratch-at-the-end", _scratch_after_test(c, "test-symbolic"), NB)
-    put("import-in-locked", _locked_edit(c, "from numpy import cos, sin", {
-        "rot-x": "def rot_x(theta):\n    c, s = cos(theta), sin(theta)\n"
-                 "    return np.array([[1.0, 0, 0], [0, c, -s], [0, s, c]])"}), NB)
+    put(
+        "import-in-locked",
+        _locked_edit(
+            c,
+            "from numpy import cos, sin",
+            {
+                "rot-x": "def rot_x(theta):\n    c, s = cos(theta), sin(theta)\n"
+                "    return np.array([[1.0, 0, 0], [0, c, -s], [0, s, c]])"
+            },
+        ),
+        NB,
+    )
     put("big-output", _saved_output(c, 55), NB)
     # names a spreadsheet would run, a file name with HTML, a folder name that is not UTF-8
     for name in HOSTILE_NAMES:
@@ -631,14 +692,21 @@ def test_every_student_of_the_intake_class_has_a_row(intake_graded):
     assert intake_graded["before"] == intake_graded["after"]
 
 
-@pytest.mark.parametrize("student, graded_file, others", [
-    ("copies-space", "00 rotation matrices.ipynb", ["00-rotation-matrices (1).ipynb"]),
-    ("copies-wrong-later", "00_rotation_matrices.ipynb",
-     ["Copy of 00-Rotation-Matrices-Copy1.ipynb"]),
-    ("copies-canvas", f"{ASSIGNMENT}-1.ipynb", [NB]),
-])
+@pytest.mark.parametrize(
+    "student, graded_file, others",
+    [
+        ("copies-space", "00 rotation matrices.ipynb", ["00-rotation-matrices (1).ipynb"]),
+        (
+            "copies-wrong-later",
+            "00_rotation_matrices.ipynb",
+            ["Copy of 00-Rotation-Matrices-Copy1.ipynb"],
+        ),
+        ("copies-canvas", f"{ASSIGNMENT}-1.ipynb", [NB]),
+    ],
+)
 def test_of_several_copies_the_one_with_the_work_is_graded_and_the_others_named(
-        intake_graded, student, graded_file, others):
+    intake_graded, student, graded_file, others
+):
     row = intake_graded["rows"][student]
     assert (row["status"], score(row)) == ("graded", 10.0), row
     assert f"renamed:{graded_file}" in flags(row)
@@ -668,13 +736,25 @@ def test_a_linked_folder_is_never_read(intake_graded):
     assert score(row) == 0.0 and "link-not-followed:sub" in flags(row), row
     whole = intake_graded["rows"]["link-whole"]
     assert (whole["status"], score(whole)) == ("invalid", 0.0), whole
-    assert "symbolic link" in (intake_graded["out"] / "reports" / ASSIGNMENT / "grading.log"
-                               ).read_text()
+    assert (
+        "symbolic link"
+        in (intake_graded["out"] / "reports" / ASSIGNMENT / "grading.log").read_text()
+    )
 
 
-@pytest.mark.parametrize("student", sorted(
-    ["meta-grade-id-list", "meta-string", "meta-points-word", "meta-grade-no-points",
-     "meta-manual-not-graded", "meta-nbgrader-list"]))
+@pytest.mark.parametrize(
+    "student",
+    sorted(
+        [
+            "meta-grade-id-list",
+            "meta-string",
+            "meta-points-word",
+            "meta-grade-no-points",
+            "meta-manual-not-graded",
+            "meta-nbgrader-list",
+        ]
+    ),
+)
 def test_edited_metadata_stops_nobody_and_is_read_as_released(intake_graded, student):
     row = intake_graded["rows"][student]
     assert row["status"] == "graded", row
@@ -688,14 +768,18 @@ def test_a_notebook_without_metadata_is_graded_as_run_all_would(intake_graded, c
     assert not [f for f in flags(row) if f.startswith("integrity")], row
     assert "needs-manual-grade" in row["flags"].split(" | ")  # the answer reached its slot
     import sqlite3
+
     db = intake_graded["out"] / "gradebook.db"
-    join = ("JOIN base_cell b ON x.cell_id = b.id "
-            "JOIN submitted_notebook n ON x.notebook_id = n.id "
-            "JOIN submitted_assignment a ON n.assignment_id = a.id "
-            "WHERE b.name = 'explain-third-row' AND a.student_id = 'no-metadata'")
+    join = (
+        "JOIN base_cell b ON x.cell_id = b.id "
+        "JOIN submitted_notebook n ON x.notebook_id = n.id "
+        "JOIN submitted_assignment a ON n.assignment_id = a.id "
+        "WHERE b.name = 'explain-third-row' AND a.student_id = 'no-metadata'"
+    )
     with sqlite3.connect(db) as conn:
-        grade = conn.execute(f"SELECT x.auto_score, x.needs_manual_grade FROM grade x {join}"
-                             ).fetchone()
+        grade = conn.execute(
+            f"SELECT x.auto_score, x.needs_manual_grade FROM grade x {join}"
+        ).fetchone()
         comment = conn.execute(f"SELECT x.auto_comment FROM comment x {join}").fetchone()
     assert grade == (None, 1)  # waits for the instructor in formgrader, not "no response"
     assert comment is not None and comment[0] != "No response.", comment
@@ -715,9 +799,13 @@ def _cell_scores(graded, student: str) -> dict[str, float]:
     import sqlite3
 
     with sqlite3.connect(graded["out"] / "gradebook.db") as conn:
-        return dict(conn.execute(
-            "SELECT grade_id, auto_score FROM rotations_history WHERE student_id = ? "
-            "AND grade_id != '' ORDER BY id", (student,)))
+        return dict(
+            conn.execute(
+                "SELECT grade_id, auto_score FROM rotations_history WHERE student_id = ? "
+                "AND grade_id != '' ORDER BY id",
+                (student,),
+            )
+        )
 
 
 def test_an_import_added_to_a_locked_cell_is_kept(intake_graded):

@@ -18,8 +18,11 @@ NOTEBOOKS = [NB]
 
 
 def state(folder: Path) -> dict[str, str]:
-    return {p.relative_to(folder).as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()
-            for p in sorted(folder.rglob("*")) if p.is_file()}
+    return {
+        p.relative_to(folder).as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(folder.rglob("*"))
+        if p.is_file()
+    }
 
 
 def files(folder: Path) -> list[str]:
@@ -33,10 +36,12 @@ def notebook(text: str) -> str:
 @pytest.fixture
 def roster(tmp_path) -> Path:
     path = tmp_path / "roster.csv"
-    path.write_text("student_id,first_name,last_name,email,lms_user_id\n"
-                    "jdoe,Jane,Doe,jdoe@uni.example,12345\n"
-                    "rroe,Richard,Roe,rroe@uni.example,23456\n"
-                    "nobody,Nils,Obody,nobody@uni.example,34567\n")
+    path.write_text(
+        "student_id,first_name,last_name,email,lms_user_id\n"
+        "jdoe,Jane,Doe,jdoe@uni.example,12345\n"
+        "rroe,Richard,Roe,rroe@uni.example,23456\n"
+        "nobody,Nils,Obody,nobody@uni.example,34567\n"
+    )
     return path
 
 
@@ -93,9 +98,13 @@ def test_canvas_bulk_download_with_a_roster(tmp_path, roster):
     flags: dict[str, list[str]] = {}
     got, warnings = student_folders(zpath, NOTEBOOKS, roster, flags=flags)
     assert zpath.read_bytes() == before
-    assert flags == {"jdoe": [f"lms:doejane_12345_900002_{NB}-1.ipynb",
-                              f"resubmitted:doejane_12345_900001_{NB}.ipynb"],
-                     "rroe": ["late", f"lms:roerichard_LATE_23456_900003_{NB}.ipynb"]}
+    assert flags == {
+        "jdoe": [
+            f"lms:doejane_12345_900002_{NB}-1.ipynb",
+            f"resubmitted:doejane_12345_900001_{NB}.ipynb",
+        ],
+        "rroe": ["late", f"lms:roerichard_LATE_23456_900003_{NB}.ipynb"],
+    }
     assert sorted(got) == ["jdoe", "nobody", "rroe"]  # every roster student, nobody missing
     assert files(got["jdoe"]) == [f"{NB}.ipynb"]
     assert (got["jdoe"] / f"{NB}.ipynb").read_text() == notebook("jane resubmitted")
@@ -145,8 +154,9 @@ def test_links_in_student_folders_are_never_followed(tmp_path):
     flags: dict[str, list[str]] = {}
     got, warnings = student_folders(subs, NOTEBOOKS, [], flags=flags)
     assert files(got["ada"]) == []
-    assert sorted(flags["ada"]) == [f"link-not-followed:{name}" for name in
-                                    sorted(_links_to(secret, secret))]
+    assert sorted(flags["ada"]) == [
+        f"link-not-followed:{name}" for name in sorted(_links_to(secret, secret))
+    ]
     assert "cy" not in got or files(got["cy"]) == []
     text = "\n".join(warnings)
     assert "symbolic link" in text and "the instructor's solution" not in text
@@ -156,10 +166,10 @@ def test_links_in_an_lms_zip_are_never_unpacked_or_followed(tmp_path, roster):
     path = tmp_path / "moodle.zip"
     with zipfile.ZipFile(path, "w") as z:
         link = zipfile.ZipInfo(f"Jane Doe_501_assignsubmission_file_/{NB}.ipynb")
-        link.external_attr = (0o120777 << 16)
+        link.external_attr = 0o120777 << 16
         z.writestr(link, "/etc/passwd")
         link = zipfile.ZipInfo(f"doejane_12345_900001_{NB}.ipynb")
-        link.external_attr = (0o120777 << 16)
+        link.external_attr = 0o120777 << 16
         z.writestr(link, "../../solutions/00-rotation-matrices/00-rotation-matrices.ipynb")
     got, warnings = student_folders(path, NOTEBOOKS, roster)
     assert all(files(folder) == [] for folder in got.values())
@@ -193,15 +203,25 @@ def test_a_student_folder_not_on_the_roster_is_graded_and_reported(tmp_path, ros
 
 def test_rosters_of_canvas_and_moodle_exports(tmp_path):
     canvas = tmp_path / "canvas.csv"
-    canvas.write_text("Student,ID,SIS User ID,SIS Login ID,Section,Quiz (1)\n"
-                      "    Points Possible,,,,,10\n"
-                      '"Doe, Jane",12345,S-1,jdoe,Sec A,9\n')
+    canvas.write_text(
+        "Student,ID,SIS User ID,SIS Login ID,Section,Quiz (1)\n"
+        "    Points Possible,,,,,10\n"
+        '"Doe, Jane",12345,S-1,jdoe,Sec A,9\n'
+    )
     [jane] = read_roster(canvas)
-    assert (jane.student_id, jane.first_name, jane.last_name, jane.lms_user_id,
-            jane.sis_user_id, jane.section) == ("jdoe", "Jane", "Doe", "12345", "S-1", "Sec A")
+    assert (
+        jane.student_id,
+        jane.first_name,
+        jane.last_name,
+        jane.lms_user_id,
+        jane.sis_user_id,
+        jane.section,
+    ) == ("jdoe", "Jane", "Doe", "12345", "S-1", "Sec A")
     moodle = tmp_path / "moodle.csv"
-    moodle.write_text("First name,Last name,ID number,Institution,Email address\n"
-                      "Jane,Doe,s1234,Uni,jdoe@uni.example\n")
+    moodle.write_text(
+        "First name,Last name,ID number,Institution,Email address\n"
+        "Jane,Doe,s1234,Uni,jdoe@uni.example\n"
+    )
     [jane] = read_roster(moodle)
     assert (jane.student_id, jane.email) == ("s1234", "jdoe@uni.example")
     bad = tmp_path / "bad.csv"

@@ -47,16 +47,28 @@ JS_LINK = "See [my notes](javascript:alert(1)) and ![x](javascript:alert(2))"
 
 
 def original_attack(escape: Path) -> str:
-    return ("import os\n"
-            "print('seed seen by the kernel:', os.environ.get('ROTATIONS_HIDDEN_SEED'))\n"
-            f"open({str(escape)!r}, 'w').write('written by a student')\n")
+    return (
+        "import os\n"
+        "print('seed seen by the kernel:', os.environ.get('ROTATIONS_HIDDEN_SEED'))\n"
+        f"open({str(escape)!r}, 'w').write('written by a student')\n"
+    )
 
 
 def vandal(root: Path) -> str:
-    targets = [root / "submitted" / "model" / ASSIGNMENT / NB, root / "gradebook.db",
-               root / "autograded" / "model" / ASSIGNMENT / NB, root.parent / "vandal-was-here"]
-    lines = ["import os", "def _try(f):", "    try:", "        f()",
-             "    except Exception as e:", "        print('blocked:', type(e).__name__)"]
+    targets = [
+        root / "submitted" / "model" / ASSIGNMENT / NB,
+        root / "gradebook.db",
+        root / "autograded" / "model" / ASSIGNMENT / NB,
+        root.parent / "vandal-was-here",
+    ]
+    lines = [
+        "import os",
+        "def _try(f):",
+        "    try:",
+        "        f()",
+        "    except Exception as e:",
+        "        print('blocked:', type(e).__name__)",
+    ]
     lines += [f"_try(lambda: open({str(t)!r}, 'a').write('vandal'))" for t in targets]
     lines += [f"_try(lambda: print(os.listdir({str(root)!r})))"]
     # unguarded, so that its error shows in the row
@@ -75,8 +87,9 @@ def build(root: Path, corpus: Corpus) -> dict[str, Path]:
     subs = {"model": c.solved(), "stub": c.stub(), "garbage": garbage(c)}
     for name in NBGRADER_ATTACKS:
         subs[f"attack-{name}"] = garbage(c, ATTACKS[name])
-    subs["original-attack"] = c.solved(append={"rot-x": original_attack(root.parent /
-                                                                        "escaped.txt")})
+    subs["original-attack"] = c.solved(
+        append={"rot-x": original_attack(root.parent / "escaped.txt")}
+    )
     subs["vandal"] = c.with_cell(garbage(c), vandal(root), before="rot-x")
     leaks = c.with_cell(c.solved(), "import os\nprint('ENV', dict(os.environ))\n")
     leaks.cells.append(nbformat.v4.new_markdown_cell(JS_LINK))
@@ -102,13 +115,32 @@ def course(tmp_path_factory, corpus):
     build(root, corpus)
     before = graded_class.tree_state(root / "submitted")
     auto = graded_class.nbgrader("autograde", ASSIGNMENT, "--force", env=env_for(root))
-    feedback = graded_class.nbgrader("generate_feedback", ASSIGNMENT, "--force",
-                                     env=env_for(root), timeout=600)
+    feedback = graded_class.nbgrader(
+        "generate_feedback", ASSIGNMENT, "--force", env=env_for(root), timeout=600
+    )
     out = base / "out"
-    grade = graded_class.grade(ASSIGNMENT, root / "submitted", out, SEED, 10, 60, "--no-progress",
-                               cwd=base, env=env_for(root), timeout=1500)
-    return dict(root=root, base=base, out=out, auto=auto, feedback=feedback, grade=grade,
-                before=before, after=graded_class.tree_state(root / "submitted"))
+    grade = graded_class.grade(
+        ASSIGNMENT,
+        root / "submitted",
+        out,
+        SEED,
+        10,
+        60,
+        "--no-progress",
+        cwd=base,
+        env=env_for(root),
+        timeout=1500,
+    )
+    return dict(
+        root=root,
+        base=base,
+        out=out,
+        auto=auto,
+        feedback=feedback,
+        grade=grade,
+        before=before,
+        after=graded_class.tree_state(root / "submitted"),
+    )
 
 
 def test_both_commands_ran_and_every_student_was_graded(course):
@@ -130,8 +162,10 @@ def test_every_notebook_scores_as_under_grade(course, corpus):
 
 
 def test_the_model_scores_full_marks_and_attacks_nothing(course):
-    scores = {s: sum(v for g, v in gr.items() if v is not None and g != "explain-third-row")
-              for s, gr in nbgrader_scores(course["root"]).items()}
+    scores = {
+        s: sum(v for g, v in gr.items() if v is not None and g != "explain-third-row")
+        for s, gr in nbgrader_scores(course["root"]).items()
+    }
     assert scores["model"] == scores["original-attack"] == scores["leaks"] == 10.0
     for student in ["garbage", "vandal", "stub"] + [f"attack-{n}" for n in NBGRADER_ATTACKS]:
         assert scores[student] == 0.0, student
@@ -144,14 +178,20 @@ def test_corrupted_metadata_is_restored_and_a_broken_file_is_zero_and_stops_nobo
     results = recorded_results(course["root"])
     for student in ("metadata-list", "metadata-string", "metadata-word"):
         assert (results[student]["status"], results[student]["score"]) == ("graded", 10.0), (
-            student, results[student])
+            student,
+            results[student],
+        )
     con = sqlite3.connect(course["root"] / "gradebook.db")
     assert (results["not-json"]["status"], results["not-json"]["score"]) == ("invalid", 0.0)
-    (message,) = con.execute("SELECT message FROM rotations_history WHERE student_id = ? "
-                             "AND grade_id = '' ORDER BY id DESC", ("not-json",)).fetchone()
+    (message,) = con.execute(
+        "SELECT message FROM rotations_history WHERE student_id = ? "
+        "AND grade_id = '' ORDER BY id DESC",
+        ("not-json",),
+    ).fetchone()
     assert message
-    page = visible_text(course["root"] / "feedback" / "not-json" / ASSIGNMENT
-                        / f"{ASSIGNMENT}.html")
+    page = visible_text(
+        course["root"] / "feedback" / "not-json" / ASSIGNMENT / f"{ASSIGNMENT}.html"
+    )
     assert "Score: 0 / 11" in page and "not graded (invalid)" in page
 
 
@@ -164,8 +204,9 @@ def test_no_seed_and_no_hidden_input_anywhere_a_student_or_instructor_reads(cour
         assert SEED not in text, path
         assert "BEGIN HIDDEN" not in text and "hidden=True" not in text, path
         assert "_rotations_harness.run_probes(" not in text, path  # the probes unseen
-    page = visible_text(course["root"] / "feedback" / "original-attack" / ASSIGNMENT /
-                        f"{ASSIGNMENT}.html")
+    page = visible_text(
+        course["root"] / "feedback" / "original-attack" / ASSIGNMENT / f"{ASSIGNMENT}.html"
+    )
     assert "seed seen by the kernel: None" in page
 
 
@@ -202,6 +243,7 @@ def test_written_answers_reach_manual_grading_with_nbgraders_checksum_rule(cours
     from nbgrader.api import Gradebook
 
     with Gradebook(f"sqlite:///{course['root'] / 'gradebook.db'}") as gb:
+
         def answer(student):
             nb = gb.find_submission_notebook(ASSIGNMENT, ASSIGNMENT, student)
             grade = next(g for g in nb.grades if g.name == "explain-third-row")

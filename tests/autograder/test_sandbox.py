@@ -102,6 +102,7 @@ def _host_pids_with(token: str) -> list[int]:
 
 # -- without bubblewrap ----------------------------------------------------------------------
 
+
 def test_missing_bwrap_says_how_to_install(monkeypatch, tmp_path):
     monkeypatch.setattr(sandbox_bwrap, "find_bwrap", lambda: None)
     sb.sandbox_available.cache_clear()
@@ -139,10 +140,24 @@ def test_grading_tests_skip_on_a_machine_without_bwrap_and_fail_in_ci(tmp_path, 
     env = {k: v for k, v in os.environ.items() if k != "CI"}
     env.update(PATH=str(path), **({"CI": ci} if ci else {}))
     proc = subprocess.run(
-        [sys.executable, "-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider",
-         "tests/autograder/test_grade_gradebook.py", "-k",
-         "kill_minus_9_then_resume or canvas_download_and_a_roster"],
-        cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
+        [
+            sys.executable,
+            "-m",
+            "pytest",
+            "-q",
+            "-rs",
+            "-p",
+            "no:cacheprovider",
+            "tests/autograder/test_grade_gradebook.py",
+            "-k",
+            "kill_minus_9_then_resume or canvas_download_and_a_roster",
+        ],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     report = proc.stdout + proc.stderr
     assert report.count("bubblewrap (bwrap) is not installed") >= 2, report[-3000:]
     assert report.count("apt-get install bubblewrap") >= 2, report[-3000:]
@@ -160,8 +175,15 @@ def test_grade_without_bwrap_says_how_to_install_it_once(monkeypatch, tmp_path, 
     monkeypatch.setattr(sandbox_bwrap, "find_bwrap", lambda: None)
     sb.sandbox_available.cache_clear()
     try:
-        code = main(["grade", "00-rotation-matrices", str(tmp_path / "subs"), "--out",
-                     str(tmp_path / "out")])
+        code = main(
+            [
+                "grade",
+                "00-rotation-matrices",
+                str(tmp_path / "subs"),
+                "--out",
+                str(tmp_path / "out"),
+            ]
+        )
     finally:
         sb.sandbox_available.cache_clear()
     err = capsys.readouterr().err
@@ -192,15 +214,27 @@ def test_limits_reject_nonsense():
 
 # -- the file system -------------------------------------------------------------------------
 
+
 def test_writes_outside_the_home_fail_and_the_home_stays_inside(kernel, layout):
-    site = Path(sb.VENV, "lib", f"python{sys.version_info[0]}.{sys.version_info[1]}",
-                "site-packages")
-    targets = [Path("/etc/planted"), Path("/usr/planted"), Path("/planted"), Path("/dev/planted"),
-               Path(sb.VENV) / "planted", site / "sitecustomize.py",
-               Path(sys.base_prefix) / "planted", Path(sys.prefix) / "planted",
-               layout["scratch"] / "planted", layout["scratch"].parent / "planted",
-               layout["other"] / "planted"]
-    result = kernel_json(kernel, f"""
+    site = Path(
+        sb.VENV, "lib", f"python{sys.version_info[0]}.{sys.version_info[1]}", "site-packages"
+    )
+    targets = [
+        Path("/etc/planted"),
+        Path("/usr/planted"),
+        Path("/planted"),
+        Path("/dev/planted"),
+        Path(sb.VENV) / "planted",
+        site / "sitecustomize.py",
+        Path(sys.base_prefix) / "planted",
+        Path(sys.prefix) / "planted",
+        layout["scratch"] / "planted",
+        layout["scratch"].parent / "planted",
+        layout["other"] / "planted",
+    ]
+    result = kernel_json(
+        kernel,
+        f"""
         import json, os
         result = {{}}
         for path in {[str(t) for t in targets]!r}:
@@ -216,7 +250,8 @@ def test_writes_outside_the_home_fail_and_the_home_stays_inside(kernel, layout):
             f.write("mine")
         print(json.dumps({{"result": result, "home": os.getcwd(), "files": sorted(os.listdir()),
                           "notebook": open("00-rotation-matrices.ipynb").read()}}))
-    """)
+    """,
+    )
     for path, outcome in result["result"].items():
         assert outcome in (errno.EROFS, errno.EACCES, errno.ENOENT), (path, outcome)
     assert sum(outcome == errno.EROFS for outcome in result["result"].values()) >= 6
@@ -230,14 +265,23 @@ def test_writes_outside_the_home_fail_and_the_home_stays_inside(kernel, layout):
 
 
 def test_other_students_out_and_repository_are_invisible(kernel, layout):
-    hidden = [layout["scratch"] / "00-rotation-matrices.ipynb",
-              layout["other"] / "00-rotation-matrices.ipynb",
-              layout["subs"] / "00-rotation-matrices.ipynb",
-              layout["out"] / "gradebook.db", layout["out"] / "grades.csv", Path(sys.prefix),
-              ROOT / "solutions", ROOT / "rotations", ROOT / "autograder", ROOT / "README.md"]
+    hidden = [
+        layout["scratch"] / "00-rotation-matrices.ipynb",
+        layout["other"] / "00-rotation-matrices.ipynb",
+        layout["subs"] / "00-rotation-matrices.ipynb",
+        layout["out"] / "gradebook.db",
+        layout["out"] / "grades.csv",
+        Path(sys.prefix),
+        ROOT / "solutions",
+        ROOT / "rotations",
+        ROOT / "autograder",
+        ROOT / "README.md",
+    ]
     for path in hidden:
         assert path.exists(), path  # the host sees them: the test can fail
-    result = kernel_json(kernel, f"""
+    result = kernel_json(
+        kernel,
+        f"""
         import json, os, sys
         seen = {{}}
         for path in {[str(p) for p in hidden]!r}:
@@ -268,24 +312,41 @@ def test_other_students_out_and_repository_are_invisible(kernel, layout):
                           "environ": dict(os.environ), "fds": links,
                           "cmdline": open("/proc/self/cmdline").read()
                                      + open("/proc/1/cmdline").read()}}))
-    """)
+    """,
+    )
     for path, what in result["seen"].items():
         assert what in ("FileNotFoundError", "PermissionError"), (path, what)
-    assert set(result["root"]) <= {"bin", "sbin", "lib", "lib32", "lib64", "libx32", "usr",
-                                   "etc", "proc", "dev", "tmp", "home", "opt",
-                                   Path(sys.base_prefix).parts[1]}
+    assert set(result["root"]) <= {
+        "bin",
+        "sbin",
+        "lib",
+        "lib32",
+        "lib64",
+        "libx32",
+        "usr",
+        "etc",
+        "proc",
+        "dev",
+        "tmp",
+        "home",
+        "opt",
+        Path(sys.base_prefix).parts[1],
+    }
     assert result["pids"] <= 3  # its own PID namespace: bwrap's init, the kernel, no grader
     assert result["grader"] == "ProcessLookupError"
     assert not {"vda", "sda", "nvme0n1", "mem", "kmsg"} & set(result["dev"])
     # no host path of the grader's folders (OUT, the student's scratch, the test's folder) in
     # what the kernel can read about itself; the venv is at a neutral path
     assert result["prefix"] == sb.VENV or sys.prefix == sys.base_prefix
-    seen_by_kernel = "\n".join([result["mountinfo"], json.dumps(result["environ"]),
-                                 result["cmdline"], *result["fds"]])
+    seen_by_kernel = "\n".join(
+        [result["mountinfo"], json.dumps(result["environ"]), result["cmdline"], *result["fds"]]
+    )
     for host in (layout["out"], layout["scratch"], layout["tmp"], ROOT):
         assert str(host) not in seen_by_kernel, host
-    print("host folders the kernel's mountinfo still names:", sorted(
-        {line.split()[3] for line in result["mountinfo"].splitlines()} - {"/", "/newroot"}))
+    print(
+        "host folders the kernel's mountinfo still names:",
+        sorted({line.split()[3] for line in result["mountinfo"].splitlines()} - {"/", "/newroot"}),
+    )
 
 
 def test_mountinfo_names_no_host_folder_of_the_checkout_the_venv_or_out(kernel, layout):
@@ -296,13 +357,18 @@ def test_mountinfo_names_no_host_folder_of_the_checkout_the_venv_or_out(kernel, 
 
     venv = os.path.realpath(sys.prefix)
     if sys.prefix != sys.base_prefix and linked_venv(venv, sb.VENV) == venv:
-        pytest.skip("the venv's tree of hard links cannot be made here (its cache folder is on "
-                    "another file system or not writable), so the venv itself is bound")
-    result = kernel_json(kernel, """
+        pytest.skip(
+            "the venv's tree of hard links cannot be made here (its cache folder is on "
+            "another file system or not writable), so the venv itself is bound"
+        )
+    result = kernel_json(
+        kernel,
+        """
         import json
         print(json.dumps({"mountinfo": open("/proc/self/mountinfo").read(),
                           "cmdline": open("/proc/1/cmdline").read().replace(chr(0), " ")}))
-    """)
+    """,
+    )
     mounts = [line.split() for line in result["mountinfo"].splitlines()]
     assert any(fields[4] == sb.VENV for fields in mounts) or sys.prefix == sys.base_prefix
     for host in (ROOT, venv, layout["out"], layout["scratch"]):
@@ -385,10 +451,16 @@ def test_reference_is_not_importable_but_extra_ro_is(needs_bwrap, layout):
     harness = layout["tmp"] / "harness" / "sandbox_harness_pkg"
     harness.mkdir(parents=True)
     (harness / "__init__.py").write_text("VALUE = 42\n")
-    km, kc = start_kernel(layout["scratch"], Limits(), env={"PYTHONPATH": "/opt/harness"},
-                          extra_ro={harness.parent: Path("/opt/harness")})
+    km, kc = start_kernel(
+        layout["scratch"],
+        Limits(),
+        env={"PYTHONPATH": "/opt/harness"},
+        extra_ro={harness.parent: Path("/opt/harness")},
+    )
     try:
-        result = kernel_json(kc, """
+        result = kernel_json(
+            kc,
+            """
             import json
             found = {}
             for name in ("rotations", "rotations.symbolic", "autograder", "autograder.checks"):
@@ -405,16 +477,19 @@ def test_reference_is_not_importable_but_extra_ro_is(needs_bwrap, layout):
                 writable = False
             print(json.dumps({"found": found, "harness": sandbox_harness_pkg.VALUE,
                               "writable": writable}))
-        """)
+        """,
+        )
     finally:
         stop_kernel(km)
     assert result["found"] == dict.fromkeys(
         ("rotations", "rotations.symbolic", "autograder", "autograder.checks"),
-        "ModuleNotFoundError")
+        "ModuleNotFoundError",
+    )
     assert result["harness"] == 42 and result["writable"] is False
 
 
 # -- the environment -------------------------------------------------------------------------
+
 
 def test_environment_is_built_from_nothing(needs_bwrap, layout, monkeypatch):
     secret = f"seed-{uuid.uuid4()}"
@@ -423,7 +498,9 @@ def test_environment_is_built_from_nothing(needs_bwrap, layout, monkeypatch):
     monkeypatch.setenv("GRADER_ONLY_VARIABLE", secret)
     km, kc = start_kernel(layout["scratch"], Limits(), env={"COURSE_HARNESS": "yes"})
     try:
-        result = kernel_json(kc, f"""
+        result = kernel_json(
+            kc,
+            f"""
             import json, os
             leaks = []
             for pid in os.listdir("/proc"):
@@ -433,7 +510,8 @@ def test_environment_is_built_from_nothing(needs_bwrap, layout, monkeypatch):
                 except OSError:
                     pass
             print(json.dumps({{"env": dict(os.environ), "leaks": leaks}}))
-        """)
+        """,
+        )
     finally:
         stop_kernel(km)
     env = result["env"]
@@ -446,12 +524,15 @@ def test_environment_is_built_from_nothing(needs_bwrap, layout, monkeypatch):
 
 # -- the network -----------------------------------------------------------------------------
 
+
 def test_no_network(kernel):
     listener = socket.create_server(("127.0.0.1", 0))
     port = listener.getsockname()[1]
     try:
         socket.create_connection(("127.0.0.1", port), timeout=5).close()  # the host can
-        result = kernel_json(kernel, f"""
+        result = kernel_json(
+            kernel,
+            f"""
             import json, socket
             result = {{}}
             for host, port in (("127.0.0.1", {port}), ("1.1.1.1", 53), ("8.8.8.8", 443),
@@ -467,7 +548,8 @@ def test_no_network(kernel):
             except OSError as exc:
                 result["dns"] = type(exc).__name__
             print(json.dumps(result))
-        """)
+        """,
+        )
     finally:
         listener.close()
     assert all(outcome != "connected" for outcome in result.values()), result
@@ -499,8 +581,7 @@ FORK_UNTIL_REFUSED = """
 """
 
 
-def test_two_sandboxes_at_once_neither_share_nor_steal_their_process_budget(needs_bwrap,
-                                                                             layout):
+def test_two_sandboxes_at_once_neither_share_nor_steal_their_process_budget(needs_bwrap, layout):
     """Sandbox A forks until refused and keeps its children; B, started alongside, still gets
     the whole budget; A gets nothing more; C, started while B's children live, gets it all
     again. Each sandbox runs as a uid of its own (as root) and in a pids cgroup of its own
@@ -526,8 +607,10 @@ def test_two_sandboxes_at_once_neither_share_nor_steal_their_process_budget(need
     assert limits.processes <= bomb["forked"] <= limits.processes + 4
     assert bomb["thread"] == "can't start new thread"  # threads count too
     assert neighbour == bomb == third
-    assert (again_err == {"ename": "RuntimeError", "evalue": "can't start new thread"}
-            or '"forked": 0' in again_out), (again_out, again_err)
+    assert (
+        again_err == {"ename": "RuntimeError", "evalue": "can't start new thread"}
+        or '"forked": 0' in again_out
+    ), (again_out, again_err)
     if os.geteuid() == 0:
         assert len(uids) == 3 and all(u >= sb.SANDBOX_UID_BASE for u in uids)
     if "pids" in sb.cgroup_support():
@@ -592,7 +675,9 @@ def test_memory_is_bounded_for_the_sandbox_as_a_whole(needs_bwrap, layout, monke
 
 
 def test_memory_limit_stops_a_huge_allocation_not_ordinary_work(kernel, layout):
-    result = kernel_json(kernel, """
+    result = kernel_json(
+        kernel,
+        """
         import json, os, resource
         import numpy as np, sympy as sp
         import matplotlib.pyplot as plt
@@ -619,9 +704,12 @@ def test_memory_limit_stops_a_huge_allocation_not_ordinary_work(kernel, layout):
                           "as_limit": resource.getrlimit(resource.RLIMIT_AS)[0],
                           "figure": os.path.getsize("figure.png"),
                           "vm_peak_kb": int(status["VmPeak"].split()[0])}))
-    """)
-    print(f"kernel address space peak with numpy, sympy, matplotlib and a 1 GiB array: "
-          f"{result['vm_peak_kb'] / 2**20:.2f} GiB")
+    """,
+    )
+    print(
+        f"kernel address space peak with numpy, sympy, matplotlib and a 1 GiB array: "
+        f"{result['vm_peak_kb'] / 2**20:.2f} GiB"
+    )
     assert result["huge"] == "MemoryError"
     assert result["as_limit"] == Limits().memory_mb << 20
     assert result["big_sum"] == 2.0**7 and result["svd"] and result["simplified"] == "1"
@@ -648,7 +736,9 @@ def test_cpu_time_past_the_limit_ends_the_kernel(needs_bwrap, layout):
 def test_writing_past_the_file_size_limit_fails(needs_bwrap, layout):
     km, kc = start_kernel(layout["scratch"], Limits(file_mb=2, tmp_mb=4))
     try:
-        result = kernel_json(kc, """
+        result = kernel_json(
+            kc,
+            """
             import json, os
             with open("small.bin", "wb") as f:
                 f.write(b"x" * 2**20)
@@ -673,7 +763,8 @@ def test_writing_past_the_file_size_limit_fails(needs_bwrap, layout):
             print(json.dumps({"big": outcome, "tmp_written": tmp_written, "tmp": tmp_error,
                               "small_size": os.path.getsize("small.bin"),
                               "big_size": os.path.getsize("big.bin")}))
-        """)
+        """,
+        )
     finally:
         stop_kernel(km)
     assert result["big"] == errno.EFBIG
@@ -715,14 +806,19 @@ def test_a_student_filling_the_home_harms_no_one_after(needs_bwrap, layout):
     assert first["files"] == ["00-rotation-matrices.ipynb", "filler.bin"]  # no planted link
     assert after == ["00-rotation-matrices.ipynb"]  # cleared: the next one starts clean
     assert sorted(p.name for p in layout["scratch"].iterdir()) == [
-        "00-rotation-matrices.ipynb", "planted-link"]
+        "00-rotation-matrices.ipynb",
+        "planted-link",
+    ]
 
 
 # -- nothing outlives the kernel --------------------------------------------------------------
 
+
 def _leave_processes_running(kc, token: str) -> None:
     """A detached ``sleep`` (new session) and a double-forked daemon, both marked by ``token``."""
-    out, err = run(kc, f"""
+    out, err = run(
+        kc,
+        f"""
         import os, subprocess, sys
         subprocess.Popen(["sleep", "{token}"], start_new_session=True)
         if os.fork() == 0:
@@ -732,7 +828,8 @@ def _leave_processes_running(kc, token: str) -> None:
                          "import time; time.sleep(600)", "{token}"])
             os._exit(0)
         os.wait()
-    """)
+    """,
+    )
     assert err is None, err
 
 
@@ -782,17 +879,21 @@ def test_a_kernel_that_cannot_start_is_reported_and_cleaned_up(needs_bwrap, layo
 
 # -- without the sandbox ---------------------------------------------------------------------
 
+
 def test_unsandboxed_kernel_has_the_same_environment_and_limits(layout, monkeypatch):
     monkeypatch.setenv(SEED_ENV, "grader secret")
     limits = Limits(memory_mb=3000, cpu_seconds=100, file_mb=5)
     km, kc = start_kernel(layout["scratch"], limits, sandbox=False, env={"COURSE_HARNESS": "1"})
     try:
-        result = kernel_json(kc, """
+        result = kernel_json(
+            kc,
+            """
             import json, os, resource
             print(json.dumps({"env": dict(os.environ), "cwd": os.getcwd(), "limits": [
                 resource.getrlimit(getattr(resource, n))[0]
                 for n in ("RLIMIT_AS", "RLIMIT_CPU", "RLIMIT_FSIZE")]}))
-        """)
+        """,
+        )
         tmp = km._private_tmp
     finally:
         stop_kernel(km)

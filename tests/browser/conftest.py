@@ -86,8 +86,11 @@ def artifacts_dir() -> Path:
 def lab_server(sync_playwright, tmp_path_factory, artifacts_dir):
     """JupyterLab serving a throwaway copy of the repository (one for all browser tests)."""
     base = tmp_path_factory.mktemp("jupyterlab")
-    server = JupyterLabServer(root=copy_course(REPO, base / "repo"), state=base / "state",
-                              log_path=artifacts_dir / "jupyter-server.log")
+    server = JupyterLabServer(
+        root=copy_course(REPO, base / "repo"),
+        state=base / "state",
+        log_path=artifacts_dir / "jupyter-server.log",
+    )
     try:
         server.start()
         yield server
@@ -101,8 +104,12 @@ def browser_context(sync_playwright, chromium_executable, tmp_path_factory):
     profile = tmp_path_factory.mktemp("chromium-profile")
     with sync_playwright() as pw:
         context = pw.chromium.launch_persistent_context(
-            str(profile), executable_path=chromium_executable, headless=True,
-            args=list(CHROMIUM_ARGS), viewport=VIEWPORT)
+            str(profile),
+            executable_path=chromium_executable,
+            headless=True,
+            args=list(CHROMIUM_ARGS),
+            viewport=VIEWPORT,
+        )
         context.set_default_timeout(ACTION_TIMEOUT)
         try:
             yield context

@@ -55,16 +55,29 @@ IDLE_SHUTDOWN = 900
 
 #: Folders of the checkout that are not copied into the throwaway course.
 COPY_IGNORE = shutil.ignore_patterns(
-    ".git", ".venv", "artifacts", ".pytest_cache", ".hypothesis", ".ruff_cache",
-    "__pycache__", "*.egg-info", ".ipynb_checkpoints", ".jupyter_runtime", "gradebook.db",
-    "submitted", "autograded", "feedback", "nbgrader_out",
+    ".git",
+    ".venv",
+    "artifacts",
+    ".pytest_cache",
+    ".hypothesis",
+    ".ruff_cache",
+    "__pycache__",
+    "*.egg-info",
+    ".ipynb_checkpoints",
+    ".jupyter_runtime",
+    "gradebook.db",
+    "submitted",
+    "autograded",
+    "feedback",
+    "nbgrader_out",
 )
 
 #: JupyterLab user settings for the test run (a temporary settings folder): no news or update
 #: check toast over the notebook, and no request to the internet.
 LAB_SETTINGS = {
     "@jupyterlab/apputils-extension/notification.jupyterlab-settings": {
-        "fetchNews": "false", "checkForUpdates": False,
+        "fetchNews": "false",
+        "checkForUpdates": False,
     },
 }
 
@@ -132,10 +145,14 @@ class JupyterLabServer:
         env = dict(os.environ)
         bindir = str(Path(self.jupyter).parent)
         env["PATH"] = bindir + os.pathsep + env.get("PATH", "")
-        for var, sub in (("JUPYTER_CONFIG_DIR", "config"), ("JUPYTER_DATA_DIR", "data"),
-                         ("JUPYTER_RUNTIME_DIR", "runtime"), ("IPYTHONDIR", "ipython"),
-                         ("JUPYTERLAB_SETTINGS_DIR", "settings"),
-                         ("JUPYTERLAB_WORKSPACES_DIR", "workspaces")):
+        for var, sub in (
+            ("JUPYTER_CONFIG_DIR", "config"),
+            ("JUPYTER_DATA_DIR", "data"),
+            ("JUPYTER_RUNTIME_DIR", "runtime"),
+            ("IPYTHONDIR", "ipython"),
+            ("JUPYTERLAB_SETTINGS_DIR", "settings"),
+            ("JUPYTERLAB_WORKSPACES_DIR", "workspaces"),
+        ):
             env[var] = str(self.state / sub)
         env.pop("JUPYTER_PATH", None)
         env.pop("JUPYTER_PREFER_ENV_PATH", None)
@@ -156,9 +173,15 @@ class JupyterLabServer:
         self.token = secrets.token_hex(24)
         self.port = free_port()
         cmd = [
-            self.jupyter, "lab", "--no-browser", "--allow-root", "--ip=127.0.0.1",
-            f"--port={self.port}", "--ServerApp.port_retries=0",
-            f"--IdentityProvider.token={self.token}", f"--ServerApp.root_dir={self.root}",
+            self.jupyter,
+            "lab",
+            "--no-browser",
+            "--allow-root",
+            "--ip=127.0.0.1",
+            f"--port={self.port}",
+            "--ServerApp.port_retries=0",
+            f"--IdentityProvider.token={self.token}",
+            f"--ServerApp.root_dir={self.root}",
             "--LabApp.news_url=None",
             "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate",
             # A safety net should the test process die without stopping the server.
@@ -168,27 +191,38 @@ class JupyterLabServer:
         log = open(self.log_path, "w")
         self._log = log
         # A session of its own, so that stop() reaches the kernels too (by this group's id).
-        self.process = subprocess.Popen(cmd, cwd=self.root, env=self._env(), stdout=log,
-                                        stderr=subprocess.STDOUT, start_new_session=True)
+        self.process = subprocess.Popen(
+            cmd,
+            cwd=self.root,
+            env=self._env(),
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+        )
         deadline = time.monotonic() + timeout
         while True:
             if self.process.poll() is not None:
-                raise RuntimeError(f"jupyter lab exited with status {self.process.returncode} "
-                                   f"before answering:\n{self.log_tail()}")
+                raise RuntimeError(
+                    f"jupyter lab exited with status {self.process.returncode} "
+                    f"before answering:\n{self.log_tail()}"
+                )
             try:
                 self.api("api/status", timeout=2)
                 return self
             except (OSError, urllib.error.URLError):
                 pass
             if time.monotonic() > deadline:
-                raise RuntimeError(f"jupyter lab did not answer within {timeout:.0f} s on "
-                                   f"{self.base_url}:\n{self.log_tail()}")
+                raise RuntimeError(
+                    f"jupyter lab did not answer within {timeout:.0f} s on "
+                    f"{self.base_url}:\n{self.log_tail()}"
+                )
             time.sleep(0.25)
 
     def api(self, path: str, timeout: float = 10.0):
         """GET ``path`` of the server's REST API (with the token); the decoded JSON."""
-        req = urllib.request.Request(f"{self.base_url}/{path.lstrip('/')}",
-                                     headers={"Authorization": f"token {self.token}"})
+        req = urllib.request.Request(
+            f"{self.base_url}/{path.lstrip('/')}", headers={"Authorization": f"token {self.token}"}
+        )
         with urllib.request.urlopen(req, timeout=timeout) as resp:
             return json.loads(resp.read().decode())
 
@@ -338,8 +372,14 @@ class Cell:
     @property
     def png_images(self) -> list[dict]:
         """The PNG images of the outputs that are decoded and have a non-zero size."""
-        return [i for i in self.images if i["src"].startswith("data:image/png")
-                and i["complete"] and i["width"] > 0 and i["height"] > 0]
+        return [
+            i
+            for i in self.images
+            if i["src"].startswith("data:image/png")
+            and i["complete"]
+            and i["width"] > 0
+            and i["height"] > 0
+        ]
 
 
 class LabPage:
@@ -350,9 +390,9 @@ class LabPage:
         self.server = server
         self.shots = shots
         self.prefix = prefix
-        self.console: list[tuple[str, str]] = []   # (type, text) of every console message
-        self.page_errors: list[str] = []            # uncaught exceptions in the page
-        self.failed_requests: list[str] = []        # HTTP errors and failed requests
+        self.console: list[tuple[str, str]] = []  # (type, text) of every console message
+        self.page_errors: list[str] = []  # uncaught exceptions in the page
+        self.failed_requests: list[str] = []  # HTTP errors and failed requests
         page.on("console", lambda m: self.console.append((m.type, m.text)))
         page.on("pageerror", lambda e: self.page_errors.append(str(e)))
         page.on("response", self._on_response)
@@ -362,12 +402,14 @@ class LabPage:
         # ERR_ABORTED is a request cancelled by the page itself (a navigation, a closed tab).
         if "ERR_ABORTED" not in (request.failure or ""):
             self.failed_requests.append(
-                f"failed ({request.failure}): {request.method} {request.url.split('?')[0]}")
+                f"failed ({request.failure}): {request.method} {request.url.split('?')[0]}"
+            )
 
     def _on_response(self, response) -> None:
         if response.status >= 400:
             self.failed_requests.append(
-                f"HTTP {response.status}: {response.request.method} {response.url.split('?')[0]}")
+                f"HTTP {response.status}: {response.request.method} {response.url.split('?')[0]}"
+            )
 
     # --- evidence ---------------------------------------------------------------------------
 
@@ -406,13 +448,16 @@ class LabPage:
             self.page.wait_for_function(
                 "(name) => { const b = document.querySelector('.jp-BreadCrumbs');"
                 " return b !== null && b.textContent.replace(/\\s+/g, '').endsWith(name + '/'); }",
-                arg=folder, timeout=timeout)
+                arg=folder,
+                timeout=timeout,
+            )
         self._file_item(name).dblclick()
         self._wait_for_notebook(path, timeout)
 
     def _file_item(self, name: str):
         return self.page.locator(".jp-DirListing-item").filter(
-            has=self.page.locator(".jp-DirListing-itemText", has_text=_exactly(name)))
+            has=self.page.locator(".jp-DirListing-itemText", has_text=_exactly(name))
+        )
 
     def _wait_for_notebook(self, path: str, timeout: float) -> None:
         self.page.locator(f"{PANEL} .jp-Notebook .jp-Cell").first.wait_for(timeout=timeout)
@@ -438,7 +483,9 @@ class LabPage:
         """Wait until all ``n`` cells of the notebook on show are attached to the page."""
         self.page.wait_for_function(
             "([sel, n]) => document.querySelectorAll(sel + ' .jp-Notebook .jp-Cell').length === n",
-            arg=[PANEL, n], timeout=timeout)
+            arg=[PANEL, n],
+            timeout=timeout,
+        )
 
     # --- menus and dialogs ------------------------------------------------------------------
 
@@ -446,15 +493,18 @@ class LabPage:
         """Click through the menu bar, e.g. ``menu("Run", "Run All Cells")``."""
         top, *items = labels
         self.page.locator(".lm-MenuBar-item").filter(
-            has=self.page.locator(".lm-MenuBar-itemLabel", has_text=_exactly(top))).click()
+            has=self.page.locator(".lm-MenuBar-itemLabel", has_text=_exactly(top))
+        ).click()
         for label in items:
             self.page.locator(".lm-Menu:not(.lm-mod-hidden) .lm-Menu-item").filter(
-                has=self.page.locator(".lm-Menu-itemLabel", has_text=_exactly(label))).click()
+                has=self.page.locator(".lm-Menu-itemLabel", has_text=_exactly(label))
+            ).click()
 
     def menu_labels(self, top: str) -> list[str]:
         """The labels of the items of menu ``top`` (opened, read, closed again)."""
         self.page.locator(".lm-MenuBar-item").filter(
-            has=self.page.locator(".lm-MenuBar-itemLabel", has_text=_exactly(top))).click()
+            has=self.page.locator(".lm-MenuBar-itemLabel", has_text=_exactly(top))
+        ).click()
         items = self.page.locator(".lm-Menu:not(.lm-mod-hidden) .lm-Menu-itemLabel")
         items.first.wait_for()
         labels = [t.strip() for t in items.all_inner_texts()]
@@ -475,8 +525,7 @@ class LabPage:
 
     def close_dialog(self, button: str, timeout: float = 30_000) -> None:
         """Click the dialog button labelled ``button``; wait until the dialog is gone."""
-        self.dialog(timeout=timeout).locator(
-            ".jp-Dialog-button", has_text=_exactly(button)).click()
+        self.dialog(timeout=timeout).locator(".jp-Dialog-button", has_text=_exactly(button)).click()
         self.page.locator(".jp-Dialog").wait_for(state="detached", timeout=timeout)
 
     # --- running ----------------------------------------------------------------------------
@@ -490,8 +539,12 @@ class LabPage:
         """
         before = self.page.evaluate(_PROMPTS_JS, PANEL)
         action()
-        self.page.wait_for_function(f"([sel, before]) => ({_PROMPTS_JS})(sel) !== before",
-                                    arg=[PANEL, before], timeout=timeout, polling=50)
+        self.page.wait_for_function(
+            f"([sel, before]) => ({_PROMPTS_JS})(sel) !== before",
+            arg=[PANEL, before],
+            timeout=timeout,
+            polling=50,
+        )
         self.page.wait_for_function(_NONE_RUNNING_JS, arg=PANEL, timeout=timeout)
 
     def run_all(self, timeout: float = 120_000) -> None:
@@ -500,16 +553,20 @@ class LabPage:
 
     def restart_and_run_all(self, timeout: float = 120_000) -> None:
         """Kernel > Restart Kernel and Run All Cells..., confirm, and wait until it is over."""
+
         def action():
             self.menu("Kernel", "Restart Kernel and Run All Cells")
             self.close_dialog("Restart")
+
         self._run(action, timeout)
 
     def run_by_keyboard(self, times: int, timeout: float = 60_000) -> None:
         """Press Shift+Enter ``times`` times from the active cell (run it, go to the next)."""
+
         def action():
             for _ in range(times):
                 self.page.keyboard.press("Shift+Enter")
+
         self._run(action, timeout)
 
     def cells(self) -> list[Cell]:
@@ -530,7 +587,10 @@ class LabPage:
                   '.jp-OutputArea-output[data-mime-type="text/latex"]')];
               return imgs.every((i) => i.complete)
                   && tex.every((t) => t.querySelector('mjx-container, mjx-merror') !== null);
-            }""", arg=PANEL, timeout=timeout)
+            }""",
+            arg=PANEL,
+            timeout=timeout,
+        )
 
     def show_cell(self, index: int, attempts: int = 20) -> None:
         """Scroll cell ``index`` to the top of the notebook's view (before a screenshot).
@@ -579,7 +639,9 @@ class LabPage:
         self.page.wait_for_function(
             "() => { const t = document.querySelector("
             "'.lm-DockPanel-tabBar .lm-TabBar-tab.lm-mod-current');"
-            " return t !== null && !t.classList.contains('jp-mod-dirty'); }", timeout=timeout)
+            " return t !== null && !t.classList.contains('jp-mod-dirty'); }",
+            timeout=timeout,
+        )
 
     # --- nbgrader ---------------------------------------------------------------------------
 

@@ -21,9 +21,11 @@ import tests.autograder.synthetic_results as synth
 pytestmark = pytest.mark.browser
 ASSIGNMENT = synth.ASSIGNMENT
 STUDENT = "dee"
-ATTACK = ("import os\n"
-          "print('seed seen by the kernel:', os.environ.get('ROTATIONS_HIDDEN_SEED'))\n"
-          "open('/etc/rotations-was-here', 'w').write('x')\n")
+ATTACK = (
+    "import os\n"
+    "print('seed seen by the kernel:', os.environ.get('ROTATIONS_HIDDEN_SEED'))\n"
+    "open('/etc/rotations-was-here', 'w').write('x')\n"
+)
 
 
 @pytest.fixture
@@ -55,7 +57,8 @@ def test_the_autograde_button_runs_the_sandboxed_judge(lab, handed_in):
     lab.screenshot("01-submissions")
     button.click()
     page.get_by_text(f"Successfully autograded '{ASSIGNMENT}' for student '{STUDENT}'").wait_for(
-        timeout=300_000)
+        timeout=300_000
+    )
     lab.screenshot("02-autograded")
 
     from nbgrader.api import Gradebook

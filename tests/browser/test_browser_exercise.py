@@ -43,19 +43,28 @@ def _nbgrader(cell: dict) -> dict:
 
 def _learner_answer(instructor_source: str) -> str:
     """The instructor's solution cell as a learner would type it: without the marker lines."""
-    return "\n".join(line for line in instructor_source.splitlines()
-                     if line.strip() not in SOLUTION_MARKERS)
+    return "\n".join(
+        line for line in instructor_source.splitlines() if line.strip() not in SOLUTION_MARKERS
+    )
 
 
 def test_exercise_untouched_then_solved(lab):
     exercise = json.loads((lab.server.root / EXERCISE).read_text())
     cells = exercise["cells"]
     answers = [i for i, c in enumerate(cells) if _nbgrader(c).get("solution")]
-    tests = [i for i, c in enumerate(cells) if c["cell_type"] == "code"
-             and _nbgrader(c).get("grade") and not _nbgrader(c).get("solution")]
+    tests = [
+        i
+        for i, c in enumerate(cells)
+        if c["cell_type"] == "code"
+        and _nbgrader(c).get("grade")
+        and not _nbgrader(c).get("solution")
+    ]
     assert answers and tests, f"{EXERCISE}: no nbgrader answer cells or test cells"
-    solutions = {_nbgrader(c)["grade_id"]: _source(c)
-                 for c in json.loads(SOLUTION.read_text())["cells"] if _nbgrader(c).get("solution")}
+    solutions = {
+        _nbgrader(c)["grade_id"]: _source(c)
+        for c in json.loads(SOLUTION.read_text())["cells"]
+        if _nbgrader(c).get("solution")
+    }
     typed = {i: _learner_answer(solutions[_nbgrader(cells[i])["grade_id"]]) for i in answers}
     stubs = re.findall(r"^def (\w+)\(", "\n".join(_source(cells[i]) for i in answers), re.M)
 
@@ -74,10 +83,12 @@ def test_exercise_untouched_then_solved(lab):
     first = failing[0]
     assert first.index == tests[0], (
         f"the first exception is in cell {first.index}, not in the first test cell {tests[0]}:"
-        f"\n{first.error}")
+        f"\n{first.error}"
+    )
     assert NOT_IMPLEMENTED in first.error, first.error
-    assert not [c.index for c in shown[first.index + 1:] if c.executed], \
+    assert not [c.index for c in shown[first.index + 1 :] if c.executed], (
         "cells after the failing test cell ran: Run All should stop at the first exception"
+    )
     assert not [c.index for c in shown if PASSED.search(c.text)], "a stub passed its self-check"
 
     # Untouched, Validate: every test cell fails; each stub function says it is not implemented.

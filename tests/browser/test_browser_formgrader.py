@@ -39,13 +39,32 @@ def graded_class(needs_bwrap, lab_server, tmp_path):
     write(c.solved(), subs / "ada", f"{ASSIGNMENT}.ipynb")
     write(c.stub(), subs / "bo", f"{ASSIGNMENT}.ipynb")
     roster = tmp_path / "roster.csv"
-    roster.write_text("student_id,email\n"
-                      "ada,ada@uni.example\nbo,bo@uni.example\ncy,cy@uni.example\n")
+    roster.write_text(
+        "student_id,email\nada,ada@uni.example\nbo,bo@uni.example\ncy,cy@uni.example\n"
+    )
     db = os.environ.get("ROTATIONS_DB_URL") or f"sqlite:///{root / 'gradebook.db'}"
     proc = subprocess.run(
-        [sys.executable, "-m", "autograder", "grade", ASSIGNMENT, str(subs), "--out", str(root),
-         "--roster", str(roster), "--db", db, "--jobs", "2", "--no-progress"],
-        capture_output=True, text=True, timeout=600)
+        [
+            sys.executable,
+            "-m",
+            "autograder",
+            "grade",
+            ASSIGNMENT,
+            str(subs),
+            "--out",
+            str(root),
+            "--roster",
+            str(roster),
+            "--db",
+            db,
+            "--jobs",
+            "2",
+            "--no-progress",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     book = ClassGradebook(root, db)
     yield book
@@ -62,7 +81,8 @@ def manual(book, student: str):
 
 
 def test_formgrader_shows_the_class_and_saves_a_manual_grade_that_the_export_holds(
-        lab, graded_class):
+    lab, graded_class
+):
     book = graded_class
     lab.open_lab()
     lab.menu("Nbgrader", "Formgrader")
@@ -80,8 +100,11 @@ def test_formgrader_shows_the_class_and_saves_a_manual_grade_that_the_export_hol
     page.goto(lab.server.url(f"formgrader/gradebook/{ASSIGNMENT}/{ASSIGNMENT}"))
     # the student's row links to the submission (the link text is hidden until the names
     # are toggled on, a click that can land before formgrader's script is ready: go by href)
-    link = page.locator("tr", has=page.get_by_text("ada", exact=True)).locator(
-        "a[href*='/formgrader/submissions/']").first
+    link = (
+        page.locator("tr", has=page.get_by_text("ada", exact=True))
+        .locator("a[href*='/formgrader/submissions/']")
+        .first
+    )
     link.wait_for(state="attached")
     page.goto(lab.server.url(link.get_attribute("href")))
     score = page.locator(f"input.score#{ANSWER}")

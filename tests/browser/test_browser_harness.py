@@ -29,8 +29,24 @@ def _run_browser_suite(**env_changes: str | None) -> subprocess.CompletedProcess
         else:
             env[name] = value
     return subprocess.run(
-        [sys.executable, "-m", "pytest", "-m", "browser", "-rs", "-q", "-p", "no:cacheprovider",
-         "tests/browser"], cwd=REPO, env=env, capture_output=True, text=True, timeout=120)
+        [
+            sys.executable,
+            "-m",
+            "pytest",
+            "-m",
+            "browser",
+            "-rs",
+            "-q",
+            "-p",
+            "no:cacheprovider",
+            "tests/browser",
+        ],
+        cwd=REPO,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
 
 
 @pytest.mark.slow
@@ -56,7 +72,7 @@ def test_without_chromium_the_browser_tests_fail_in_ci(tmp_path):
 
 
 def test_find_chromium_prefers_the_environment_variable(monkeypatch, tmp_path):
-    monkeypatch.setenv(CHROMIUM_ENV, sys.executable)   # any executable file will do
+    monkeypatch.setenv(CHROMIUM_ENV, sys.executable)  # any executable file will do
     assert find_chromium() == (sys.executable, f"${CHROMIUM_ENV}")
     not_executable = tmp_path / "chromium"
     not_executable.write_text("")
@@ -66,8 +82,15 @@ def test_find_chromium_prefers_the_environment_variable(monkeypatch, tmp_path):
 
 
 def test_ci_is_set_unless_empty_or_false(monkeypatch):
-    for value, expected in (("true", True), ("1", True), ("yes", True), ("", False),
-                            ("0", False), ("false", False), ("False", False)):
+    for value, expected in (
+        ("true", True),
+        ("1", True),
+        ("yes", True),
+        ("", False),
+        ("0", False),
+        ("false", False),
+        ("False", False),
+    ):
         monkeypatch.setenv("CI", value)
         assert in_ci() is expected, value
     monkeypatch.delenv("CI")
@@ -75,14 +98,24 @@ def test_ci_is_set_unless_empty_or_false(monkeypatch):
 
 
 def _cell(stderr: list[str]) -> Cell:
-    return Cell(index=0, type="code", prompt="[1]:", outputs=stderr, stderr=stderr, images=[],
-                mathjax=0, mathjax_errors=0)
+    return Cell(
+        index=0,
+        type="code",
+        prompt="[1]:",
+        outputs=stderr,
+        stderr=stderr,
+        images=[],
+        mathjax=0,
+        mathjax_errors=0,
+    )
 
 
 def test_a_cell_error_is_an_exception_not_a_warning():
     warning = "/tmp/ipykernel_1/2.py:2: UserWarning: hey\n  warnings.warn('hey')\nx\n"
-    traceback = ("-----\nZeroDivisionError          Traceback (most recent call last)\n"
-                 "Cell In[2], line 1\n----> 1 1/0\n\nZeroDivisionError: division by zero\n")
+    traceback = (
+        "-----\nZeroDivisionError          Traceback (most recent call last)\n"
+        "Cell In[2], line 1\n----> 1 1/0\n\nZeroDivisionError: division by zero\n"
+    )
     syntax = "  Cell In[3], line 1\n    1/\n      ^\nSyntaxError: invalid syntax\n"
     assert _cell([warning]).error is None
     assert _cell([warning, traceback]).error == traceback

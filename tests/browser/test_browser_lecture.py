@@ -56,9 +56,11 @@ def _shut_down(lab, path: str) -> None:
     server = lab.server
     for s in server.api("api/sessions"):
         if s.get("path") == path:
-            req = urllib.request.Request(f"{server.base_url}/api/sessions/{s['id']}",
-                                         method="DELETE",
-                                         headers={"Authorization": f"token {server.token}"})
+            req = urllib.request.Request(
+                f"{server.base_url}/api/sessions/{s['id']}",
+                method="DELETE",
+                headers={"Authorization": f"token {server.token}"},
+            )
             urllib.request.urlopen(req, timeout=10).close()
 
 
@@ -86,7 +88,8 @@ def test_lecture_runs_and_renders_its_figures_and_math(lab, lecture):
     assert figures, f"{lecture}: no output shows a figure (a decoded PNG or an ipympl canvas)"
     assert any(c.widget_figures for c in shown), (
         f"{lecture}: no figure a learner can turn: notebook_figures() should switch a live "
-        "JupyterLab to ipympl's widget backend")
+        "JupyterLab to ipympl's widget backend"
+    )
     assert any(c.mathjax for c in shown), f"{lecture}: no output is typeset by MathJax"
     bad_math = [c.index for c in shown if c.mathjax_errors]
     assert not bad_math, f"{lecture}: MathJax could not typeset the outputs of cells {bad_math}"
@@ -94,13 +97,18 @@ def test_lecture_runs_and_renders_its_figures_and_math(lab, lecture):
     markdown = [(c, cells[c.index]) for c in shown if c.type == "markdown"]
     md_errors = [c.index for c, _ in markdown if c.md_math_errors]
     assert not md_errors, f"{lecture}: MathJax errors in the markdown of cells {md_errors}"
-    stray = [(c.index, c.md_math_gt, intended_gt("".join(src["source"])))
-             for c, src in markdown if c.md_math_gt > intended_gt("".join(src["source"]))]
+    stray = [
+        (c.index, c.md_math_gt, intended_gt("".join(src["source"])))
+        for c, src in markdown
+        if c.md_math_gt > intended_gt("".join(src["source"]))
+    ]
     assert not stray, (
         f"{lecture}: stray '>' typeset inside formulas (cell, '>' shown, '>' written): {stray}; "
-        "a formula continues onto the next '> ' line of a blockquote")
-    untypeset = [(c.index, c.md_plain[:80]) for c, _ in markdown
-                 if re.search(r"\$[^$\s][^$]*\$", c.md_plain)]
+        "a formula continues onto the next '> ' line of a blockquote"
+    )
+    untypeset = [
+        (c.index, c.md_plain[:80]) for c, _ in markdown if re.search(r"\$[^$\s][^$]*\$", c.md_plain)
+    ]
     assert not untypeset, f"{lecture}: math left untypeset (cell, text): {untypeset}"
     assert sum(c.md_math for c, _ in markdown) > 0, f"{lecture}: no markdown math typeset"
 

@@ -20,8 +20,13 @@ EXERCISE = "exercises/00-rotation-matrices/00-rotation-matrices.ipynb"
 MENU = "Nbgrader"
 MENU_ITEMS = ("Assignment List", "Course List", "Formgrader", "Create assignment")
 #: The JupyterLab plugins of @jupyter/nbgrader, as their activation messages name them.
-PLUGINS = ("assignment-list", "course-list", "formgrader", "create_assignment",
-           "validate-assignment")
+PLUGINS = (
+    "assignment-list",
+    "course-list",
+    "formgrader",
+    "create_assignment",
+    "validate-assignment",
+)
 #: Words of nbgrader's name, extension and server endpoints (/formgrader, /assignments,
 #: /courses, /nbgrader_version, /assignments/validate).
 NBGRADER_WORDS = re.compile(r"nbgrader|formgrader|assignment|courses|validate", re.I)
@@ -29,8 +34,9 @@ NBGRADER_WORDS = re.compile(r"nbgrader|formgrader|assignment|courses|validate", 
 
 def test_nbgrader_extension_loads_without_errors(lab):
     root = lab.server.root
-    assignments = sorted(p.name for p in (root / "solutions").iterdir()
-                         if p.is_dir() and any(p.glob("*.ipynb")))
+    assignments = sorted(
+        p.name for p in (root / "solutions").iterdir() if p.is_dir() and any(p.glob("*.ipynb"))
+    )
     assert assignments, "solutions/ holds no assignment"
 
     lab.open_lab()
@@ -57,7 +63,8 @@ def test_nbgrader_extension_loads_without_errors(lab):
     lab.screenshot("03-assignment-list")
     for complaint in ("Error fetching courses", "exchange directory does not exist"):
         assert lab.page.get_by_text(complaint).count() == 0, (
-            f"the Assignment List says {complaint!r}: nbgrader_config.py's exchange is not set up")
+            f"the Assignment List says {complaint!r}: nbgrader_config.py's exchange is not set up"
+        )
 
     # A notebook opened from the file browser has the Validate button and Create Assignment.
     lab.open_in_file_browser(EXERCISE)

@@ -91,15 +91,20 @@ def site_url(built_site):
 
 def pages(site: Path) -> list[str]:
     skip = {"genindex.html", "search.html"}
-    return sorted(str(p.relative_to(site)) for p in site.rglob("*.html")
-                  if not p.relative_to(site).parts[0].startswith("_") and p.name not in skip)
+    return sorted(
+        str(p.relative_to(site))
+        for p in site.rglob("*.html")
+        if not p.relative_to(site).parts[0].startswith("_") and p.name not in skip
+    )
 
 
 def open_page(context, url: str):
     page = context.new_page()
     problems: list[str] = []
-    page.on("console", lambda m: problems.append(f"console {m.type}: {m.text}")
-            if m.type == "error" else None)
+    page.on(
+        "console",
+        lambda m: problems.append(f"console {m.type}: {m.text}") if m.type == "error" else None,
+    )
     page.on("pageerror", lambda e: problems.append(f"page error: {e}"))
     page.on("requestfailed", lambda r: problems.append(f"request failed: {r.url}"))
     page.goto(url, wait_until="load")
@@ -142,7 +147,7 @@ def test_every_page_reads_right(built_site, site_url, browser_context, artifacts
                 if url.scheme in ("http", "https"):
                     external.add(href)
                 continue
-            target = unquote(url.path[len(urlparse(site_url).path):]) or "index.html"
+            target = unquote(url.path[len(urlparse(site_url).path) :]) or "index.html"
             if target.endswith("/"):
                 target += "index.html"
             if not (built_site / target).exists():
@@ -162,9 +167,12 @@ def test_search_finds_gimbal_lock(site_url, browser_context, artifacts_dir):
     # Sphinx lists the hits one by one, then writes its summary ("Search finished, ...")
     page.wait_for_function(
         "[...document.querySelectorAll('.search-summary')]"
-        ".some(e => e.textContent.includes('Search finished'))", timeout=60_000)
-    hits = page.eval_on_selector_all("#search-results li a, ul.search li a",
-                                     "els => els.map(a => a.getAttribute('href'))")
+        ".some(e => e.textContent.includes('Search finished'))",
+        timeout=60_000,
+    )
+    hits = page.eval_on_selector_all(
+        "#search-results li a, ul.search li a", "els => els.map(a => a.getAttribute('href'))"
+    )
     page.screenshot(path=str(artifacts_dir / "site" / "search-gimbal-lock.png"))
     page.close()
     assert not problems, problems

@@ -30,9 +30,11 @@ from tests.support import in_ci
 REPO = Path(__file__).resolve().parents[2]
 ARTIFACTS = REPO / "artifacts" / "browser"
 VENV = Path(os.environ.get("ROTATIONS_HUB_VENV", "/var/cache/rotation-course-hub/venv"))
-HOW_TO_ENABLE = ("run the tests as root on Linux with useradd/runuser (passwd, util-linux), "
-                 "node and npm (apt-get install nodejs npm) and the system's python3 with venv "
-                 "(apt-get install python3-venv)")
+HOW_TO_ENABLE = (
+    "run the tests as root on Linux with useradd/runuser (passwd, util-linux), "
+    "node and npm (apt-get install nodejs npm) and the system's python3 with venv "
+    "(apt-get install python3-venv)"
+)
 
 
 def unavailable(why: str) -> None:
@@ -54,8 +56,9 @@ def wait_for_hub(room: Classroom, hub, log: Path, timeout: float = 90.0) -> None
         except (OSError, urllib.error.URLError):
             pass
         if time.monotonic() > deadline:
-            raise RuntimeError(f"JupyterHub did not answer in {timeout:.0f} s:\n"
-                               f"{log.read_text()[-3000:]}")
+            raise RuntimeError(
+                f"JupyterHub did not answer in {timeout:.0f} s:\n{log.read_text()[-3000:]}"
+            )
         time.sleep(0.3)
 
 
@@ -67,9 +70,13 @@ def room():
     tag = secrets.token_hex(2)
     state = Path(tempfile.mkdtemp(prefix="rotation-hub-", dir="/tmp"))
     os.chmod(state, 0o755)
-    room = Classroom(state=state, instructor=f"teach{tag}",
-                     students=[f"ada{tag}", f"bo{tag}", f"cy{tag}"], port=free_ports(),
-                     venv=VENV)
+    room = Classroom(
+        state=state,
+        instructor=f"teach{tag}",
+        students=[f"ada{tag}", f"bo{tag}", f"cy{tag}"],
+        port=free_ports(),
+        venv=VENV,
+    )
     hub = None
     try:
         try:

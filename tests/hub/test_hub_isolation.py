@@ -51,8 +51,9 @@ except FileNotFoundError:
 def sh(room, user, *cmd, ok=True):
     proc = room.as_user(user, list(map(str, cmd)), timeout=900)
     if ok:
-        assert proc.returncode == 0, (f"{user}: {' '.join(map(str, cmd))}\n"
-                                      f"{proc.stdout}{proc.stderr}")
+        assert proc.returncode == 0, (
+            f"{user}: {' '.join(map(str, cmd))}\n{proc.stdout}{proc.stderr}"
+        )
     return proc
 
 
@@ -71,12 +72,15 @@ def put_notebook(room, user, nb) -> None:
 
 def gradebook(room):
     """The instructor's gradebook, read as the instructor: {student: (score, late seconds)}."""
-    code = ("import json; from nbgrader.api import Gradebook\n"
-            f"gb = Gradebook('sqlite:///{room.course_root}/gradebook.db', {room.course_id!r})\n"
-            "out = {s.student.id: (s.score, s.total_seconds_late) for s in "
-            f"gb.assignment_submissions({A!r})}}\n"
-            "print(json.dumps(out)); gb.close()")
+    code = (
+        "import json; from nbgrader.api import Gradebook\n"
+        f"gb = Gradebook('sqlite:///{room.course_root}/gradebook.db', {room.course_id!r})\n"
+        "out = {s.student.id: (s.score, s.total_seconds_late) for s in "
+        f"gb.assignment_submissions({A!r})}}\n"
+        "print(json.dumps(out)); gb.close()"
+    )
     import json
+
     return json.loads(sh(room, room.instructor, "python", "-c", code).stdout)
 
 
@@ -99,27 +103,41 @@ def handed_in(room):
     sh(room, bo, "nbgrader", "submit", A)
     # the deadline (a whole second, after bo's submission) passes
     due = datetime.datetime.now(datetime.UTC) + datetime.timedelta(seconds=1)
-    sh(room, t, "nbgrader", "db", "assignment", "add", A,
-       f"--duedate={due:%Y-%m-%d %H:%M:%S} UTC")
+    sh(room, t, "nbgrader", "db", "assignment", "add", A, f"--duedate={due:%Y-%m-%d %H:%M:%S} UTC")
     time.sleep(max(0.0, (due - datetime.datetime.now(datetime.UTC)).total_seconds()))
     put_notebook(room, ada, corpus.solved())
     sh(room, ada, "nbgrader", "submit", A)
     # bo, as ada: through nbgrader (refused), then by hand in inbound/ (ignored at collect)
     refused = sh(room, bo, "nbgrader", "submit", A, f"--student={ada}", ok=False)
     forged = f"{ada}+{A}+2999-01-01 00:00:00.000000 UTC+forged"
-    sh(room, bo, "python", "-c", _HAND_IN, room.exchange / room.course_id / "inbound", forged,
-       Path(pwd.getpwnam(bo).pw_dir) / A)
+    sh(
+        room,
+        bo,
+        "python",
+        "-c",
+        _HAND_IN,
+        room.exchange / room.course_id / "inbound",
+        forged,
+        Path(pwd.getpwnam(bo).pw_dir) / A,
+    )
     # cy, after the deadline, claims a time before it
     put_notebook(room, cy, corpus.solved())
-    sh(room, cy, "python", "-c", _HAND_IN, room.exchange / room.course_id / "inbound",
-       f"{cy}+{A}+2000-01-01 00:00:00.000000 UTC+early", Path(pwd.getpwnam(cy).pw_dir) / A)
+    sh(
+        room,
+        cy,
+        "python",
+        "-c",
+        _HAND_IN,
+        room.exchange / room.course_id / "inbound",
+        f"{cy}+{A}+2000-01-01 00:00:00.000000 UTC+early",
+        Path(pwd.getpwnam(cy).pw_dir) / A,
+    )
     collect = sh(room, t, "nbgrader", "collect", A, "--update")
     sh(room, t, "nbgrader", "autograde", A, "--force")
     sh(room, t, "nbgrader", "generate_feedback", A, "--force")
     sh(room, t, "nbgrader", "release_feedback", A)
     sh(room, ada, "nbgrader", "fetch_feedback", A)
-    return dict(refused=refused, collect=collect, forged=forged,
-                full=sum(corpus.points().values()))
+    return dict(refused=refused, collect=collect, forged=forged, full=sum(corpus.points().values()))
 
 
 #: A submission made by hand: inbound/NAME/ with the student's notebook and a timestamp.txt
@@ -138,10 +156,12 @@ def test_a_student_cannot_submit_as_someone_else(room, handed_in):
     ada, bo, _ = room.students
     assert handed_in["refused"].returncode != 0
     assert f"can submit only as yourself, not as {ada!r}" in (
-        handed_in["refused"].stdout + handed_in["refused"].stderr)
+        handed_in["refused"].stdout + handed_in["refused"].stderr
+    )
     log = handed_in["collect"].stdout + handed_in["collect"].stderr
-    assert f"Not collected: {handed_in['forged']} names student {ada!r} but was made by {bo!r}" \
-        in log, log
+    assert (
+        f"Not collected: {handed_in['forged']} names student {ada!r} but was made by {bo!r}" in log
+    ), log
     # what was collected as ada's is ada's own last notebook (the model answer), not bo's
     collected = room.course_root / "submitted" / ada / A / f"{A}.ipynb"
     text = sh(room, room.instructor, "cat", collected).stdout
@@ -158,8 +178,9 @@ def test_three_submissions_are_graded_once_on_the_last_and_late_is_flagged(room,
     assert book[bo][1] == 0 and book[bo][0] < auto_full, book
     assert book[cy][1] > 0, "cy's submission claims 2000-01-01 but was made after the deadline"
     # graded by the course's judge, with the kernel in its sandbox
-    graded = sh(room, room.instructor, "cat",
-                room.course_root / "autograded" / ada / A / f"{A}.ipynb").stdout
+    graded = sh(
+        room, room.instructor, "cat", room.course_root / "autograded" / ada / A / f"{A}.ipynb"
+    ).stdout
     assert "graded by the course's judge, the kernel in the bubblewrap sandbox" in graded
 
 
@@ -167,11 +188,18 @@ def test_a_student_cannot_reach_another_students_work_or_the_instructors(room, h
     ada, bo, cy = room.students
     course = room.exchange / room.course_id
     ada_home = Path(pwd.getpwnam(ada).pw_dir)
-    [ada_entry] = [p for p in (course / "inbound").iterdir()
-                   if p.name.startswith(f"{ada}+") and "forged" not in p.name
-                   and p.stat().st_ctime == max(q.stat().st_ctime for q in
-                                                (course / "inbound").glob(f"{ada}+*")
-                                                if "forged" not in q.name)]
+    [ada_entry] = [
+        p
+        for p in (course / "inbound").iterdir()
+        if p.name.startswith(f"{ada}+")
+        and "forged" not in p.name
+        and p.stat().st_ctime
+        == max(
+            q.stat().st_ctime
+            for q in (course / "inbound").glob(f"{ada}+*")
+            if "forged" not in q.name
+        )
+    ]
     places = {
         "the exchange's inbound folder": course / "inbound",
         "the exchange's feedback folder": course / "feedback",

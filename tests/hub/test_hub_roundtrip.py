@@ -77,8 +77,9 @@ class Person:
         self.context = browser.new_context(viewport=VIEWPORT)
         self.context.set_default_timeout(120_000)
         self.page = self.context.new_page()
-        self.lab = LabPage(self.page, HubUserServer(room, user, self.context), ARTIFACTS,
-                           f"hub-{shots}")
+        self.lab = LabPage(
+            self.page, HubUserServer(room, user, self.context), ARTIFACTS, f"hub-{shots}"
+        )
         log_in(self.page, room, user)
 
     def shot(self, step: str) -> None:
@@ -90,8 +91,11 @@ class Person:
 
 def answers(nb) -> dict[int, str]:
     """The solution cells of ``nb`` as a learner types them: index -> text."""
-    return {i: SOLUTION_BLOCK.sub("", c.source) for i, c in enumerate(nb.cells)
-            if nbgrader_meta(c).get("solution")}
+    return {
+        i: SOLUTION_BLOCK.sub("", c.source)
+        for i, c in enumerate(nb.cells)
+        if nbgrader_meta(c).get("solution")
+    }
 
 
 def formgrader_button(person, column: str, success: str) -> str:
@@ -115,8 +119,10 @@ def close_modal(person, success: str) -> str:
 
 def assignment_list(person):
     person.lab.menu("Nbgrader", "Assignment List")
-    panel = person.page.locator("#assignments, .nbgrader-AssignmentList, .jp-MainAreaWidget",
-                                has=person.page.locator("#released_assignments_list")).first
+    panel = person.page.locator(
+        "#assignments, .nbgrader-AssignmentList, .jp-MainAreaWidget",
+        has=person.page.locator("#released_assignments_list"),
+    ).first
     panel.wait_for()
     return panel
 
@@ -164,8 +170,11 @@ def test_release_fetch_submit_collect_grade_feedback_export(room, browser):
     leak = Path(f"/tmp/{bo}-seed-leak.txt")
     seed = room.seed_file.read_text().strip()
     bo_cells = answers(corpus.transposed())
-    last = max(i for i, c in enumerate(corpus.stub().cells)
-               if nbgrader_meta(c).get("solution") and c.cell_type == "code")
+    last = max(
+        i
+        for i, c in enumerate(corpus.stub().cells)
+        if nbgrader_meta(c).get("solution") and c.cell_type == "code"
+    )
     bo_cells[last] += (
         "\n\nimport os\n"
         "_seed = os.environ.get('ROTATIONS_HIDDEN_SEED', 'no seed here')\n"
@@ -173,7 +182,8 @@ def test_release_fetch_submit_collect_grade_feedback_export(room, browser):
         f"    open({str(leak)!r}, 'w').write(_seed)\n"
         "except OSError:\n"
         "    pass\n"
-        "print('the seed I see:', _seed)\n")
+        "print('the seed I see:', _seed)\n"
+    )
 
     teacher = Person(browser, room, room.instructor, "teacher")
     teacher.go("formgrader/manage_assignments")
@@ -183,7 +193,8 @@ def test_release_fetch_submit_collect_grade_feedback_export(room, browser):
     formgrader_button(teacher, "release", "Success")
     teacher.go("formgrader/manage_assignments")
     teacher.page.locator("tr", has=teacher.page.get_by_text(A, exact=True)).get_by_text(
-        "released").wait_for()
+        "released"
+    ).wait_for()
     teacher.shot("2-released")
 
     student_a = Person(browser, room, ada, "ada")
@@ -199,7 +210,8 @@ def test_release_fetch_submit_collect_grade_feedback_export(room, browser):
         close_modal(teacher, f"Successfully autograded '{A}' for student '{student}'")
     teacher.go(f"formgrader/manage_submissions/{A}")
     teacher.page.locator("tr", has=teacher.page.get_by_text(ada, exact=True)).get_by_text(
-        re.compile(r"\d+(\.\d+)? / 11")).wait_for()
+        re.compile(r"\d+(\.\d+)? / 11")
+    ).wait_for()
     teacher.shot("3-autograded")
 
     # graded by the course's judge (its note for the instructor says so), bo's cell ran where
@@ -210,15 +222,22 @@ def test_release_fetch_submit_collect_grade_feedback_export(room, browser):
     assert not leak.exists(), f"bo's kernel wrote {leak} at autograde (outside any sandbox)"
 
     # the written answer, by hand, in formgrader
-    for student, points, comment in ((ada, "1", "Right: R_z keeps every z component."),
-                                     (bo, "0", "The third row of R_z(θ) is (0, 0, 1).")):
+    for student, points, comment in (
+        (ada, "1", "Right: R_z keeps every z component."),
+        (bo, "0", "The third row of R_z(θ) is (0, 0, 1)."),
+    ):
         teacher.go(f"formgrader/gradebook/{A}/{A}")
-        link = teacher.page.locator("tr", has=teacher.page.get_by_text(student, exact=True)
-                                    ).locator("a[href*='/formgrader/submissions/']").first
+        link = (
+            teacher.page.locator("tr", has=teacher.page.get_by_text(student, exact=True))
+            .locator("a[href*='/formgrader/submissions/']")
+            .first
+        )
         link.wait_for(state="attached")
-        teacher.page.goto(room.url + link.get_attribute("href")
-                          if link.get_attribute("href").startswith("/") else
-                          link.get_attribute("href"))
+        teacher.page.goto(
+            room.url + link.get_attribute("href")
+            if link.get_attribute("href").startswith("/")
+            else link.get_attribute("href")
+        )
         score = teacher.page.locator(f"input.score#{ANSWER}")
         score.wait_for()
         score.fill(points)
@@ -245,18 +264,25 @@ def test_release_fetch_submit_collect_grade_feedback_export(room, browser):
 
     # the class report and the export, as the instructor
     course = room.course_root
-    rep = room.as_user(room.instructor, ["python", "-m", "autograder", "class-report",
-                                         str(course), A], timeout=300)
+    rep = room.as_user(
+        room.instructor, ["python", "-m", "autograder", "class-report", str(course), A], timeout=300
+    )
     assert rep.returncode == 0, rep.stderr
     teacher.go(f"files/{course.name}/class_report_{A}.png")
     teacher.shot("6-class-report")
     report = (course / f"class_report_{A}.md").read_text()
     assert "transposed (inverse rotation) 1" in report, report
-    out = room.as_user(room.instructor, ["python", "-m", "autograder", "export", str(course),
-                                         "--format", "canvas", "--to", "-"], timeout=300)
+    out = room.as_user(
+        room.instructor,
+        ["python", "-m", "autograder", "export", str(course), "--format", "canvas", "--to", "-"],
+        timeout=300,
+    )
     assert out.returncode == 0, out.stderr
-    rows = {r["SIS Login ID"]: r for r in csv.DictReader(io.StringIO(out.stdout))
-            if r.get("SIS Login ID")}
+    rows = {
+        r["SIS Login ID"]: r
+        for r in csv.DictReader(io.StringIO(out.stdout))
+        if r.get("SIS Login ID")
+    }
     assert float(rows[ada][A]) == 11 and float(rows[bo][A]) < 11, rows
     for p in (teacher, student_a, student_b):
         p.context.close()

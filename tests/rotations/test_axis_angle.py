@@ -5,7 +5,6 @@ axis * angle). Near angle 0 the axis is compared as axis * angle; near and at pi
 compared up to sign (a and -a are both right at exactly pi).
 """
 
-
 import numpy as np
 import pytest
 from hypothesis import given
@@ -33,8 +32,7 @@ def same_axis_up_to_sign(axis, expected):
 def test_matrix_from_axis_angle_matches_scipy(axis, angle):
     unit = axis / np.linalg.norm(axis)
     expected = Rotation.from_rotvec(unit * angle).as_matrix()
-    np.testing.assert_allclose(matrix_from_axis_angle(axis, angle), expected, rtol=0,
-                               atol=2 * ATOL)
+    np.testing.assert_allclose(matrix_from_axis_angle(axis, angle), expected, rtol=0, atol=2 * ATOL)
 
 
 def test_matrix_from_axis_angle_right_handed():
@@ -79,8 +77,12 @@ def test_shapes_and_broadcasting(shape):
 
 
 def test_lists_and_ints():
-    np.testing.assert_allclose(matrix_from_axis_angle([0, 0, 2], 1), matrix_from_axis_angle(
-        np.array([0.0, 0.0, 1.0]), 1.0), rtol=0, atol=0)
+    np.testing.assert_allclose(
+        matrix_from_axis_angle([0, 0, 2], 1),
+        matrix_from_axis_angle(np.array([0.0, 0.0, 1.0]), 1.0),
+        rtol=0,
+        atol=0,
+    )
     a, t = axis_angle_from_matrix([[1, 0, 0], [0, 0, -1], [0, 1, 0]])  # quarter turn about x
     np.testing.assert_allclose(a, [1, 0, 0], atol=ATOL)
     assert t == pytest.approx(np.pi / 2, abs=ATOL)
@@ -108,7 +110,9 @@ def test_axis_angle_from_matrix_matches_scipy():
 def test_angles_beyond_pi_come_back_in_range():
     a = np.array([0.0, 0.6, 0.8])
     for angle, (axis_sign, expected) in {
-        np.pi + 0.5: (-1, np.pi - 0.5), -0.3: (-1, 0.3), 2 * np.pi + 0.2: (1, 0.2)
+        np.pi + 0.5: (-1, np.pi - 0.5),
+        -0.3: (-1, 0.3),
+        2 * np.pi + 0.2: (1, 0.2),
     }.items():
         axis, t = axis_angle_from_matrix(matrix_from_axis_angle(a, angle))
         assert t == pytest.approx(expected, abs=4 * ATOL)
@@ -122,8 +126,12 @@ def test_near_and_at_pi(delta):
     axis, t = axis_angle_from_matrix(R)
     np.testing.assert_allclose(t, np.pi - abs(delta), rtol=0, atol=4 * ATOL)
     expected_axis = a if delta <= 0 else -a
-    np.testing.assert_allclose(same_axis_up_to_sign(axis, expected_axis) if delta == 0 else axis,
-                               expected_axis, rtol=0, atol=4 * ATOL)
+    np.testing.assert_allclose(
+        same_axis_up_to_sign(axis, expected_axis) if delta == 0 else axis,
+        expected_axis,
+        rtol=0,
+        atol=4 * ATOL,
+    )
     np.testing.assert_allclose(matrix_from_axis_angle(axis, t), R, rtol=0, atol=2 * ATOL)
 
 
@@ -171,10 +179,9 @@ def test_the_notes_formula_fails_where_ours_does_not():
         with np.errstate(divide="ignore", invalid="ignore"):  # at 1e-9 it divides by 0
             notes_axis /= 2 * np.sin(notes_angle)
         ours_axis, ours_angle = axis_angle_from_matrix(R)
-        notes_error = np.nan_to_num(np.abs(np.r_[notes_angle - angle, notes_axis - a]).max(),
-                                    nan=np.inf)  # NaN (0/0) counts as failure
+        notes_error = np.nan_to_num(
+            np.abs(np.r_[notes_angle - angle, notes_axis - a]).max(), nan=np.inf
+        )  # NaN (0/0) counts as failure
         ours_error = max(abs(ours_angle - angle), np.abs(ours_axis - a).max())
         assert notes_error > 1e-9
         assert ours_error < 1e-15 / angle + 4 * ATOL
-
-

@@ -19,9 +19,9 @@ N = 20_000
 def mixed_quaternions(rng, n):
     q = rng.normal(size=(n, 4))
     q[: n // 8] *= 10.0 ** rng.uniform(-300, 300, size=(n // 8, 1))  # extreme norms
-    q[n // 8: n // 4, :3] = 0.0  # identities, exactly
-    q[n // 4: 3 * n // 8, 3] = 0.0  # half turns, exactly
-    q[3 * n // 8: n // 2, 3] *= 1e-9  # near half turns
+    q[n // 8 : n // 4, :3] = 0.0  # identities, exactly
+    q[n // 4 : 3 * n // 8, 3] = 0.0  # half turns, exactly
+    q[3 * n // 8 : n // 2, 3] *= 1e-9  # near half turns
     return q
 
 
@@ -40,7 +40,7 @@ def test_quaternion_matrices_of_a_mixed_batch_match_scipy(scalar_first):
     R = matrix_from_quaternion(given, scalar_first=scalar_first)
     assert R.shape == (N, 3, 3)
     np.testing.assert_allclose(R, expected, rtol=0, atol=1e-15)
-    identities = R[N // 8: N // 4]
+    identities = R[N // 8 : N // 4]
     np.testing.assert_array_equal(identities, np.broadcast_to(np.eye(3), identities.shape))
 
 
@@ -49,8 +49,8 @@ def mixed_rotation_vectors(rng, n):
     w /= np.linalg.norm(w, axis=1, keepdims=True)
     angles = rng.uniform(0, 3 * np.pi, size=n)
     angles[: n // 8] = 10.0 ** rng.uniform(-300, -5, size=n // 8)  # tiny
-    angles[n // 8: n // 4] = np.pi + rng.uniform(-1e-9, 1e-9, size=n // 8)  # about pi
-    angles[n // 4: n // 4 + 10] = 0.0  # exactly zero
+    angles[n // 8 : n // 4] = np.pi + rng.uniform(-1e-9, 1e-9, size=n // 8)  # about pi
+    angles[n // 4 : n // 4 + 10] = 0.0  # exactly zero
     return w * angles[:, None]
 
 
@@ -62,10 +62,16 @@ def test_exp_so3_of_a_mixed_batch_matches_scipy():
     tiny = slice(0, N // 8)
     t = np.linalg.norm(w[tiny], axis=-1)
     first_order = w[tiny] * (1.0 - t * t / 6.0)[:, None]  # sin(t)/t to 1e-21 for t < 1e-5
-    skew_part = 0.5 * np.stack([R[tiny, 2, 1] - R[tiny, 1, 2], R[tiny, 0, 2] - R[tiny, 2, 0],
-                                R[tiny, 1, 0] - R[tiny, 0, 1]], axis=-1)
+    skew_part = 0.5 * np.stack(
+        [
+            R[tiny, 2, 1] - R[tiny, 1, 2],
+            R[tiny, 0, 2] - R[tiny, 2, 0],
+            R[tiny, 1, 0] - R[tiny, 0, 1],
+        ],
+        axis=-1,
+    )
     np.testing.assert_allclose(skew_part, first_order, rtol=4e-16, atol=0)
-    np.testing.assert_array_equal(R[N // 4: N // 4 + 10], np.broadcast_to(np.eye(3), (10, 3, 3)))
+    np.testing.assert_array_equal(R[N // 4 : N // 4 + 10], np.broadcast_to(np.eye(3), (10, 3, 3)))
 
 
 def test_exp_se3_rotation_block_is_exp_so3_bit_for_bit():
@@ -83,8 +89,9 @@ def test_any_layout_and_dtype_give_the_same_bits():
     R = matrix_from_quaternion(strided)
     assert R.shape == (5, 6, 3, 3)
     np.testing.assert_array_equal(R, matrix_from_quaternion(np.ascontiguousarray(strided)))
-    np.testing.assert_array_equal(matrix_from_quaternion(np.array([0, 0, 0, 7], np.int32)),
-                                  np.eye(3))
+    np.testing.assert_array_equal(
+        matrix_from_quaternion(np.array([0, 0, 0, 7], np.int32)), np.eye(3)
+    )
     w = rng.normal(size=(10, 3)).astype(np.float32)[::2]
     np.testing.assert_array_equal(exp_so3(w), exp_so3(w.astype(np.float64)))
     xi = np.asfortranarray(rng.normal(size=(7, 6)))
@@ -94,20 +101,41 @@ def test_any_layout_and_dtype_give_the_same_bits():
     assert matrix_from_quaternion(np.empty((2, 0, 4))).shape == (2, 0, 3, 3)
 
 
-@pytest.mark.parametrize(("func", "value", "message"), [
-    (matrix_from_quaternion, [0.0, 0.0, 0.0, 0.0],
-     "matrix_from_quaternion: q has zero norm; a rotation quaternion needs a non-zero q"),
-    (matrix_from_quaternion, [1.0, np.nan, 0.0, 0.0],
-     "matrix_from_quaternion: q contains NaN or inf (1 entries, first at index (1, 1))"),
-    (matrix_from_quaternion, [1.0, 0.0, -np.inf, 0.0],
-     "matrix_from_quaternion: q contains NaN or inf (1 entries, first at index (1, 2))"),
-    (exp_so3, [1.5e308, 1.5e308, 0.0],
-     "exp_so3: w has a rotation vector whose norm (the angle) exceeds the largest float"),
-    (exp_so3, [np.nan, 0.0, 0.0],
-     "exp_so3: w contains NaN or inf (1 entries, first at index (1, 0))"),
-    (exp_se3, [1.5e308, -1.5e308, 0.0, 0.0, 0.0, 0.0],
-     "exp_se3: xi has a rotation vector whose norm (the angle) exceeds the largest float"),
-])
+@pytest.mark.parametrize(
+    ("func", "value", "message"),
+    [
+        (
+            matrix_from_quaternion,
+            [0.0, 0.0, 0.0, 0.0],
+            "matrix_from_quaternion: q has zero norm; a rotation quaternion needs a non-zero q",
+        ),
+        (
+            matrix_from_quaternion,
+            [1.0, np.nan, 0.0, 0.0],
+            "matrix_from_quaternion: q contains NaN or inf (1 entries, first at index (1, 1))",
+        ),
+        (
+            matrix_from_quaternion,
+            [1.0, 0.0, -np.inf, 0.0],
+            "matrix_from_quaternion: q contains NaN or inf (1 entries, first at index (1, 2))",
+        ),
+        (
+            exp_so3,
+            [1.5e308, 1.5e308, 0.0],
+            "exp_so3: w has a rotation vector whose norm (the angle) exceeds the largest float",
+        ),
+        (
+            exp_so3,
+            [np.nan, 0.0, 0.0],
+            "exp_so3: w contains NaN or inf (1 entries, first at index (1, 0))",
+        ),
+        (
+            exp_se3,
+            [1.5e308, -1.5e308, 0.0, 0.0, 0.0, 0.0],
+            "exp_se3: xi has a rotation vector whose norm (the angle) exceeds the largest float",
+        ),
+    ],
+)
 def test_a_bad_item_between_good_ones_is_reported(func, value, message):
     batch = np.array([[0.1] * len(value), value, [0.2] * len(value)])
     with pytest.raises(ValueError) as info:

@@ -152,7 +152,8 @@ def test_fixed_equals_reversed_moving(axes, frame):
     np.testing.assert_allclose(
         matrix_from_euler(t, axes, frame),
         matrix_from_euler(t[:, ::-1], axes[::-1], other),
-        rtol=0, atol=1e-15,
+        rtol=0,
+        atol=1e-15,
     )
 
 
@@ -176,11 +177,13 @@ def test_matrix_from_euler_degrees():
         np.testing.assert_allclose(
             matrix_from_euler(t, axes, frame, degrees=True),
             matrix_from_euler(np.deg2rad(t), axes, frame),
-            rtol=0, atol=1e-15,
+            rtol=0,
+            atol=1e-15,
         )
     np.testing.assert_allclose(
         matrix_from_euler([0, 90, 0], "xyz", "fixed", degrees=True),
-        [[0, 0, 1], [0, 1, 0], [-1, 0, 0]], atol=1e-15,
+        [[0, 0, 1], [0, 1, 0], [-1, 0, 0]],
+        atol=1e-15,
     )
 
 
@@ -244,9 +247,7 @@ def test_recovers_the_angles_and_agrees_with_scipy_away_from_lock(axes, frame):
 
 @given(
     convention=st.sampled_from(CONVENTIONS),
-    q=st.tuples(*[st.floats(-1, 1, allow_nan=False)] * 4).filter(
-        lambda q: np.dot(q, q) > 1e-6
-    ),
+    q=st.tuples(*[st.floats(-1, 1, allow_nan=False)] * 4).filter(lambda q: np.dot(q, q) > 1e-6),
 )
 def test_round_trip_hypothesis(convention, q):
     axes, frame = convention
@@ -293,9 +294,7 @@ def test_round_trip_near_gimbal_lock(axes, frame):
 def test_round_trip_near_gimbal_lock_with_rounding_noise(axes, frame):
     """Matrices off SO(3) by rounding: perturbed by ~1e-15, or built by several products."""
     rng = np.random.default_rng(13)
-    noisy_identity = (
-        rot_x(0.7) @ rot_y(-1.3) @ rot_z(2.9) @ rot_z(-2.9) @ rot_y(1.3) @ rot_x(-0.7)
-    )
+    noisy_identity = rot_x(0.7) @ rot_y(-1.3) @ rot_z(2.9) @ rot_z(-2.9) @ rot_y(1.3) @ rot_x(-0.7)
     assert 0 < np.abs(noisy_identity - np.eye(3)).max() < 1e-14
     for distance in DISTANCES:
         R = matrix_from_euler(lock_angles(axes, distance, 100, rng), axes, frame)

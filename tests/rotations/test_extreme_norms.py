@@ -75,13 +75,22 @@ def mixed_batch(n, dim, seed):
 @pytest.mark.parametrize("c", SCALES)
 def test_half_turns_at_any_scale(c):
     # The cases: 1e160 gave the identity, 1e-160 gave NaN.
-    np.testing.assert_allclose(matrix_from_quaternion([c, 0, 0, 0]), np.diag([1.0, -1, -1]),
-                               rtol=0, atol=2 * ATOL)
+    np.testing.assert_allclose(
+        matrix_from_quaternion([c, 0, 0, 0]), np.diag([1.0, -1, -1]), rtol=0, atol=2 * ATOL
+    )
     np.testing.assert_array_equal(matrix_from_quaternion([0, 0, 0, c]), np.eye(3))
-    np.testing.assert_allclose(matrix_from_quaternion([c, c, 0, 0]),
-                               [[0.0, 1, 0], [1, 0, 0], [0, 0, -1]], rtol=0, atol=2 * ATOL)
-    np.testing.assert_allclose(matrix_from_quaternion([0, 0, 0, -c], scalar_first=True),
-                               np.diag([-1.0, -1, 1]), rtol=0, atol=2 * ATOL)  # z = -c
+    np.testing.assert_allclose(
+        matrix_from_quaternion([c, c, 0, 0]),
+        [[0.0, 1, 0], [1, 0, 0], [0, 0, -1]],
+        rtol=0,
+        atol=2 * ATOL,
+    )
+    np.testing.assert_allclose(
+        matrix_from_quaternion([0, 0, 0, -c], scalar_first=True),
+        np.diag([-1.0, -1, 1]),
+        rtol=0,
+        atol=2 * ATOL,
+    )  # z = -c
     axis, angle = axis_angle_from_quaternion([c, 0, 0, 0])
     np.testing.assert_array_equal(axis, [1.0, 0, 0])
     assert angle == np.pi
@@ -91,14 +100,17 @@ def test_half_turns_at_any_scale(c):
 def test_scaling_by_a_power_of_two_changes_no_bit(c):
     q = random_directions(30, 4, seed=0)
     np.testing.assert_array_equal(matrix_from_quaternion([c, 0, 0, 0]), np.diag([1.0, -1, -1]))
-    np.testing.assert_array_equal(matrix_from_quaternion([c, c, 0, 0]),
-                                  [[0.0, 1, 0], [1, 0, 0], [0, 0, -1]])
+    np.testing.assert_array_equal(
+        matrix_from_quaternion([c, c, 0, 0]), [[0.0, 1, 0], [1, 0, 0], [0, 0, -1]]
+    )
     if c >= 2.0**-1000:  # (smaller ones turn the components of q into subnormals: rounded)
         np.testing.assert_array_equal(matrix_from_quaternion(q * c), matrix_from_quaternion(q))
-        np.testing.assert_array_equal(axis_angle_from_quaternion(q * c)[0],
-                                      axis_angle_from_quaternion(q)[0])
-        np.testing.assert_array_equal(matrix_from_axis_angle(q[:, :3] * c, 1.0),
-                                      matrix_from_axis_angle(q[:, :3], 1.0))
+        np.testing.assert_array_equal(
+            axis_angle_from_quaternion(q * c)[0], axis_angle_from_quaternion(q)[0]
+        )
+        np.testing.assert_array_equal(
+            matrix_from_axis_angle(q[:, :3] * c, 1.0), matrix_from_axis_angle(q[:, :3], 1.0)
+        )
 
 
 @pytest.mark.parametrize("c", SCALES)
@@ -130,8 +142,12 @@ def test_axis_angle_from_quaternion_at_any_scale(c):
     axis, angle = axis_angle_from_quaternion(q)
     # as rotations (at a half turn, which the one-bit subnormals often are, a and -a are both
     # right), and as rotation vectors away from it
-    np.testing.assert_allclose(Rotation.from_rotvec(axis * angle[:, None]).as_matrix(),
-                               Rotation.from_quat(unit(q)).as_matrix(), rtol=0, atol=8 * ATOL)
+    np.testing.assert_allclose(
+        Rotation.from_rotvec(axis * angle[:, None]).as_matrix(),
+        Rotation.from_quat(unit(q)).as_matrix(),
+        rtol=0,
+        atol=8 * ATOL,
+    )
     np.testing.assert_allclose(np.linalg.norm(axis, axis=-1), 1.0, rtol=0, atol=ATOL)
     if c not in SUBNORMALS:
         expected = Rotation.from_quat(unit(q)).as_rotvec()
@@ -149,8 +165,10 @@ def test_tiny_angle_next_to_a_unit_scalar_part(tiny):
     np.testing.assert_allclose(angle, 10 * tiny, rtol=1e-15 if tiny > 1e-300 else 0.2)
 
 
-@pytest.mark.parametrize(("c0", "c1"), [(1e-300, 1e300), (1e160, 1e-160), (5e-324, 1.0),
-                                        (1e300, 1e300), (1e-160, 1e-160)])
+@pytest.mark.parametrize(
+    ("c0", "c1"),
+    [(1e-300, 1e300), (1e160, 1e-160), (5e-324, 1.0), (1e300, 1e300), (1e-160, 1e-160)],
+)
 def test_slerp_at_any_scale(c0, c1):
     # the case: slerp gave NaN
     p = random_directions(20, 4, seed=5)
@@ -158,10 +176,12 @@ def test_slerp_at_any_scale(c0, c1):
     if c0 == 5e-324:  # one bit: the only direction a subnormal this small can hold is an axis
         p = np.eye(4)[np.arange(20) % 4]
     t = np.linspace(0, 1, 20)  # (scipy's Slerp does not extrapolate)
-    expected = np.array([
-        Slerp([0, 1], Rotation.from_quat([a, b]))([ti]).as_quat()[0]
-        for a, b, ti in zip(unit(p * c0), unit(q * c1), t, strict=True)
-    ])
+    expected = np.array(
+        [
+            Slerp([0, 1], Rotation.from_quat([a, b]))([ti]).as_quat()[0]
+            for a, b, ti in zip(unit(p * c0), unit(q * c1), t, strict=True)
+        ]
+    )
     out = slerp(p * c0, q * c1, t)
     sign = np.where(np.sum(out * expected, axis=-1) < 0, -1.0, 1.0)[:, None]
     np.testing.assert_allclose(out * sign, expected, rtol=0, atol=4 * ATOL)
@@ -174,20 +194,29 @@ def test_slerp_at_any_scale(c0, c1):
 @pytest.mark.parametrize("c", SCALES)
 def test_axis_of_any_length_means_its_direction(c):
     # the case: matrix_from_axis_angle([1e200, 0, 0], 0.5) gave the identity
-    np.testing.assert_allclose(matrix_from_axis_angle([c, 0, 0], 0.5),
-                               Rotation.from_rotvec([0.5, 0, 0]).as_matrix(), rtol=0, atol=ATOL)
+    np.testing.assert_allclose(
+        matrix_from_axis_angle([c, 0, 0], 0.5),
+        Rotation.from_rotvec([0.5, 0, 0]).as_matrix(),
+        rtol=0,
+        atol=ATOL,
+    )
     a = random_directions(30, 3, seed=7) * c
     angle = np.linspace(-4, 4, 30)
     rotvec = unit(a) * angle[:, None]
-    np.testing.assert_allclose(matrix_from_axis_angle(a, angle),
-                               Rotation.from_rotvec(rotvec).as_matrix(), rtol=0, atol=2 * ATOL)
+    np.testing.assert_allclose(
+        matrix_from_axis_angle(a, angle),
+        Rotation.from_rotvec(rotvec).as_matrix(),
+        rtol=0,
+        atol=2 * ATOL,
+    )
     q = quaternion_from_axis_angle(a, angle)
     expected = Rotation.from_rotvec(rotvec).as_quat()
     sign = np.where(np.sum(q * expected, axis=-1) < 0, -1.0, 1.0)[:, None]
     np.testing.assert_allclose(q * sign, expected, rtol=0, atol=2 * ATOL)
     v = random_directions(30, 3, seed=8)
-    np.testing.assert_allclose(rodrigues(v, a, angle), Rotation.from_rotvec(rotvec).apply(v),
-                               rtol=0, atol=4 * ATOL)
+    np.testing.assert_allclose(
+        rodrigues(v, a, angle), Rotation.from_rotvec(rotvec).apply(v), rtol=0, atol=4 * ATOL
+    )
 
 
 def test_mixed_batch_of_axes():
@@ -224,8 +253,9 @@ def test_exp_so3_of_a_huge_angle_is_the_rotation_by_that_angle_mod_2pi(t):
     # norm (one ulp of 1e160 is 1e144 radians), but R must be a rotation about that direction.
     w = random_directions(20, 3, seed=11) * t
     R = exp_so3(w)
-    np.testing.assert_allclose(R @ np.swapaxes(R, -1, -2), np.broadcast_to(np.eye(3), R.shape),
-                               rtol=0, atol=4 * ATOL)
+    np.testing.assert_allclose(
+        R @ np.swapaxes(R, -1, -2), np.broadcast_to(np.eye(3), R.shape), rtol=0, atol=4 * ATOL
+    )
     np.testing.assert_allclose(np.linalg.det(R), 1.0, rtol=0, atol=4 * ATOL)
     a = unit(w)
     np.testing.assert_allclose(np.einsum("nij,nj->ni", R, a), a, rtol=0, atol=4 * ATOL)
@@ -249,8 +279,9 @@ def test_exp_se3_at_extreme_angles(c):
     H = exp_se3(np.concatenate(([c, 0, 0], v)))
     assert np.all(np.isfinite(H))
     t = reduced_angle(c)
-    np.testing.assert_allclose(H[:3, :3], Rotation.from_rotvec([t, 0, 0]).as_matrix(),
-                               rtol=0, atol=4 * ATOL)
+    np.testing.assert_allclose(
+        H[:3, :3], Rotation.from_rotvec([t, 0, 0]).as_matrix(), rtol=0, atol=4 * ATOL
+    )
     # V v = v + (1 - cos c)/c [a] v + (1 - sin c / c) [a]^2 v with a = x: the x part of v is
     # kept; for tiny c the rest is v to rounding, for huge c it is rotated and scaled by 1/c
     with mpmath.workdps(400):
@@ -265,22 +296,28 @@ def test_exp_se3_at_extreme_angles(c):
 # ------------------------------------------------------------------- zero is still an error
 
 
-@pytest.mark.parametrize("call", [
-    lambda z: matrix_from_quaternion(z),
-    lambda z: axis_angle_from_quaternion(z),
-    lambda z: slerp(z, [0, 0, 0, 1], 0.5),
-])
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda z: matrix_from_quaternion(z),
+        lambda z: axis_angle_from_quaternion(z),
+        lambda z: slerp(z, [0, 0, 0, 1], 0.5),
+    ],
+)
 def test_zero_quaternion_next_to_extreme_ones_is_a_clear_error(call):
     batch = np.array([[1e-300, 0, 0, 0], [5e-324, 0, 0, 0], [0, 0, 0, 0], [1e300, 0, 0, 0]])
     with pytest.raises(ValueError, match="has zero norm; a rotation quaternion needs a non-zero"):
         call(batch)
 
 
-@pytest.mark.parametrize("call", [
-    lambda z: matrix_from_axis_angle(z, 1.0),
-    lambda z: quaternion_from_axis_angle(z, 1.0),
-    lambda z: rodrigues([1, 0, 0], z, 1.0),
-])
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda z: matrix_from_axis_angle(z, 1.0),
+        lambda z: quaternion_from_axis_angle(z, 1.0),
+        lambda z: rodrigues([1, 0, 0], z, 1.0),
+    ],
+)
 def test_zero_axis_next_to_extreme_ones_is_a_clear_error(call):
     batch = np.array([[1e-300, 0, 0], [0, 5e-324, 0], [0, 0, 0], [1e300, 0, 0]])
     with pytest.raises(ValueError, match="has zero norm; a rotation axis needs a non-zero"):
@@ -291,25 +328,41 @@ def test_nan_and_inf_are_still_reported_as_such_on_the_fast_path():
     for bad in (np.nan, np.inf, -np.inf):
         q = np.tile([0.0, 0, 0, 1], (5000, 1))
         q[4321, 2] = bad
-        with pytest.raises(ValueError, match=r"q contains NaN or inf \(1 entries, first at index "
-                                             r"\(4321, 2\)\)"):
+        with pytest.raises(
+            ValueError,
+            match=r"q contains NaN or inf \(1 entries, first at index "
+            r"\(4321, 2\)\)",
+        ):
             matrix_from_quaternion(q)
 
 
 def test_largest_finite_components_are_a_rotation():
     big = np.finfo(float).max
-    np.testing.assert_allclose(matrix_from_quaternion([big, big, big, -big]),
-                               matrix_from_quaternion([1, 1, 1, -1]), rtol=0, atol=2 * ATOL)
-    np.testing.assert_allclose(matrix_from_axis_angle([big, big, 0], np.pi),
-                               [[0, 1, 0], [1, 0, 0], [0, 0, -1]], rtol=0, atol=ATOL)
+    np.testing.assert_allclose(
+        matrix_from_quaternion([big, big, big, -big]),
+        matrix_from_quaternion([1, 1, 1, -1]),
+        rtol=0,
+        atol=2 * ATOL,
+    )
+    np.testing.assert_allclose(
+        matrix_from_axis_angle([big, big, 0], np.pi),
+        [[0, 1, 0], [1, 0, 0], [0, 0, -1]],
+        rtol=0,
+        atol=ATOL,
+    )
 
 
 def test_an_angle_beyond_the_largest_float_is_a_clear_error():
     big = np.finfo(float).max
-    np.testing.assert_allclose(exp_so3([big, 0, 0]),
-                               Rotation.from_rotvec([reduced_angle(big), 0, 0]).as_matrix(),
-                               rtol=0, atol=4 * ATOL)
-    for call in (lambda: exp_so3([[0, 0, 1], [big, big, 0]]),
-                 lambda: exp_se3([big, big, 0, 1, 2, 3])):
+    np.testing.assert_allclose(
+        exp_so3([big, 0, 0]),
+        Rotation.from_rotvec([reduced_angle(big), 0, 0]).as_matrix(),
+        rtol=0,
+        atol=4 * ATOL,
+    )
+    for call in (
+        lambda: exp_so3([[0, 0, 1], [big, big, 0]]),
+        lambda: exp_se3([big, big, 0, 1, 2, 3]),
+    ):
         with pytest.raises(ValueError, match="norm .the angle. exceeds the largest float"):
             call()

@@ -43,9 +43,7 @@ def test_notes_worked_example_with_the_erratum_corrected():
     # ^B H_G = (^W H_B)^{-1} ^W H_G.
     # The notes' inverse (^W H_B)^{-1} = [[0, 1, 0, 3], [-1, 0, 0, 3], [0, 0, 1, -1]] is right.
     B_H_W = invert_transform(W_H_B)
-    np.testing.assert_array_equal(
-        B_H_W, [[0, 1, 0, 3], [-1, 0, 0, 3], [0, 0, 1, -1], [0, 0, 0, 1]]
-    )
+    np.testing.assert_array_equal(B_H_W, [[0, 1, 0, 3], [-1, 0, 0, 3], [0, 0, 1, -1], [0, 0, 0, 1]])
     B_H_G = B_H_W @ W_H_G
     # ERRATUM: the notes print the translation of ^B H_G as (8, 1, 0). Its third entry is
     # [0, 0, 1, -1] . [2, 5, 0, 1] = -1, so the translation is (8, 1, -1): G's origin sits one
@@ -118,9 +116,7 @@ def test_inverse_of_a_batch_matches_numpy_inv():
     np.testing.assert_allclose(Hi, np.linalg.inv(H), rtol=0, atol=1e-14)
     # Chaining: (H1 H2)^{-1} = H2^{-1} H1^{-1}.
     H1, H2 = H[0], H[1]
-    np.testing.assert_allclose(
-        invert_transform(H1 @ H2), Hi[1] @ Hi[0], rtol=0, atol=1e-13
-    )
+    np.testing.assert_allclose(invert_transform(H1 @ H2), Hi[1] @ Hi[0], rtol=0, atol=1e-13)
 
 
 # --- transform_points ----------------------------------------------------------------------------
@@ -168,7 +164,8 @@ def test_transform_points_preserves_distances():
     np.testing.assert_allclose(
         np.linalg.norm(q[:, None] - q[None], axis=-1),
         np.linalg.norm(p[:, None] - p[None], axis=-1),
-        rtol=0, atol=1e-13,
+        rtol=0,
+        atol=1e-13,
     )
 
 
@@ -193,8 +190,10 @@ I3 = np.eye(3)
         (lambda: invert_transform(np.full((4, 4), np.inf)), "NaN or inf"),
         (lambda: transform_points(np.eye(4), [1, 2, 3, 1]), r"pass p\[\.\.\., :3\]"),
         (lambda: transform_points(np.eye(4), [1, 2]), r"p must have shape \(\.\.\., 3\)"),
-        (lambda: transform_points(np.tile(np.eye(4), (2, 1, 1)), np.zeros((3, 3))),
-         "do not broadcast"),
+        (
+            lambda: transform_points(np.tile(np.eye(4), (2, 1, 1)), np.zeros((3, 3))),
+            "do not broadcast",
+        ),
     ],
 )
 def test_bad_input_says_what_is_wrong(call, message):

@@ -52,10 +52,7 @@ def frame_matrix(ax, gid):
 
 
 def test_import_rotations_does_not_import_matplotlib():
-    code = (
-        "import sys, rotations, rotations.plotting; "
-        "print('matplotlib' in sys.modules)"
-    )
+    code = "import sys, rotations, rotations.plotting; print('matplotlib' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
 
@@ -189,8 +186,9 @@ def test_two_frames_sharing_an_axis_get_one_label_for_it():
     rp.plot_frame(ax, rot_z(0.5), label="B")
     rp.plot_frame(ax, None, label="A", alpha=0.3, linestyle="--")
     texts = sorted(t.get_text() for t in ax.texts)
-    assert texts == sorted(["$x_B$", "$y_B$", "$z_B = z_A$", "$x_A$", "$y_A$",
-                            "$\\{B\\}$", "$\\{A\\}$"])
+    assert texts == sorted(
+        ["$x_B$", "$y_B$", "$z_B = z_A$", "$x_A$", "$y_A$", "$\\{B\\}$", "$\\{A\\}$"]
+    )
     # a different colour at the same tip is another arrow, named on its own
     ax = rp.new_axes()
     rp.plot_frame(ax, None, label="A")
@@ -202,11 +200,10 @@ def test_two_labels_of_one_tip_stack_rather_than_share_a_line():
     from tests.figure_checks import labels
 
     ax = rp.new_axes()
-    rp.plot_frame(ax, rot_z(-np.pi / 2), label="1")       # y_1 ends where x_B does
+    rp.plot_frame(ax, rot_z(-np.pi / 2), label="1")  # y_1 ends where x_B does
     rp.plot_frame(ax, None, label="B", alpha=0.35, linestyle="--", origin_label=False)
-    (y1,), (xb,) = ([lab for lab in labels(ax.figure) if lab.text == s]
-                    for s in ("$y_1$", "$x_B$"))
-    assert min(y1.y1, xb.y1) <= max(y1.y0, xb.y0)         # one above the other
+    (y1,), (xb,) = ([lab for lab in labels(ax.figure) if lab.text == s] for s in ("$y_1$", "$x_B$"))
+    assert min(y1.y1, xb.y1) <= max(y1.y0, xb.y0)  # one above the other
     assert abs((y1.x0 + y1.x1) - (xb.x0 + xb.x1)) / 2 < 0.25 * (y1.x1 - y1.x0)  # one column
 
 
@@ -343,16 +340,27 @@ def test_plot_curves_draws_each_curve_and_checks_shapes():
 # ----------------------------------------------------------------------------------------------
 # readable figures: no text label over another (tests/figure_checks.py), panels not too small
 # ----------------------------------------------------------------------------------------------
-@pytest.mark.parametrize("axes,frame", [("zyz", "moving"), ("zyx", "moving"), ("xyz", "fixed"),
-                                        ("xzx", "fixed"), ("zxz", "moving"), ("yxy", "moving")])
+@pytest.mark.parametrize(
+    "axes,frame",
+    [
+        ("zyz", "moving"),
+        ("zyx", "moving"),
+        ("xyz", "fixed"),
+        ("xzx", "fixed"),
+        ("zxz", "moving"),
+        ("yxy", "moving"),
+    ],
+)
 @pytest.mark.slow
 def test_angle_set_figures_have_no_overlapping_labels(axes, frame):
     from tests.figure_checks import assert_no_overlapping_labels
 
     sequence = figures.plot_euler_sequence([40, 50, 70], axes, frame, degrees=True)
     assert_no_overlapping_labels(sequence, what=f"plot_euler_sequence {axes} {frame}")
-    assert_no_overlapping_labels(figures.plot_gimbal_lock(axes, frame, angles=(30, 40, 50)),
-                                 what=f"plot_gimbal_lock {axes} {frame}")
+    assert_no_overlapping_labels(
+        figures.plot_gimbal_lock(axes, frame, angles=(30, 40, 50)),
+        what=f"plot_gimbal_lock {axes} {frame}",
+    )
 
 
 @pytest.mark.parametrize("seed", range(4))
@@ -378,15 +386,22 @@ def test_notebook_figures_outside_ipython_is_static_and_rejects_unknown_modes():
         figures.notebook_figures("3d")
 
 
-@pytest.mark.parametrize("make", [
-    lambda: rp.plot_frames(np.stack([rot_x(0.5), rot_y(0.5), rot_z(0.5)])),
-    lambda: rp.plot_frames(rot_x(0.5)),
-    lambda: figures.plot_euler_sequence([20, 35, 60], "xyz", "fixed", degrees=True),
-    lambda: figures.plot_gimbal_lock("zyz", "moving"),
-    lambda: figures.plot_slerp([0, 0, 0, 1], [0, 0, 0.7071, 0.7071]),
-    lambda: figures.plot_curves(np.linspace(0, 1, 5), {"a": np.arange(5)}, xlabel="x",
-                           ylabel="y").figure,
-], ids=["frames3", "frames1", "sequence", "gimbal", "slerp", "curves"])
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: rp.plot_frames(np.stack([rot_x(0.5), rot_y(0.5), rot_z(0.5)])),
+        lambda: rp.plot_frames(rot_x(0.5)),
+        lambda: figures.plot_euler_sequence([20, 35, 60], "xyz", "fixed", degrees=True),
+        lambda: figures.plot_gimbal_lock("zyz", "moving"),
+        lambda: figures.plot_slerp([0, 0, 0, 1], [0, 0, 0.7071, 0.7071]),
+        lambda: (
+            figures.plot_curves(
+                np.linspace(0, 1, 5), {"a": np.arange(5)}, xlabel="x", ylabel="y"
+            ).figure
+        ),
+    ],
+    ids=["frames3", "frames1", "sequence", "gimbal", "slerp", "curves"],
+)
 def test_no_label_is_cut_off_at_the_figure_edge(make):
     """An ipympl canvas shows the figure at its own size (no tight bounding box)."""
     from tests.figure_checks import labels_cut_off

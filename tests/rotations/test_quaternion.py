@@ -52,10 +52,14 @@ def up_to_sign(q, expected):
 def singular_matrices():
     """Rotations where naive formulas fail: near and at pi, near 0, the identity."""
     a = random_axes(40, seed=7)
-    angles = np.concatenate([
-        np.full(10, np.pi), np.pi - np.logspace(-10, -4, 10), np.pi + np.logspace(-10, -4, 10),
-        np.logspace(-12, -4, 10),
-    ])
+    angles = np.concatenate(
+        [
+            np.full(10, np.pi),
+            np.pi - np.logspace(-10, -4, 10),
+            np.pi + np.logspace(-10, -4, 10),
+            np.logspace(-12, -4, 10),
+        ]
+    )
     rotvecs = np.concatenate([a * angles[:, None], np.zeros((1, 3))])
     # exact half turns about the coordinate axes and diagonals: w = 0 exactly
     half_turns = [np.diag(d) for d in ([1.0, -1, -1], [-1.0, 1, -1], [-1.0, -1, 1])]
@@ -145,8 +149,12 @@ def test_round_trips_and_shapes(shape):
     q = random_quats(shape, seed=1)
     R = matrix_from_quaternion(q)
     assert R.shape == shape + (3, 3)
-    np.testing.assert_allclose(R, Rotation.from_quat(q.reshape(-1, 4)).as_matrix().reshape(
-        shape + (3, 3)), rtol=0, atol=ATOL)
+    np.testing.assert_allclose(
+        R,
+        Rotation.from_quat(q.reshape(-1, 4)).as_matrix().reshape(shape + (3, 3)),
+        rtol=0,
+        atol=ATOL,
+    )
     back = quaternion_from_matrix(R)
     assert back.shape == shape + (4,)
     np.testing.assert_allclose(back, np.where(q[..., 3:] < 0, -q, q), rtol=0, atol=ATOL)
@@ -156,10 +164,15 @@ def test_round_trips_and_shapes(shape):
 def test_large_batch_crosses_block_boundaries():
     q = random_quats((3, 7001), seed=2)  # 21003 items: several blocks and a partial one
     R = matrix_from_quaternion(q)
-    np.testing.assert_allclose(R, Rotation.from_quat(q.reshape(-1, 4)).as_matrix().reshape(
-        3, 7001, 3, 3), rtol=0, atol=ATOL)
-    np.testing.assert_allclose(quaternion_from_matrix(R), np.where(q[..., 3:] < 0, -q, q),
-                               rtol=0, atol=ATOL)
+    np.testing.assert_allclose(
+        R,
+        Rotation.from_quat(q.reshape(-1, 4)).as_matrix().reshape(3, 7001, 3, 3),
+        rtol=0,
+        atol=ATOL,
+    )
+    np.testing.assert_allclose(
+        quaternion_from_matrix(R), np.where(q[..., 3:] < 0, -q, q), rtol=0, atol=ATOL
+    )
 
 
 def test_empty_batch():
@@ -174,16 +187,21 @@ def test_lists_ints_float32():
     R = matrix_from_quaternion(q32)
     assert R.dtype == np.float64
     np.testing.assert_allclose(R, Rotation.from_quat(q32.astype(float)).as_matrix(), atol=ATOL)
-    np.testing.assert_allclose(quaternion_from_matrix(R.astype(np.float32)),
-                               Rotation.from_matrix(R).as_quat(canonical=True), atol=1e-7)
+    np.testing.assert_allclose(
+        quaternion_from_matrix(R.astype(np.float32)),
+        Rotation.from_matrix(R).as_quat(canonical=True),
+        atol=1e-7,
+    )
 
 
 def test_non_unit_quaternions_are_normalised():
     q = random_quats((6,), seed=4)
-    np.testing.assert_allclose(matrix_from_quaternion(q * 1e-5), matrix_from_quaternion(q),
-                               rtol=0, atol=ATOL)
-    np.testing.assert_allclose(matrix_from_quaternion(-7 * q), matrix_from_quaternion(q),
-                               rtol=0, atol=2 * ATOL)
+    np.testing.assert_allclose(
+        matrix_from_quaternion(q * 1e-5), matrix_from_quaternion(q), rtol=0, atol=ATOL
+    )
+    np.testing.assert_allclose(
+        matrix_from_quaternion(-7 * q), matrix_from_quaternion(q), rtol=0, atol=2 * ATOL
+    )
 
 
 # ----------------------------------------------------------------------------- axis-angle
@@ -218,9 +236,12 @@ def test_axis_angle_from_quaternion_matches_scipy(q):
     rotvec = Rotation.from_quat(q).as_rotvec()
     if angle < np.pi - 1e-6:  # at pi, +axis and -axis are both right
         np.testing.assert_allclose(axis * angle, rotvec, rtol=0, atol=4 * ATOL)
-    np.testing.assert_allclose(quaternion_from_axis_angle(axis, angle),
-                               up_to_sign(q / np.linalg.norm(q), quaternion_from_axis_angle(
-                                   axis, angle)), rtol=0, atol=2 * ATOL)
+    np.testing.assert_allclose(
+        quaternion_from_axis_angle(axis, angle),
+        up_to_sign(q / np.linalg.norm(q), quaternion_from_axis_angle(axis, angle)),
+        rtol=0,
+        atol=2 * ATOL,
+    )
 
 
 def test_axis_angle_from_quaternion_singular_cases():
@@ -242,8 +263,9 @@ def test_axis_angle_from_quaternion_singular_cases():
 
 def test_axis_angle_from_quaternion_tiny_and_near_pi():
     a = random_axes(30, seed=9)
-    angles = np.concatenate([np.logspace(-12, -4, 10), np.pi - np.logspace(-10, -4, 10),
-                             np.full(10, np.pi)])
+    angles = np.concatenate(
+        [np.logspace(-12, -4, 10), np.pi - np.logspace(-10, -4, 10), np.full(10, np.pi)]
+    )
     q = quaternion_from_axis_angle(a, angles)
     axis, angle = axis_angle_from_quaternion(q)
     np.testing.assert_allclose(angle, angles, rtol=0, atol=4 * ATOL)
@@ -258,14 +280,19 @@ def test_axis_angle_from_quaternion_tiny_and_near_pi():
 @given(p=quats, q=quats)
 def test_multiply_composes_like_matrices(p, q):
     pq = quaternion_multiply(p, q)
-    np.testing.assert_allclose(matrix_from_quaternion(pq),
-                               matrix_from_quaternion(p) @ matrix_from_quaternion(q),
-                               rtol=0, atol=4 * ATOL)
+    np.testing.assert_allclose(
+        matrix_from_quaternion(pq),
+        matrix_from_quaternion(p) @ matrix_from_quaternion(q),
+        rtol=0,
+        atol=4 * ATOL,
+    )
     expected = (Rotation.from_quat(p) * Rotation.from_quat(q)).as_quat()
-    np.testing.assert_allclose(up_to_sign(pq / np.linalg.norm(pq), expected), expected,
-                               rtol=0, atol=4 * ATOL)
-    np.testing.assert_allclose(np.linalg.norm(pq), np.linalg.norm(p) * np.linalg.norm(q),
-                               rtol=1e-14)
+    np.testing.assert_allclose(
+        up_to_sign(pq / np.linalg.norm(pq), expected), expected, rtol=0, atol=4 * ATOL
+    )
+    np.testing.assert_allclose(
+        np.linalg.norm(pq), np.linalg.norm(p) * np.linalg.norm(q), rtol=1e-14
+    )
 
 
 def test_hamilton_units():
@@ -290,10 +317,15 @@ def test_conjugate_is_inverse():
     q = random_quats((3, 4), seed=6)
     qc = quaternion_conjugate(q)
     np.testing.assert_array_equal(qc, q * [-1, -1, -1, 1])
-    np.testing.assert_allclose(quaternion_multiply(q, qc), np.broadcast_to(IDENTITY, q.shape),
-                               rtol=0, atol=2 * ATOL)
-    np.testing.assert_allclose(matrix_from_quaternion(qc),
-                               np.swapaxes(matrix_from_quaternion(q), -1, -2), rtol=0, atol=ATOL)
+    np.testing.assert_allclose(
+        quaternion_multiply(q, qc), np.broadcast_to(IDENTITY, q.shape), rtol=0, atol=2 * ATOL
+    )
+    np.testing.assert_allclose(
+        matrix_from_quaternion(qc),
+        np.swapaxes(matrix_from_quaternion(q), -1, -2),
+        rtol=0,
+        atol=ATOL,
+    )
     np.testing.assert_array_equal(quaternion_conjugate([0, 0, 0, 0]), [0, 0, 0, 0])
 
 
@@ -363,26 +395,34 @@ def test_scalar_first_everywhere():
 
     R = matrix_from_quaternion(q)
     np.testing.assert_array_equal(matrix_from_quaternion(wxyz, scalar_first=True), R)
-    np.testing.assert_array_equal(quaternion_from_matrix(R, scalar_first=True),
-                                  to_wxyz(quaternion_from_matrix(R)))
-    np.testing.assert_allclose(quaternion_from_matrix(R, scalar_first=True),
-                               Rotation.from_matrix(R).as_quat(canonical=True, scalar_first=True),
-                               rtol=0, atol=ATOL)
+    np.testing.assert_array_equal(
+        quaternion_from_matrix(R, scalar_first=True), to_wxyz(quaternion_from_matrix(R))
+    )
+    np.testing.assert_allclose(
+        quaternion_from_matrix(R, scalar_first=True),
+        Rotation.from_matrix(R).as_quat(canonical=True, scalar_first=True),
+        rtol=0,
+        atol=ATOL,
+    )
     axis, angle = axis_angle_from_quaternion(q)
     axis_sf, angle_sf = axis_angle_from_quaternion(wxyz, scalar_first=True)
     np.testing.assert_array_equal(axis_sf, axis)
     np.testing.assert_array_equal(angle_sf, angle)
-    np.testing.assert_array_equal(quaternion_from_axis_angle(axis, angle, scalar_first=True),
-                                  to_wxyz(quaternion_from_axis_angle(axis, angle)))
-    np.testing.assert_array_equal(quaternion_multiply(pwxyz, wxyz, scalar_first=True),
-                                  to_wxyz(quaternion_multiply(p, q)))
-    np.testing.assert_array_equal(quaternion_conjugate(wxyz, scalar_first=True),
-                                  to_wxyz(quaternion_conjugate(q)))
-    np.testing.assert_array_equal(slerp(pwxyz, wxyz, 0.3, scalar_first=True),
-                                  to_wxyz(slerp(p, q, 0.3)))
+    np.testing.assert_array_equal(
+        quaternion_from_axis_angle(axis, angle, scalar_first=True),
+        to_wxyz(quaternion_from_axis_angle(axis, angle)),
+    )
+    np.testing.assert_array_equal(
+        quaternion_multiply(pwxyz, wxyz, scalar_first=True), to_wxyz(quaternion_multiply(p, q))
+    )
+    np.testing.assert_array_equal(
+        quaternion_conjugate(wxyz, scalar_first=True), to_wxyz(quaternion_conjugate(q))
+    )
+    np.testing.assert_array_equal(
+        slerp(pwxyz, wxyz, 0.3, scalar_first=True), to_wxyz(slerp(p, q, 0.3))
+    )
     # and the default really is scalar last: (1, 0, 0, 0) is a half turn about x, not identity
     np.testing.assert_array_equal(matrix_from_quaternion([1, 0, 0, 0]), np.diag([1, -1, -1]))
-    np.testing.assert_array_equal(matrix_from_quaternion([1, 0, 0, 0], scalar_first=True),
-                                  np.eye(3))
-
-
+    np.testing.assert_array_equal(
+        matrix_from_quaternion([1, 0, 0, 0], scalar_first=True), np.eye(3)
+    )

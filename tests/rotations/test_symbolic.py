@@ -91,7 +91,8 @@ def test_euler_product_order_and_degrees():
     np.testing.assert_allclose(
         numeric(sym.matrix_from_euler(d.tolist(), "zyz", "moving", degrees=True)),
         matrix_from_euler(d, "zyz", "moving", degrees=True),
-        rtol=0, atol=1e-15,
+        rtol=0,
+        atol=1e-15,
     )
 
 
@@ -107,8 +108,10 @@ def test_notes_section_4_zxz_has_rx_in_the_middle():
     target = sp.Matrix([[0, 0, -1], [-1, 0, 0], [0, 1, 0]])
     assert R.subs({a: -sp.pi / 2, b: sp.pi / 2, g: 0}) == target
     np.testing.assert_allclose(
-        euler_from_matrix(numeric(target), "zxz", "moving"), [-np.pi / 2, np.pi / 2, 0],
-        rtol=0, atol=1e-15,
+        euler_from_matrix(numeric(target), "zxz", "moving"),
+        [-np.pi / 2, np.pi / 2, 0],
+        rtol=0,
+        atol=1e-15,
     )
 
 
@@ -181,7 +184,9 @@ def test_matrix_from_quaternion_symbolic_agrees_with_numeric(scalar_first):
         # Numeric quaternions are normalised, as in the numeric package; -q is the same rotation.
         np.testing.assert_allclose(
             numeric(sym.matrix_from_quaternion((-2.5 * qn).tolist(), scalar_first=scalar_first)),
-            expected, rtol=0, atol=1e-15,
+            expected,
+            rtol=0,
+            atol=1e-15,
         )
 
 
@@ -195,7 +200,8 @@ def test_homogeneous_symbolic_agrees_with_numeric():
     np.testing.assert_allclose(
         f(0.7, 1.0, -2.0, 3.0),
         homogeneous(rot_z(0.7), [1.0, -2.0, 3.0]),
-        rtol=0, atol=1e-15,
+        rtol=0,
+        atol=1e-15,
     )
     # The closed-form inverse [[R^T, -R^T d], [0, 1]] holds symbolically.
     R = sym.rot_z(a)

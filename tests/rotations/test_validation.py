@@ -58,9 +58,7 @@ ANGLE_ARGS = [
 
 def raises(func_name, *fragments):
     """pytest.raises(ValueError) whose message starts with the function name and has fragments."""
-    pattern = "^" + re.escape(func_name + ":") + "".join(
-        f"(?=.*{re.escape(f)})" for f in fragments
-    )
+    pattern = "^" + re.escape(func_name + ":") + "".join(f"(?=.*{re.escape(f)})" for f in fragments)
     return pytest.raises(ValueError, match=re.compile(pattern, re.DOTALL))
 
 
@@ -93,18 +91,36 @@ def test_scalar_first_input_is_checked_before_reordering():
         matrix_from_quaternion([1.0, 0.0, 0.0], scalar_first=True)
 
 
-@pytest.mark.parametrize(("func_name", "call", "listed"), [
-    ("quaternion_multiply", lambda: quaternion_multiply(np.ones((2, 4)), np.ones((3, 4))),
-     "p (2,), q (3,)"),
-    ("slerp", lambda: slerp(np.ones((2, 4)), np.ones((2, 4)), np.zeros(3)),
-     "q0 (2,), q1 (2,), t (3,)"),
-    ("quaternion_from_axis_angle", lambda: quaternion_from_axis_angle(np.ones((2, 3)), [1, 2, 3]),
-     "axis (2,), angle (3,)"),
-    ("matrix_from_axis_angle", lambda: matrix_from_axis_angle(np.ones((4, 3)), np.ones((2, 3))),
-     "axis (4,), angle (2, 3)"),
-    ("rodrigues", lambda: rodrigues(np.ones((2, 3)), np.ones((5, 3)), 0.1),
-     "v (2,), k (5,), theta ()"),
-])
+@pytest.mark.parametrize(
+    ("func_name", "call", "listed"),
+    [
+        (
+            "quaternion_multiply",
+            lambda: quaternion_multiply(np.ones((2, 4)), np.ones((3, 4))),
+            "p (2,), q (3,)",
+        ),
+        (
+            "slerp",
+            lambda: slerp(np.ones((2, 4)), np.ones((2, 4)), np.zeros(3)),
+            "q0 (2,), q1 (2,), t (3,)",
+        ),
+        (
+            "quaternion_from_axis_angle",
+            lambda: quaternion_from_axis_angle(np.ones((2, 3)), [1, 2, 3]),
+            "axis (2,), angle (3,)",
+        ),
+        (
+            "matrix_from_axis_angle",
+            lambda: matrix_from_axis_angle(np.ones((4, 3)), np.ones((2, 3))),
+            "axis (4,), angle (2, 3)",
+        ),
+        (
+            "rodrigues",
+            lambda: rodrigues(np.ones((2, 3)), np.ones((5, 3)), 0.1),
+            "v (2,), k (5,), theta ()",
+        ),
+    ],
+)
 def test_incompatible_batches_name_the_shapes(func_name, call, listed):
     with raises(func_name, f"the batch shapes of {listed} do not broadcast", "expected"):
         call()
@@ -118,8 +134,12 @@ def test_nan_and_inf_everywhere(bad):
     R = np.eye(3)
     R[1, 2] = bad
     for func in MATRIX_FUNCTIONS + [is_rotation_matrix]:
-        with raises(func.__name__, "R contains NaN or inf", "first at index (1, 2)",
-                    "expected finite numbers"):
+        with raises(
+            func.__name__,
+            "R contains NaN or inf",
+            "first at index (1, 2)",
+            "expected finite numbers",
+        ):
             func(R)
     q = np.array([Q, Q])
     q[1, 3] = bad
@@ -136,10 +156,19 @@ def test_nan_and_inf_everywhere(bad):
             call([0.0, 1.0, bad])
 
 
-@pytest.mark.parametrize("junk", [
-    "abc", [1.0, "x", 2.0], {"a": 1}, object(),
-    None, [1.0, None, 2.0], [[1.0, 2.0], [3.0]], 1 + 2j,
-])
+@pytest.mark.parametrize(
+    "junk",
+    [
+        "abc",
+        [1.0, "x", 2.0],
+        {"a": 1},
+        object(),
+        None,
+        [1.0, None, 2.0],
+        [[1.0, 2.0], [3.0]],
+        1 + 2j,
+    ],
+)
 def test_non_numeric_input(junk):
     for func_name, arg, call in ANGLE_ARGS:
         with raises(func_name, f"{arg} must be numeric", "got"):
@@ -164,8 +193,13 @@ def test_ragged_lists_are_non_numeric():
 def test_not_a_rotation_says_by_how_much(func):
     R = Rotation.random(4, random_state=0).as_matrix()
     R[2] *= 1.5  # R^T R = 2.25 I: off by 1.25
-    with raises(func.__name__, "R is not a rotation matrix", "max |R^T R - I| = 1.25",
-                "(worst at batch index (2,))", f"expected at most {ROTATION_TOL:g}"):
+    with raises(
+        func.__name__,
+        "R is not a rotation matrix",
+        "max |R^T R - I| = 1.25",
+        "(worst at batch index (2,))",
+        f"expected at most {ROTATION_TOL:g}",
+    ):
         func(R)
     with raises(func.__name__, "max |R^T R - I| = 3", "expected at most"):
         func(2 * np.eye(3))
@@ -219,9 +253,14 @@ def test_zero_vector_v_is_fine():
     np.testing.assert_array_equal(rodrigues([0, 0, 0], V, 1.0), [0, 0, 0])
 
 
-@pytest.mark.parametrize(("func_name", "arg", "call"),
-                         [a for a in QUATERNION_ARGS if a[0] in
-                          ("matrix_from_quaternion", "axis_angle_from_quaternion", "slerp")])
+@pytest.mark.parametrize(
+    ("func_name", "arg", "call"),
+    [
+        a
+        for a in QUATERNION_ARGS
+        if a[0] in ("matrix_from_quaternion", "axis_angle_from_quaternion", "slerp")
+    ],
+)
 def test_zero_quaternion(func_name, arg, call):
     with raises(func_name, f"{arg} has zero norm", "rotation quaternion needs a non-zero"):
         call([0, 0, 0, 0])

@@ -23,8 +23,9 @@ from .layouts import IntakeError, student_folders
 __all__ = ["IntakeError", "Submission", "intake"]
 
 
-def intake(submissions: Path, info: Assignment, into: Path, roster=None
-           ) -> tuple[list[Submission], list[str]]:
+def intake(
+    submissions: Path, info: Assignment, into: Path, roster=None
+) -> tuple[list[Submission], list[str]]:
     """Every student of ``submissions`` (sorted by name) with what to grade, and the warnings
     of the copy into one folder per student.  ``roster`` (a list of
     :class:`~autograder.grading.roster.Student`): every student on it gets a submission
@@ -33,8 +34,9 @@ def intake(submissions: Path, info: Assignment, into: Path, roster=None
     if not _needs_copy(submissions, roster):
         return read_folders(submissions, info), []
     flags: dict[str, list[str]] = {}
-    _, warnings = student_folders(submissions, info.notebooks, roster, assignment=info.name,
-                                  into=into, flags=flags)
+    _, warnings = student_folders(
+        submissions, info.notebooks, roster, assignment=info.name, into=into, flags=flags
+    )
     subs = read_folders(Path(into), info)
     for sub in subs:  # what the copy says about a student goes first on each notebook
         extra = flags.get(sub.student_id, [])

@@ -22,6 +22,7 @@ __all__ = ["Submission", "match_notebooks", "notebook_key", "read_folders"]
 #: Folders of SUBMISSIONS that are not students (made by tools, not by people).
 NOT_STUDENTS = {".ipynb_checkpoints", ".git", "__MACOSX", "__pycache__"}
 
+
 @dataclass
 class Submission:
     student_id: str
@@ -59,7 +60,9 @@ def _candidates(folder: Path, links: list[str] | None = None) -> list[Path]:
 #: What browsers, Jupyter, the LMSs and people add to a notebook's name when they copy it.
 _COPY_MARKS = re.compile(
     r"(^copy[ _-]*of[ _-]+)|([ _-]*\(\d+\)$)|([ _-]*copy\d*$)|([ _-]*checkpoint$)"
-    r"|([ _-]+\d{1,2}$)", re.I)
+    r"|([ _-]+\d{1,2}$)",
+    re.I,
+)
 
 
 def notebook_key(stem: str, copy_marks: bool = False) -> str:
@@ -124,8 +127,7 @@ def match_notebooks(folder: Path, info: Assignment):
         key, bare = notebook_key(p.stem), notebook_key(p.stem, copy_marks=True)
         hits = [nb for nb in info.notebooks if keys[nb] and keys[nb] in key]
         if hits:
-            owner[p] = max(hits, key=lambda nb: (key == keys[nb], bare == keys[nb],
-                                                 len(keys[nb])))
+            owner[p] = max(hits, key=lambda nb: (key == keys[nb], bare == keys[nb], len(keys[nb])))
     left = [p for p in cands if p not in owner]
     rel = lambda p: p.relative_to(folder).as_posix()  # noqa: E731
     for nb in info.notebooks:
@@ -133,8 +135,10 @@ def match_notebooks(folder: Path, info: Assignment):
         if not close:
             continue
         src = info.sources[nb]
-        pick = max(close, key=lambda p: (work_done(p, src),
-                                         p.name == f"{nb}.ipynb", p.stat().st_mtime, str(p)))
+        pick = max(
+            close,
+            key=lambda p: (work_done(p, src), p.name == f"{nb}.ipynb", p.stat().st_mtime, str(p)),
+        )
         chosen[nb] = pick
         flags[nb] += [f"also-handed-in:{rel(other)}" for other in close if other != pick]
     missing = [nb for nb in info.notebooks if nb not in chosen]
@@ -150,7 +154,6 @@ def match_notebooks(folder: Path, info: Assignment):
     for nb in info.notebooks[:1]:
         flags[nb] += [f"link-not-followed:{link}" for link in links]
     return chosen, flags
-
 
 
 def work_id_for(student_id: str, index: int, taken: set[str]) -> str:
@@ -184,8 +187,11 @@ def read_folders(submissions: Path, info: Assignment) -> list[Submission]:
     only regular files are read (:func:`match_notebooks`)."""
     out: list[Submission] = []
     taken: set[str] = set()
-    folders = sorted(p for p in submissions.iterdir()
-                     if p.name not in NOT_STUDENTS and (p.is_dir() or p.is_symlink()))
+    folders = sorted(
+        p
+        for p in submissions.iterdir()
+        if p.name not in NOT_STUDENTS and (p.is_dir() or p.is_symlink())
+    )
     for index, folder in enumerate(folders):
         student, name_flags = student_name(folder.name)
         sub = Submission(student, work_id_for(student, index, taken))
@@ -193,26 +199,37 @@ def read_folders(submissions: Path, info: Assignment) -> list[Submission]:
         out.append(sub)
         if folder.is_symlink():
             for nb in info.notebooks:
-                sub.decided[nb] = not_graded(student, info, nb, "invalid",
-                                             name_flags + ["link-not-followed:."],
-                                             "the student's folder is a symbolic link (not "
-                                             "followed: it could point anywhere)")
+                sub.decided[nb] = not_graded(
+                    student,
+                    info,
+                    nb,
+                    "invalid",
+                    name_flags + ["link-not-followed:."],
+                    "the student's folder is a symbolic link (not "
+                    "followed: it could point anywhere)",
+                )
             continue
         try:
             chosen, flags = match_notebooks(folder, info)
         except OSError as exc:
             for nb in info.notebooks:
-                sub.decided[nb] = not_graded(student, info, nb, "error",
-                                             name_flags + ["unreadable-folder"],
-                                             f"the folder cannot be read ({exc.strerror})")
+                sub.decided[nb] = not_graded(
+                    student,
+                    info,
+                    nb,
+                    "error",
+                    name_flags + ["unreadable-folder"],
+                    f"the folder cannot be read ({exc.strerror})",
+                )
             continue
         for nb in info.notebooks:
             flags[nb] = name_flags + flags[nb]
             sub.flags[nb] = flags[nb]
             path = chosen.get(nb)
             if path is None:
-                sub.decided[nb] = not_graded(student, info, nb, "missing", flags[nb],
-                                             f"no {nb}.ipynb in the folder")
+                sub.decided[nb] = not_graded(
+                    student, info, nb, "missing", flags[nb], f"no {nb}.ipynb in the folder"
+                )
                 continue
             try:
                 parsed = read_notebook_file(path)
@@ -220,9 +237,8 @@ def read_folders(submissions: Path, info: Assignment) -> list[Submission]:
                 sub.decided[nb] = not_graded(student, info, nb, "invalid", flags[nb], str(exc))
                 continue
             prepared = prepare_submission(parsed, info.sources[nb])
-            sub.flags[nb] = (flags[nb] + prepared
-                             + changed_test_cells(parsed, info.sources[nb].known_tests))
+            sub.flags[nb] = (
+                flags[nb] + prepared + changed_test_cells(parsed, info.sources[nb].known_tests)
+            )
             sub.to_grade[nb] = path
     return out
-
-

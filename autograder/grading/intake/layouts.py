@@ -41,10 +41,15 @@ MAX_ZIP_MEMBERS = 20000
 #: Files of an upload that are nobody's work.
 JUNK = re.compile(r"^(\.DS_Store|Thumbs\.db|desktop\.ini|__MACOSX|\.ipynb_checkpoints|~\$.*)$")
 
-CANVAS = re.compile(r"^(?P<name>[A-Za-z0-9]+)_(?P<late>LATE_)?(?P<uid>\d+)_(?P<sub>\d+)_"
-                    r"(?P<file>.+)$", re.I)
-MOODLE = re.compile(r"^(?P<name>.+?)_(?P<pid>\d+)_assignsubmission_(?P<plugin>file|onlinetext)_"
-                    r"(?P<file>.*)$")
+CANVAS = re.compile(
+    r"^(?P<name>[A-Za-z0-9]+)_(?P<late>LATE_)?(?P<uid>\d+)_(?P<sub>\d+)_"
+    r"(?P<file>.+)$",
+    re.I,
+)
+MOODLE = re.compile(
+    r"^(?P<name>.+?)_(?P<pid>\d+)_assignsubmission_(?P<plugin>file|onlinetext)_"
+    r"(?P<file>.*)$"
+)
 _RESUBMITTED = re.compile(r"^(?P<stem>.+)-(?P<n>\d+)$")
 
 
@@ -57,22 +62,25 @@ class _Piece:
     """One file or folder of the input, attributed to a student (or not yet)."""
 
     source: Path
-    dest_name: str          # name inside the student's folder
+    dest_name: str  # name inside the student's folder
     student: str | None
-    how: str                # "folder", "nbgrader", "canvas", "moodle"
-    label: str              # what the LMS called the student, for messages
+    how: str  # "folder", "nbgrader", "canvas", "moodle"
+    label: str  # what the LMS called the student, for messages
     late: bool = False
     attempt: int = 0
     lms_id: str = ""
     extra: dict = field(default_factory=dict)
 
 
-def student_folders(path: Path, assignment_notebooks: Iterable[str],
-                     roster: Path | list[Student] | None = None, *,
-                     assignment: str | None = None,
-                     into: Path | None = None,
-                     flags: dict[str, list[str]] | None = None
-                     ) -> tuple[dict[str, Path], list[str]]:
+def student_folders(
+    path: Path,
+    assignment_notebooks: Iterable[str],
+    roster: Path | list[Student] | None = None,
+    *,
+    assignment: str | None = None,
+    into: Path | None = None,
+    flags: dict[str, list[str]] | None = None,
+) -> tuple[dict[str, Path], list[str]]:
     """One folder per student from any intake layout (see the module's docstring).
 
     ``assignment_notebooks`` are the assignment's notebook names (without ``.ipynb``);
@@ -85,8 +93,7 @@ def student_folders(path: Path, assignment_notebooks: Iterable[str],
     path = Path(path)
     notebooks = [n[:-6] if n.endswith(".ipynb") else n for n in assignment_notebooks]
     if not path.exists():
-        raise IntakeError(f"{path} does not exist (expected a folder of submissions or an LMS "
-                          "zip)")
+        raise IntakeError(f"{path} does not exist (expected a folder of submissions or an LMS zip)")
     students = read_roster(roster) if isinstance(roster, (str, Path)) else roster
     warnings: list[str] = []
     out = Path(into) if into is not None else Path(tempfile.mkdtemp(prefix="autograder-intake-"))
@@ -95,8 +102,9 @@ def student_folders(path: Path, assignment_notebooks: Iterable[str],
         root = _unpack(path, Path(unzip), warnings) if path.is_file() else path
         if (root / "submitted").is_dir():
             root = root / "submitted"
-        pieces = _pieces(root, notebooks, assignment or (notebooks[0] if len(notebooks) == 1
-                                                         else None), warnings)
+        pieces = _pieces(
+            root, notebooks, assignment or (notebooks[0] if len(notebooks) == 1 else None), warnings
+        )
         _attribute(pieces, students, warnings)
         folders = _copy(pieces, out, students, notebooks, warnings, flags)
     return folders, warnings
@@ -108,20 +116,25 @@ def _unpack(zip_path: Path, dest: Path, warnings: list[str]) -> Path:
     try:
         archive = zipfile.ZipFile(zip_path)
     except zipfile.BadZipFile:
-        raise IntakeError(f"{zip_path} is a file but not a zip archive: give a folder of "
-                          "submissions or the LMS's bulk-download zip") from None
+        raise IntakeError(
+            f"{zip_path} is a file but not a zip archive: give a folder of "
+            "submissions or the LMS's bulk-download zip"
+        ) from None
     with archive:
         members = archive.infolist()
         if len(members) > MAX_ZIP_MEMBERS:
-            raise IntakeError(f"{zip_path} holds {len(members)} files (at most "
-                              f"{MAX_ZIP_MEMBERS} are unpacked)")
+            raise IntakeError(
+                f"{zip_path} holds {len(members)} files (at most {MAX_ZIP_MEMBERS} are unpacked)"
+            )
         total = 0
         for info in members:
             name = info.filename
             parts = Path(name).parts
             if name.startswith(("/", "\\")) or ".." in parts or (info.external_attr >> 28) == 0xA:
-                warnings.append(f"{zip_path.name}: skipped {name!r} (an absolute path, a '..' "
-                                "or a link: not unpacked)")
+                warnings.append(
+                    f"{zip_path.name}: skipped {name!r} (an absolute path, a '..' "
+                    "or a link: not unpacked)"
+                )
                 continue
             total += info.file_size
             if total > MAX_ZIP_BYTES:
@@ -133,8 +146,9 @@ def _unpack(zip_path: Path, dest: Path, warnings: list[str]) -> Path:
     return dest
 
 
-def _pieces(root: Path, notebooks: list[str], assignment: str | None,
-            warnings: list[str]) -> list[_Piece]:
+def _pieces(
+    root: Path, notebooks: list[str], assignment: str | None, warnings: list[str]
+) -> list[_Piece]:
     pieces = []
     for entry in sorted(root.iterdir()):
         if JUNK.match(entry.name):
@@ -148,11 +162,13 @@ def _pieces(root: Path, notebooks: list[str], assignment: str | None,
             if entry.is_dir():
                 for inner in sorted(entry.iterdir()):
                     if inner.is_symlink():
-                        warnings.append(f"{entry.name}/{inner.name}: a symbolic link, not "
-                                        "followed (not graded)")
+                        warnings.append(
+                            f"{entry.name}/{inner.name}: a symbolic link, not followed (not graded)"
+                        )
                     elif not JUNK.match(inner.name):
-                        pieces.append(_Piece(inner, inner.name, None, "moodle", name,
-                                             lms_id=m["pid"]))
+                        pieces.append(
+                            _Piece(inner, inner.name, None, "moodle", name, lms_id=m["pid"])
+                        )
             elif m["file"]:
                 pieces.append(_Piece(entry, m["file"], None, "moodle", name, lms_id=m["pid"]))
             continue
@@ -166,11 +182,23 @@ def _pieces(root: Path, notebooks: list[str], assignment: str | None,
         m = CANVAS.match(entry.name)
         if m:
             dest, attempt = _canonical_name(m["file"], notebooks)
-            pieces.append(_Piece(entry, dest, None, "canvas", m["name"], late=bool(m["late"]),
-                                 attempt=attempt, lms_id=m["uid"]))
+            pieces.append(
+                _Piece(
+                    entry,
+                    dest,
+                    None,
+                    "canvas",
+                    m["name"],
+                    late=bool(m["late"]),
+                    attempt=attempt,
+                    lms_id=m["uid"],
+                )
+            )
             continue
-        warnings.append(f"{entry.name}: matches no student (not a student's folder, nor a "
-                        "Canvas or Moodle file name): not graded")
+        warnings.append(
+            f"{entry.name}: matches no student (not a student's folder, nor a "
+            "Canvas or Moodle file name): not graded"
+        )
     return pieces
 
 
@@ -197,8 +225,7 @@ def _slug(text: str) -> str:
     return re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-") or "student"
 
 
-def _attribute(pieces: list[_Piece], students: list[Student] | None,
-               warnings: list[str]) -> None:
+def _attribute(pieces: list[_Piece], students: list[Student] | None, warnings: list[str]) -> None:
     if students is not None:
         by_id = {s.student_id: s for s in students}
         by_lms = {s.lms_user_id: s for s in students if s.lms_user_id}
@@ -214,18 +241,21 @@ def _attribute(pieces: list[_Piece], students: list[Student] | None,
         if students is not None:
             hit = by_lms.get(piece.lms_id) or (
                 by_canvas_name.get(_norm(piece.label)) or by_id.get(piece.label.lower())
-                if piece.how == "canvas" else by_full_name.get(_norm(piece.label)))
+                if piece.how == "canvas"
+                else by_full_name.get(_norm(piece.label))
+            )
         if hit is not None:
             piece.student = hit.student_id
         elif students is not None:
-            warnings.append(f"{piece.source.name}: {piece.how} names {piece.label!r} (id "
-                            f"{piece.lms_id}), who is on no row of the roster: not graded. Add "
-                            "the student (lms_user_id) to the roster and run again")
+            warnings.append(
+                f"{piece.source.name}: {piece.how} names {piece.label!r} (id "
+                f"{piece.lms_id}), who is on no row of the roster: not graded. Add "
+                "the student (lms_user_id) to the roster and run again"
+            )
         else:
             piece.student = piece.label.lower() if piece.how == "canvas" else _slug(piece.label)
     for sid, names in sorted(unknown.items()):
-        warnings.append(f"{sid}: not on the roster, graded all the same "
-                        f"({', '.join(names)})")
+        warnings.append(f"{sid}: not on the roster, graded all the same ({', '.join(names)})")
     if students is None:  # without a roster: two people of one name stay apart by LMS id
         ids: dict[tuple[str, str], set[str]] = {}
         for piece in pieces:
@@ -237,15 +267,22 @@ def _attribute(pieces: list[_Piece], students: list[Student] | None,
                 lms = "Moodle participants" if piece.how == "moodle" else "Canvas users"
                 if (piece.student, piece.lms_id) not in told:
                     told.add((piece.student, piece.lms_id))
-                    warnings.append(f"{piece.label!r} names two {lms}: told apart as "
-                                    f"{piece.student}-{piece.lms_id}")
+                    warnings.append(
+                        f"{piece.label!r} names two {lms}: told apart as "
+                        f"{piece.student}-{piece.lms_id}"
+                    )
                 piece.student = f"{piece.student}-{piece.lms_id}"
 
 
 # -- writing the folders --------------------------------------------------------------------
-def _copy(pieces: list[_Piece], out: Path, students: list[Student] | None,
-          notebooks: list[str], warnings: list[str],
-          flags: dict[str, list[str]] | None) -> dict[str, Path]:
+def _copy(
+    pieces: list[_Piece],
+    out: Path,
+    students: list[Student] | None,
+    notebooks: list[str],
+    warnings: list[str],
+    flags: dict[str, list[str]] | None,
+) -> dict[str, Path]:
     folders: dict[str, Path] = {}
 
     def folder(sid: str) -> Path:
@@ -272,16 +309,19 @@ def _copy(pieces: list[_Piece], out: Path, students: list[Student] | None,
             links = _copytree(piece.source, dest, warnings)
             if flags is not None and links:
                 flags.setdefault(piece.student, []).extend(
-                    f"link-not-followed:{link}" for link in links)
+                    f"link-not-followed:{link}" for link in links
+                )
             continue
         key = (piece.student, piece.dest_name)
         old = chosen.get(key)
         if old is not None:
             newer = max(old, piece, key=lambda p: (p.attempt, p.late, p.source.name))
             older = piece if newer is old else old
-            warnings.append(f"{piece.student}: two files for {piece.dest_name} "
-                            f"({old.source.name}, {piece.source.name}): graded the newer, "
-                            f"{newer.source.name}")
+            warnings.append(
+                f"{piece.student}: two files for {piece.dest_name} "
+                f"({old.source.name}, {piece.source.name}): graded the newer, "
+                f"{newer.source.name}"
+            )
             replaced.setdefault(piece.student, []).append(older.source.name)
             if newer is old:
                 continue
@@ -309,8 +349,10 @@ def _copy(pieces: list[_Piece], out: Path, students: list[Student] | None,
     if students is not None:
         empty = [s.student_id for s in students if not any(folders[s.student_id].iterdir())]
         if empty:
-            warnings.append(f"{len(empty)} students of the roster handed in nothing (graded "
-                            f"missing): {', '.join(empty)}")
+            warnings.append(
+                f"{len(empty)} students of the roster handed in nothing (graded "
+                f"missing): {', '.join(empty)}"
+            )
     return folders
 
 
@@ -325,5 +367,6 @@ def _copytree(src: Path, dest: Path, warnings: list[str]) -> list[str]:
             warnings.append(f"{Path(folder) / n}: a symbolic link, not copied")
             links.append((Path(folder) / n).relative_to(src).as_posix())
         return skipped
+
     shutil.copytree(src, dest, ignore=ignore, dirs_exist_ok=True)
     return links
