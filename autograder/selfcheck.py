@@ -23,8 +23,9 @@ from .course import UsageError, ensure_tools_on_path
 from .grading.cells import cell_role, nbgrader_meta
 from .grading.results import CellResult
 
-#: Lines of a failure message shown per test cell.
+#: Lines of a failure message shown per test cell, and the width they are wrapped to.
 MESSAGE_LINES = 6
+MESSAGE_WIDTH = 92
 
 HIDDEN_TESTS_NOTE = (
     "These are the visible tests only. The grader also runs hidden tests (other random cases,\n"
@@ -46,7 +47,7 @@ def _wrap(line: str, width: int) -> list[str]:
     ]
 
 
-def message_lines(text: str, n: int = MESSAGE_LINES, width: int = 92) -> list[str]:
+def message_lines(text: str, n: int = MESSAGE_LINES, width: int = MESSAGE_WIDTH) -> list[str]:
     """The first ``n`` lines of a failure message, then its diagnosis lines; wrapped. A cut
     never falls between "Expected:" and the value it announces (the excerpt runs on to the
     "Problem:" line that follows the value, within a few lines)."""
@@ -144,7 +145,7 @@ def format_report(
                 "        " + text
                 for line in (r.message or "").splitlines()
                 if PASSING_NOTE.search(line)
-                for text in _wrap(line, 92)
+                for text in _wrap(line, MESSAGE_WIDTH)
             )
     if errors:
         lines += ["", "Cells outside the tests that failed (fix these first):"]

@@ -44,24 +44,28 @@ def recorded(db: Path) -> list[str]:
         return []
 
 
+def _cmd(subs: Path, out: Path, *extra: str) -> list[str]:
+    return [
+        sys.executable,
+        "-m",
+        "autograder",
+        "grade",
+        ASSIGNMENT,
+        str(subs),
+        "--out",
+        str(out),
+        "--jobs",
+        "1",
+        "--no-progress",
+        "--timeout",
+        "20",
+        *extra,
+    ]
+
+
 def grade(subs: Path, out: Path, *extra: str) -> subprocess.Popen:
     return subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "autograder",
-            "grade",
-            ASSIGNMENT,
-            str(subs),
-            "--out",
-            str(out),
-            "--jobs",
-            "1",
-            "--no-progress",
-            "--timeout",
-            "20",
-            *extra,
-        ],
+        _cmd(subs, out, *extra),
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -305,23 +309,6 @@ def test_two_assignments_in_one_out_then_the_first_regraded(tmp_path):
 
 
 # -- faults: a signal, a busy, read-only or full OUT, a damaged gradebook -----------------------
-def _cmd(subs: Path, out: Path, *extra: str) -> list[str]:
-    return [
-        sys.executable,
-        "-m",
-        "autograder",
-        "grade",
-        ASSIGNMENT,
-        str(subs),
-        "--out",
-        str(out),
-        "--jobs",
-        "1",
-        "--no-progress",
-        "--timeout",
-        "20",
-        *extra,
-    ]
 
 
 def _error_lines(stderr: str) -> list[str]:
